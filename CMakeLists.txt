@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.16)
+project(cubemap_slam VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Monocular SLAM for fisheye cameras through a cubemap")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CUBEMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CUBEMAP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(CUBEMAP_BUILD_APPS "Build the cubemap_slam command-line tool" ON)
+option(CUBEMAP_USE_CCACHE "Compile through ccache when it is installed" ON)
+
+if(CUBEMAP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(CCACHE_PROGRAM ccache)
+  if(CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  endif()
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(CubemapWarnings)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+
+add_subdirectory(libcubemap)
+add_subdirectory(libcubemap_slam)
+
+if(CUBEMAP_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(CUBEMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(CUBEMAP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# Package export: find_package(cubemap CONFIG) gives cubemap::cubemap.
+include(CMakePackageConfigHelpers)
+set(CUBEMAP_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/cubemap")
+install(EXPORT cubemapTargets
+        NAMESPACE cubemap::
+        DESTINATION "${CUBEMAP_CMAKE_DIR}")
+configure_package_config_file(
+  "${PROJECT_SOURCE_DIR}/cmake/cubemapConfig.cmake.in"
+  "${PROJECT_BINARY_DIR}/cubemapConfig.cmake"
+  INSTALL_DESTINATION "${CUBEMAP_CMAKE_DIR}")
+write_basic_package_version_file(
+  "${PROJECT_BINARY_DIR}/cubemapConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION}
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/cubemapConfig.cmake"
+              "${PROJECT_BINARY_DIR}/cubemapConfigVersion.cmake"
+        DESTINATION "${CUBEMAP_CMAKE_DIR}")

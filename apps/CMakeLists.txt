@@ -1,0 +1,14 @@
+find_package(CLI11 REQUIRED)
+
+add_executable(cubemap_slam_cli
+  cubemap_slam/main.cc
+  cubemap_slam/demo_scene.cc
+  cubemap_slam/image_files.cc
+  cubemap_slam/progress.cc
+  cubemap_slam/remap_command.cc
+)
+set_target_properties(cubemap_slam_cli PROPERTIES OUTPUT_NAME cubemap_slam)
+target_link_libraries(cubemap_slam_cli PRIVATE cubemap::cubemap cubemap::slam CLI11::CLI11
+                                               opencv_imgcodecs opencv_imgproc)
+cubemap_enable_warnings(cubemap_slam_cli)
+install(TARGETS cubemap_slam_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,14 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "cubemap/ocam_model.h"
+
+namespace cubemap_cli {
+
+/// A colour fisheye frame of a procedural box-shaped room (checkered walls, floor and
+/// ceiling, a few discs), seen from its middle through `camera`; 2x2 supersampled. Pixels
+/// outside the field of view are black. Gives the CLI a built-in input.
+cv::Mat render_demo_fisheye(const cubemap::OcamModel& camera);
+
+}  // namespace cubemap_cli

@@ -1,0 +1,23 @@
+// cubemap_slam: one executable, one subcommand per job.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "cubemap/version.h"
+#include "remap_command.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cubemap_slam: monocular SLAM for fisheye cameras through a cubemap"};
+  app.set_version_flag("--version", std::string("cubemap_slam ") + cubemap::version());
+  app.require_subcommand(1);
+  cubemap_cli::add_remap_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "cubemap_slam: error: " << e.what() << std::endl;
+    return 1;
+  }
+  return 0;
+}

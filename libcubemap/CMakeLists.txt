@@ -1,0 +1,27 @@
+
+add_library(cubemap
+  src/builtin_cameras.cc
+  src/cube_face.cc
+  src/cubemap_remapper.cc
+  src/key_value_file.cc
+  src/ocam_io.cc
+  src/ocam_model.cc
+  src/pixel_warp.cc
+  src/version.cc
+)
+add_library(cubemap::cubemap ALIAS cubemap)
+set_target_properties(cubemap PROPERTIES EXPORT_NAME cubemap POSITION_INDEPENDENT_CODE ON)
+target_compile_definitions(cubemap PRIVATE CUBEMAP_VERSION_STRING="${PROJECT_VERSION}")
+target_include_directories(cubemap PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(cubemap
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc)
+cubemap_enable_warnings(cubemap)
+
+install(TARGETS cubemap EXPORT cubemapTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/cubemap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,81 @@
+#pragma once
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "cubemap/cube_face.h"
+#include "cubemap/ocam_model.h"
+#include "cubemap/pixel_warp.h"
+#include "cubemap/virtual_pinhole.h"
+
+namespace cubemap {
+
+/// Fisheye position (CV_32FC2, NaN where the view's ray is outside the camera's field of
+/// view or image) of every pixel of a virtual pinhole view. Computed in parallel.
+cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& view,
+                                 ProjectionMethod method = ProjectionMethod::kInversePolynomial);
+
+/// The faces of one fisheye frame. faces[index_of(face)] is the (W + 2m)^2 image of a face
+/// the remapper renders, empty for the others.
+struct CubemapImages {
+  std::array<cv::Mat, kNumCubeFaces> faces;
+};
+
+/// Remaps fisheye frames onto cube faces. Built once per (camera, face size, margin): the
+/// lookup tables are computed in the constructor, then remap() only samples.
+class CubemapRemapper {
+ public:
+  /// Renders the faces the camera's field of view needs (faces_for_field_of_view).
+  CubemapRemapper(const OcamModel& camera, int face_size, int margin = 0);
+  CubemapRemapper(const OcamModel& camera, const CubeGeometry& geometry,
+                  std::vector<CubeFace> faces);
+
+  const CubeGeometry& geometry() const { return geometry_; }
+  const std::vector<CubeFace>& faces() const { return faces_; }
+  bool renders(CubeFace face) const { return !warps_[index_of(face)].mask().empty(); }
+  cv::Size camera_size() const { return camera_size_; }
+
+  /// Samples every rendered face of `fisheye` (CV_8UC1 or CV_8UC3, the camera's size) with
+  /// bilinear interpolation. Throws std::invalid_argument for a wrong size or type.
+  void remap(const cv::Mat& fisheye, CubemapImages& out) const;
+
+  /// Validity mask of a rendered face's (W + 2m)^2 image (255: the ray is seen by the camera).
+  const cv::Mat& mask(CubeFace face) const { return warps_[index_of(face)].mask(); }
+  const PixelWarp& warp(CubeFace face) const { return warps_[index_of(face)]; }
+
+  /// The unfolded cross (4W x 3W): top above front; left, front, right, back in a row; bottom
+  /// below. Faces appear without their margins; faces not rendered are black.
+  void compose_cross(const CubemapImages& faces, cv::Mat& cross) const;
+  /// remap() then compose_cross().
+  void remap_cross(const cv::Mat& fisheye, cv::Mat& cross) const;
+  /// The validity mask in the cross layout.
+  cv::Mat cross_mask() const;
+
+  /// Top-left corner of a face's W x W square in the cross image.
+  static cv::Point cross_origin(CubeFace face, int face_size);
+
+ private:
+  CubeGeometry geometry_;
+  std::vector<CubeFace> faces_;
+  cv::Size camera_size_;
+  std::array<PixelWarp, kNumCubeFaces> warps_;
+};
+
+/// A single virtual pinhole rectification of the fisheye (the paper's ORB-Rect baseline:
+/// VirtualPinhole::centered(100, W/2)), from the same machinery as the cube faces.
+class PinholeRectifier {
+ public:
+  PinholeRectifier(const OcamModel& camera, const VirtualPinhole& view);
+
+  const VirtualPinhole& view() const { return view_; }
+  void rectify(const cv::Mat& fisheye, cv::Mat& out) const { warp_.apply(fisheye, out); }
+  const cv::Mat& mask() const { return warp_.mask(); }
+  const PixelWarp& warp() const { return warp_; }
+
+ private:
+  VirtualPinhole view_;
+  PixelWarp warp_;
+};
+
+}  // namespace cubemap

@@ -1,0 +1,111 @@
+#include "cubemap/cubemap_remapper.h"
+
+#include <limits>
+#include <stdexcept>
+
+namespace cubemap {
+
+cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& view,
+                                 ProjectionMethod method) {
+  cv::Mat positions(view.height, view.width, CV_32FC2);
+  constexpr float kInvalid = std::numeric_limits<float>::quiet_NaN();
+  cv::parallel_for_(cv::Range(0, view.height), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      cv::Vec2f* row = positions.ptr<cv::Vec2f>(y);
+      for (int x = 0; x < view.width; ++x) {
+        const Eigen::Vector3d ray = view.unproject(Eigen::Vector2d(x, y));
+        Eigen::Vector2d pixel;
+        if (camera.project<double>(ray, &pixel, method)) {
+          row[x] = cv::Vec2f(static_cast<float>(pixel.x()), static_cast<float>(pixel.y()));
+        } else {
+          row[x] = cv::Vec2f(kInvalid, kInvalid);
+        }
+      }
+    }
+  });
+  return positions;
+}
+
+CubemapRemapper::CubemapRemapper(const OcamModel& camera, int face_size, int margin)
+    : CubemapRemapper(camera, CubeGeometry(face_size, margin),
+                      faces_for_field_of_view(camera.max_angle())) {}
+
+CubemapRemapper::CubemapRemapper(const OcamModel& camera, const CubeGeometry& geometry,
+                                 std::vector<CubeFace> faces)
+    : geometry_(geometry), faces_(std::move(faces)), camera_size_(camera.width(), camera.height()) {
+  for (CubeFace face : faces_) {
+    warps_[index_of(face)] = PixelWarp::from_map(
+        compute_source_positions(camera, geometry_.padded_face_view(face)), camera_size_);
+  }
+}
+
+void CubemapRemapper::remap(const cv::Mat& fisheye, CubemapImages& out) const {
+  for (CubeFace face : kAllCubeFaces) {
+    if (renders(face)) {
+      warps_[index_of(face)].apply(fisheye, out.faces[index_of(face)]);
+    } else {
+      out.faces[index_of(face)].release();
+    }
+  }
+}
+
+cv::Point CubemapRemapper::cross_origin(CubeFace face, int w) {
+  switch (face) {
+    case CubeFace::kTop: return {w, 0};
+    case CubeFace::kLeft: return {0, w};
+    case CubeFace::kFront: return {w, w};
+    case CubeFace::kRight: return {2 * w, w};
+    case CubeFace::kBack: return {3 * w, w};
+    case CubeFace::kBottom: return {w, 2 * w};
+  }
+  return {0, 0};
+}
+
+namespace {
+
+void place_faces(const std::array<cv::Mat, kNumCubeFaces>& faces, const CubeGeometry& geometry,
+                 int type, cv::Mat& cross) {
+  const int w = geometry.face_size();
+  const int m = geometry.margin();
+  cross.create(3 * w, 4 * w, type);
+  cross.setTo(0);
+  for (CubeFace face : kAllCubeFaces) {
+    const cv::Mat& image = faces[index_of(face)];
+    if (image.empty()) continue;
+    if (image.type() != type) throw std::invalid_argument("cube faces of mixed image types");
+    image(cv::Rect(m, m, w, w)).copyTo(cross(cv::Rect(CubemapRemapper::cross_origin(face, w),
+                                                      cv::Size(w, w))));
+  }
+}
+
+}  // namespace
+
+void CubemapRemapper::compose_cross(const CubemapImages& images, cv::Mat& cross) const {
+  int type = -1;
+  for (const cv::Mat& image : images.faces) {
+    if (!image.empty()) type = image.type();
+  }
+  if (type < 0) throw std::invalid_argument("no cube faces to compose");
+  place_faces(images.faces, geometry_, type, cross);
+}
+
+void CubemapRemapper::remap_cross(const cv::Mat& fisheye, cv::Mat& cross) const {
+  CubemapImages images;
+  remap(fisheye, images);
+  compose_cross(images, cross);
+}
+
+cv::Mat CubemapRemapper::cross_mask() const {
+  std::array<cv::Mat, kNumCubeFaces> masks;
+  for (CubeFace face : faces_) masks[index_of(face)] = mask(face);
+  cv::Mat cross;
+  place_faces(masks, geometry_, CV_8UC1, cross);
+  return cross;
+}
+
+PinholeRectifier::PinholeRectifier(const OcamModel& camera, const VirtualPinhole& view)
+    : view_(view),
+      warp_(PixelWarp::from_map(compute_source_positions(camera, view),
+                                cv::Size(camera.width(), camera.height()))) {}
+
+}  // namespace cubemap

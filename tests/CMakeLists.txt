@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the shared reference data lives; tests skip when it is absent.
+set(CUBEMAP_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of the shared reference data (calibrations, oracle values, real images)")
+
+add_library(cubemap_test_support STATIC test_support/shared_data.cc)
+target_include_directories(cubemap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(cubemap_test_support PRIVATE
+  CUBEMAP_DEFAULT_SHARED_DATA="${CUBEMAP_SHARED_DATA_DIR}")
+target_link_libraries(cubemap_test_support PUBLIC cubemap::cubemap GTest::gtest)
+
+# cubemap_add_test(module/name source...): one test binary per source file.
+function(cubemap_add_test name)
+  string(REPLACE "/" "_" target "test_${name}")
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE cubemap_test_support GTest::gtest_main)
+  cubemap_enable_warnings(${target})
+  gtest_discover_tests(${target} TEST_PREFIX "${name}/" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(libcubemap)
+add_subdirectory(install)
+add_subdirectory(cli)
