@@ -7,6 +7,7 @@ add_library(cubemap
   src/ocam_io.cc
   src/ocam_model.cc
   src/pixel_warp.cc
+  src/pixel_warp_kernels.cc
   src/version.cc
 )
 add_library(cubemap::cubemap ALIAS cubemap)

@@ -1,15 +1,19 @@
 find_package(GTest REQUIRED)
+find_package(Ceres REQUIRED)
 include(GoogleTest)
 
 # Where the shared reference data lives; tests skip when it is absent.
 set(CUBEMAP_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared reference data (calibrations, oracle values, real images)")
 
-add_library(cubemap_test_support STATIC test_support/shared_data.cc)
+add_library(cubemap_test_support STATIC
+  test_support/board_pose.cc
+  test_support/oracle.cc
+  test_support/shared_data.cc)
 target_include_directories(cubemap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(cubemap_test_support PRIVATE
   CUBEMAP_DEFAULT_SHARED_DATA="${CUBEMAP_SHARED_DATA_DIR}")
-target_link_libraries(cubemap_test_support PUBLIC cubemap::cubemap GTest::gtest)
+target_link_libraries(cubemap_test_support PUBLIC cubemap::cubemap GTest::gtest Ceres::ceres)
 
 # cubemap_add_test(module/name source...): one test binary per source file.
 function(cubemap_add_test name)

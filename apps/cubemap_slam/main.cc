@@ -13,8 +13,16 @@ int main(int argc, char** argv) {
   cubemap_cli::add_remap_command(app);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line, like every other error; usage problems exit with 2.
+    std::cerr << "cubemap_slam: error: " << e.what() << " (see --help)" << std::endl;
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "cubemap_slam: error: " << e.what() << std::endl;
     return 1;

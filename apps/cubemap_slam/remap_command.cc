@@ -85,14 +85,14 @@ void run_remap(const RemapOptions& options) {
   ensure_directory(out);
   const bool cross_layout = options.layout == "cross";
   const cubemap::CubemapRemapper remapper(camera, options.face_size, options.margin);
-  std::cerr << "remap: camera " << camera.width() << "x" << camera.height() << ", field of view "
+  std::cout << "remap: camera " << camera.width() << "x" << camera.height() << ", field of view "
             << camera.fov_degrees() << " deg, " << remapper.faces().size() << " faces of "
             << options.face_size << " px (margin " << options.margin << ")";
   if (camera.inverse_poly_was_fitted()) {
-    std::cerr << ", fitted inverse polynomial (max error " << camera.inverse_poly_max_error_px()
+    std::cout << ", fitted inverse polynomial (max error " << camera.inverse_poly_max_error_px()
               << " px)";
   }
-  std::cerr << std::endl;
+  std::cout << std::endl;
   write_masks(remapper, out, cross_layout);
 
   if (options.demo) {
@@ -113,7 +113,7 @@ void run_remap(const RemapOptions& options) {
     progress.update(i + 1, files[i].filename().string());
   }
   progress.finish();
-  std::cerr << "remap: wrote " << files.size() + (options.demo ? 1 : 0) << " image(s) to "
+  std::cout << "remap: wrote " << files.size() + (options.demo ? 1 : 0) << " image(s) to "
             << out.string() << std::endl;
 }
 

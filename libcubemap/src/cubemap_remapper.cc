@@ -33,16 +33,42 @@ CubemapRemapper::CubemapRemapper(const OcamModel& camera, int face_size, int mar
 CubemapRemapper::CubemapRemapper(const OcamModel& camera, const CubeGeometry& geometry,
                                  std::vector<CubeFace> faces)
     : geometry_(geometry), faces_(std::move(faces)), camera_size_(camera.width(), camera.height()) {
+  // One lookup for all faces, stacked vertically: a frame is prepared once for all of them.
+  slot_.fill(-1);
+  std::vector<cv::Mat> maps;
   for (CubeFace face : faces_) {
-    warps_[index_of(face)] = PixelWarp::from_map(
-        compute_source_positions(camera, geometry_.padded_face_view(face)), camera_size_);
+    if (slot_[index_of(face)] >= 0) throw std::invalid_argument("a cube face is listed twice");
+    slot_[index_of(face)] = static_cast<int>(maps.size());
+    maps.push_back(compute_source_positions(camera, geometry_.padded_face_view(face)));
   }
+  if (maps.empty()) throw std::invalid_argument("a cubemap remapper needs at least one face");
+  cv::Mat stacked;
+  cv::vconcat(maps, stacked);
+  warp_ = PixelWarp::from_map(stacked, camera_size_);
+}
+
+cv::Mat CubemapRemapper::mask(CubeFace face) const {
+  const int slot = slot_[index_of(face)];
+  if (slot < 0) return cv::Mat();
+  const int side = geometry_.padded_size();
+  return warp_.mask().rowRange(slot * side, (slot + 1) * side);
+}
+
+std::optional<Eigen::Vector2d> CubemapRemapper::sampled_position(CubeFace face, int x,
+                                                                 int y) const {
+  const int slot = slot_[index_of(face)];
+  const int side = geometry_.padded_size();
+  if (slot < 0 || y < 0 || y >= side) return std::nullopt;
+  return warp_.sampled_position(x, slot * side + y);
 }
 
 void CubemapRemapper::remap(const cv::Mat& fisheye, CubemapImages& out) const {
+  warp_.apply(fisheye, out.stacked);
+  const int side = geometry_.padded_size();
   for (CubeFace face : kAllCubeFaces) {
-    if (renders(face)) {
-      warps_[index_of(face)].apply(fisheye, out.faces[index_of(face)]);
+    const int slot = slot_[index_of(face)];
+    if (slot >= 0) {
+      out.faces[index_of(face)] = out.stacked.rowRange(slot * side, (slot + 1) * side);
     } else {
       out.faces[index_of(face)].release();
     }

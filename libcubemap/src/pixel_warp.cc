@@ -4,6 +4,9 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+#include "pixel_warp_kernels.h"
 
 namespace cubemap {
 namespace {
@@ -17,10 +20,11 @@ PixelWarp PixelWarp::from_map(const cv::Mat& positions, cv::Size source_size) {
   if (positions.type() != CV_32FC2) {
     throw std::invalid_argument("PixelWarp::from_map needs a CV_32FC2 map");
   }
-  if (source_size.width < 2 || source_size.height < 2 || source_size.width > 65535 ||
-      source_size.height > 65535) {
-    throw std::invalid_argument("PixelWarp: source size must lie in [2, 65535]");
+  if (source_size.width < 2 || source_size.height < 2 ||
+      static_cast<double>(source_size.width) * source_size.height * 3 > 2e9) {
+    throw std::invalid_argument("PixelWarp: the source image is too small or too large");
   }
+  const long width = source_size.width, height = source_size.height;
   PixelWarp warp;
   warp.source_size_ = source_size;
   warp.mask_ = cv::Mat::zeros(positions.size(), CV_8UC1);
@@ -32,27 +36,28 @@ PixelWarp PixelWarp::from_map(const cv::Mat& positions, cv::Size source_size) {
     bool in_run = false;
     for (int x = 0; x < positions.cols; ++x) {
       const float u = row[x][0], v = row[x][1];
+      long fu = 0, fv = 0, x0 = 0, y0 = 0;
       bool valid = std::isfinite(u) && std::isfinite(v) && u >= 0.0f && v >= 0.0f;
-      Sample sample{};
       if (valid) {
-        const long fu = std::lround(u * kFractionScale);
-        const long fv = std::lround(v * kFractionScale);
-        const long x0 = fu >> kFractionBits, y0 = fv >> kFractionBits;
-        valid = x0 + 1 < source_size.width && y0 + 1 < source_size.height;
-        sample = Sample{static_cast<uint16_t>(x0), static_cast<uint16_t>(y0),
-                        static_cast<uint8_t>(fu & 0xff), static_cast<uint8_t>(fv & 0xff)};
+        fu = std::lround(u * kFractionScale);
+        fv = std::lround(v * kFractionScale);
+        x0 = fu >> kFractionBits;
+        y0 = fv >> kFractionBits;
+        valid = x0 + 1 < width && y0 + 1 < height;
       }
-      if (valid) {
-        if (!in_run) {
-          warp.runs_.push_back(Run{y, x, x, static_cast<uint32_t>(warp.samples_.size())});
-          in_run = true;
-        }
-        warp.runs_.back().x_end = x + 1;
-        warp.samples_.push_back(sample);
-        mask_row[x] = 255;
-      } else {
+      if (!valid) {
         in_run = false;
+        continue;
       }
+      if (!in_run) {
+        warp.runs_.push_back(Run{y, x, x, static_cast<uint32_t>(warp.source_index_.size())});
+        in_run = true;
+      }
+      warp.runs_.back().x_end = x + 1;
+      warp.source_index_.push_back(static_cast<uint32_t>(y0 * width + x0));
+      warp.fraction_x_.push_back(static_cast<uint8_t>(fu & 0xff));
+      warp.fraction_y_.push_back(static_cast<uint8_t>(fv & 0xff));
+      mask_row[x] = 255;
     }
   }
   warp.row_first_run_[positions.rows] = static_cast<uint32_t>(warp.runs_.size());
@@ -64,8 +69,10 @@ std::optional<Eigen::Vector2d> PixelWarp::sampled_position(int x, int y) const {
   for (uint32_t r = row_first_run_[y]; r < row_first_run_[y + 1]; ++r) {
     const Run& run = runs_[r];
     if (x >= run.x_begin && x < run.x_end) {
-      const Sample& s = samples_[run.first_sample + (x - run.x_begin)];
-      return Eigen::Vector2d(s.x + s.fx / 256.0, s.y + s.fy / 256.0);
+      const size_t k = run.first_sample + (x - run.x_begin);
+      const uint32_t index = source_index_[k];
+      return Eigen::Vector2d(index % source_size_.width + fraction_x_[k] / 256.0,
+                             index / source_size_.width + fraction_y_[k] / 256.0);
     }
   }
   return std::nullopt;
@@ -74,31 +81,42 @@ std::optional<Eigen::Vector2d> PixelWarp::sampled_position(int x, int y) const {
 template <int kChannels>
 void PixelWarp::apply_channels(const cv::Mat& source, cv::Mat& output) const {
   const uint8_t* src = source.ptr<uint8_t>();
-  const size_t step = source.step[0];
-  const size_t row_bytes = static_cast<size_t>(width()) * kChannels;
+  const size_t step = static_cast<size_t>(source_size_.width) * kChannels;
   for (int y = 0; y < height(); ++y) {
     uint8_t* out = output.ptr<uint8_t>(y);
-    int written_to = 0;  // pixels [0, written_to) of this row are done
+    int done = 0;
     for (uint32_t r = row_first_run_[y]; r < row_first_run_[y + 1]; ++r) {
       const Run& run = runs_[r];
-      std::memset(out + written_to * kChannels, 0, (run.x_begin - written_to) * kChannels);
-      const Sample* sample = samples_.data() + run.first_sample;
-      uint8_t* dst = out + run.x_begin * kChannels;
-      for (int x = run.x_begin; x < run.x_end; ++x, ++sample, dst += kChannels) {
-        const uint8_t* p = src + sample->y * step + sample->x * kChannels;
-        const int fx = sample->fx, fy = sample->fy;
-        for (int c = 0; c < kChannels; ++c) {
-          const int p00 = p[c], p01 = p[c + kChannels];
-          const int p10 = p[c + step], p11 = p[c + step + kChannels];
-          const int top = (p00 << kFractionBits) + (p01 - p00) * fx;
-          const int bottom = (p10 << kFractionBits) + (p11 - p10) * fx;
-          dst[c] = static_cast<uint8_t>(
-              ((top << kFractionBits) + (bottom - top) * fy + (1 << 15)) >> 16);
-        }
-      }
-      written_to = run.x_end;
+      std::memset(out + done * kChannels, 0, (run.x_begin - done) * kChannels);
+      const size_t k = run.first_sample;
+      detail::bilinear_scalar<kChannels>(src, step, source_index_.data() + k,
+                                         fraction_x_.data() + k, fraction_y_.data() + k,
+                                         run.x_end - run.x_begin, out + run.x_begin * kChannels);
+      done = run.x_end;
     }
-    std::memset(out + written_to * kChannels, 0, row_bytes - written_to * kChannels);
+    std::memset(out + done * kChannels, 0, (width() - done) * kChannels);
+  }
+}
+
+void PixelWarp::apply_gray_paired_rows(const cv::Mat& source, cv::Mat& output) const {
+  // Rows y and y + 1 interleaved once per frame: one 32-bit read then holds all four
+  // neighbours of a sample. Reused across calls of this thread.
+  thread_local std::vector<uint16_t> paired;
+  detail::interleave_row_pairs(source.ptr<uint8_t>(), source_size_.width, source_size_.height,
+                               paired);
+  const detail::PairedRowsKernel kernel = detail::best_paired_rows_kernel();
+  for (int y = 0; y < height(); ++y) {
+    uint8_t* out = output.ptr<uint8_t>(y);
+    int done = 0;
+    for (uint32_t r = row_first_run_[y]; r < row_first_run_[y + 1]; ++r) {
+      const Run& run = runs_[r];
+      std::memset(out + done, 0, run.x_begin - done);
+      const size_t k = run.first_sample;
+      kernel(paired.data(), source_index_.data() + k, fraction_x_.data() + k,
+             fraction_y_.data() + k, run.x_end - run.x_begin, out + run.x_begin);
+      done = run.x_end;
+    }
+    std::memset(out + done, 0, width() - done);
   }
 }
 
@@ -112,11 +130,14 @@ void PixelWarp::apply(const cv::Mat& source, cv::Mat& output) const {
   if (source.type() != CV_8UC1 && source.type() != CV_8UC3) {
     throw std::invalid_argument("image must be 8-bit gray or 8-bit 3-channel colour");
   }
+  // The lookup holds pixel indices of a continuous image.
+  const cv::Mat continuous = source.isContinuous() ? source : source.clone();
+  if (output.data == continuous.data) throw std::invalid_argument("PixelWarp: output aliases input");
   output.create(mask_.size(), source.type());
   if (source.type() == CV_8UC1) {
-    apply_channels<1>(source, output);
+    apply_gray_paired_rows(continuous, output);
   } else {
-    apply_channels<3>(source, output);
+    apply_channels<3>(continuous, output);
   }
 }
 

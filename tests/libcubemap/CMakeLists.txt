@@ -1,1 +1,5 @@
-
+cubemap_add_test(libcubemap/ocam_model ocam_model_test.cc)
+cubemap_add_test(libcubemap/ocam_io ocam_io_test.cc)
+cubemap_add_test(libcubemap/cube_face cube_face_test.cc)
+cubemap_add_test(libcubemap/cubemap_remapper cubemap_remapper_test.cc)
+cubemap_add_test(libcubemap/ladybug_corners ladybug_corners_test.cc)

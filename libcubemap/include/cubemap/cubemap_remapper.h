@@ -17,8 +17,10 @@ cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& 
                                  ProjectionMethod method = ProjectionMethod::kInversePolynomial);
 
 /// The faces of one fisheye frame. faces[index_of(face)] is the (W + 2m)^2 image of a face
-/// the remapper renders, empty for the others.
+/// the remapper renders, empty for the others; the rendered faces are views into one
+/// buffer, `stacked`, one below the other in the order of CubemapRemapper::faces().
 struct CubemapImages {
+  cv::Mat stacked;
   std::array<cv::Mat, kNumCubeFaces> faces;
 };
 
@@ -33,16 +35,22 @@ class CubemapRemapper {
 
   const CubeGeometry& geometry() const { return geometry_; }
   const std::vector<CubeFace>& faces() const { return faces_; }
-  bool renders(CubeFace face) const { return !warps_[index_of(face)].mask().empty(); }
+  bool renders(CubeFace face) const { return slot_[index_of(face)] >= 0; }
   cv::Size camera_size() const { return camera_size_; }
 
   /// Samples every rendered face of `fisheye` (CV_8UC1 or CV_8UC3, the camera's size) with
-  /// bilinear interpolation. Throws std::invalid_argument for a wrong size or type.
+  /// bilinear interpolation; `out` keeps its buffer across calls. Throws
+  /// std::invalid_argument for a wrong size or type.
   void remap(const cv::Mat& fisheye, CubemapImages& out) const;
 
-  /// Validity mask of a rendered face's (W + 2m)^2 image (255: the ray is seen by the camera).
-  const cv::Mat& mask(CubeFace face) const { return warps_[index_of(face)].mask(); }
-  const PixelWarp& warp(CubeFace face) const { return warps_[index_of(face)]; }
+  /// Validity mask of a rendered face's (W + 2m)^2 image (255: the ray is seen by the
+  /// camera); a view into the remapper's own mask, empty for faces not rendered.
+  cv::Mat mask(CubeFace face) const;
+  /// Fisheye position that face pixel (x, y) of the (W + 2m)^2 image samples; empty where
+  /// the pixel is masked.
+  std::optional<Eigen::Vector2d> sampled_position(CubeFace face, int x, int y) const;
+  /// The lookup of all rendered faces, stacked as in CubemapImages::stacked.
+  const PixelWarp& warp() const { return warp_; }
 
   /// The unfolded cross (4W x 3W): top above front; left, front, right, back in a row; bottom
   /// below. Faces appear without their margins; faces not rendered are black.
@@ -59,7 +67,8 @@ class CubemapRemapper {
   CubeGeometry geometry_;
   std::vector<CubeFace> faces_;
   cv::Size camera_size_;
-  std::array<PixelWarp, kNumCubeFaces> warps_;
+  std::array<int, kNumCubeFaces> slot_;  ///< position in the stack, -1: not rendered
+  PixelWarp warp_;
 };
 
 /// A single virtual pinhole rectification of the fisheye (the paper's ORB-Rect baseline:

@@ -32,15 +32,10 @@ class PixelWarp {
   int width() const { return mask_.cols; }
   int height() const { return mask_.rows; }
   cv::Size source_size() const { return source_size_; }
-  size_t valid_pixel_count() const { return samples_.size(); }
+  size_t valid_pixel_count() const { return source_index_.size(); }
 
  private:
-  struct Sample {
-    uint16_t x;   ///< integer part of the source column
-    uint16_t y;   ///< integer part of the source row
-    uint8_t fx;   ///< fractional column, 1/256
-    uint8_t fy;   ///< fractional row, 1/256
-  };
+  /// Output pixels [x_begin, x_end) of row y, whose samples start at first_sample.
   struct Run {
     int y;
     int x_begin;
@@ -49,10 +44,15 @@ class PixelWarp {
   };
   template <int kChannels>
   void apply_channels(const cv::Mat& source, cv::Mat& output) const;
+  void apply_gray_paired_rows(const cv::Mat& source, cv::Mat& output) const;
 
   cv::Size source_size_;
   cv::Mat mask_;
-  std::vector<Sample> samples_;
+  // Per valid output pixel, in run order: the source pixel index y0 * width + x0 of the
+  // top-left neighbour and the fractional position in 1/256 pixel.
+  std::vector<uint32_t> source_index_;
+  std::vector<uint8_t> fraction_x_;
+  std::vector<uint8_t> fraction_y_;
   std::vector<Run> runs_;
   std::vector<uint32_t> row_first_run_;  ///< runs of row y: [row_first_run_[y], [y+1])
 };

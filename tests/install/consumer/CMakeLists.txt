@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.16)
+project(cubemap_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(cubemap 0.1 CONFIG REQUIRED)
+add_executable(consumer main.cc)
+target_link_libraries(consumer PRIVATE cubemap::cubemap)
