@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Installs the dependencies, builds, and runs the whole test suite with ctest.
+# Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install_deps.sh
+jobs="$(nproc)"
+cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo
+cmake --build build-test -j"$jobs"
+ctest --test-dir build-test --output-on-failure -j"$jobs"
