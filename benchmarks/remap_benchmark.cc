@@ -113,7 +113,8 @@ void BM_OpenCvRemapFixedPointMaps(benchmark::State& state) {
 }
 
 // Args: {camera: 0 = 754x480, 1 = 1280x720; channels}.
-#define CUBEMAP_REMAP_ARGS ->Args({0, 1})->Args({1, 1})->Args({0, 3})->Args({1, 3})->Unit(benchmark::kMillisecond)
+#define CUBEMAP_REMAP_ARGS \
+  ->Args({0, 1})->Args({1, 1})->Args({0, 3})->Args({1, 3})->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_CubemapRemapper) CUBEMAP_REMAP_ARGS;
 BENCHMARK(BM_OpenCvRemapFloatMaps) CUBEMAP_REMAP_ARGS;
 BENCHMARK(BM_OpenCvRemapFixedPointMaps) CUBEMAP_REMAP_ARGS;

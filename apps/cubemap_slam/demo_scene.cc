@@ -30,7 +30,7 @@ Eigen::Vector3d shade(const Eigen::Vector3d& ray) {
   const double u = hit(u_axis) / kCheckerSize, v = hit(v_axis) / kCheckerSize;
   const bool dark = (static_cast<long>(std::floor(u)) + static_cast<long>(std::floor(v))) % 2 != 0;
   static const std::array<Eigen::Vector3d, 6> kTints = {
-      Eigen::Vector3d(60, 90, 200), Eigen::Vector3d(200, 120, 60),  Eigen::Vector3d(80, 180, 90),
+      Eigen::Vector3d(60, 90, 200),  Eigen::Vector3d(200, 120, 60), Eigen::Vector3d(80, 180, 90),
       Eigen::Vector3d(180, 80, 170), Eigen::Vector3d(90, 200, 220), Eigen::Vector3d(200, 200, 200)};
   Eigen::Vector3d colour = kTints[2 * axis + side] * (dark ? 0.35 : 1.0);
   // A disc per wall, to break the grid's symmetry.
@@ -54,9 +54,9 @@ cv::Mat render_demo_fisheye(const cubemap::OcamModel& camera) {
           }
         }
         const Eigen::Vector3d c = 0.25 * sum;
-        image.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(c(0)),
-                                              cv::saturate_cast<uchar>(c(1)),
-                                              cv::saturate_cast<uchar>(c(2)));
+        image.at<cv::Vec3b>(y, x) =
+            cv::Vec3b(cv::saturate_cast<uchar>(c(0)), cv::saturate_cast<uchar>(c(1)),
+                      cv::saturate_cast<uchar>(c(2)));
       }
     }
   });

@@ -13,8 +13,8 @@ namespace fs = std::filesystem;
 namespace {
 
 bool has_image_extension(const fs::path& path) {
-  static const std::set<std::string> kExtensions = {".png", ".jpg", ".jpeg", ".bmp",
-                                                    ".tif", ".tiff", ".pgm", ".ppm"};
+  static const std::set<std::string> kExtensions = {".png", ".jpg",  ".jpeg", ".bmp",
+                                                    ".tif", ".tiff", ".pgm",  ".ppm"};
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   return kExtensions.count(ext) > 0;
@@ -72,7 +72,8 @@ void write_image_atomically(const fs::path& path, const cv::Mat& image) {
   const fs::path temporary = path.string() + ".partial";
   {
     std::ofstream out(temporary, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
     if (!out) {
       std::error_code ignored;
       fs::remove(temporary, ignored);

@@ -50,14 +50,12 @@ void write_outputs(const cubemap::CubemapRemapper& remapper, const cv::Mat& fish
   cubemap::CubemapImages images;
   remapper.remap(fisheye, images);
   for (cubemap::CubeFace face : remapper.faces()) {
-    write_image_atomically(
-        out / (stem + "_" + std::string(cubemap::face_name(face)) + ".png"),
-        images.faces[cubemap::index_of(face)]);
+    write_image_atomically(out / (stem + "_" + std::string(cubemap::face_name(face)) + ".png"),
+                           images.faces[cubemap::index_of(face)]);
   }
 }
 
-void write_masks(const cubemap::CubemapRemapper& remapper, const fs::path& out,
-                 bool cross_layout) {
+void write_masks(const cubemap::CubemapRemapper& remapper, const fs::path& out, bool cross_layout) {
   if (cross_layout) {
     write_image_atomically(out / "mask_cross.png", remapper.cross_mask());
     return;

@@ -9,8 +9,8 @@ namespace {
 
 constexpr double kQuarterPi = 0.7853981633974483;
 
-Eigen::Matrix3d rows(double a, double b, double c, double d, double e, double f, double g,
-                     double h, double i) {
+Eigen::Matrix3d rows(double a, double b, double c, double d, double e, double f, double g, double h,
+                     double i) {
   Eigen::Matrix3d m;
   m << a, b, c, d, e, f, g, h, i;
   return m;
@@ -34,12 +34,12 @@ std::optional<CubeFace> face_from_name(std::string_view name) {
 const Eigen::Matrix3d& face_from_cam(CubeFace face) {
   // Rows are the face's x, y, z axes written in the camera frame.
   static const std::array<Eigen::Matrix3d, 6> kRotations = {
-      Eigen::Matrix3d::Identity(),           // front: axis +z
-      rows(0, 0, -1, 0, 1, 0, 1, 0, 0),      // right: axis +x, its right is -z
-      rows(0, 0, 1, 0, 1, 0, -1, 0, 0),      // left: axis -x, its right is +z
-      rows(1, 0, 0, 0, 0, 1, 0, -1, 0),      // top: axis -y, its down is +z
-      rows(1, 0, 0, 0, 0, -1, 0, 1, 0),      // bottom: axis +y, its down is -z
-      rows(-1, 0, 0, 0, 1, 0, 0, 0, -1)};    // back: axis -z, its right is -x
+      Eigen::Matrix3d::Identity(),         // front: axis +z
+      rows(0, 0, -1, 0, 1, 0, 1, 0, 0),    // right: axis +x, its right is -z
+      rows(0, 0, 1, 0, 1, 0, -1, 0, 0),    // left: axis -x, its right is +z
+      rows(1, 0, 0, 0, 0, 1, 0, -1, 0),    // top: axis -y, its down is +z
+      rows(1, 0, 0, 0, 0, -1, 0, 1, 0),    // bottom: axis +y, its down is -z
+      rows(-1, 0, 0, 0, 1, 0, 0, 0, -1)};  // back: axis -z, its right is -x
   return kRotations[index_of(face)];
 }
 
@@ -53,8 +53,8 @@ CubeFace face_of_bearing(const Eigen::Vector3d& b) {
 std::vector<CubeFace> faces_for_field_of_view(double max_angle) {
   std::vector<CubeFace> faces = {CubeFace::kFront};
   if (max_angle > kQuarterPi) {
-    faces.insert(faces.end(), {CubeFace::kRight, CubeFace::kLeft, CubeFace::kTop,
-                               CubeFace::kBottom});
+    faces.insert(faces.end(),
+                 {CubeFace::kRight, CubeFace::kLeft, CubeFace::kTop, CubeFace::kBottom});
   }
   if (max_angle > 3.0 * kQuarterPi) faces.push_back(CubeFace::kBack);
   return faces;
@@ -76,7 +76,8 @@ VirtualPinhole VirtualPinhole::centered(double fov_degrees, double focal) {
 
 CubeGeometry::CubeGeometry(int face_size, int margin) : face_size_(face_size), margin_(margin) {
   if (face_size <= 0) {
-    throw std::invalid_argument("cube face size must be positive, got " + std::to_string(face_size));
+    throw std::invalid_argument("cube face size must be positive, got " +
+                                std::to_string(face_size));
   }
   if (margin < 0 || margin > face_size / 2) {
     throw std::invalid_argument("cube face margin must lie in [0, face size / 2], got " +

@@ -26,6 +26,19 @@ cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& 
   return positions;
 }
 
+cv::Mat fisheye_valid_mask(const OcamModel& camera) {
+  cv::Mat mask(camera.height(), camera.width(), CV_8UC1);
+  cv::parallel_for_(cv::Range(0, mask.rows), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      uint8_t* row = mask.ptr<uint8_t>(v);
+      for (int u = 0; u < mask.cols; ++u) {
+        row[u] = camera.is_valid_pixel(Eigen::Vector2d(u, v)) ? 255 : 0;
+      }
+    }
+  });
+  return mask;
+}
+
 CubemapRemapper::CubemapRemapper(const OcamModel& camera, int face_size, int margin)
     : CubemapRemapper(camera, CubeGeometry(face_size, margin),
                       faces_for_field_of_view(camera.max_angle())) {}
@@ -77,12 +90,18 @@ void CubemapRemapper::remap(const cv::Mat& fisheye, CubemapImages& out) const {
 
 cv::Point CubemapRemapper::cross_origin(CubeFace face, int w) {
   switch (face) {
-    case CubeFace::kTop: return {w, 0};
-    case CubeFace::kLeft: return {0, w};
-    case CubeFace::kFront: return {w, w};
-    case CubeFace::kRight: return {2 * w, w};
-    case CubeFace::kBack: return {3 * w, w};
-    case CubeFace::kBottom: return {w, 2 * w};
+    case CubeFace::kTop:
+      return {w, 0};
+    case CubeFace::kLeft:
+      return {0, w};
+    case CubeFace::kFront:
+      return {w, w};
+    case CubeFace::kRight:
+      return {2 * w, w};
+    case CubeFace::kBack:
+      return {3 * w, w};
+    case CubeFace::kBottom:
+      return {w, 2 * w};
   }
   return {0, 0};
 }
@@ -99,8 +118,8 @@ void place_faces(const std::array<cv::Mat, kNumCubeFaces>& faces, const CubeGeom
     const cv::Mat& image = faces[index_of(face)];
     if (image.empty()) continue;
     if (image.type() != type) throw std::invalid_argument("cube faces of mixed image types");
-    image(cv::Rect(m, m, w, w)).copyTo(cross(cv::Rect(CubemapRemapper::cross_origin(face, w),
-                                                      cv::Size(w, w))));
+    image(cv::Rect(m, m, w, w))
+        .copyTo(cross(cv::Rect(CubemapRemapper::cross_origin(face, w), cv::Size(w, w))));
   }
 }
 

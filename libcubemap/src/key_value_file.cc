@@ -99,8 +99,7 @@ std::optional<int> KeyValueFile::find_int(const std::string& key) const {
   errno = 0;
   char* end = nullptr;
   const long value = std::strtol(text->c_str(), &end, 10);
-  if (text->empty() || *end != '\0' || errno == ERANGE || value < INT32_MIN ||
-      value > INT32_MAX) {
+  if (text->empty() || *end != '\0' || errno == ERANGE || value < INT32_MIN || value > INT32_MAX) {
     fail(key, "expected an integer, got '" + *text + "'");
   }
   return static_cast<int>(value);

@@ -52,8 +52,7 @@ class TxtParser {
     char* end = nullptr;
     const double value = std::strtod(text.c_str(), &end);
     if (*end != '\0' || errno == ERANGE || !std::isfinite(value)) {
-      throw FileFormatError(name_, data.line,
-                            what + ": '" + text + "' is not a number");
+      throw FileFormatError(name_, data.line, what + ": '" + text + "' is not a number");
     }
     return value;
   }
@@ -62,8 +61,9 @@ class TxtParser {
     const DataLine& data = section(index, what);
     const double count = number(data, 0, what + " count");
     if (count < 0 || count != std::floor(count) || count > 64) {
-      throw FileFormatError(name_, data.line,
-                            what + ": the count '" + data.tokens[0] + "' is not a valid number of coefficients");
+      throw FileFormatError(
+          name_, data.line,
+          what + ": the count '" + data.tokens[0] + "' is not a valid number of coefficients");
     }
     const size_t n = static_cast<size_t>(count);
     if (data.tokens.size() - 1 != n) {
@@ -161,7 +161,8 @@ OcamParams parse_cubemapslam_yaml(const std::string& text, const std::string& na
         throw FileFormatError(name, file.line_of(count_key),
                               "key '" + count_key + "': must not be negative");
       }
-      for (int i = 0; i < *count; ++i) coeffs.push_back(file.get_double(prefix + std::to_string(i)));
+      for (int i = 0; i < *count; ++i)
+        coeffs.push_back(file.get_double(prefix + std::to_string(i)));
     } else {
       for (int i = 0; file.has(prefix + std::to_string(i)); ++i) {
         coeffs.push_back(file.get_double(prefix + std::to_string(i)));
@@ -180,7 +181,8 @@ OcamParams parse_cubemapslam_yaml(const std::string& text, const std::string& na
   const double d = file.get_double("Camera.d");
   const double e = file.get_double("Camera.e");
   if (std::abs(c - d * e) < kDegenerateAffine) {
-    throw FileFormatError(name, file.line_of("Camera.c"), "degenerate affine parameters: c - d*e is about 0");
+    throw FileFormatError(name, file.line_of("Camera.c"),
+                          "degenerate affine parameters: c - d*e is about 0");
   }
   params.width = width;
   params.height = height;

@@ -61,7 +61,8 @@ void OcamModel::derive_max_angle() {
   double extent = 0.0;
   for (double u : {0.0, params_.width - 1.0}) {
     for (double v : {0.0, params_.height - 1.0}) {
-      extent = std::max(extent, (affine_inverse_ * (Eigen::Vector2d(u, v) - params_.center)).norm());
+      extent =
+          std::max(extent, (affine_inverse_ * (Eigen::Vector2d(u, v) - params_.center)).norm());
     }
   }
   // The calibration is usable while the angle grows with the radius.
@@ -74,11 +75,13 @@ void OcamModel::derive_max_angle() {
     rho += kRadiusScanStepPx;
     angle = next;
   }
+  monotonic_radius_ = rho;
   const double monotonic_radius = rho;
   const double monotonic_angle = angle;
   if (monotonic_radius <= 0.0) {
-    throw std::invalid_argument("the unprojection polynomial does not map radius to angle "
-                                "monotonically near the centre");
+    throw std::invalid_argument(
+        "the unprojection polynomial does not map radius to angle "
+        "monotonically near the centre");
   }
   if (params_.max_angle == 0.0) {
     params_.max_angle = angle_at_radius(std::min(extent, monotonic_radius));
@@ -112,13 +115,14 @@ double OcamModel::exact_rho_scalar(double alpha) const {
     if (!(std::abs(df) > 1e-15)) break;
     const double step = f / df;
     rho -= step;
-    if (!(rho >= 0.0 && rho <= 2.0 * max_radius_ + 1.0)) break;
+    // The root that belongs to the ray lies where the angle grows with the radius.
+    if (!(rho >= 0.0 && rho <= monotonic_radius_)) break;
     if (std::abs(step) < 1e-12 * std::max(1.0, rho)) return rho;
   }
-  // Newton did not converge: bisection on the angle over [0, edge of the field of view].
+  // Newton did not converge: bisection on the angle over the monotonic segment.
   const double target = kHalfPi - alpha;
   double lo = 0.0;
-  double hi = max_radius_;
+  double hi = monotonic_radius_;
   if (target >= angle_at_radius(hi)) return hi;
   for (int i = 0; i < 200; ++i) {
     const double mid = 0.5 * (lo + hi);

@@ -132,7 +132,8 @@ void PixelWarp::apply(const cv::Mat& source, cv::Mat& output) const {
   }
   // The lookup holds pixel indices of a continuous image.
   const cv::Mat continuous = source.isContinuous() ? source : source.clone();
-  if (output.data == continuous.data) throw std::invalid_argument("PixelWarp: output aliases input");
+  if (output.data == continuous.data)
+    throw std::invalid_argument("PixelWarp: output aliases input");
   output.create(mask_.size(), source.type());
   if (source.type() == CV_8UC1) {
     apply_gray_paired_rows(continuous, output);

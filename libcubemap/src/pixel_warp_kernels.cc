@@ -31,7 +31,7 @@ void bilinear_paired_scalar(const uint16_t* paired, const uint32_t* index, const
 // Eight 32-bit reads assembled into a vector in registers. On the AMD EPYC cores measured
 // here, plain loads are 3.5x faster than vpgatherdd (see docs/benchmarks.md).
 __attribute__((target("avx2"))) inline __m256i load_quads(const uint16_t* paired,
-                                                           const uint32_t* index) {
+                                                          const uint32_t* index) {
   uint32_t q[8];
   for (int i = 0; i < 8; ++i) std::memcpy(&q[i], paired + index[i], 4);
   return _mm256_setr_epi32(static_cast<int>(q[0]), static_cast<int>(q[1]), static_cast<int>(q[2]),
@@ -41,9 +41,9 @@ __attribute__((target("avx2"))) inline __m256i load_quads(const uint16_t* paired
 
 // Eight output pixels per step.
 __attribute__((target("avx2"))) void bilinear_paired_avx2(const uint16_t* paired,
-                                                           const uint32_t* index,
-                                                           const uint8_t* fx, const uint8_t* fy,
-                                                           int count, uint8_t* out) {
+                                                          const uint32_t* index, const uint8_t* fx,
+                                                          const uint8_t* fy, int count,
+                                                          uint8_t* out) {
   const __m256i low_byte = _mm256_set1_epi32(0xff);
   const __m256i half = _mm256_set1_epi32(1 << 15);
   int k = 0;

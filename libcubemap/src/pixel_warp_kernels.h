@@ -29,7 +29,8 @@ void bilinear_scalar(const uint8_t* src, size_t step, const uint32_t* index, con
 /// Writes a gray width x height image as (height - 1) x width words: word y * width + x holds
 /// pixel (x, y) in its low byte and pixel (x, y + 1) in its high byte. Two extra words at the
 /// end keep a 32-bit read at the last sample inside the buffer.
-void interleave_row_pairs(const uint8_t* gray, int width, int height, std::vector<uint16_t>& paired);
+void interleave_row_pairs(const uint8_t* gray, int width, int height,
+                          std::vector<uint16_t>& paired);
 
 /// bilinear_scalar<1> on row-paired words: the 32-bit read at word index[k] holds p00, p10,
 /// p01, p11 in its bytes.

@@ -4,6 +4,8 @@
 
 namespace cubemap_slam {
 
-std::string system_info() { return std::string("cubemap_slam on libcubemap ") + cubemap::version(); }
+std::string system_info() {
+  return std::string("cubemap_slam on libcubemap ") + cubemap::version();
+}
 
 }  // namespace cubemap_slam

@@ -10,8 +10,8 @@ namespace {
 
 TEST(CubeFace, RotationsAreProperAndPointAlongTheirAxes) {
   const std::array<Eigen::Vector3d, 6> axes = {
-      Eigen::Vector3d(0, 0, 1),  Eigen::Vector3d(1, 0, 0),  Eigen::Vector3d(-1, 0, 0),
-      Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1, 0),  Eigen::Vector3d(0, 0, -1)};
+      Eigen::Vector3d(0, 0, 1),  Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0),
+      Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, -1)};
   for (CubeFace face : kAllCubeFaces) {
     const Eigen::Matrix3d& r = face_from_cam(face);
     EXPECT_LT((r * r.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-15);
@@ -51,7 +51,8 @@ TEST(CubeGeometry, BearingFaceRoundTrip) {
   std::mt19937 rng(7);
   std::normal_distribution<double> normal;
   for (int i = 0; i < 2000; ++i) {
-    const Eigen::Vector3d bearing = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d bearing =
+        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
     const FacePoint point = cube.to_face(bearing);
     EXPECT_GE(point.pixel.x(), 0.0);
     EXPECT_LE(point.pixel.x(), 650.0);

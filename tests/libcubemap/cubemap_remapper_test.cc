@@ -19,8 +19,8 @@ cv::Mat render_function_image(const OcamModel& camera) {
   cv::Mat image(camera.height(), camera.width(), CV_8UC1);
   for (int v = 0; v < image.rows; ++v) {
     for (int u = 0; u < image.cols; ++u) {
-      image.at<uint8_t>(v, u) = cv::saturate_cast<uint8_t>(
-          intensity_of_ray(camera.unproject(Eigen::Vector2d(u, v))));
+      image.at<uint8_t>(v, u) =
+          cv::saturate_cast<uint8_t>(intensity_of_ray(camera.unproject(Eigen::Vector2d(u, v))));
     }
   }
   return image;
@@ -54,7 +54,8 @@ TEST_F(CubemapRemapperTest, LookupSamplesTheProjectionOfEachFaceRay) {
       for (int x = 0; x < view.width; x += 3) {
         const auto sampled = remapper_.sampled_position(face, x, y);
         const auto projected = camera_.project(view.unproject(Eigen::Vector2d(x, y)));
-        EXPECT_EQ(sampled.has_value(), projected.has_value() && projected->x() < camera_.width() - 1 &&
+        EXPECT_EQ(sampled.has_value(), projected.has_value() &&
+                                           projected->x() < camera_.width() - 1 &&
                                            projected->y() < camera_.height() - 1)
             << face_name(face) << " " << x << "," << y;
         if (sampled && projected) {
@@ -127,8 +128,8 @@ TEST_F(CubemapRemapperTest, CrossLayoutPlacesFacesAndKeepsColour) {
   ASSERT_EQ(cross.rows, 600);
   EXPECT_EQ(cross.type(), CV_8UC3);
   EXPECT_EQ(cross.at<cv::Vec3b>(300, 300), cv::Vec3b(10, 100, 200));  // front centre
-  EXPECT_EQ(cross.at<cv::Vec3b>(300, 700), cv::Vec3b(0, 0, 0));        // back: not rendered
-  EXPECT_EQ(cross.at<cv::Vec3b>(50, 50), cv::Vec3b(0, 0, 0));          // outside the cross
+  EXPECT_EQ(cross.at<cv::Vec3b>(300, 700), cv::Vec3b(0, 0, 0));       // back: not rendered
+  EXPECT_EQ(cross.at<cv::Vec3b>(50, 50), cv::Vec3b(0, 0, 0));         // outside the cross
   const cv::Mat mask = remapper_.cross_mask();
   EXPECT_EQ(mask.at<uint8_t>(300, 300), 255);
   EXPECT_EQ(mask.at<uint8_t>(300, 700), 0);
@@ -142,6 +143,17 @@ TEST_F(CubemapRemapperTest, RejectsFramesOfTheWrongSizeOrType) {
   EXPECT_THROW(remapper_.remap(cv::Mat(480, 754, CV_32FC1), images), std::invalid_argument);
 }
 
+TEST(FisheyeValidMask, MarksTheLensCircleInsideTheImage) {
+  const OcamModel camera = lafida_cam0_camera();
+  const cv::Mat mask = fisheye_valid_mask(camera);
+  EXPECT_EQ(mask.at<uint8_t>(240, 392), 255);  // the centre
+  EXPECT_EQ(mask.at<uint8_t>(0, 0), 0);        // a corner: past 95 degrees
+  EXPECT_EQ(mask.at<uint8_t>(0, 392), 255);    // top middle: the circle is cut by the frame
+  // The 190-degree circle is about 2 * 300 px wide on this lens.
+  EXPECT_GT(cv::countNonZero(mask.row(243)), 560);
+  EXPECT_LT(cv::countNonZero(mask.row(243)), 680);
+}
+
 TEST(PinholeRectifier, RectifiesTheCentralHundredDegrees) {
   const OcamModel camera = lafida_cam0_camera();
   const PinholeRectifier rectifier(camera, VirtualPinhole::centered(100.0, 325.0));
@@ -153,8 +165,9 @@ TEST(PinholeRectifier, RectifiesTheCentralHundredDegrees) {
   for (int y = 0; y < rectified.rows; y += 5) {
     for (int x = 0; x < rectified.cols; x += 5) {
       if (!rectifier.mask().at<uint8_t>(y, x)) continue;
-      worst = std::max(worst, std::abs(rectified.at<uint8_t>(y, x) -
-                                       intensity_of_ray(rectifier.view().unproject(Eigen::Vector2d(x, y)))));
+      worst = std::max(
+          worst, std::abs(rectified.at<uint8_t>(y, x) -
+                          intensity_of_ray(rectifier.view().unproject(Eigen::Vector2d(x, y)))));
     }
   }
   EXPECT_LT(worst, 1.6);

@@ -55,21 +55,22 @@ TEST(OcamCalibTxt, ConvertsFramesOnce) {
   const OcamParams p = parse_ocam_calib_txt(in, "calib_results.txt");
   EXPECT_EQ(p.width, 754);
   EXPECT_EQ(p.height, 480);
-  EXPECT_DOUBLE_EQ(p.center.x(), 392.21);  // column
-  EXPECT_DOUBLE_EQ(p.center.y(), 243.49);  // row
+  EXPECT_DOUBLE_EQ(p.center.x(), 392.21);        // column
+  EXPECT_DOUBLE_EQ(p.center.y(), 243.49);        // row
   EXPECT_DOUBLE_EQ(p.unproject_poly[0], 209.2);  // z forward is -pol
   EXPECT_DOUBLE_EQ(p.project_poly[1], -149.9);   // invpol in -theta
   EXPECT_DOUBLE_EQ(p.project_poly[2], -10.4);
   EXPECT_DOUBLE_EQ(p.affine(0, 0), 1.0);
-  EXPECT_DOUBLE_EQ(p.affine(0, 1), 0.0039);    // e
-  EXPECT_DOUBLE_EQ(p.affine(1, 0), -0.0035);   // d
-  EXPECT_DOUBLE_EQ(p.affine(1, 1), 0.9996);    // c
+  EXPECT_DOUBLE_EQ(p.affine(0, 1), 0.0039);   // e
+  EXPECT_DOUBLE_EQ(p.affine(1, 0), -0.0035);  // d
+  EXPECT_DOUBLE_EQ(p.affine(1, 1), 0.9996);   // c
 }
 
 TEST(OcamCalibTxt, MalformedFilesNameFileLineAndProblem) {
   EXPECT_EQ(parse_error(kGoodTxt), "");
-  EXPECT_EQ(parse_error(replace_line(kGoodTxt, "480 754\n", "")),
-            "calib_results.txt:18: missing section 'image size (height width)' (the file ends here)");
+  EXPECT_EQ(
+      parse_error(replace_line(kGoodTxt, "480 754\n", "")),
+      "calib_results.txt:18: missing section 'image size (height width)' (the file ends here)");
   EXPECT_EQ(parse_error(replace_line(kGoodTxt, "3 293.6 149.9 -10.4", "4 293.6 149.9 -10.4")),
             "calib_results.txt:7: inverse polynomial (invpol): expected 4 coefficients after the "
             "count, found 3");
@@ -171,12 +172,14 @@ TEST(CubemapSlamYaml, BadValuesNameTheKeyAndLine) {
   };
   EXPECT_EQ(error(replace_line(good, "Camera.u0: 392", "Camera.u0: left")),
             "cam.yaml:10: key 'Camera.u0': expected a number, got 'left'");
-  EXPECT_EQ(error(replace_line(good, "Camera.v0: 243\n", "")), "cam.yaml: key 'Camera.v0': missing");
+  EXPECT_EQ(error(replace_line(good, "Camera.v0: 243\n", "")),
+            "cam.yaml: key 'Camera.v0': missing");
   EXPECT_EQ(error(replace_line(good, "Camera.Ih: 480", "Camera.Ih: -480")),
             "cam.yaml:3: image size must be positive whole numbers, got width 754 and height -480");
   EXPECT_EQ(error(replace_line(good, "Camera.fov: 190", "Camera.fov: 0")),
             "cam.yaml:12: key 'Camera.fov': must lie in (0, 360] degrees");
-  EXPECT_EQ(error(good + "Camera.u0: 1\n"), "cam.yaml:13: key 'Camera.u0' given again (first on line 10)");
+  EXPECT_EQ(error(good + "Camera.u0: 1\n"),
+            "cam.yaml:13: key 'Camera.u0' given again (first on line 10)");
 }
 
 }  // namespace

@@ -173,7 +173,8 @@ TEST(OcamModel, ScaledModelMatchesResizedPixels) {
   const OcamModel model = lafida_cam0_camera();
   const OcamModel half = model.scaled(0.5, 377, 240);
   for (const Eigen::Vector2d& pixel : {Eigen::Vector2d(100, 50), Eigen::Vector2d(400, 300)}) {
-    const Eigen::Vector2d small = 0.5 * (pixel + Eigen::Vector2d(0.5, 0.5)) - Eigen::Vector2d(0.5, 0.5);
+    const Eigen::Vector2d small =
+        0.5 * (pixel + Eigen::Vector2d(0.5, 0.5)) - Eigen::Vector2d(0.5, 0.5);
     EXPECT_LT((half.unproject(small) - model.unproject(pixel)).norm(), 1e-9);
   }
 }
@@ -202,11 +203,13 @@ TEST(OcamModel, RejectsBadParameters) {
 TEST(OcamModel, JetDerivativesMatchCentralDifferences) {
   using Jet = ceres::Jet<double, 3>;
   const OcamModel model = lafida_cam0_camera();
-  for (const Eigen::Vector3d& ray : {Eigen::Vector3d(0.3, -0.2, 1.0), Eigen::Vector3d(1.0, 0.4, -0.05),
-                                    Eigen::Vector3d(-0.7, 0.5, 0.2)}) {
+  for (const Eigen::Vector3d& ray :
+       {Eigen::Vector3d(0.3, -0.2, 1.0), Eigen::Vector3d(1.0, 0.4, -0.05),
+        Eigen::Vector3d(-0.7, 0.5, 0.2)}) {
     Eigen::Matrix<Jet, 3, 1> ray_jet;
     for (int i = 0; i < 3; ++i) ray_jet(i) = Jet(ray(i), i);
-    for (ProjectionMethod method : {ProjectionMethod::kInversePolynomial, ProjectionMethod::kExact}) {
+    for (ProjectionMethod method :
+         {ProjectionMethod::kInversePolynomial, ProjectionMethod::kExact}) {
       Eigen::Matrix<Jet, 2, 1> pixel_jet;
       ASSERT_TRUE(model.project(ray_jet, &pixel_jet, method));
       const double h = 1e-6;
@@ -215,7 +218,8 @@ TEST(OcamModel, JetDerivativesMatchCentralDifferences) {
         plus(i) += h;
         minus(i) -= h;
         const Eigen::Vector2d numeric =
-            (model.project_unchecked(plus, method) - model.project_unchecked(minus, method)) / (2 * h);
+            (model.project_unchecked(plus, method) - model.project_unchecked(minus, method)) /
+            (2 * h);
         EXPECT_NEAR(pixel_jet.x().v(i), numeric.x(), 1e-4);
         EXPECT_NEAR(pixel_jet.y().v(i), numeric.y(), 1e-4);
       }

@@ -54,7 +54,8 @@ std::vector<std::vector<BoardCorner>> read_ladybug_corners(const std::string& pa
   return images;
 }
 
-BoardPose fit_board_pose(const cubemap::OcamModel& camera, const std::vector<BoardCorner>& corners) {
+BoardPose fit_board_pose(const cubemap::OcamModel& camera,
+                         const std::vector<BoardCorner>& corners) {
   // Homography on bearings: b ~ [r1 r2 t] (X, Y, 1). Each corner gives two rows of b x (H p) = 0.
   Eigen::MatrixXd a(2 * corners.size(), 9);
   for (size_t i = 0; i < corners.size(); ++i) {
@@ -63,7 +64,8 @@ BoardPose fit_board_pose(const cubemap::OcamModel& camera, const std::vector<Boa
     a.row(2 * i) << Eigen::RowVector3d::Zero(), -b.z() * p.transpose(), b.y() * p.transpose();
     a.row(2 * i + 1) << b.z() * p.transpose(), Eigen::RowVector3d::Zero(), -b.x() * p.transpose();
   }
-  const Eigen::VectorXd h = Eigen::JacobiSVD<Eigen::MatrixXd>(a, Eigen::ComputeFullV).matrixV().col(8);
+  const Eigen::VectorXd h =
+      Eigen::JacobiSVD<Eigen::MatrixXd>(a, Eigen::ComputeFullV).matrixV().col(8);
   Eigen::Matrix3d hm;
   hm << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
   // Positive depth along the bearings.
@@ -79,12 +81,13 @@ BoardPose fit_board_pose(const cubemap::OcamModel& camera, const std::vector<Boa
   Eigen::Vector3d t = hm.col(2) * scale;
 
   double angle_axis[3];
-  ceres::RotationMatrixToAngleAxis(ceres::ColumnMajorAdapter3x3(static_cast<const double*>(r.data())), angle_axis);
+  ceres::RotationMatrixToAngleAxis(
+      ceres::ColumnMajorAdapter3x3(static_cast<const double*>(r.data())), angle_axis);
   ceres::Problem problem;
   for (const BoardCorner& corner : corners) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 3, 3>(new ReprojectionCost(camera, corner)),
-        nullptr, angle_axis, t.data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 3, 3>(
+                                 new ReprojectionCost(camera, corner)),
+                             nullptr, angle_axis, t.data());
   }
   ceres::Solver::Options options;
   options.max_num_iterations = 100;
@@ -100,7 +103,8 @@ BoardPose fit_board_pose(const cubemap::OcamModel& camera, const std::vector<Boa
   pose.translation = t;
   double sum = 0.0;
   for (const BoardCorner& corner : corners) {
-    sum += (camera.project_unchecked(pose.to_camera(corner.board_point)) - corner.pixel).squaredNorm();
+    sum +=
+        (camera.project_unchecked(pose.to_camera(corner.board_point)) - corner.pixel).squaredNorm();
   }
   pose.rms_px = std::sqrt(sum / corners.size());
   return pose;

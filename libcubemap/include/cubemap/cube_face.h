@@ -14,9 +14,9 @@ namespace cubemap {
 /// whose axis is one of the camera's (x right, y down, z forward) half axes.
 enum class CubeFace : int { kFront = 0, kRight = 1, kLeft = 2, kTop = 3, kBottom = 4, kBack = 5 };
 
-inline constexpr std::array<CubeFace, 6> kAllCubeFaces = {
-    CubeFace::kFront, CubeFace::kRight, CubeFace::kLeft,
-    CubeFace::kTop,   CubeFace::kBottom, CubeFace::kBack};
+inline constexpr std::array<CubeFace, 6> kAllCubeFaces = {CubeFace::kFront,  CubeFace::kRight,
+                                                          CubeFace::kLeft,   CubeFace::kTop,
+                                                          CubeFace::kBottom, CubeFace::kBack};
 inline constexpr int kNumCubeFaces = 6;
 
 inline int index_of(CubeFace face) { return static_cast<int>(face); }

@@ -16,6 +16,10 @@ namespace cubemap {
 cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& view,
                                  ProjectionMethod method = ProjectionMethod::kInversePolynomial);
 
+/// The camera's valid image region as a CV_8UC1 mask (255: in the image and inside the
+/// field of view), e.g. for detectors that run on the fisheye image itself.
+cv::Mat fisheye_valid_mask(const OcamModel& camera);
+
 /// The faces of one fisheye frame. faces[index_of(face)] is the (W + 2m)^2 image of a face
 /// the remapper renders, empty for the others; the rendered faces are views into one
 /// buffer, `stacked`, one below the other in the order of CubemapRemapper::faces().

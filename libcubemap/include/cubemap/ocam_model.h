@@ -23,10 +23,10 @@ namespace cubemap {
 struct OcamParams {
   int width = 0;
   int height = 0;
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();       ///< (u, v) of the optical axis
-  Eigen::Matrix2d affine = Eigen::Matrix2d::Identity();   ///< sensor (x, y) -> (du, dv)
-  std::vector<double> unproject_poly;                     ///< z(rho), increasing powers
-  std::vector<double> project_poly;                       ///< rho(alpha); empty: fit one
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();      ///< (u, v) of the optical axis
+  Eigen::Matrix2d affine = Eigen::Matrix2d::Identity();  ///< sensor (x, y) -> (du, dv)
+  std::vector<double> unproject_poly;                    ///< z(rho), increasing powers
+  std::vector<double> project_poly;                      ///< rho(alpha); empty: fit one
   double max_angle = 0.0;  ///< field-of-view half angle (rad) off the z axis; 0: derive it
 };
 
@@ -69,6 +69,12 @@ class OcamModel {
   bool in_image(const Eigen::Vector2d& pixel) const {
     return pixel.x() >= 0.0 && pixel.y() >= 0.0 && pixel.x() <= width() - 1.0 &&
            pixel.y() <= height() - 1.0;
+  }
+
+  /// True when the pixel is in the image and its ray inside the field of view: the camera's
+  /// valid image region.
+  bool is_valid_pixel(const Eigen::Vector2d& pixel) const {
+    return in_image(pixel) && in_field_of_view(unproject(pixel));
   }
 
   /// True when the ray (any length) lies inside the field-of-view cone.
@@ -125,8 +131,9 @@ class OcamModel {
     if (!(r_squared > T(0.0))) return params_.center.cast<T>();
     const T r = sqrt(r_squared);
     const T alpha = atan2(ray.z(), r);
-    const T rho = method == ProjectionMethod::kExact ? exact_rho(alpha)
-                                                     : evaluate_polynomial(params_.project_poly, alpha);
+    const T rho = method == ProjectionMethod::kExact
+                      ? exact_rho(alpha)
+                      : evaluate_polynomial(params_.project_poly, alpha);
     const Eigen::Matrix<T, 2, 1> sensor(ray.x() / r * rho, ray.y() / r * rho);
     return params_.center.cast<T>() + params_.affine.cast<T>() * sensor;
   }
@@ -164,7 +171,8 @@ class OcamModel {
   OcamParams params_;
   Eigen::Matrix2d affine_inverse_ = Eigen::Matrix2d::Identity();
   double cos_max_angle_ = -1.0;
-  double max_radius_ = 0.0;  ///< sensor radius at the edge of the field of view
+  double max_radius_ = 0.0;        ///< sensor radius at the edge of the field of view
+  double monotonic_radius_ = 0.0;  ///< radius up to which the angle grows with the radius
   bool inverse_poly_fitted_ = false;
   double inverse_poly_max_error_px_ = 0.0;
 };
