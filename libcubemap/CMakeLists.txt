@@ -1,13 +1,22 @@
 
+find_package(opengv REQUIRED)
+find_package(Ceres REQUIRED)
+
 add_library(cubemap
+  src/bearing_correspondence.cc
   src/builtin_cameras.cc
   src/cube_face.cc
   src/cubemap_remapper.cc
+  src/epipolar.cc
+  src/essential_estimation.cc
+  src/inlier_metrics.cc
   src/key_value_file.cc
   src/ocam_io.cc
   src/ocam_model.cc
   src/pixel_warp.cc
   src/pixel_warp_kernels.cc
+  src/pose_recovery.cc
+  src/triangulation.cc
   src/version.cc
 )
 add_library(cubemap::cubemap ALIAS cubemap)
@@ -18,7 +27,7 @@ target_include_directories(cubemap PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cubemap
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc)
+  PRIVATE opencv_imgproc opengv Ceres::ceres)
 cubemap_enable_warnings(cubemap)
 
 install(TARGETS cubemap EXPORT cubemapTargets

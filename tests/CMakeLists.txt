@@ -9,6 +9,7 @@ set(CUBEMAP_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
 add_library(cubemap_test_support STATIC
   test_support/board_pose.cc
   test_support/oracle.cc
+  test_support/two_view_scene.cc
   test_support/shared_data.cc)
 target_include_directories(cubemap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(cubemap_test_support PRIVATE

@@ -1,0 +1,115 @@
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace cubemap {
+
+/// Options of the generic RANSAC loop.
+struct RansacOptions {
+  uint64_t seed = 0;            ///< the same seed gives the same result
+  int max_iterations = 10000;
+  int min_iterations = 50;
+  double confidence = 0.9999;   ///< stop once an all-inlier sample was drawn this surely
+
+  void validate() const {
+    if (max_iterations < 1 || min_iterations < 0 || min_iterations > max_iterations) {
+      throw std::invalid_argument("RansacOptions: need 0 <= min_iterations <= max_iterations, max >= 1");
+    }
+    if (!(confidence > 0.0 && confidence < 1.0)) {
+      throw std::invalid_argument("RansacOptions: confidence must lie in (0, 1)");
+    }
+  }
+};
+
+/// What a RANSAC run did.
+struct RansacStats {
+  int iterations = 0;
+  size_t num_inliers = 0;
+  double inlier_ratio = 0.0;
+  double score = std::numeric_limits<double>::infinity();  ///< MSAC cost of the best model
+  double time_ms = 0.0;
+};
+
+/// Iterations needed to draw an all-inlier sample of `sample_size` with `confidence`.
+inline int ransac_iterations_needed(double inlier_ratio, size_t sample_size, double confidence) {
+  const double all_inliers = std::pow(inlier_ratio, static_cast<double>(sample_size));
+  if (all_inliers >= 1.0) return 0;
+  if (all_inliers <= 0.0) return std::numeric_limits<int>::max();
+  const double n = std::log(1.0 - confidence) / std::log(1.0 - all_inliers);
+  return n > 1e9 ? std::numeric_limits<int>::max() : static_cast<int>(std::ceil(n));
+}
+
+/// RANSAC with MSAC scoring over an estimator (PoseLib's shape):
+///   using Model;  size_t sample_size() const;  size_t num_data() const;
+///   void generate_models(const std::vector<size_t>& sample, std::vector<Model>* models) const;
+///   double score_model(const Model&, size_t* num_inliers) const;   // lower is better
+///   void refine_model(Model*) const;                                 // on its inliers
+/// Returns the stats; `best` is left untouched when no model was generated.
+template <typename Estimator>
+RansacStats ransac(const Estimator& estimator, const RansacOptions& options,
+                   typename Estimator::Model* best) {
+  options.validate();
+  const auto start = std::chrono::steady_clock::now();
+  RansacStats stats;
+  const size_t n = estimator.num_data();
+  const size_t k = estimator.sample_size();
+  auto finish = [&]() {
+    stats.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return stats;
+  };
+  if (n < k) return finish();
+
+  std::mt19937_64 rng(options.seed);
+  std::vector<size_t> indices(n);
+  for (size_t i = 0; i < n; ++i) indices[i] = i;
+  std::vector<size_t> sample(k);
+  std::vector<typename Estimator::Model> models;
+  int needed = options.max_iterations;
+  bool have_model = false;
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    if (iteration >= options.min_iterations && iteration >= needed) break;
+    // Partial Fisher-Yates: the first k entries become a uniform sample without repeats.
+    for (size_t i = 0; i < k; ++i) {
+      std::uniform_int_distribution<size_t> pick(i, n - 1);
+      std::swap(indices[i], indices[pick(rng)]);
+      sample[i] = indices[i];
+    }
+    ++stats.iterations;
+    models.clear();
+    estimator.generate_models(sample, &models);
+    for (const auto& model : models) {
+      size_t inliers = 0;
+      const double score = estimator.score_model(model, &inliers);
+      if (score < stats.score) {
+        stats.score = score;
+        stats.num_inliers = inliers;
+        *best = model;
+        have_model = true;
+        needed = ransac_iterations_needed(static_cast<double>(inliers) / n, k, options.confidence);
+      }
+    }
+  }
+  if (have_model) {
+    typename Estimator::Model refined = *best;
+    estimator.refine_model(&refined);
+    size_t inliers = 0;
+    const double score = estimator.score_model(refined, &inliers);
+    if (score <= stats.score) {
+      *best = refined;
+      stats.score = score;
+      stats.num_inliers = inliers;
+    }
+  }
+  stats.inlier_ratio = n > 0 ? static_cast<double>(stats.num_inliers) / n : 0.0;
+  return finish();
+}
+
+}  // namespace cubemap
