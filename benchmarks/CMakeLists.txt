@@ -4,8 +4,17 @@ add_executable(remap_benchmark remap_benchmark.cc)
 target_link_libraries(remap_benchmark PRIVATE cubemap::cubemap benchmark::benchmark opencv_imgproc)
 cubemap_enable_warnings(remap_benchmark)
 
+find_package(opengv REQUIRED)
+add_executable(two_view_benchmark two_view_benchmark.cc)
+target_link_libraries(two_view_benchmark PRIVATE cubemap::cubemap benchmark::benchmark opengv)
+cubemap_enable_warnings(two_view_benchmark)
+
 if(CUBEMAP_BUILD_TESTS)
   # Runs each benchmark once so that they keep working; no time is asserted.
   add_test(NAME benchmarks/remap_smoke
            COMMAND remap_benchmark --benchmark_min_time=0.001 --benchmark_repetitions=1)
+  add_test(NAME benchmarks/two_view_smoke
+           COMMAND two_view_benchmark --benchmark_min_time=0.001
+                   --benchmark_filter=BM_MetricErrors|BM_EssentialRansac/0/500/10/1|BM_OpenGv.*/500/10)
+  add_test(NAME benchmarks/two_view_report_smoke COMMAND two_view_benchmark --report 1)
 endif()

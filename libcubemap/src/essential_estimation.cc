@@ -8,6 +8,8 @@
 
 #include "cubemap/triangulation.h"
 
+#include <limits>
+
 namespace cubemap {
 namespace {
 
@@ -51,6 +53,11 @@ class EssentialEstimator {
       opengv_first_.push_back(c.view2.bearing);
       opengv_second_.push_back(c.view1.bearing);
     }
+    // A fixed, evenly spread preview subset to choose among a sample's minimal solutions.
+    const size_t step = std::max<size_t>(1, data.size() / kPreviewSize);
+    for (size_t i = 0; i < data.size() && preview_.size() < kPreviewSize; i += step) {
+      preview_.push_back(i);
+    }
   }
 
   size_t sample_size() const { return options_.solver == EssentialSolver::kEightPoint ? 8 : 5; }
@@ -75,21 +82,30 @@ class EssentialEstimator {
         essentials.push_back(opengv::relative_pose::eightpt(adapter, indices));
         break;
     }
+    // Keep the solution that fits the preview subset best: one model per sample, as
+    // OpenGV's SacProblem does, instead of scoring up to ten on all data.
+    double best_preview = std::numeric_limits<double>::infinity();
     for (const Eigen::Matrix3d& e : essentials) {
       if (!e.allFinite() || e.norm() == 0.0) continue;
-      models->push_back(model_by_cheirality(e, data_, sample, metric_.faces()));
+      EpipolarModel model = model_by_cheirality(e, data_, sample, metric_.faces());
+      double cost = 0.0;
+      for (size_t i : preview_) cost += metric_.truncated_cost(model, data_[i]);
+      if (cost < best_preview) {
+        best_preview = cost;
+        models->assign(1, model);
+      }
     }
   }
 
-  double score_model(const Model& model, size_t* num_inliers) const {
+  double score_model(const Model& model, double bail_out, size_t* num_inliers) const {
     const double bound = metric_.threshold().chi2;
     double score = 0.0;
     *num_inliers = 0;
     for (const BearingCorrespondence& c : data_) {
-      const EpipolarErrors e = metric_.errors(model, c);
-      const bool inlier = e.view1 <= bound && e.view2 <= bound;
-      *num_inliers += inlier;
-      score += std::min(e.view1, bound) + std::min(e.view2, bound);
+      const double cost = metric_.truncated_cost(model, c);
+      *num_inliers += cost < 2.0 * bound;
+      score += cost;
+      if (score > bail_out) return score;  // costs only grow: this model cannot win
     }
     return score;
   }
@@ -108,6 +124,8 @@ class EssentialEstimator {
   const std::vector<BearingCorrespondence>& data_;
   const EpipolarInlierMetric& metric_;
   const EssentialRansacOptions& options_;
+  static constexpr size_t kPreviewSize = 32;
+  std::vector<size_t> preview_;
   opengv::bearingVectors_t opengv_first_;
   opengv::bearingVectors_t opengv_second_;
 };

@@ -77,20 +77,42 @@ double sin_theta_bound(const VirtualPinhole& face, const Eigen::Vector3d& bearin
   return tan_theta / std::sqrt(tan_theta * tan_theta + 1.0);
 }
 
+double SinThetaMetric::direction_error(const BearingMeasurement& m,
+                                       const Eigen::Vector3d& normal) const {
+  const VirtualPinhole& face = face_of(m);
+  const double th = threshold_.threshold_px(m.level);
+  const double s = sin_angle_to_plane(m.bearing, normal);
+  // The bound is largest at the face centre, sin(atan(th / f)) (atan(a + b) - atan(a) <=
+  // atan(b)): past it the measurement is an outlier, and that bound's ratio (a lower bound of
+  // the exact error, above chi2) saves computing theta.
+  const double x = th / face.focal;
+  const double largest_bound = x / std::sqrt(1.0 + x * x);  // sin(atan(x))
+  if (s > largest_bound) return ratio_squared(s, largest_bound, threshold_.chi2);
+  return ratio_squared(s, sin_theta_bound(face, m.bearing, normal, th), threshold_.chi2);
+}
+
 EpipolarErrors SinThetaMetric::errors(const EpipolarModel& model,
                                       const BearingCorrespondence& c) const {
   const Eigen::Vector3d n2 = model.essential * c.view1.bearing;              // plane in view 2
   const Eigen::Vector3d n1 = model.essential.transpose() * c.view2.bearing;  // plane in view 1
-  EpipolarErrors out;
-  const double th1 = threshold_.threshold_px(c.view1.level);
-  const double th2 = threshold_.threshold_px(c.view2.level);
-  out.view1 = ratio_squared(sin_angle_to_plane(c.view1.bearing, n1),
-                            sin_theta_bound(face_of(c.view1), c.view1.bearing, n1, th1),
-                            threshold_.chi2);
-  out.view2 = ratio_squared(sin_angle_to_plane(c.view2.bearing, n2),
-                            sin_theta_bound(face_of(c.view2), c.view2.bearing, n2, th2),
-                            threshold_.chi2);
-  return out;
+  return EpipolarErrors{direction_error(c.view1, n1), direction_error(c.view2, n2)};
+}
+
+double SinThetaMetric::truncated_cost(const EpipolarModel& model,
+                                      const BearingCorrespondence& c) const {
+  const double bound = threshold_.chi2;
+  const double e2 = direction_error(c.view2, model.essential * c.view1.bearing);
+  if (!(e2 <= bound)) return 2.0 * bound;
+  const double e1 = direction_error(c.view1, model.essential.transpose() * c.view2.bearing);
+  if (!(e1 <= bound)) return 2.0 * bound;
+  return e1 + e2;
+}
+
+double EpipolarInlierMetric::truncated_cost(const EpipolarModel& model,
+                                            const BearingCorrespondence& c) const {
+  const EpipolarErrors e = errors(model, c);
+  const double bound = threshold_.chi2;
+  return e.view1 <= bound && e.view2 <= bound ? e.view1 + e.view2 : 2.0 * bound;
 }
 
 ConstantAngleMetric::ConstantAngleMetric(FaceViews faces, InlierThreshold threshold, double angle)

@@ -44,9 +44,15 @@ class EpipolarInlierMetric {
 
   virtual std::string_view name() const = 0;
   /// Errors of the correspondence against the model; never NaN (degenerate geometry gives
-  /// +infinity, an outlier).
+  /// +infinity, an outlier). Above chi2 a metric may return a lower bound of the exact error
+  /// (it is an outlier either way).
   virtual EpipolarErrors errors(const EpipolarModel& model,
                                 const BearingCorrespondence& correspondence) const = 0;
+
+  /// MSAC cost truncated per correspondence: errors.view1 + errors.view2 for an inlier,
+  /// 2 * chi2 otherwise. A metric may skip work once the first direction fails.
+  virtual double truncated_cost(const EpipolarModel& model,
+                                const BearingCorrespondence& correspondence) const;
 
   /// Inlier when both directions pass.
   bool is_inlier(const EpipolarModel& model, const BearingCorrespondence& correspondence) const {
@@ -78,6 +84,10 @@ class SinThetaMetric final : public EpipolarInlierMetric {
   using EpipolarInlierMetric::EpipolarInlierMetric;
   std::string_view name() const override { return "sin-theta"; }
   EpipolarErrors errors(const EpipolarModel& model, const BearingCorrespondence& c) const override;
+  double truncated_cost(const EpipolarModel& model, const BearingCorrespondence& c) const override;
+
+ private:
+  double direction_error(const BearingMeasurement& m, const Eigen::Vector3d& normal) const;
 };
 
 /// A constant angle to the epipolar plane (stella_vslam uses 1 degree), both directions.

@@ -15,7 +15,7 @@ namespace cubemap {
 struct RansacOptions {
   uint64_t seed = 0;            ///< the same seed gives the same result
   int max_iterations = 10000;
-  int min_iterations = 50;
+  int min_iterations = 20;
   double confidence = 0.9999;   ///< stop once an all-inlier sample was drawn this surely
 
   void validate() const {
@@ -49,7 +49,9 @@ inline int ransac_iterations_needed(double inlier_ratio, size_t sample_size, dou
 /// RANSAC with MSAC scoring over an estimator (PoseLib's shape):
 ///   using Model;  size_t sample_size() const;  size_t num_data() const;
 ///   void generate_models(const std::vector<size_t>& sample, std::vector<Model>* models) const;
-///   double score_model(const Model&, size_t* num_inliers) const;   // lower is better
+///   double score_model(const Model&, double bail_out, size_t* num_inliers) const;
+///       // lower is better; may stop early and return a value above `bail_out` once the
+///       // score is sure to exceed it
 ///   void refine_model(Model*) const;                                 // on its inliers
 /// Returns the stats; `best` is left untouched when no model was generated.
 template <typename Estimator>
@@ -87,7 +89,7 @@ RansacStats ransac(const Estimator& estimator, const RansacOptions& options,
     estimator.generate_models(sample, &models);
     for (const auto& model : models) {
       size_t inliers = 0;
-      const double score = estimator.score_model(model, &inliers);
+      const double score = estimator.score_model(model, stats.score, &inliers);
       if (score < stats.score) {
         stats.score = score;
         stats.num_inliers = inliers;
@@ -101,7 +103,8 @@ RansacStats ransac(const Estimator& estimator, const RansacOptions& options,
     typename Estimator::Model refined = *best;
     estimator.refine_model(&refined);
     size_t inliers = 0;
-    const double score = estimator.score_model(refined, &inliers);
+    const double score =
+        estimator.score_model(refined, std::numeric_limits<double>::infinity(), &inliers);
     if (score <= stats.score) {
       *best = refined;
       stats.score = score;
