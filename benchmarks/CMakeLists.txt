@@ -9,6 +9,10 @@ add_executable(two_view_benchmark two_view_benchmark.cc)
 target_link_libraries(two_view_benchmark PRIVATE cubemap::cubemap benchmark::benchmark opengv)
 cubemap_enable_warnings(two_view_benchmark)
 
+add_executable(render_benchmark render_benchmark.cc)
+target_link_libraries(render_benchmark PRIVATE cubemap::slam benchmark::benchmark)
+cubemap_enable_warnings(render_benchmark)
+
 if(CUBEMAP_BUILD_TESTS)
   # Runs each benchmark once so that they keep working; no time is asserted.
   add_test(NAME benchmarks/remap_smoke
@@ -17,4 +21,6 @@ if(CUBEMAP_BUILD_TESTS)
            COMMAND two_view_benchmark --benchmark_min_time=0.001
                    --benchmark_filter=BM_MetricErrors|BM_EssentialRansac/0/500/10/1|BM_OpenGv.*/500/10)
   add_test(NAME benchmarks/two_view_report_smoke COMMAND two_view_benchmark --report 1)
+  add_test(NAME benchmarks/render_smoke
+           COMMAND render_benchmark --benchmark_min_time=0.001 --benchmark_filter=BM_RenderFrame/0)
 endif()

@@ -79,7 +79,8 @@ void BM_OpenGvSacProblem(benchmark::State& state) {
     second.push_back(c.view2.bearing);
   }
   opengv::relative_pose::CentralRelativeAdapter adapter(first, second);
-  const double angle = std::atan(InlierThreshold{}.threshold_px(0) / (cubemap_bench::kFaceSize / 2.0));
+  const double angle =
+      std::atan(InlierThreshold{}.threshold_px(0) / (cubemap_bench::kFaceSize / 2.0));
   int iterations = 0;
   for (auto _ : state) {
     opengv::sac::Ransac<CentralRelativePoseSacProblem> ransac;
@@ -115,8 +116,9 @@ BENCHMARK(BM_OpenGvSacProblem)->Apply([](auto* b) { ransac_args(b, false); });
 // --report: per metric and outlier rate, over random motions: precision and recall of the
 // inlier decision of the final model, and the recovered pose's errors.
 int run_report(int trials) {
-  std::printf("| outliers | metric | precision | recall | rotation error (deg, median / max) | "
-              "translation error (deg, median / max) | failures |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| outliers | metric | precision | recall | rotation error (deg, median / max) | "
+      "translation error (deg, median / max) | failures |\n|---|---|---|---|---|---|---|\n");
   for (double outlier_ratio : {0.1, 0.3, 0.5}) {
     for (InlierMetricKind kind : kMetrics) {
       const auto metric = make_inlier_metric(kind, faces());

@@ -1,9 +1,25 @@
-# libcubemap_slam: the SLAM system on top of libcubemap. Built up in later milestones.
-add_library(cubemap_slam src/system_info.cc)
+# libcubemap_slam: the SLAM system on top of libcubemap, with its dataset I/O, trajectory
+# evaluation and the synthetic sequence renderer.
+find_package(nlohmann_json REQUIRED)
+
+add_library(cubemap_slam
+  src/system_info.cc
+  src/eval/trajectory_evaluation.cc
+  src/eval/trajectory_plot.cc
+  src/io/dataset.cc
+  src/io/tum_trajectory.cc
+  src/synth/fisheye_renderer.cc
+  src/synth/scenarios.cc
+  src/synth/scene.cc
+  src/synth/smooth_trajectory.cc
+  src/synth/texture.cc
+)
 add_library(cubemap::slam ALIAS cubemap_slam)
 set_target_properties(cubemap_slam PROPERTIES EXPORT_NAME slam)
 target_include_directories(cubemap_slam PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cubemap_slam PUBLIC cubemap::cubemap)
+target_link_libraries(cubemap_slam
+  PUBLIC cubemap::cubemap opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_features2d nlohmann_json::nlohmann_json)
 cubemap_enable_warnings(cubemap_slam)

@@ -26,5 +26,6 @@ function(cubemap_add_test name)
 endfunction()
 
 add_subdirectory(libcubemap)
+add_subdirectory(libcubemap_slam)
 add_subdirectory(install)
 add_subdirectory(cli)

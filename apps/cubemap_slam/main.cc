@@ -4,13 +4,17 @@
 #include <iostream>
 
 #include "cubemap/version.h"
+#include "eval_command.h"
 #include "remap_command.h"
+#include "synth_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"cubemap_slam: monocular SLAM for fisheye cameras through a cubemap"};
   app.set_version_flag("--version", std::string("cubemap_slam ") + cubemap::version());
   app.require_subcommand(1);
   cubemap_cli::add_remap_command(app);
+  cubemap_cli::add_synth_command(app);
+  cubemap_cli::add_eval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

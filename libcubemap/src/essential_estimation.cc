@@ -30,7 +30,8 @@ EpipolarModel model_by_cheirality(const Eigen::Matrix3d& essential,
   for (const Rigid3d& pose : decompose_essential(model.essential)) {
     int count = 0;
     for (size_t i : sample) {
-      count += triangulate_two_view(pose, data[i], faces, TriangulationMethod::kMidpoint).in_front();
+      count +=
+          triangulate_two_view(pose, data[i], faces, TriangulationMethod::kMidpoint).in_front();
     }
     if (count > best_count) {
       best_count = count;
@@ -191,8 +192,8 @@ EpipolarModel refine_relative_pose(const EpipolarModel& model,
     const double w1 = metric.faces()[c.view1.face].focal / threshold.sigma_at(c.view1.level);
     const double w2 = metric.faces()[c.view2.face].focal / threshold.sigma_at(c.view2.level);
     problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<EpipolarAngleCost, 2, 4, 3>(
-            new EpipolarAngleCost(c.view1.bearing.normalized(), c.view2.bearing.normalized(), w1, w2)),
+        new ceres::AutoDiffCostFunction<EpipolarAngleCost, 2, 4, 3>(new EpipolarAngleCost(
+            c.view1.bearing.normalized(), c.view2.bearing.normalized(), w1, w2)),
         new ceres::HuberLoss(std::sqrt(threshold.chi2)), q, t.data());
     ++used;
   }
@@ -206,8 +207,7 @@ EpipolarModel refine_relative_pose(const EpipolarModel& model,
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   if (!summary.IsSolutionUsable()) return model;
-  return epipolar_model_from_pose(
-      Rigid3d(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), t));
+  return epipolar_model_from_pose(Rigid3d(Eigen::Quaterniond(q[3], q[0], q[1], q[2]), t));
 }
 
 EssentialResult estimate_essential(const std::vector<BearingCorrespondence>& correspondences,
@@ -222,8 +222,8 @@ EssentialResult estimate_essential(const std::vector<BearingCorrespondence>& cor
   EssentialResult result;
   const EssentialEstimator estimator(correspondences, metric, options);
   result.stats = ransac(estimator, options.ransac, &result.model);
-  result.success = result.stats.num_inliers >= estimator.sample_size() &&
-                   result.model.essential.allFinite();
+  result.success =
+      result.stats.num_inliers >= estimator.sample_size() && result.model.essential.allFinite();
   result.inliers.assign(correspondences.size(), 0);
   if (result.success) {
     for (size_t i = 0; i < correspondences.size(); ++i) {

@@ -68,7 +68,7 @@ double sin_theta_bound(const VirtualPinhole& face, const Eigen::Vector3d& bearin
   // e = n x z, the epipolar line's direction on the face plane.
   const Eigen::Vector2d e(n.y(), -n.x());
   const double e_norm = e.norm();
-  const double oo = e_norm > kTiny ? std::abs(e.dot(op)) / e_norm : 0.0;  // |OO'|
+  const double oo = e_norm > kTiny ? std::abs(e.dot(op)) / e_norm : 0.0;   // |OO'|
   const double po = std::sqrt(std::max(0.0, op.squaredNorm() - oo * oo));  // |PO'|
   const double co = std::sqrt(f * f + oo * oo);                            // |CO'|
   const double tan_phi_theta = (th + po) / co;
@@ -138,7 +138,8 @@ EpipolarErrors ConstantAngleMetric::errors(const EpipolarModel& model,
 
 ReprojectionAngleMetric::ReprojectionAngleMetric(FaceViews faces, InlierThreshold threshold,
                                                  double angle)
-    : EpipolarInlierMetric(std::move(faces), threshold), one_minus_cos_bound_(1.0 - std::cos(angle)) {
+    : EpipolarInlierMetric(std::move(faces), threshold),
+      one_minus_cos_bound_(1.0 - std::cos(angle)) {
   if (!(angle > 0.0 && angle < M_PI / 2)) {
     throw std::invalid_argument("ReprojectionAngleMetric: the angle must lie in (0, 90) degrees");
   }
@@ -168,7 +169,8 @@ AlgebraicMetric::AlgebraicMetric(FaceViews faces, InlierThreshold threshold, dou
 EpipolarErrors AlgebraicMetric::errors(const EpipolarModel& model,
                                        const BearingCorrespondence& c) const {
   const double residual = std::abs(c.view2.bearing.dot(model.essential * c.view1.bearing));
-  const double scale = threshold_.sigma_at(std::max(c.view1.level, c.view2.level)) / threshold_.sigma_px;
+  const double scale =
+      threshold_.sigma_at(std::max(c.view1.level, c.view2.level)) / threshold_.sigma_px;
   const double e = ratio_squared(residual, bound_ * scale, threshold_.chi2);
   return EpipolarErrors{e, e};
 }
@@ -202,20 +204,24 @@ EpipolarErrors FacePixelDistanceMetric::errors(const EpipolarModel& model,
 
 std::string_view metric_name(InlierMetricKind kind) {
   switch (kind) {
-    case InlierMetricKind::kSinTheta: return "sin-theta";
-    case InlierMetricKind::kConstantAngle: return "constant-angle";
-    case InlierMetricKind::kReprojectionAngle: return "reprojection-angle";
-    case InlierMetricKind::kAlgebraic: return "algebraic";
-    case InlierMetricKind::kPixelDistance: return "pixel-distance";
+    case InlierMetricKind::kSinTheta:
+      return "sin-theta";
+    case InlierMetricKind::kConstantAngle:
+      return "constant-angle";
+    case InlierMetricKind::kReprojectionAngle:
+      return "reprojection-angle";
+    case InlierMetricKind::kAlgebraic:
+      return "algebraic";
+    case InlierMetricKind::kPixelDistance:
+      return "pixel-distance";
   }
   return "";
 }
 
 std::optional<InlierMetricKind> metric_from_name(std::string_view name) {
-  for (InlierMetricKind kind :
-       {InlierMetricKind::kSinTheta, InlierMetricKind::kConstantAngle,
-        InlierMetricKind::kReprojectionAngle, InlierMetricKind::kAlgebraic,
-        InlierMetricKind::kPixelDistance}) {
+  for (InlierMetricKind kind : {InlierMetricKind::kSinTheta, InlierMetricKind::kConstantAngle,
+                                InlierMetricKind::kReprojectionAngle, InlierMetricKind::kAlgebraic,
+                                InlierMetricKind::kPixelDistance}) {
     if (metric_name(kind) == name) return kind;
   }
   return std::nullopt;

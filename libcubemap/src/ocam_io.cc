@@ -21,6 +21,8 @@ struct DataLine {
   std::vector<std::string> tokens;
 };
 
+constexpr const char* kFovComment = "#field of view (degrees):";
+
 class TxtParser {
  public:
   TxtParser(std::istream& in, std::string name) : name_(std::move(name)) {
@@ -28,6 +30,11 @@ class TxtParser {
     int number = 0;
     while (std::getline(in, raw)) {
       ++number;
+      if (raw.rfind(kFovComment, 0) == 0) {
+        fov_line_ = number;
+        fov_text_ = raw.substr(std::string(kFovComment).size());
+        continue;
+      }
       std::istringstream words(raw);
       DataLine data{number, {}};
       std::string token;
@@ -90,6 +97,8 @@ class TxtParser {
   }
 
   size_t section_count() const { return lines_.size(); }
+  int fov_line() const { return fov_line_; }
+  const std::string& fov_text() const { return fov_text_; }
   int line_of(size_t index) const { return lines_[index].line; }
   const std::string& name() const { return name_; }
 
@@ -97,6 +106,8 @@ class TxtParser {
   std::string name_;
   std::vector<DataLine> lines_;
   int last_line_ = 0;
+  int fov_line_ = 0;
+  std::string fov_text_;
 };
 
 std::vector<double> negated(std::vector<double> coeffs) {
@@ -149,6 +160,16 @@ OcamParams parse_ocam_calib_txt(std::istream& in, const std::string& name) {
   params.affine << 1.0, e, d, c;
   params.height = static_cast<int>(size[0]);
   params.width = static_cast<int>(size[1]);
+  if (parser.fov_line() > 0) {
+    std::istringstream words(parser.fov_text());
+    double fov = 0.0;
+    std::string rest;
+    if (!(words >> fov) || (words >> rest) || !(fov > 0.0 && fov <= 360.0)) {
+      throw FileFormatError(name, parser.fov_line(),
+                            "field of view: expected one number of degrees in (0, 360]");
+    }
+    params.max_angle = fov * M_PI / 360.0;
+  }
   return params;
 }
 
@@ -223,6 +244,10 @@ OcamModel read_ocam_model(const std::string& path, double fov_degrees) {
 
 void write_ocam_calib_txt(const OcamModel& model, std::ostream& out) {
   const OcamParams& p = model.params();
+  if (std::abs(p.affine(0, 0) - 1.0) > 1e-12) {
+    throw std::invalid_argument(
+        "this camera's affine matrix has no calib_results.txt form (it is not [1 e; d c])");
+  }
   const std::vector<double> pol = negated(p.unproject_poly);
   const std::vector<double> invpol = alternate_signs(p.project_poly);
   out << std::setprecision(15);
@@ -239,7 +264,8 @@ void write_ocam_calib_txt(const OcamModel& model, std::ostream& out) {
       << p.center.y() << ' ' << p.center.x() << "\n\n#affine parameters \"c\", \"d\", \"e\"\n\n"
       << p.affine(1, 1) << ' ' << p.affine(1, 0) << ' ' << p.affine(0, 1)
       << "\n\n#image size: \"height\" and \"width\"\n\n"
-      << p.height << ' ' << p.width << "\n";
+      << p.height << ' ' << p.width << "\n\n"
+      << kFovComment << ' ' << model.fov_degrees() << "\n";
 }
 
 }  // namespace cubemap

@@ -185,7 +185,15 @@ OcamModel OcamModel::scaled(double scale, int new_width, int new_height) const {
   p.width = new_width;
   p.height = new_height;
   p.center = scale * (params_.center + Eigen::Vector2d(0.5, 0.5)) - Eigen::Vector2d(0.5, 0.5);
-  p.affine = scale * params_.affine;
+  // Scale the sensor rather than the affine matrix, so that the model keeps the toolbox's
+  // form: with rho' = scale * rho the ray (x, y, z(rho)) ~ (x', y', scale * z(rho' / scale)),
+  // i.e. a'_i = a_i * scale^(1 - i), and rho'(alpha) = scale * rho(alpha).
+  double power = scale;  // scale^(1 - i)
+  for (double& a : p.unproject_poly) {
+    a *= power;
+    power /= scale;
+  }
+  for (double& c : p.project_poly) c *= scale;
   return OcamModel(p);
 }
 

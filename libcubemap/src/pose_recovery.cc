@@ -75,7 +75,8 @@ PoseRecoveryResult recover_pose(const Eigen::Matrix3d& essential,
                                 const std::vector<char>& use, const FaceViews& faces,
                                 const PoseRecoveryOptions& options) {
   options.validate();
-  if (use.size() != data.size()) throw std::invalid_argument("recover_pose: use has the wrong size");
+  if (use.size() != data.size())
+    throw std::invalid_argument("recover_pose: use has the wrong size");
   PoseRecoveryResult result;
   const size_t num_used = static_cast<size_t>(std::count(use.begin(), use.end(), 1));
   if (num_used < options.min_triangulated || num_used < 5 || !essential.allFinite()) {
@@ -104,8 +105,9 @@ PoseRecoveryResult recover_pose(const Eigen::Matrix3d& essential,
   result.good = std::move(best.good);
 
   std::ostringstream why;
-  const size_t needed = std::max(options.min_triangulated,
-                                 static_cast<size_t>(std::ceil(options.min_triangulated_ratio * num_used)));
+  const size_t needed =
+      std::max(options.min_triangulated,
+               static_cast<size_t>(std::ceil(options.min_triangulated_ratio * num_used)));
   if (result.num_good < needed) {
     why << "only " << result.num_good << " of " << num_used << " points triangulate well (need "
         << needed << ")";

@@ -37,12 +37,14 @@ Eigen::Vector3d linear_point(const Rigid3d& pose, const Eigen::Vector3d& b1,
   s2 << 0, -b2.z(), b2.y(), b2.z(), 0, -b2.x(), -b2.y(), b2.x(), 0;
   a.topRows<3>() = s1 * p1;
   a.bottomRows<3>() = s2 * p2;
-  const Eigen::Vector4d x = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 4>>(a, Eigen::ComputeFullV).matrixV().col(3);
+  const Eigen::Vector4d x =
+      Eigen::JacobiSVD<Eigen::Matrix<double, 6, 4>>(a, Eigen::ComputeFullV).matrixV().col(3);
   if (std::abs(x(3)) < 1e-300) return x.head<3>() * 1e300;  // at infinity
   return x.head<3>() / x(3);
 }
 
-Eigen::Vector3d midpoint(const Rigid3d& pose, const Eigen::Vector3d& b1, const Eigen::Vector3d& b2) {
+Eigen::Vector3d midpoint(const Rigid3d& pose, const Eigen::Vector3d& b1,
+                         const Eigen::Vector3d& b2) {
   // Ray 1: lambda1 * b1. Ray 2 in frame 1: c2 + lambda2 * d2.
   const Eigen::Matrix3d rt = pose.rotation_matrix().transpose();
   const Eigen::Vector3d c2 = -(rt * pose.translation);

@@ -2,3 +2,7 @@ add_test(NAME cli/remap
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/remap_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/remap_work ${CUBEMAP_SHARED_DATA_DIR})
 set_tests_properties(cli/remap PROPERTIES TIMEOUT 300)
+add_test(NAME cli/synth_eval
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/synth_eval_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/synth_eval_work)
+set_tests_properties(cli/synth_eval PROPERTIES TIMEOUT 300)

@@ -17,8 +17,9 @@ struct Motion {
 
 Rigid3d motion(const Eigen::Vector3d& axis_angle, const Eigen::Vector3d& center2_in_cam1) {
   const double angle = axis_angle.norm();
-  const Eigen::Quaterniond q = angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis_angle / angle))
-                                         : Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond q =
+      angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis_angle / angle))
+                : Eigen::Quaterniond::Identity();
   // x2 = R (x1 - c2)
   return Rigid3d(q, -(q * center2_in_cam1));
 }
@@ -56,8 +57,8 @@ TEST_P(EssentialRansac, RecoversKnownPosesWithNoiseAndOutliers) {
     options.ransac.seed = 7;
     const EssentialResult result = estimate_essential(scene.correspondences, *metric, options);
     ASSERT_TRUE(result.success);
-    const PoseRecoveryResult pose = recover_pose(result.model.essential, scene.correspondences,
-                                                 result.inliers, faces);
+    const PoseRecoveryResult pose =
+        recover_pose(result.model.essential, scene.correspondences, result.inliers, faces);
     ASSERT_TRUE(pose.success()) << pose.reason;
     const double rotation_error =
         rotation_angle_between(pose.cam2_from_cam1.rotation, m.cam2_from_cam1.rotation) * kRadToDeg;
@@ -85,7 +86,8 @@ TEST_P(EssentialRansac, RecoversKnownPosesWithNoiseAndOutliers) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, EssentialRansac,
-                         ::testing::Values(EssentialSolver::kNister5pt, EssentialSolver::kStewenius5pt,
+                         ::testing::Values(EssentialSolver::kNister5pt,
+                                           EssentialSolver::kStewenius5pt,
                                            EssentialSolver::kEightPoint));
 
 TEST(EssentialRansacDeterminism, SameSeedSameResult) {
@@ -115,7 +117,8 @@ TEST(EssentialRansacDegenerate, FewOrIdenticalMatchesFailCleanly) {
       const EssentialResult result = estimate_essential(few, *metric, options);
       if (n < 5 || (n < 8 && solver == EssentialSolver::kEightPoint)) EXPECT_FALSE(result.success);
       EXPECT_TRUE(result.model.essential.allFinite());
-      const PoseRecoveryResult pose = recover_pose(result.model.essential, few, result.inliers, faces);
+      const PoseRecoveryResult pose =
+          recover_pose(result.model.essential, few, result.inliers, faces);
       EXPECT_FALSE(pose.success());
       EXPECT_FALSE(pose.reason.empty());
     }
@@ -125,7 +128,8 @@ TEST(EssentialRansacDegenerate, FewOrIdenticalMatchesFailCleanly) {
   options.ransac.max_iterations = 200;
   const EssentialResult result = estimate_essential(identical, *metric, options);
   EXPECT_TRUE(result.model.essential.allFinite());
-  const PoseRecoveryResult pose = recover_pose(result.model.essential, identical, result.inliers, faces);
+  const PoseRecoveryResult pose =
+      recover_pose(result.model.essential, identical, result.inliers, faces);
   EXPECT_FALSE(pose.success());
 }
 
@@ -140,7 +144,8 @@ TEST(PoseRecovery, PureRotationFailsForLowParallax) {
   Rigid3d guess = rotation_only;
   guess.translation = Eigen::Vector3d(1, 0, 0);
   std::vector<char> all(scene.correspondences.size(), 1);
-  PoseRecoveryResult pose = recover_pose(essential_from_pose(guess), scene.correspondences, all, faces);
+  PoseRecoveryResult pose =
+      recover_pose(essential_from_pose(guess), scene.correspondences, all, faces);
   EXPECT_FALSE(pose.success());
   const auto metric = make_inlier_metric(InlierMetricKind::kSinTheta, faces);
   const EssentialResult result = estimate_essential(scene.correspondences, *metric);
@@ -164,7 +169,8 @@ TEST(PoseRecovery, ChoosesTheHypothesisInFrontAlongTheBearings) {
   EXPECT_LT(angle_between(pose.cam2_from_cam1.translation, truth.translation), 1e-9);
   // Points behind the camera's z = 0 plane are counted: the lens sees past 90 degrees.
   int behind_z = 0;
-  for (size_t i = 0; i < pose.points.size(); ++i) behind_z += pose.good[i] && pose.points[i].z() < 0;
+  for (size_t i = 0; i < pose.points.size(); ++i)
+    behind_z += pose.good[i] && pose.points[i].z() < 0;
   EXPECT_GT(behind_z, 5);
 }
 

@@ -70,12 +70,14 @@ TEST(SinThetaBound, FlipsNearThePixelThresholdOverTheWholeFace) {
       const Eigen::Vector2d p(pixel(rng), pixel(rng));
       const double a = angle(rng);
       const Eigen::Vector2d m(std::cos(a), std::sin(a));
-      const double d_sin = flip_distance(view, p, m, [&](const Eigen::Vector3d& r, const Eigen::Vector3d& n) {
-        return sin_theta_bound(view, r, n, th);
-      });
-      const double d_const = flip_distance(view, p, m, [&](const Eigen::Vector3d&, const Eigen::Vector3d&) {
-        return std::sin(std::atan(th / kFocal));
-      });
+      const double d_sin =
+          flip_distance(view, p, m, [&](const Eigen::Vector3d& r, const Eigen::Vector3d& n) {
+            return sin_theta_bound(view, r, n, th);
+          });
+      const double d_const =
+          flip_distance(view, p, m, [&](const Eigen::Vector3d&, const Eigen::Vector3d&) {
+            return std::sin(std::atan(th / kFocal));
+          });
       sin_min = std::min(sin_min, d_sin), sin_max = std::max(sin_max, d_sin);
       const_min = std::min(const_min, d_const), const_max = std::max(const_max, d_const);
     }
@@ -86,7 +88,8 @@ TEST(SinThetaBound, FlipsNearThePixelThresholdOverTheWholeFace) {
   EXPECT_GT(const_max, 2.0 * th);  // up to ~3 th towards the face corners
   EXPECT_LT(const_max, 3.2 * th);
   RecordProperty("sin_theta_flip_band", std::to_string(sin_min) + " .. " + std::to_string(sin_max));
-  RecordProperty("constant_angle_flip_band", std::to_string(const_min) + " .. " + std::to_string(const_max));
+  RecordProperty("constant_angle_flip_band",
+                 std::to_string(const_min) + " .. " + std::to_string(const_max));
 }
 
 class AllMetrics : public ::testing::TestWithParam<InlierMetricKind> {
@@ -96,8 +99,9 @@ class AllMetrics : public ::testing::TestWithParam<InlierMetricKind> {
 
 TEST_P(AllMetrics, SeparateExactFromDisplacedCorrespondences) {
   const auto metric = make_inlier_metric(GetParam(), faces_);
-  const Rigid3d pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1, 0.1).normalized())),
-                     Eigen::Vector3d(0.5, 0.1, 0.2));
+  const Rigid3d pose(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1, 0.1).normalized())),
+      Eigen::Vector3d(0.5, 0.1, 0.2));
   cubemap_test::TwoViewSceneOptions options;
   options.noise_px = 0.0;
   options.outlier_ratio = 0.0;
@@ -154,7 +158,8 @@ TEST_P(AllMetrics, DegenerateInputsGiveNoNaN) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Metrics, AllMetrics,
-                         ::testing::Values(InlierMetricKind::kSinTheta, InlierMetricKind::kConstantAngle,
+                         ::testing::Values(InlierMetricKind::kSinTheta,
+                                           InlierMetricKind::kConstantAngle,
                                            InlierMetricKind::kReprojectionAngle,
                                            InlierMetricKind::kAlgebraic,
                                            InlierMetricKind::kPixelDistance),

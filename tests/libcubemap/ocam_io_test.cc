@@ -101,6 +101,13 @@ TEST(OcamCalibTxt, MissingFileAndModelErrorsNameTheFile) {
   }
 }
 
+TEST(OcamCalibTxt, OptionalFieldOfViewComment) {
+  std::istringstream good(std::string(kGoodTxt) + "#field of view (degrees): 185\n");
+  EXPECT_NEAR(parse_ocam_calib_txt(good, "c.txt").max_angle, 92.5 * M_PI / 180.0, 1e-12);
+  EXPECT_EQ(parse_error(std::string(kGoodTxt) + "#field of view (degrees): wide\n"),
+            "calib_results.txt:20: field of view: expected one number of degrees in (0, 360]");
+}
+
 TEST(OcamCalibTxt, WithoutInversePolynomialGetsAFittedOne) {
   const std::string path = ::testing::TempDir() + "/no_invpol.txt";
   std::ofstream(path) << replace_line(kGoodTxt, "3 293.6 149.9 -10.4", "0");
@@ -116,6 +123,7 @@ TEST(OcamCalibTxt, WriteThenReadGivesTheSameCamera) {
   const OcamParams back = parse_ocam_calib_txt(text, "written");
   EXPECT_LT((back.center - model.params().center).norm(), 1e-9);
   EXPECT_LT((back.affine - model.params().affine).norm(), 1e-12);
+  EXPECT_NEAR(back.max_angle, model.max_angle(), 1e-12);  // kept in the comment line
   ASSERT_EQ(back.project_poly.size(), model.params().project_poly.size());
   for (size_t i = 0; i < back.project_poly.size(); ++i) {
     EXPECT_NEAR(back.project_poly[i], model.params().project_poly[i], 1e-12);

@@ -10,8 +10,9 @@ namespace {
 TEST(Triangulation, KnownPointsOnDifferentFacesInTheTwoViews) {
   const FaceViews faces = cube_face_views(CubeGeometry(650));
   // View 2 turned 60 degrees about y and moved: many points change face between the views.
-  const Rigid3d cam2_from_cam1(Eigen::Quaterniond(Eigen::AngleAxisd(1.05, Eigen::Vector3d::UnitY())),
-                               Eigen::Vector3d(0.4, 0.05, -0.3));
+  const Rigid3d cam2_from_cam1(
+      Eigen::Quaterniond(Eigen::AngleAxisd(1.05, Eigen::Vector3d::UnitY())),
+      Eigen::Vector3d(0.4, 0.05, -0.3));
   std::mt19937 rng(5);
   std::normal_distribution<double> normal;
   int changed_face = 0;
@@ -20,7 +21,8 @@ TEST(Triangulation, KnownPointsOnDifferentFacesInTheTwoViews) {
     const Eigen::Vector3d in_cam2 = cam2_from_cam1 * point;
     const BearingCorrespondence c{measure_on_cube(point), measure_on_cube(in_cam2)};
     changed_face += c.view1.face != c.view2.face;
-    for (TriangulationMethod method : {TriangulationMethod::kLinear, TriangulationMethod::kMidpoint}) {
+    for (TriangulationMethod method :
+         {TriangulationMethod::kLinear, TriangulationMethod::kMidpoint}) {
       const TwoViewTriangulation t = triangulate_two_view(cam2_from_cam1, c, faces, method);
       if (t.parallax < 0.01) continue;  // nearly on the baseline
       EXPECT_LT((t.point - point).norm(), 1e-6 * point.norm());

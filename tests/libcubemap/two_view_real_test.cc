@@ -89,7 +89,8 @@ TEST(LadybugTwoView, TriangulatedCornersLandOnTheBoard) {
     if (pair.baseline_mm < 60.0) continue;
     ++pairs_used;
     for (size_t k = 0; k < pair.correspondences.size(); ++k) {
-      for (TriangulationMethod method : {TriangulationMethod::kMidpoint, TriangulationMethod::kLinear}) {
+      for (TriangulationMethod method :
+           {TriangulationMethod::kMidpoint, TriangulationMethod::kLinear}) {
         const TwoViewTriangulation t =
             triangulate_two_view(pair.cam_j_from_cam_i, pair.correspondences[k], faces, method);
         EXPECT_TRUE(t.in_front());
@@ -102,7 +103,8 @@ TEST(LadybugTwoView, TriangulatedCornersLandOnTheBoard) {
   const double worst = *std::max_element(errors_mm.begin(), errors_mm.end());
   EXPECT_LT(median, 0.5);
   EXPECT_LT(worst, 3.0);
-  RecordProperty("triangulation_mm_median_max", std::to_string(median) + " " + std::to_string(worst));
+  RecordProperty("triangulation_mm_median_max",
+                 std::to_string(median) + " " + std::to_string(worst));
 }
 
 // The board is planar: E-RANSAC explains the correspondences, but a plane admits two

@@ -18,9 +18,9 @@ struct TwoViewScene {
 struct TwoViewSceneOptions {
   int num_points = 500;
   double outlier_ratio = 0.3;
-  double noise_px = 1.0;          ///< Gaussian noise on the measured cube face
+  double noise_px = 1.0;  ///< Gaussian noise on the measured cube face
   int face_size = 650;
-  double max_angle_deg = 95.0;    ///< field-of-view half angle of both views
+  double max_angle_deg = 95.0;  ///< field-of-view half angle of both views
   double min_depth = 2.0, max_depth = 10.0;
   unsigned seed = 1;
 };

@@ -20,7 +20,7 @@ enum class EssentialSolver {
 struct EssentialRansacOptions {
   RansacOptions ransac;
   EssentialSolver solver = EssentialSolver::kNister5pt;
-  bool refine = true;             ///< non-linear refinement of (R, t) on the inliers
+  bool refine = true;  ///< non-linear refinement of (R, t) on the inliers
   int refine_max_iterations = 50;
 
   void validate() const;

@@ -13,7 +13,9 @@ namespace cubemap {
 /// column, y down = row, z forward):
 ///   center = (column, row), affine = [1 e; d c], unproject_poly = -pol,
 ///   project_poly[i] = (-1)^i invpol[i]  (the toolbox's angle is -alpha).
-/// A file without inverse coefficients ("0" count) gets a fitted one from OcamModel.
+/// A file without inverse coefficients ("0" count) gets a fitted one from OcamModel. The
+/// toolbox's format has no field of view; an optional comment line
+/// "#field of view (degrees): 190" (written by write_ocam_calib_txt) sets it.
 /// Throws FileFormatError "<name>:<line>: <problem>".
 OcamParams parse_ocam_calib_txt(std::istream& in, const std::string& name);
 
@@ -28,7 +30,9 @@ OcamParams parse_cubemapslam_yaml(const std::string& text, const std::string& na
 /// FileFormatError (also for parameters that OcamModel rejects).
 OcamModel read_ocam_model(const std::string& path, double fov_degrees = 0.0);
 
-/// Writes `model` as calib_results.txt (the inverse conversion of parse_ocam_calib_txt).
+/// Writes `model` as calib_results.txt (the inverse conversion of parse_ocam_calib_txt), with
+/// its field of view as the comment line above. Needs an affine matrix of the toolbox's form
+/// [1 e; d c] (true of every model read from calib_results.txt).
 void write_ocam_calib_txt(const OcamModel& model, std::ostream& out);
 
 }  // namespace cubemap

@@ -61,8 +61,8 @@ class OcamModel {
   /// over the field of view.
   double inverse_poly_max_error_px() const { return inverse_poly_max_error_px_; }
 
-  /// A copy of the model for images resized by `scale` (pixel coordinates scaled about the
-  /// pixel grid origin, as cv::resize does to within half a pixel).
+  /// The same camera for images resized by `scale` (pixel centres mapped as cv::resize maps
+  /// them: (p + 0.5) * scale - 0.5), keeping the affine matrix (the toolbox's form).
   OcamModel scaled(double scale, int new_width, int new_height) const;
 
   /// True when pixel (u, v) lies where bilinear interpolation has all four neighbours.

@@ -40,9 +40,9 @@ enum class PoseRecoveryStatus {
 struct PoseRecoveryResult {
   PoseRecoveryStatus status = PoseRecoveryStatus::kTooFewCorrespondences;
   std::string reason;
-  Rigid3d cam2_from_cam1;                ///< |t| = 1
-  std::vector<Eigen::Vector3d> points;   ///< per correspondence, in view 1's frame
-  std::vector<char> good;                ///< per correspondence
+  Rigid3d cam2_from_cam1;               ///< |t| = 1
+  std::vector<Eigen::Vector3d> points;  ///< per correspondence, in view 1's frame
+  std::vector<char> good;               ///< per correspondence
   size_t num_good = 0;
   double median_parallax_deg = 0.0;
   std::array<size_t, 4> good_per_hypothesis{};

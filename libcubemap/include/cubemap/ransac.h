@@ -13,14 +13,15 @@ namespace cubemap {
 
 /// Options of the generic RANSAC loop.
 struct RansacOptions {
-  uint64_t seed = 0;            ///< the same seed gives the same result
+  uint64_t seed = 0;  ///< the same seed gives the same result
   int max_iterations = 10000;
   int min_iterations = 20;
-  double confidence = 0.9999;   ///< stop once an all-inlier sample was drawn this surely
+  double confidence = 0.9999;  ///< stop once an all-inlier sample was drawn this surely
 
   void validate() const {
     if (max_iterations < 1 || min_iterations < 0 || min_iterations > max_iterations) {
-      throw std::invalid_argument("RansacOptions: need 0 <= min_iterations <= max_iterations, max >= 1");
+      throw std::invalid_argument(
+          "RansacOptions: need 0 <= min_iterations <= max_iterations, max >= 1");
     }
     if (!(confidence > 0.0 && confidence < 1.0)) {
       throw std::invalid_argument("RansacOptions: confidence must lie in (0, 1)");

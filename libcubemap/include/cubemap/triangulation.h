@@ -17,8 +17,8 @@ enum class TriangulationMethod {
 /// A point triangulated from two views, with what callers need to accept or reject it.
 struct TwoViewTriangulation {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< in the frame of view 1
-  double depth1 = 0.0;  ///< distance along view 1's bearing (negative: behind)
-  double depth2 = 0.0;  ///< distance along view 2's bearing
+  double depth1 = 0.0;    ///< distance along view 1's bearing (negative: behind)
+  double depth2 = 0.0;    ///< distance along view 2's bearing
   double parallax = 0.0;  ///< angle between the two rays at the point, radians
   /// Pixel distance on each measured face between the measurement and the point's
   /// projection; infinite where the point does not project onto that face's half space.
@@ -29,10 +29,9 @@ struct TwoViewTriangulation {
 
 /// Triangulates one correspondence for a known relative pose. `faces` holds the views the
 /// measurements' `face` indices refer to (e.g. cube_face_views).
-TwoViewTriangulation triangulate_two_view(const Rigid3d& cam2_from_cam1,
-                                          const BearingCorrespondence& correspondence,
-                                          const FaceViews& faces,
-                                          TriangulationMethod method = TriangulationMethod::kMidpoint);
+TwoViewTriangulation triangulate_two_view(
+    const Rigid3d& cam2_from_cam1, const BearingCorrespondence& correspondence,
+    const FaceViews& faces, TriangulationMethod method = TriangulationMethod::kMidpoint);
 
 /// One view of a point for multi-view triangulation.
 struct PointObservation {

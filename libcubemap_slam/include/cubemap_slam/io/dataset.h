@@ -1,0 +1,56 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cubemap/ocam_model.h"
+#include "cubemap_slam/io/tum_trajectory.h"
+
+namespace cubemap_slam {
+
+/// One line of images.txt: "timestamp_s relative/path.png".
+struct DatasetFrame {
+  double timestamp = 0.0;
+  std::string relative_path;
+  int line = 0;  ///< in images.txt, for error messages
+};
+
+/// A dataset folder: calib_results.txt (OCamCalib), images.txt (timestamp and image path per
+/// line, '#' comments), the images, and optionally groundtruth.txt (TUM, T_wc of the
+/// fisheye camera).
+class Dataset {
+ public:
+  /// Reads and checks the folder: the calibration parses, images.txt exists, its lines are
+  /// well formed with increasing timestamps, every image file exists, the ground truth (if
+  /// present) parses. Throws cubemap::FileFormatError naming the file and line.
+  static Dataset open(const std::string& folder);
+
+  const std::string& folder() const { return folder_; }
+  const cubemap::OcamModel& camera() const { return camera_; }
+  const std::vector<DatasetFrame>& frames() const { return frames_; }
+  size_t size() const { return frames_.size(); }
+  const std::optional<Trajectory>& groundtruth() const { return groundtruth_; }
+  std::string image_path(size_t index) const;
+
+  /// Decodes frame `index` as 8-bit gray. Throws cubemap::FileFormatError naming images.txt's
+  /// line and the image when it cannot be read or has the wrong size.
+  cv::Mat load_gray(size_t index) const;
+
+ private:
+  Dataset(std::string folder, cubemap::OcamModel camera)
+      : folder_(std::move(folder)), camera_(std::move(camera)) {}
+
+  std::string folder_;
+  cubemap::OcamModel camera_;
+  std::vector<DatasetFrame> frames_;
+  std::optional<Trajectory> groundtruth_;
+};
+
+/// Writes the text files of a dataset folder (calib_results.txt, images.txt and, when given,
+/// groundtruth.txt); the images are the caller's. Every file is written atomically.
+void write_dataset_files(const std::string& folder, const cubemap::OcamModel& camera,
+                         const std::vector<DatasetFrame>& frames, const Trajectory* groundtruth);
+
+}  // namespace cubemap_slam

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "cubemap/ocam_model.h"
+#include "cubemap_slam/synth/scene.h"
+
+namespace cubemap_slam::synth {
+
+struct RenderOptions {
+  int supersampling = 2;        ///< n x n rays per pixel
+  double vignetting = 0.3;      ///< relative brightness lost at the edge of the field of view
+  double noise_sigma = 1.5;     ///< Gaussian sensor noise, gray levels
+  int motion_blur_samples = 1;  ///< poses averaged over the exposure (1: no blur)
+  double exposure_s = 0.015;    ///< exposure time spanned by the blur samples
+  void validate() const;
+};
+
+/// Renders 8-bit gray fisheye frames through an OCamCalib model: each pixel's rays (the
+/// model's bearings, supersampled), moved by the camera pose, hit the nearest textured quad;
+/// textures are mip-filtered to the ray footprint. Pixels outside the field of view are 0.
+/// Rows are rendered in parallel; the result depends only on the inputs and the seed.
+class FisheyeRenderer {
+ public:
+  FisheyeRenderer(const cubemap::OcamModel& camera, const RenderOptions& options = {});
+
+  /// The frame exposed around `time`; `exposure_gain` scales brightness (auto exposure).
+  cv::Mat render(const Scene& scene, const std::function<cubemap::Rigid3d(double)>& world_from_cam,
+                 double time, float exposure_gain, uint64_t noise_seed) const;
+
+  const cubemap::OcamModel& camera() const { return camera_; }
+
+ private:
+  cubemap::OcamModel camera_;
+  RenderOptions options_;
+  int samples_per_pixel_;
+  std::vector<Eigen::Vector3f> rays_;  ///< per pixel, samples_per_pixel_ unit rays
+  std::vector<float> angular_size_;    ///< per pixel, radians per sample
+  std::vector<float> vignette_;        ///< per pixel, brightness factor; 0 outside the FoV
+};
+
+}  // namespace cubemap_slam::synth

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cubemap_slam/synth/scene.h"
+#include "cubemap_slam/synth/smooth_trajectory.h"
+
+namespace cubemap_slam::synth {
+
+/// The built-in synthetic sequences (after the paper's datasets).
+enum class ScenarioKind {
+  kRoom,          ///< an 8 x 6 x 3 m furnished room walked around (Lafida in_static)
+  kDynamicRoom,   ///< the same with boxes moving through it (in_dynamic)
+  kRotation,      ///< fast turns on the spot in a courtyard (out_rotation)
+  kBlockForward,  ///< a city block driven around, camera facing forward, with a revisit (Cube-F)
+  kBlockLeft,     ///< the same, camera facing left (Cube-L)
+  kStraight,      ///< a straight street (the metric comparison)
+};
+
+std::string_view scenario_name(ScenarioKind kind);
+std::optional<ScenarioKind> scenario_from_name(std::string_view name);
+std::vector<ScenarioKind> all_scenarios();
+
+/// A scene and a camera path through it, in a z-up world.
+struct Scenario {
+  ScenarioKind kind;
+  std::shared_ptr<Scene> scene;
+  std::shared_ptr<CameraPath> path;
+  double duration_s = 0.0;  ///< the length of the built-in sequence
+  bool loops = false;       ///< the path may run past duration_s (closed loops)
+};
+
+/// Builds a scenario; `seed` varies textures and layout details.
+Scenario make_scenario(ScenarioKind kind, unsigned seed, bool use_photographs = true);
+
+}  // namespace cubemap_slam::synth

@@ -1,0 +1,37 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace cubemap_slam::synth {
+
+/// A gray texture with its mip pyramid (CV_32F, values 0..255), repeating in both directions.
+class Texture {
+ public:
+  explicit Texture(const cv::Mat& gray);
+
+  /// Trilinear sample at texel coordinates (u, v) of level 0 with `footprint` texels per
+  /// sample (chooses the mip level, so that no detail finer than the sample is aliased).
+  float sample(double u, double v, double footprint) const;
+  int width() const { return levels_[0].cols; }
+  int height() const { return levels_[0].rows; }
+
+ private:
+  float bilinear(int level, double u, double v) const;
+  std::vector<cv::Mat> levels_;
+};
+
+/// Textures for the synthetic scenes: real photographs where a Debian package installed
+/// them (mate-backgrounds: /usr/share/backgrounds/mate/nature), otherwise, and in addition,
+/// procedural ones (noise octaves with random shapes: corners at every scale). Deterministic
+/// for a seed and the files present. At least `count` textures.
+std::vector<Texture> load_scene_textures(int count, unsigned seed, bool use_photographs = true);
+
+/// The folders searched for photographs.
+std::vector<std::string> photograph_folders();
+
+/// A procedural texture of size x size texels.
+cv::Mat procedural_texture(int size, unsigned seed);
+
+}  // namespace cubemap_slam::synth

@@ -1,0 +1,85 @@
+#include "cubemap_slam/io/tum_trajectory.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "cubemap/file_format_error.h"
+
+namespace cubemap_slam {
+
+Trajectory read_tum_trajectory(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the trajectory file");
+  Trajectory trajectory;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream fields(line);
+    double v[8];
+    for (double& x : v) {
+      std::string token;
+      if (!(fields >> token)) {
+        throw cubemap::FileFormatError(path, number, "expected 8 numbers 't tx ty tz qx qy qz qw'");
+      }
+      char* end = nullptr;
+      x = std::strtod(token.c_str(), &end);
+      if (*end != '\0' || !std::isfinite(x)) {
+        throw cubemap::FileFormatError(path, number, "'" + token + "' is not a number");
+      }
+    }
+    std::string extra;
+    if (fields >> extra) {
+      throw cubemap::FileFormatError(path, number, "more than 8 values on the line");
+    }
+    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+    if (q.norm() < 1e-6) throw cubemap::FileFormatError(path, number, "zero quaternion");
+    if (!trajectory.empty() && !(v[0] > trajectory.back().timestamp)) {
+      throw cubemap::FileFormatError(path, number, "timestamps must increase");
+    }
+    trajectory.push_back({v[0], cubemap::Rigid3d(q, Eigen::Vector3d(v[1], v[2], v[3]))});
+  }
+  if (trajectory.empty()) throw cubemap::FileFormatError(path, 0, "no poses in the file");
+  return trajectory;
+}
+
+std::string format_tum_line(const StampedPose& pose) {
+  const Eigen::Vector3d& t = pose.world_from_cam.translation;
+  const Eigen::Quaterniond q = pose.world_from_cam.rotation.normalized();
+  char text[256];
+  std::snprintf(text, sizeof(text), "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f", pose.timestamp,
+                t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+  return text;
+}
+
+void write_text_file_atomically(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".partial";
+  {
+    std::ofstream out(temporary);
+    out << text;
+    if (!out) {
+      std::remove(temporary.c_str());
+      throw std::runtime_error(path + ": cannot write the file");
+    }
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::remove(temporary.c_str());
+    throw std::runtime_error(path + ": cannot write the file");
+  }
+}
+
+void write_tum_trajectory(const std::string& path, const Trajectory& trajectory) {
+  std::string text = "# timestamp tx ty tz qx qy qz qw (camera pose in the world, T_wc)\n";
+  for (const StampedPose& pose : trajectory) text += format_tum_line(pose) + "\n";
+  write_text_file_atomically(path, text);
+}
+
+}  // namespace cubemap_slam

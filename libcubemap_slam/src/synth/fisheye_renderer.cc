@@ -1,0 +1,97 @@
+#include "cubemap_slam/synth/fisheye_renderer.h"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace cubemap_slam::synth {
+
+void RenderOptions::validate() const {
+  if (supersampling < 1 || supersampling > 8)
+    throw std::invalid_argument("supersampling must lie in [1, 8]");
+  if (vignetting < 0.0 || vignetting >= 1.0)
+    throw std::invalid_argument("vignetting must lie in [0, 1)");
+  if (noise_sigma < 0.0) throw std::invalid_argument("noise sigma must not be negative");
+  if (motion_blur_samples < 1) throw std::invalid_argument("motion blur samples must be >= 1");
+  if (exposure_s < 0.0) throw std::invalid_argument("exposure time must not be negative");
+}
+
+FisheyeRenderer::FisheyeRenderer(const cubemap::OcamModel& camera, const RenderOptions& options)
+    : camera_(camera), options_(options) {
+  options_.validate();
+  const int n = options_.supersampling;
+  samples_per_pixel_ = n * n;
+  const size_t pixels = static_cast<size_t>(camera.width()) * camera.height();
+  rays_.assign(pixels * samples_per_pixel_, Eigen::Vector3f::Zero());
+  angular_size_.assign(pixels, 0.0f);
+  vignette_.assign(pixels, 0.0f);
+  cv::parallel_for_(cv::Range(0, camera.height()), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      for (int u = 0; u < camera.width(); ++u) {
+        const size_t p = static_cast<size_t>(v) * camera.width() + u;
+        const Eigen::Vector3d centre = camera.unproject(Eigen::Vector2d(u, v));
+        if (!camera.in_field_of_view(centre)) continue;
+        const double angle = std::acos(std::clamp(centre.z(), -1.0, 1.0)) / camera.max_angle();
+        vignette_[p] = static_cast<float>(1.0 - options_.vignetting * angle * angle);
+        const Eigen::Vector3d right = camera.unproject(Eigen::Vector2d(u + 1.0, v));
+        angular_size_[p] =
+            static_cast<float>(std::acos(std::clamp(centre.dot(right), -1.0, 1.0)) / n);
+        for (int sy = 0; sy < n; ++sy) {
+          for (int sx = 0; sx < n; ++sx) {
+            const Eigen::Vector2d sub(u - 0.5 + (sx + 0.5) / n, v - 0.5 + (sy + 0.5) / n);
+            rays_[p * samples_per_pixel_ + sy * n + sx] = camera.unproject(sub).cast<float>();
+          }
+        }
+      }
+    }
+  });
+}
+
+cv::Mat FisheyeRenderer::render(const Scene& scene,
+                                const std::function<cubemap::Rigid3d(double)>& world_from_cam,
+                                double time, float exposure_gain, uint64_t noise_seed) const {
+  const int blur = options_.motion_blur_samples;
+  std::vector<Scene::Snapshot> snapshots;
+  std::vector<cubemap::Rigid3d> poses;
+  for (int b = 0; b < blur; ++b) {
+    const double t = blur == 1 ? time : time + options_.exposure_s * ((b + 0.5) / blur - 0.5);
+    poses.push_back(world_from_cam(t));
+    snapshots.push_back(scene.snapshot(t, poses.back().translation));
+  }
+  cv::Mat frame(camera_.height(), camera_.width(), CV_8UC1);
+  const float weight = 1.0f / (samples_per_pixel_ * blur);
+  cv::parallel_for_(cv::Range(0, camera_.height()), [&](const cv::Range& rows) {
+    std::vector<Eigen::Matrix3f> rotations;
+    for (const auto& pose : poses) rotations.push_back(pose.rotation_matrix().cast<float>());
+    for (int v = rows.start; v < rows.end; ++v) {
+      std::mt19937_64 rng(noise_seed * 1000003ull + static_cast<uint64_t>(v));
+      std::normal_distribution<float> noise(0.0f, static_cast<float>(options_.noise_sigma));
+      uint8_t* out = frame.ptr<uint8_t>(v);
+      std::vector<int> hints(blur, -1);  // neighbouring rays mostly hit the same plane
+      for (int u = 0; u < camera_.width(); ++u) {
+        const size_t p = static_cast<size_t>(v) * camera_.width() + u;
+        if (vignette_[p] == 0.0f) {
+          out[u] = 0;
+          continue;
+        }
+        float sum = 0.0f;
+        for (int b = 0; b < blur; ++b) {
+          for (int s = 0; s < samples_per_pixel_; ++s) {
+            const Eigen::Vector3d direction =
+                (rotations[b] * rays_[p * samples_per_pixel_ + s]).cast<double>();
+            RayHit hit;
+            sum += snapshots[b].cast(direction, angular_size_[p], &hints[b], &hit)
+                       ? hit.intensity
+                       : scene.sky_intensity;
+          }
+        }
+        const float value = sum * weight * vignette_[p] * exposure_gain +
+                            (options_.noise_sigma > 0.0 ? noise(rng) : 0.0f);
+        out[u] = cv::saturate_cast<uint8_t>(value);
+      }
+    }
+  });
+  return frame;
+}
+
+}  // namespace cubemap_slam::synth

@@ -1,0 +1,132 @@
+#include "cubemap_slam/synth/texture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+namespace cubemap_slam::synth {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr int kMaxTextureSide = 1024;
+constexpr int kFastThreshold = 20;
+constexpr double kMinCornersPerMegapixel = 2000.0;
+}  // namespace
+
+Texture::Texture(const cv::Mat& gray) {
+  cv::Mat level;
+  gray.convertTo(level, CV_32F);
+  levels_.push_back(level);
+  while (levels_.back().cols > 4 && levels_.back().rows > 4) {
+    cv::Mat next;
+    cv::pyrDown(levels_.back(), next);
+    levels_.push_back(next);
+  }
+}
+
+float Texture::bilinear(int level, double u, double v) const {
+  const cv::Mat& image = levels_[level];
+  const double scale = std::ldexp(1.0, -level);
+  const double x = u * scale - 0.5, y = v * scale - 0.5;
+  const double fx = std::floor(x), fy = std::floor(y);
+  const float ax = static_cast<float>(x - fx), ay = static_cast<float>(y - fy);
+  auto wrap = [](long i, int n) { return static_cast<int>(((i % n) + n) % n); };
+  const int x0 = wrap(static_cast<long>(fx), image.cols),
+            x1 = wrap(static_cast<long>(fx) + 1, image.cols);
+  const int y0 = wrap(static_cast<long>(fy), image.rows),
+            y1 = wrap(static_cast<long>(fy) + 1, image.rows);
+  const float* r0 = image.ptr<float>(y0);
+  const float* r1 = image.ptr<float>(y1);
+  const float top = r0[x0] + ax * (r0[x1] - r0[x0]);
+  const float bottom = r1[x0] + ax * (r1[x1] - r1[x0]);
+  return top + ay * (bottom - top);
+}
+
+float Texture::sample(double u, double v, double footprint) const {
+  const double lod = std::log2(std::max(footprint, 1.0));
+  const int max_level = static_cast<int>(levels_.size()) - 1;
+  const int l0 = std::min(static_cast<int>(lod), max_level);
+  const int l1 = std::min(l0 + 1, max_level);
+  const float t = static_cast<float>(std::min(lod - l0, 1.0));
+  const float a = bilinear(l0, u, v);
+  return l1 == l0 ? a : a + t * (bilinear(l1, u, v) - a);
+}
+
+std::vector<std::string> photograph_folders() { return {"/usr/share/backgrounds/mate/nature"}; }
+
+cv::Mat procedural_texture(int size, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  cv::Mat texture(size, size, CV_32F, cv::Scalar(0));
+  // Noise octaves: coarse to fine.
+  for (int cells = 4; cells <= size / 4; cells *= 2) {
+    cv::Mat coarse(cells, cells, CV_32F);
+    for (int y = 0; y < cells; ++y) {
+      for (int x = 0; x < cells; ++x) coarse.at<float>(y, x) = static_cast<float>(unit(rng) - 0.5);
+    }
+    cv::Mat fine;
+    cv::resize(coarse, fine, cv::Size(size, size), 0, 0, cv::INTER_CUBIC);
+    texture += fine * (40.0 * std::pow(cells / 4.0, -0.2));
+  }
+  texture += 128.0;
+  // Shapes with sharp corners at many sizes: corners for every pyramid level.
+  for (int i = 0; i < size; ++i) {
+    const double extent = size * (0.004 + 0.07 * std::pow(unit(rng), 3.0));
+    const cv::Point2f c(static_cast<float>(unit(rng) * size), static_cast<float>(unit(rng) * size));
+    const cv::Scalar value(30 + 200 * unit(rng));
+    if (unit(rng) < 0.5) {
+      const cv::RotatedRect box(
+          c, cv::Size2f(static_cast<float>(extent), static_cast<float>(extent * (0.4 + unit(rng)))),
+          static_cast<float>(unit(rng) * 180));
+      cv::Point2f corners[4];
+      box.points(corners);
+      std::vector<cv::Point> polygon(corners, corners + 4);
+      cv::fillConvexPoly(texture, polygon, value, cv::LINE_AA);
+    } else {
+      cv::circle(texture, c, static_cast<int>(extent / 2), value, -1, cv::LINE_AA);
+    }
+  }
+  cv::Mat clipped;
+  cv::min(cv::max(texture, 0.0), 255.0, clipped);
+  return clipped;
+}
+
+std::vector<Texture> load_scene_textures(int count, unsigned seed, bool use_photographs) {
+  std::vector<Texture> textures;
+  if (use_photographs) {
+    std::vector<fs::path> files;
+    for (const std::string& folder : photograph_folders()) {
+      std::error_code error;
+      if (!fs::is_directory(folder, error)) continue;
+      for (const auto& entry : fs::directory_iterator(folder)) {
+        const std::string ext = entry.path().extension().string();
+        if (ext == ".jpg" || ext == ".png") files.push_back(entry.path());
+      }
+    }
+    std::sort(files.begin(), files.end());
+    const cv::Ptr<cv::CLAHE> clahe = cv::createCLAHE(3.0, cv::Size(8, 8));
+    const cv::Ptr<cv::FastFeatureDetector> fast = cv::FastFeatureDetector::create(kFastThreshold);
+    for (const fs::path& file : files) {
+      cv::Mat gray = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+      if (gray.empty()) continue;
+      const double scale = static_cast<double>(kMaxTextureSide) / std::max(gray.cols, gray.rows);
+      if (scale < 1.0) cv::resize(gray, gray, cv::Size(), scale, scale, cv::INTER_AREA);
+      clahe->apply(gray, gray);
+      // Soft close-ups (bokeh) make featureless walls: keep the photographs with corners.
+      std::vector<cv::KeyPoint> corners;
+      fast->detect(gray, corners);
+      if (corners.size() * 1e6 / gray.total() < kMinCornersPerMegapixel) continue;
+      textures.emplace_back(gray);
+    }
+  }
+  for (int i = 0; static_cast<int>(textures.size()) < count || i < 4; ++i) {
+    textures.emplace_back(procedural_texture(kMaxTextureSide, seed * 7919u + i));
+  }
+  return textures;
+}
+
+}  // namespace cubemap_slam::synth
