@@ -7,6 +7,7 @@ add_library(cubemap_slam
   src/eval/trajectory_evaluation.cc
   src/eval/trajectory_plot.cc
   src/io/dataset.cc
+  src/io/text_records.cc
   src/io/tum_trajectory.cc
   src/synth/fisheye_renderer.cc
   src/synth/scenarios.cc

@@ -4,24 +4,7 @@
 set -u
 cli="$1"; work="$2"; data="${CUBEMAP_SHARED_DATA:-$3}"
 rm -rf "$work"; mkdir -p "$work"
-failures=0; passed=0
-check() {  # check NAME CONDITION...
-  local name="$1"; shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
-# expect_error NAME PATTERN ARGS...: non-zero exit and exactly one error line, matching PATTERN
-# (progress lines may come before it).
-expect_error() {
-  local name="$1" pattern="$2"; shift 2
-  "$cli" "$@" >"$work/out.txt" 2>"$work/err.txt"; local rc=$?
-  local lines; lines=$(grep -c "error:" "$work/err.txt")
-  if [ "$rc" -ne 0 ] && [ "$lines" -eq 1 ] && grep "error:" "$work/err.txt" | grep -q -- "$pattern"; then
-    passed=$((passed + 1))
-  else
-    echo "FAILED: $name (exit $rc, $lines stderr lines): $(cat "$work/err.txt")"
-    failures=$((failures + 1))
-  fi
-}
+source "$(dirname "$0")/check_helpers.sh"
 
 check "top-level --help" "$cli" --help >/dev/null
 check "remap --help" "$cli" remap --help >/dev/null
@@ -67,5 +50,4 @@ else
   echo "shared data not found: skipping the real-image checks"
 fi
 
-echo "$passed passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish_checks

@@ -3,21 +3,7 @@
 set -u
 cli="$1"; work="$2"
 rm -rf "$work"; mkdir -p "$work"
-failures=0; passed=0
-check() {
-  local name="$1"; shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
-expect_error() {  # expect_error NAME PATTERN ARGS...
-  local name="$1" pattern="$2"; shift 2
-  "$cli" "$@" >"$work/out.txt" 2>"$work/err.txt"; local rc=$?
-  local lines; lines=$(grep -c "error:" "$work/err.txt")
-  if [ "$rc" -ne 0 ] && [ "$lines" -eq 1 ] && grep "error:" "$work/err.txt" | grep -q -- "$pattern"; then
-    passed=$((passed + 1))
-  else
-    echo "FAILED: $name (exit $rc): $(cat "$work/err.txt")"; failures=$((failures + 1))
-  fi
-}
+source "$(dirname "$0")/check_helpers.sh"
 json_number() {  # json_number FILE KEY: the first value of "KEY": in FILE
   sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1
 }
@@ -63,5 +49,4 @@ expect_error "malformed trajectory" "bad.txt:2: expected 8 numbers" eval --est "
 awk '/^#/ {print; next} {$1 = $1 + 100; print}' "$work/room/groundtruth.txt" > "$work/late.txt"
 expect_error "mismatched timestamps" "only 0 of 12 estimated poses" eval --est "$work/late.txt" --gt "$work/room/groundtruth.txt"
 
-echo "$passed passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish_checks

@@ -8,6 +8,7 @@
 
 #include "cubemap/file_format_error.h"
 #include "cubemap/ocam_io.h"
+#include "cubemap_slam/io/text_records.h"
 
 namespace cubemap_slam {
 namespace fs = std::filesystem;
@@ -15,23 +16,14 @@ namespace fs = std::filesystem;
 namespace {
 
 std::vector<DatasetFrame> read_images_txt(const std::string& path, const std::string& folder) {
-  std::ifstream in(path);
-  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the image list");
   std::vector<DatasetFrame> frames;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream fields(line);
+  for_each_record(path, "image list", [&](int number, std::istringstream& fields) {
     std::string stamp, image, extra;
     if (!(fields >> stamp >> image) || (fields >> extra)) {
       throw cubemap::FileFormatError(path, number, "expected 'timestamp_s relative/path.png'");
     }
-    char* end = nullptr;
-    const double t = std::strtod(stamp.c_str(), &end);
-    if (*end != '\0' || !std::isfinite(t)) {
+    double t = 0.0;
+    if (!parse_number(stamp, &t)) {
       throw cubemap::FileFormatError(path, number, "'" + stamp + "' is not a timestamp");
     }
     if (!frames.empty() && !(t > frames.back().timestamp)) {
@@ -41,7 +33,7 @@ std::vector<DatasetFrame> read_images_txt(const std::string& path, const std::st
       throw cubemap::FileFormatError(path, number, "image '" + image + "' does not exist");
     }
     frames.push_back({t, image, number});
-  }
+  });
   if (frames.empty()) throw cubemap::FileFormatError(path, 0, "no images listed");
   return frames;
 }

@@ -8,29 +8,21 @@
 #include <stdexcept>
 
 #include "cubemap/file_format_error.h"
+#include "cubemap_slam/io/text_records.h"
 
 namespace cubemap_slam {
 
 Trajectory read_tum_trajectory(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the trajectory file");
   Trajectory trajectory;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream fields(line);
+  for_each_record(path, "trajectory file", [&](int number, std::istringstream& fields) {
     double v[8];
     for (double& x : v) {
       std::string token;
       if (!(fields >> token)) {
-        throw cubemap::FileFormatError(path, number, "expected 8 numbers 't tx ty tz qx qy qz qw'");
+        throw cubemap::FileFormatError(path, number,
+                                       "expected 8 numbers 't tx ty tz qx qy qz qw'");
       }
-      char* end = nullptr;
-      x = std::strtod(token.c_str(), &end);
-      if (*end != '\0' || !std::isfinite(x)) {
+      if (!parse_number(token, &x)) {
         throw cubemap::FileFormatError(path, number, "'" + token + "' is not a number");
       }
     }
@@ -44,7 +36,7 @@ Trajectory read_tum_trajectory(const std::string& path) {
       throw cubemap::FileFormatError(path, number, "timestamps must increase");
     }
     trajectory.push_back({v[0], cubemap::Rigid3d(q, Eigen::Vector3d(v[1], v[2], v[3]))});
-  }
+  });
   if (trajectory.empty()) throw cubemap::FileFormatError(path, 0, "no poses in the file");
   return trajectory;
 }
