@@ -1,6 +1,7 @@
 # libcubemap_slam: the SLAM system on top of libcubemap, with its dataset I/O, trajectory
 # evaluation and the synthetic sequence renderer.
 find_package(nlohmann_json REQUIRED)
+find_package(Ceres REQUIRED)
 
 add_library(cubemap_slam
   src/system_info.cc
@@ -9,6 +10,10 @@ add_library(cubemap_slam
   src/io/dataset.cc
   src/io/text_records.cc
   src/io/tum_trajectory.cc
+  src/optim/bundle_adjustment.cc
+  src/optim/face_cost_functions.cc
+  src/optim/pose_manifold.cc
+  src/optim/pose_optimization.cc
   src/synth/fisheye_renderer.cc
   src/synth/scenarios.cc
   src/synth/scene.cc
@@ -21,6 +26,6 @@ target_include_directories(cubemap_slam PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cubemap_slam
-  PUBLIC cubemap::cubemap opencv_core
+  PUBLIC cubemap::cubemap opencv_core Ceres::ceres
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_features2d nlohmann_json::nlohmann_json)
 cubemap_enable_warnings(cubemap_slam)

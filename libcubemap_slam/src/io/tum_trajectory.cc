@@ -19,8 +19,7 @@ Trajectory read_tum_trajectory(const std::string& path) {
     for (double& x : v) {
       std::string token;
       if (!(fields >> token)) {
-        throw cubemap::FileFormatError(path, number,
-                                       "expected 8 numbers 't tx ty tz qx qy qz qw'");
+        throw cubemap::FileFormatError(path, number, "expected 8 numbers 't tx ty tz qx qy qz qw'");
       }
       if (!parse_number(token, &x)) {
         throw cubemap::FileFormatError(path, number, "'" + token + "' is not a number");

@@ -1,0 +1,86 @@
+#include "cubemap_slam/optim/bundle_adjustment.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "cubemap_slam/optim/pose_manifold.h"
+
+namespace cubemap_slam {
+
+void BundleOptions::validate() const {
+  if (max_iterations < 1 || !(huber_chi2 > 0.0)) {
+    throw std::invalid_argument("BundleOptions: max_iterations and huber_chi2 must be positive");
+  }
+}
+
+BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options) {
+  options.validate();
+  if (problem.pose_fixed.size() != problem.poses.size()) {
+    throw std::invalid_argument("bundle_adjust: pose_fixed must have one entry per pose");
+  }
+  std::vector<double> poses(7 * problem.poses.size());
+  for (size_t i = 0; i < problem.poses.size(); ++i)
+    pose_to_parameters(problem.poses[i], &poses[7 * i]);
+  std::vector<double> points(3 * problem.points.size());
+  for (size_t i = 0; i < problem.points.size(); ++i) {
+    Eigen::Map<Eigen::Vector3d> point(&points[3 * i]);
+    point = problem.points[i];
+  }
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem ceres_problem(problem_options);
+  for (size_t i = 0; i < problem.poses.size(); ++i) {
+    ceres_problem.AddParameterBlock(&poses[7 * i], 7, new PoseManifold);
+  }
+  ceres::ParameterBlockOrdering* ordering = new ceres::ParameterBlockOrdering;
+  for (const BundleObservation& o : problem.observations) {
+    if (o.pose < 0 || o.pose >= static_cast<int>(problem.poses.size()) || o.point < 0 ||
+        o.point >= static_cast<int>(problem.points.size())) {
+      throw std::invalid_argument(
+          "bundle_adjust: an observation refers to a missing pose or point");
+    }
+    double* pose = &poses[7 * o.pose];
+    double* point = &points[3 * o.point];
+    // Skip what cannot be evaluated at the start (a point behind its face).
+    double residual[3];
+    const double* parameters[2] = {pose, point};
+    ceres::CostFunction* cost = make_face_cost(options.metric, o.observation);
+    if (!cost->Evaluate(parameters, residual, nullptr)) {
+      delete cost;
+      continue;
+    }
+    ceres_problem.AddResidualBlock(cost, new ceres::HuberLoss(std::sqrt(options.huber_chi2)), pose,
+                                   point);
+    ordering->AddElementToGroup(point, 0);
+  }
+  for (size_t i = 0; i < problem.poses.size(); ++i) {
+    if (!ceres_problem.HasParameterBlock(&poses[7 * i])) continue;
+    ordering->AddElementToGroup(&poses[7 * i], 1);
+    if (problem.pose_fixed[i]) ceres_problem.SetParameterBlockConstant(&poses[7 * i]);
+  }
+  BundleResult result;
+  if (ceres_problem.NumResidualBlocks() == 0) {
+    delete ordering;
+    return result;
+  }
+  ceres::Solver::Options solver;
+  solver.max_num_iterations = options.max_iterations;
+  solver.linear_solver_type = ceres::SPARSE_SCHUR;
+  solver.linear_solver_ordering.reset(ordering);
+  solver.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &ceres_problem, &summary);
+  result.success = summary.IsSolutionUsable();
+  result.iterations = static_cast<int>(summary.iterations.size());
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  if (!result.success) return result;
+  for (size_t i = 0; i < problem.poses.size(); ++i)
+    problem.poses[i] = pose_from_parameters(&poses[7 * i]);
+  for (size_t i = 0; i < problem.points.size(); ++i) {
+    problem.points[i] = Eigen::Map<const Eigen::Vector3d>(&points[3 * i]);
+  }
+  return result;
+}
+
+}  // namespace cubemap_slam

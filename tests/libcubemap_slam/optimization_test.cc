@@ -1,0 +1,161 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "cubemap/cube_face.h"
+#include "cubemap_slam/optim/bundle_adjustment.h"
+#include "cubemap_slam/optim/pose_optimization.h"
+
+namespace cubemap_slam {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// Points all around the camera (every face, rays past 90 degrees within a 190-degree cone).
+std::vector<Eigen::Vector3d> scene_points(int n, std::mt19937& rng) {
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> depth(2.0, 8.0);
+  std::vector<Eigen::Vector3d> points;
+  while (static_cast<int>(points.size()) < n) {
+    const Eigen::Vector3d d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    if (std::acos(d.z()) > 95 * kDeg) continue;
+    points.push_back(depth(rng) * d);
+  }
+  return points;
+}
+
+// The observation of a world point in a pose: on the face its bearing falls on, with noise.
+std::optional<FaceObservation> observe(const cubemap::Rigid3d& cam_from_world,
+                                       const Eigen::Vector3d& p, double noise_px,
+                                       std::mt19937& rng) {
+  const cubemap::CubeGeometry cube(650);
+  const Eigen::Vector3d in_cam = cam_from_world * p;
+  if (std::acos(in_cam.normalized().z()) > 95 * kDeg) return std::nullopt;
+  std::normal_distribution<double> noise(0.0, noise_px);
+  cubemap::FacePoint fp = cube.to_face(in_cam.normalized());
+  fp.pixel += Eigen::Vector2d(noise(rng), noise(rng));
+  FaceObservation o;
+  o.face = cube.face_view(fp.face);
+  o.pixel = fp.pixel;
+  o.bearing = cube.to_bearing(fp);
+  o.sigma_px = 1.0;
+  return o;
+}
+
+cubemap::Rigid3d perturbed(const cubemap::Rigid3d& pose, double angle, double shift,
+                           std::mt19937& rng) {
+  std::normal_distribution<double> normal;
+  const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+  return cubemap::Rigid3d(
+      Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis)) * pose.rotation,
+      pose.translation +
+          shift * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized());
+}
+
+TEST(PoseOptimization, RecoversAPerturbedPoseAndFlagsOutliers) {
+  for (ResidualMetric metric : {ResidualMetric::kReprojection, ResidualMetric::kTangent,
+                                ResidualMetric::kVectorDifference, ResidualMetric::kAngle}) {
+    SCOPED_TRACE(std::string(residual_metric_name(metric)));
+    std::mt19937 rng(3);
+    const cubemap::Rigid3d truth(
+        Eigen::Quaterniond(Eigen::AngleAxisd(2.0, Eigen::Vector3d(0.3, 1, 0.2).normalized())),
+        Eigen::Vector3d(0.4, -0.2, 1.0));
+    const auto points = scene_points(400, rng);
+    std::vector<PointObservation> observations;
+    std::vector<char> is_outlier;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::array<int, 6> per_face{};
+    for (const Eigen::Vector3d& p_cam : points) {
+      const Eigen::Vector3d world = truth.inverse() * p_cam;
+      auto o = observe(truth, world, 1.0, rng);
+      if (!o) continue;
+      const bool outlier = unit(rng) < 0.1;
+      if (outlier) o->pixel += Eigen::Vector2d(25.0, -18.0);
+      ++per_face[cubemap::index_of(cubemap::face_of_bearing(o->bearing))];
+      observations.push_back({world, *o});
+      is_outlier.push_back(outlier);
+    }
+    for (int f = 0; f < 5; ++f) EXPECT_GT(per_face[f], 10);
+    PoseOptimizationOptions options;
+    options.metric = metric;
+    const PoseOptimizationResult result =
+        optimize_pose(perturbed(truth, 4 * kDeg, 0.15, rng), observations, options);
+    ASSERT_TRUE(result.success);
+    EXPECT_LT(cubemap::rotation_angle_between(result.cam_from_world.rotation, truth.rotation),
+              0.05 * kDeg);
+    EXPECT_LT((result.cam_from_world.translation - truth.translation).norm(), 0.005);
+    if (metric == ResidualMetric::kReprojection) {
+      int caught = 0, outliers = 0, lost = 0;
+      for (size_t i = 0; i < observations.size(); ++i) {
+        outliers += is_outlier[i];
+        caught += is_outlier[i] && !result.inliers[i];
+        lost += !is_outlier[i] && !result.inliers[i];
+      }
+      EXPECT_EQ(caught, outliers);
+      EXPECT_LT(lost, 0.1 * observations.size());  // chi2 at 95 %: ~5 % of good ones
+    }
+  }
+}
+
+TEST(PoseOptimization, TooFewObservationsFail) {
+  std::mt19937 rng(1);
+  std::vector<PointObservation> two;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector3d p(0.5 * i, 0.1, 3.0);
+    two.push_back({p, *observe(cubemap::Rigid3d(), p, 0.0, rng)});
+  }
+  EXPECT_FALSE(optimize_pose(cubemap::Rigid3d(), two).success);
+}
+
+// Five poses along a curve, points all around; poses 0 and 1 fixed (gauge and scale).
+TEST(BundleAdjustment, RecoversPerturbedPosesAndPointsSeenOnAllFaces) {
+  std::mt19937 rng(7);
+  BundleProblem truth;
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.25 * k, Eigen::Vector3d::UnitY()));
+    truth.poses.push_back(cubemap::Rigid3d(q, -(q * Eigen::Vector3d(0.3 * k, 0.05 * k, 0.1 * k))));
+    truth.pose_fixed.push_back(k < 2);
+  }
+  truth.points = scene_points(300, rng);
+  for (size_t j = 0; j < truth.points.size(); ++j) {
+    for (size_t k = 0; k < truth.poses.size(); ++k) {
+      if (auto o = observe(truth.poses[k], truth.points[j], 0.5, rng)) {
+        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
+      }
+    }
+  }
+  BundleProblem problem = truth;
+  for (size_t k = 2; k < problem.poses.size(); ++k)
+    problem.poses[k] = perturbed(problem.poses[k], 1.5 * kDeg, 0.05, rng);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (Eigen::Vector3d& p : problem.points)
+    p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  const BundleResult result = bundle_adjust(problem);
+  ASSERT_TRUE(result.success);
+  EXPECT_LT(result.final_cost, 0.05 * result.initial_cost);
+  for (size_t k = 0; k < problem.poses.size(); ++k) {
+    EXPECT_LT(cubemap::rotation_angle_between(problem.poses[k].rotation, truth.poses[k].rotation),
+              0.05 * kDeg)
+        << k;
+    EXPECT_LT((problem.poses[k].translation - truth.poses[k].translation).norm(), 0.005) << k;
+  }
+  EXPECT_EQ((problem.poses[0].translation - truth.poses[0].translation).norm(), 0.0);  // fixed
+  // With noise the truth is not the optimum: BA must end at or below the cost of the truth.
+  BundleProblem at_truth = truth;
+  BundleOptions one_step;
+  one_step.max_iterations = 1;
+  const double truth_cost = bundle_adjust(at_truth, one_step).initial_cost;
+  EXPECT_LE(result.final_cost, 1.001 * truth_cost);
+  // Points: at the noise floor (0.5 px, baselines 0.3-1.2 m, depths 2-8 m); points near the
+  // direction of motion have almost no depth information, so judge the median.
+  std::vector<double> errors;
+  for (size_t j = 0; j < problem.points.size(); ++j) {
+    errors.push_back((problem.points[j] - truth.points[j]).norm() / truth.points[j].norm());
+  }
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.01);
+}
+
+}  // namespace
+}  // namespace cubemap_slam
