@@ -4,8 +4,10 @@ find_package(nlohmann_json REQUIRED)
 find_package(Ceres REQUIRED)
 
 add_library(cubemap_slam
+  src/rig.cc
   src/system_info.cc
   src/eval/trajectory_evaluation.cc
+  src/features/orb_extractor.cc
   src/eval/trajectory_plot.cc
   src/io/dataset.cc
   src/io/text_records.cc
@@ -28,4 +30,6 @@ target_include_directories(cubemap_slam PUBLIC
 target_link_libraries(cubemap_slam
   PUBLIC cubemap::cubemap opencv_core Ceres::ceres
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_features2d nlohmann_json::nlohmann_json)
+# The installed config of cubemap::slam is not exported yet; its headers use opencv_core and
+# Ceres publicly.
 cubemap_enable_warnings(cubemap_slam)

@@ -1,0 +1,95 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "cubemap_slam/rig.h"
+
+namespace cubemap_slam {
+
+struct OrbOptions {
+  int num_features = 2000;     ///< per frame, shared across faces by valid area
+  double scale_factor = 1.2;
+  int num_levels = 8;
+  int initial_fast_threshold = 20;
+  int min_fast_threshold = 7;  ///< used where the initial one finds too few corners
+  int cell_size_px = 32;       ///< spatial distribution: corners are spread over cells
+  void validate() const;
+};
+
+/// A keypoint on a face: the face, its pixel in the face's own region (level-0 pixels), the
+/// pyramid level, ORB's orientation (degrees) and response, and its bearing.
+struct FaceKeypoint {
+  int face = 0;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  int level = 0;
+  float angle = 0.0f;
+  float response = 0.0f;
+  Eigen::Vector3d bearing = Eigen::Vector3d::UnitZ();
+};
+
+/// The features of one frame: keypoints, their ORB descriptors (row i, 32 bytes), and a grid
+/// per face for radius searches.
+class FrameFeatures {
+ public:
+  FrameFeatures() = default;
+  FrameFeatures(std::vector<FaceKeypoint> keypoints, cv::Mat descriptors, int num_faces, int face_size);
+
+  const std::vector<FaceKeypoint>& keypoints() const { return keypoints_; }
+  const cv::Mat& descriptors() const { return descriptors_; }
+  const uint8_t* descriptor(size_t i) const { return descriptors_.ptr<uint8_t>(static_cast<int>(i)); }
+  size_t size() const { return keypoints_.size(); }
+
+  /// Keypoints of `face` within `radius` pixels of `pixel` (that face's own coordinates;
+  /// the pixel may lie outside the face), levels in [min_level, max_level].
+  std::vector<size_t> in_radius(int face, const Eigen::Vector2d& pixel, double radius,
+                                int min_level = 0, int max_level = 1000) const;
+
+ private:
+  static constexpr int kGridCell = 16;
+  std::vector<FaceKeypoint> keypoints_;
+  cv::Mat descriptors_;
+  int face_size_ = 0;
+  int cells_ = 0;
+  std::vector<std::vector<std::vector<size_t>>> grid_;  ///< [face][cell] -> keypoint indices
+};
+
+/// ORB on rig faces. OpenCV's ORB detects (FAST, Harris response, pyramid, orientation) and
+/// describes; this class decides where: only inside each face's own region, on valid pixels
+/// whose descriptor patch at the keypoint's level stays on valid pixels, spread evenly, with
+/// the frame's budget shared by valid area and a lower FAST threshold where too few corners.
+class OrbExtractor {
+ public:
+  /// Keeps a reference to `rig`, which must outlive the extractor.
+  OrbExtractor(const Rig& rig, const OrbOptions& options = {});
+  FrameFeatures extract(const RigImages& images) const;
+  const OrbOptions& options() const { return options_; }
+  /// Pixel sigma of a level: scale_factor^level.
+  double level_sigma(int level) const;
+
+ private:
+  std::vector<cv::KeyPoint> detect_face(int face, const cv::Mat& image, int budget) const;
+
+  const Rig* rig_;
+  OrbOptions options_;
+  std::vector<cv::Mat> distance_to_invalid_;  ///< per active face (padded image), pixels
+  std::vector<double> valid_share_;           ///< per face: share of the frame's budget
+  int face_size_ = 0;
+};
+
+/// Hamming distance of two 32-byte ORB descriptors.
+int hamming_distance(const uint8_t* a, const uint8_t* b);
+
+/// Keypoints of `features` whose bearing lies within `radius_px` (face pixels, each face's
+/// own frame) of `bearing`, on every active face the window reaches: near a seam the search
+/// continues in the neighbouring face by bearing, never in cross-layout pixels.
+std::vector<size_t> search_by_bearing(const Rig& rig, const FrameFeatures& features,
+                                      const Eigen::Vector3d& bearing, double radius_px,
+                                      int min_level = 0, int max_level = 1000);
+
+/// Keeps the matches whose orientation change falls in the three most common of 30 bins
+/// (ORB-SLAM's rotation consistency check). `angle_change[i]` in degrees.
+std::vector<char> rotation_consistent(const std::vector<float>& angle_change);
+
+}  // namespace cubemap_slam
