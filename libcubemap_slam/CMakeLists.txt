@@ -9,6 +9,7 @@ add_library(cubemap_slam
   src/eval/trajectory_evaluation.cc
   src/features/orb_extractor.cc
   src/eval/trajectory_plot.cc
+  src/init/two_view_initializer.cc
   src/io/dataset.cc
   src/io/text_records.cc
   src/io/tum_trajectory.cc

@@ -11,7 +11,8 @@ Rig Rig::cube(const cubemap::OcamModel& camera, int face_size, int margin) {
   rig.faces_ = cubemap::cube_face_views(geometry);
   rig.margin_ = margin;
   rig.cube_remapper_ = std::make_shared<cubemap::CubemapRemapper>(camera, face_size, margin);
-  for (cubemap::CubeFace face : rig.cube_remapper_->faces()) rig.active_.push_back(cubemap::index_of(face));
+  for (cubemap::CubeFace face : rig.cube_remapper_->faces())
+    rig.active_.push_back(cubemap::index_of(face));
   std::sort(rig.active_.begin(), rig.active_.end());
   return rig;
 }
@@ -37,7 +38,8 @@ bool Rig::is_active(int face) const {
 
 cv::Mat Rig::mask(int face) const {
   if (!is_active(face)) return cv::Mat();
-  return cube_remapper_ ? cube_remapper_->mask(static_cast<cubemap::CubeFace>(face)) : rectifier_->mask();
+  return cube_remapper_ ? cube_remapper_->mask(static_cast<cubemap::CubeFace>(face))
+                        : rectifier_->mask();
 }
 
 void Rig::render(const cv::Mat& fisheye_gray, RigImages& out) const {
@@ -65,7 +67,8 @@ std::optional<RigPoint> Rig::locate(const Eigen::Vector3d& bearing) const {
     return point;
   }
   RigPoint point{0, Eigen::Vector2d::Zero()};
-  if (!faces_[0].project(bearing, &point.pixel) || !faces_[0].contains(point.pixel)) return std::nullopt;
+  if (!faces_[0].project(bearing, &point.pixel) || !faces_[0].contains(point.pixel))
+    return std::nullopt;
   return point;
 }
 

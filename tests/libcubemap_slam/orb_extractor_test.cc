@@ -18,8 +18,8 @@ class OrbExtractorTest : public ::testing::Test {
     camera_ = new cubemap::OcamModel(cubemap::lafida_cam0_camera());
     const synth::Scenario scenario = synth::make_scenario(synth::ScenarioKind::kRoom, 2, false);
     const synth::FisheyeRenderer renderer(*camera_);
-    frame_ = new cv::Mat(renderer.render(*scenario.scene, [&](double t) { return scenario.path->world_from_cam(t); },
-                                         1.0, 1.0f, 1));
+    frame_ = new cv::Mat(renderer.render(
+        *scenario.scene, [&](double t) { return scenario.path->world_from_cam(t); }, 1.0, 1.0f, 1));
   }
   static void TearDownTestSuite() {
     delete camera_;
@@ -52,7 +52,9 @@ TEST_F(OrbExtractorTest, KeypointsStayInsideOwnRegionsOnValidPixelsAndSpreadByAr
     EXPECT_GE(k.pixel.y(), 0.0);
     EXPECT_LT(k.pixel.y(), 400.0);
     const cv::Mat mask = rig.mask(k.face);
-    EXPECT_EQ(mask.at<uint8_t>(static_cast<int>(k.pixel.y() + 24), static_cast<int>(k.pixel.x() + 24)), 255);
+    EXPECT_EQ(
+        mask.at<uint8_t>(static_cast<int>(k.pixel.y() + 24), static_cast<int>(k.pixel.x() + 24)),
+        255);
     EXPECT_LT((k.bearing - rig.faces()[k.face].unproject(k.pixel)).norm(), 1e-12);
     // The face of the largest axis, except on the seam itself (a tie the two faces share).
     const bool on_seam = k.pixel.x() < 1e-9 || k.pixel.y() < 1e-9;
@@ -66,7 +68,8 @@ TEST_F(OrbExtractorTest, KeypointsStayInsideOwnRegionsOnValidPixelsAndSpreadByAr
   // Spread: no 40 x 40 px block of the front face holds more than 5 % of its corners.
   std::map<int, int> blocks;
   for (const FaceKeypoint& k : features.keypoints()) {
-    if (k.face == 0) ++blocks[static_cast<int>(k.pixel.y() / 40) * 100 + static_cast<int>(k.pixel.x() / 40)];
+    if (k.face == 0)
+      ++blocks[static_cast<int>(k.pixel.y() / 40) * 100 + static_cast<int>(k.pixel.x() / 40)];
   }
   for (const auto& [block, count] : blocks) EXPECT_LT(count, 0.05 * per_face[0]);
   // Several pyramid levels.

@@ -33,7 +33,8 @@ class Rig {
   static Rig cube(const cubemap::OcamModel& camera, int face_size, int margin);
   /// One view looking along the axis, `fov_degrees` wide, focal `focal` (ORB-Rect: 100
   /// degrees, the focal of 650-px faces, i.e. 325), rendered with margin m.
-  static Rig rectified(const cubemap::OcamModel& camera, double fov_degrees, double focal, int margin);
+  static Rig rectified(const cubemap::OcamModel& camera, double fov_degrees, double focal,
+                       int margin);
 
   /// Each face's own region as a virtual pinhole (no margin), indexed by face id. For the
   /// cube the ids are index_of(CubeFace) and all six are listed; only active ones are rendered.

@@ -25,9 +25,11 @@ void OrbOptions::validate() const {
   }
 }
 
-FrameFeatures::FrameFeatures(std::vector<FaceKeypoint> keypoints, cv::Mat descriptors, int num_faces,
-                             int face_size)
-    : keypoints_(std::move(keypoints)), descriptors_(std::move(descriptors)), face_size_(face_size) {
+FrameFeatures::FrameFeatures(std::vector<FaceKeypoint> keypoints, cv::Mat descriptors,
+                             int num_faces, int face_size)
+    : keypoints_(std::move(keypoints)),
+      descriptors_(std::move(descriptors)),
+      face_size_(face_size) {
   cells_ = (face_size + kGridCell - 1) / kGridCell;
   grid_.assign(num_faces, std::vector<std::vector<size_t>>(cells_ * cells_));
   for (size_t i = 0; i < keypoints_.size(); ++i) {
@@ -43,9 +45,11 @@ std::vector<size_t> FrameFeatures::in_radius(int face, const Eigen::Vector2d& pi
   std::vector<size_t> found;
   if (face < 0 || face >= static_cast<int>(grid_.size()) || cells_ == 0) return found;
   const int x0 = std::max(0, static_cast<int>(std::floor((pixel.x() - radius) / kGridCell)));
-  const int x1 = std::min(cells_ - 1, static_cast<int>(std::floor((pixel.x() + radius) / kGridCell)));
+  const int x1 =
+      std::min(cells_ - 1, static_cast<int>(std::floor((pixel.x() + radius) / kGridCell)));
   const int y0 = std::max(0, static_cast<int>(std::floor((pixel.y() - radius) / kGridCell)));
-  const int y1 = std::min(cells_ - 1, static_cast<int>(std::floor((pixel.y() + radius) / kGridCell)));
+  const int y1 =
+      std::min(cells_ - 1, static_cast<int>(std::floor((pixel.y() + radius) / kGridCell)));
   const double r2 = radius * radius;
   for (int cy = y0; cy <= y1; ++cy) {
     for (int cx = x0; cx <= x1; ++cx) {
@@ -59,7 +63,8 @@ std::vector<size_t> FrameFeatures::in_radius(int face, const Eigen::Vector2d& pi
   return found;
 }
 
-OrbExtractor::OrbExtractor(const Rig& rig, const OrbOptions& options) : rig_(&rig), options_(options) {
+OrbExtractor::OrbExtractor(const Rig& rig, const OrbOptions& options)
+    : rig_(&rig), options_(options) {
   options_.validate();
   face_size_ = rig.faces().front().width;
   distance_to_invalid_.resize(rig.faces().size());
@@ -70,7 +75,8 @@ OrbExtractor::OrbExtractor(const Rig& rig, const OrbOptions& options) : rig_(&ri
   for (int f : rig.active_faces()) {
     const cv::Mat mask = rig.mask(f);
     cv::distanceTransform(mask, distance_to_invalid_[f], cv::DIST_L2, 3);
-    valid_share_[f] = cv::countNonZero(mask(cv::Rect(rig.margin(), rig.margin(), face_size_, face_size_)));
+    valid_share_[f] =
+        cv::countNonZero(mask(cv::Rect(rig.margin(), rig.margin(), face_size_, face_size_)));
     total += valid_share_[f];
   }
   for (double& share : valid_share_) share = total > 0 ? share / total : 0.0;
@@ -78,7 +84,8 @@ OrbExtractor::OrbExtractor(const Rig& rig, const OrbOptions& options) : rig_(&ri
 
 double OrbExtractor::level_sigma(int level) const { return std::pow(options_.scale_factor, level); }
 
-std::vector<cv::KeyPoint> OrbExtractor::detect_face(int face, const cv::Mat& image, int budget) const {
+std::vector<cv::KeyPoint> OrbExtractor::detect_face(int face, const cv::Mat& image,
+                                                    int budget) const {
   const int m = rig_->margin();
   const cv::Mat& distance = distance_to_invalid_[face];
   // Corners only in the face's own region, on pixels whose level-0 patch is valid.
@@ -88,28 +95,34 @@ std::vector<cv::KeyPoint> OrbExtractor::detect_face(int face, const cv::Mat& ima
   mask &= own;
   std::vector<cv::KeyPoint> corners;
   for (int threshold : {options_.initial_fast_threshold, options_.min_fast_threshold}) {
-    const cv::Ptr<cv::ORB> orb = cv::ORB::create(3 * budget, static_cast<float>(options_.scale_factor),
-                                                 options_.num_levels, kEdgeThreshold, 0, 2,
-                                                 cv::ORB::HARRIS_SCORE, 31, threshold);
+    const cv::Ptr<cv::ORB> orb =
+        cv::ORB::create(3 * budget, static_cast<float>(options_.scale_factor), options_.num_levels,
+                        kEdgeThreshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, threshold);
     orb->detect(image, corners, mask);
-    if (static_cast<int>(corners.size()) >= budget || threshold == options_.min_fast_threshold) break;
+    if (static_cast<int>(corners.size()) >= budget || threshold == options_.min_fast_threshold)
+      break;
   }
   // The patch at the keypoint's level must stay on valid pixels.
-  corners.erase(std::remove_if(corners.begin(), corners.end(),
-                               [&](const cv::KeyPoint& k) {
-                                 const int x = std::clamp(static_cast<int>(std::lround(k.pt.x)), 0, distance.cols - 1);
-                                 const int y = std::clamp(static_cast<int>(std::lround(k.pt.y)), 0, distance.rows - 1);
-                                 return distance.at<float>(y, x) < kPatchRadius * level_sigma(k.octave);
-                               }),
-                corners.end());
+  corners.erase(
+      std::remove_if(corners.begin(), corners.end(),
+                     [&](const cv::KeyPoint& k) {
+                       const int x =
+                           std::clamp(static_cast<int>(std::lround(k.pt.x)), 0, distance.cols - 1);
+                       const int y =
+                           std::clamp(static_cast<int>(std::lround(k.pt.y)), 0, distance.rows - 1);
+                       return distance.at<float>(y, x) < kPatchRadius * level_sigma(k.octave);
+                     }),
+      corners.end());
   // Even spread: best corner of every cell first, then the second best, ...
   std::map<int, std::vector<cv::KeyPoint>> cells;
   for (const cv::KeyPoint& k : corners) {
-    const int key = static_cast<int>(k.pt.y) / options_.cell_size_px * 10000 + static_cast<int>(k.pt.x) / options_.cell_size_px;
+    const int key = static_cast<int>(k.pt.y) / options_.cell_size_px * 10000 +
+                    static_cast<int>(k.pt.x) / options_.cell_size_px;
     cells[key].push_back(k);
   }
   for (auto& [key, list] : cells) {
-    std::sort(list.begin(), list.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+    std::sort(list.begin(), list.end(),
+              [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
   }
   std::vector<cv::KeyPoint> kept;
   for (size_t rank = 0; static_cast<int>(kept.size()) < budget; ++rank) {
@@ -154,7 +167,8 @@ FrameFeatures OrbExtractor::extract(const RigImages& images) const {
   }
   cv::Mat all;
   if (!descriptor_blocks.empty()) cv::vconcat(descriptor_blocks, all);
-  return FrameFeatures(std::move(keypoints), all, static_cast<int>(rig_->faces().size()), face_size_);
+  return FrameFeatures(std::move(keypoints), all, static_cast<int>(rig_->faces().size()),
+                       face_size_);
 }
 
 int hamming_distance(const uint8_t* a, const uint8_t* b) {
@@ -169,8 +183,8 @@ int hamming_distance(const uint8_t* a, const uint8_t* b) {
 }
 
 std::vector<size_t> search_by_bearing(const Rig& rig, const FrameFeatures& features,
-                                      const Eigen::Vector3d& bearing, double radius_px, int min_level,
-                                      int max_level) {
+                                      const Eigen::Vector3d& bearing, double radius_px,
+                                      int min_level, int max_level) {
   std::vector<size_t> found;
   for (int f : rig.active_faces()) {
     const cubemap::VirtualPinhole& face = rig.faces()[f];
@@ -196,7 +210,8 @@ std::vector<char> rotation_consistent(const std::vector<float>& angle_change) {
   }
   std::vector<int> order(kBins);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return bins[a].size() > bins[b].size(); });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return bins[a].size() > bins[b].size(); });
   std::vector<char> keep(angle_change.size(), 0);
   for (int k = 0; k < 3; ++k) {
     // ORB-SLAM keeps the second and third bins only when they hold a tenth of the first.

@@ -101,9 +101,11 @@ void add_buildings_along(Scene& scene, const Vector3d& a, const Vector3d& b, dou
   const double length = (b - a).norm();
   const double yaw = std::atan2(dir.y(), dir.x());
   for (int s = both_sides ? -1 : 1; s <= 1; s += 2) {
-    double along = 2.0;
-    while (along < length - 4.0) {
-      const double width = 6.0 + 8.0 * unit(rng);
+    // Keep clear of the cross streets at both ends (their own setback and a pavement).
+    const double first = setback + 2.0, last = length - setback - 2.0;
+    double along = first;
+    while (along < last - 4.0) {
+      const double width = std::min(6.0 + 8.0 * unit(rng), last - along);
       const double depth = 5.0 + 5.0 * unit(rng);
       const double height = 4.0 + 10.0 * unit(rng);
       const Vector3d centre = a + dir * (along + width / 2) + side * (s * (setback + depth / 2));

@@ -9,7 +9,7 @@
 namespace cubemap_slam {
 
 struct OrbOptions {
-  int num_features = 2000;     ///< per frame, shared across faces by valid area
+  int num_features = 2000;  ///< per frame, shared across faces by valid area
   double scale_factor = 1.2;
   int num_levels = 8;
   int initial_fast_threshold = 20;
@@ -34,11 +34,14 @@ struct FaceKeypoint {
 class FrameFeatures {
  public:
   FrameFeatures() = default;
-  FrameFeatures(std::vector<FaceKeypoint> keypoints, cv::Mat descriptors, int num_faces, int face_size);
+  FrameFeatures(std::vector<FaceKeypoint> keypoints, cv::Mat descriptors, int num_faces,
+                int face_size);
 
   const std::vector<FaceKeypoint>& keypoints() const { return keypoints_; }
   const cv::Mat& descriptors() const { return descriptors_; }
-  const uint8_t* descriptor(size_t i) const { return descriptors_.ptr<uint8_t>(static_cast<int>(i)); }
+  const uint8_t* descriptor(size_t i) const {
+    return descriptors_.ptr<uint8_t>(static_cast<int>(i));
+  }
   size_t size() const { return keypoints_.size(); }
 
   /// Keypoints of `face` within `radius` pixels of `pixel` (that face's own coordinates;

@@ -1,0 +1,102 @@
+#include "cubemap_slam/init/two_view_initializer.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/synth/fisheye_renderer.h"
+#include "cubemap_slam/synth/scenarios.h"
+
+namespace cubemap_slam {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+struct FramePair {
+  FrameFeatures first, second;
+  cubemap::Rigid3d cam2_from_cam1;  ///< truth
+};
+
+FramePair render_pair(const Rig& rig, const synth::Scenario& scenario,
+                      const std::function<cubemap::Rigid3d(double)>& world_from_cam, double t1,
+                      double t2) {
+  const synth::FisheyeRenderer renderer(cubemap::lafida_cam0_camera());
+  OrbOptions orb;
+  orb.num_features = 2000;
+  const OrbExtractor extractor(rig, orb);
+  FramePair pair;
+  RigImages images;
+  rig.render(renderer.render(*scenario.scene, world_from_cam, t1, 1.0f, 1), images);
+  pair.first = extractor.extract(images);
+  rig.render(renderer.render(*scenario.scene, world_from_cam, t2, 1.0f, 2), images);
+  pair.second = extractor.extract(images);
+  pair.cam2_from_cam1 = world_from_cam(t2).inverse() * world_from_cam(t1);
+  return pair;
+}
+
+void expect_initializes(synth::ScenarioKind kind, double t1, double t2) {
+  const Rig rig = Rig::cube(cubemap::lafida_cam0_camera(), 400, 24);
+  const synth::Scenario scenario = synth::make_scenario(kind, 1);
+  const FramePair pair = render_pair(
+      rig, scenario, [&](double t) { return scenario.path->world_from_cam(t); }, t1, t2);
+  const TwoViewInitialization init = initialize_two_view(rig, pair.first, pair.second);
+  ASSERT_TRUE(init.success) << init.reason << " (" << init.candidate_matches << " matches)";
+  const double rotation_error =
+      cubemap::rotation_angle_between(init.cam2_from_world.rotation, pair.cam2_from_cam1.rotation) *
+      kRadToDeg;
+  const double translation_error =
+      cubemap::angle_between(init.cam2_from_world.translation, pair.cam2_from_cam1.translation) *
+      kRadToDeg;
+  EXPECT_LT(rotation_error, 0.5);
+  EXPECT_LT(translation_error, 2.0);
+  EXPECT_GT(init.points.size(), 200u);
+  // Median depth 1 in frame 1, points spread over several faces.
+  std::vector<double> depths;
+  std::set<int> faces;
+  for (size_t i = 0; i < init.points.size(); ++i) {
+    depths.push_back(init.points[i].norm());
+    faces.insert(pair.first.keypoints()[init.matches[i].index1].face);
+  }
+  std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+  EXPECT_NEAR(depths[depths.size() / 2], 1.0, 1e-9);
+  EXPECT_GE(faces.size(), 4u);
+  ::testing::Test::RecordProperty("rotation_error_deg", std::to_string(rotation_error));
+  ::testing::Test::RecordProperty("translation_error_deg", std::to_string(translation_error));
+  ::testing::Test::RecordProperty("points", static_cast<int>(init.points.size()));
+}
+
+TEST(TwoViewInitializer, InitializesInTheRoom) {
+  expect_initializes(synth::ScenarioKind::kRoom, 0.0, 0.6);
+}
+
+TEST(TwoViewInitializer, InitializesOnTheBlockLoop) {
+  expect_initializes(synth::ScenarioKind::kBlockForward, 0.0, 0.3);
+}
+
+TEST(TwoViewInitializer, FailsCleanlyOnPureRotation) {
+  const Rig rig = Rig::cube(cubemap::lafida_cam0_camera(), 400, 24);
+  const synth::Scenario scenario = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
+  const cubemap::Rigid3d start = scenario.path->world_from_cam(0.0);
+  const auto rotating = [&](double t) {
+    return cubemap::Rigid3d(
+        start.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * t, Eigen::Vector3d::UnitY())),
+        start.translation);
+  };
+  const FramePair pair = render_pair(rig, scenario, rotating, 0.0, 1.0);
+  const TwoViewInitialization init = initialize_two_view(rig, pair.first, pair.second);
+  EXPECT_FALSE(init.success);
+  EXPECT_FALSE(init.reason.empty());
+  EXPECT_TRUE(init.points.empty());
+  ::testing::Test::RecordProperty("reason", init.reason);
+}
+
+TEST(TwoViewInitializer, TooFewFeaturesIsAReason) {
+  const Rig rig = Rig::cube(cubemap::lafida_cam0_camera(), 400, 24);
+  const TwoViewInitialization init = initialize_two_view(rig, FrameFeatures(), FrameFeatures());
+  EXPECT_FALSE(init.success);
+  EXPECT_EQ(init.reason, "only 0 matches (need 100)");
+}
+
+}  // namespace
+}  // namespace cubemap_slam
