@@ -15,12 +15,22 @@ option(CUBEMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CUBEMAP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(CUBEMAP_BUILD_APPS "Build the cubemap_slam command-line tool" ON)
 option(CUBEMAP_USE_CCACHE "Compile through ccache when it is installed" ON)
+set(CUBEMAP_SANITIZE "" CACHE STRING "Build with these sanitizers, e.g. address,undefined (tests only)")
 
 if(CUBEMAP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(CCACHE_PROGRAM ccache)
   if(CCACHE_PROGRAM)
     set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
   endif()
+endif()
+
+if(CUBEMAP_SANITIZE)
+  # Under ASan, Eigen stops trusting glibc's 16-byte malloc alignment and switches to its own
+  # aligned allocator, which must not free memory that OpenGV or Ceres (built without
+  # sanitizers) allocated: keep Eigen on malloc, which ASan aligns to 16 bytes too.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_compile_options(-fsanitize=${CUBEMAP_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${CUBEMAP_SANITIZE})
 endif()
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")

@@ -5,14 +5,17 @@ find_package(Ceres REQUIRED)
 
 add_library(cubemap_slam
   src/rig.cc
+  src/settings.cc
   src/system_info.cc
   src/eval/trajectory_evaluation.cc
   src/features/orb_extractor.cc
   src/eval/trajectory_plot.cc
+  src/init/initial_map.cc
   src/init/two_view_initializer.cc
   src/io/dataset.cc
   src/io/text_records.cc
   src/io/tum_trajectory.cc
+  src/map/map.cc
   src/optim/bundle_adjustment.cc
   src/optim/face_cost_functions.cc
   src/optim/pose_manifold.cc

@@ -1,5 +1,6 @@
 find_package(GTest REQUIRED)
 find_package(Ceres REQUIRED)
+find_package(Threads REQUIRED)
 include(GoogleTest)
 
 # Where the shared reference data lives; tests skip when it is absent.

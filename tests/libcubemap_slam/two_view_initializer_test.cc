@@ -1,5 +1,7 @@
 #include "cubemap_slam/init/two_view_initializer.h"
 
+#include "cubemap_slam/init/initial_map.h"
+
 #include <gtest/gtest.h>
 
 #include <set>
@@ -61,6 +63,14 @@ void expect_initializes(synth::ScenarioKind kind, double t1, double t2) {
   std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
   EXPECT_NEAR(depths[depths.size() / 2], 1.0, 1e-9);
   EXPECT_GE(faces.size(), 4u);
+  // Into a map: two keyframes, every point observed by both, covisible.
+  Map map;
+  const auto [kf1, kf2] = build_initial_map(map, init, std::make_shared<FrameFeatures>(pair.first), 0, 0.0,
+                                            std::make_shared<FrameFeatures>(pair.second), 1, t2 - t1);
+  EXPECT_EQ(map.num_keyframes(), 2u);
+  EXPECT_EQ(map.num_map_points(), init.points.size());
+  EXPECT_EQ(map.keyframe(kf1)->covisibility.at(kf2), static_cast<int>(init.points.size()));
+  EXPECT_EQ(map.keyframe(kf2)->parent, kf1);
   ::testing::Test::RecordProperty("rotation_error_deg", std::to_string(rotation_error));
   ::testing::Test::RecordProperty("translation_error_deg", std::to_string(translation_error));
   ::testing::Test::RecordProperty("points", static_cast<int>(init.points.size()));

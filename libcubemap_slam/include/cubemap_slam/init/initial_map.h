@@ -1,0 +1,20 @@
+#pragma once
+
+#include <memory>
+#include <utility>
+
+#include "cubemap_slam/init/two_view_initializer.h"
+#include "cubemap_slam/map/map.h"
+
+namespace cubemap_slam {
+
+/// Puts a successful two-view initialization into `map`: two keyframes (the first at the
+/// world origin), one map point per triangulated match observed by both, covisibility and
+/// spanning tree. Returns the two keyframe ids. Throws std::invalid_argument if
+/// `initialization` did not succeed.
+std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map, const TwoViewInitialization& initialization,
+                                                     std::shared_ptr<const FrameFeatures> frame1, uint64_t index1,
+                                                     double timestamp1, std::shared_ptr<const FrameFeatures> frame2,
+                                                     uint64_t index2, double timestamp2);
+
+}  // namespace cubemap_slam

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cubemap/inlier_metrics.h"
+#include "cubemap/ocam_model.h"
+#include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/init/two_view_initializer.h"
+#include "cubemap_slam/optim/residual_metric.h"
+
+namespace cubemap_slam {
+
+enum class RigKind { kCube, kRectified };
+
+/// Everything a run can be configured with; docs/settings.md describes every key.
+struct Settings {
+  std::string camera_file;        ///< Camera.file: empty = the dataset's calib_results.txt
+  double camera_fov_degrees = 0;  ///< Camera.fov: 0 = from the camera file
+  int face_size = 0;              ///< Cube.faceSize: 0 = from the lens (face_size_for_camera)
+  int face_margin = 32;           ///< Cube.faceMargin
+  RigKind rig = RigKind::kCube;   ///< Rig.type: cube | rect100
+  double rect_fov_degrees = 100;  ///< Rig.rectFov
+  OrbOptions orb;
+  ResidualMetric metric = ResidualMetric::kReprojection;           ///< Optimization.metric
+  cubemap::InlierMetricKind inlier_metric = cubemap::InlierMetricKind::kSinTheta;
+  InitializerOptions initializer;
+};
+
+/// Reads a settings file ("%YAML:1.0", "Key.name: value" lines). Unknown keys and bad values
+/// throw cubemap::FileFormatError naming the key and its line.
+Settings read_settings(const std::string& path);
+Settings parse_settings(const std::string& text, const std::string& name);
+
+/// Every key with its default and meaning, as written in docs/settings.md.
+std::vector<std::pair<std::string, std::string>> settings_reference();
+
+/// A face size matching the lens' angular resolution near its axis (W / 2 px per radian at a
+/// face's centre), rounded to a multiple of 2: no oversampling of the fisheye's pixels.
+int face_size_for_camera(const cubemap::OcamModel& camera);
+
+}  // namespace cubemap_slam

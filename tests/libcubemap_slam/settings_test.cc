@@ -1,0 +1,54 @@
+#include "cubemap_slam/settings.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cubemap/builtin_cameras.h"
+#include "cubemap/file_format_error.h"
+
+namespace cubemap_slam {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_settings(text, "settings.yaml");
+  } catch (const cubemap::FileFormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
+  const Settings s = parse_settings(
+      "%YAML:1.0\nCube.faceSize: 480\nRig.type: rect100\nORBextractor.nFeatures: 1500\n"
+      "Optimization.metric: rt\nInitializer.inlierMetric: constant-angle\nORBextractor.scaleFactor: 1.3\n",
+      "settings.yaml");
+  EXPECT_EQ(s.face_size, 480);
+  EXPECT_EQ(s.rig, RigKind::kRectified);
+  EXPECT_EQ(s.orb.num_features, 1500);
+  EXPECT_EQ(s.metric, ResidualMetric::kTangent);
+  EXPECT_EQ(s.inlier_metric, cubemap::InlierMetricKind::kConstantAngle);
+  EXPECT_DOUBLE_EQ(s.initializer.level_scale_factor, 1.3);
+  EXPECT_EQ(error_of("Cube.faceSise: 480\n"), "settings.yaml:1: unknown key 'Cube.faceSise'");
+  EXPECT_EQ(error_of("\nORBextractor.nFeatures: many\n"),
+            "settings.yaml:2: key 'ORBextractor.nFeatures': expected an integer, got 'many'");
+  EXPECT_EQ(error_of("Rig.type: sphere\n"), "settings.yaml:1: key 'Rig.type': expected cube or rect100, got 'sphere'");
+  EXPECT_EQ(error_of("Optimization.metric: r2\n"), "settings.yaml:1: key 'Optimization.metric': unknown metric 'r2'");
+  EXPECT_NE(error_of("Cube.faceSize: -3\n").find("key 'Cube.faceSize': -3 is outside"), std::string::npos);
+  EXPECT_EQ(error_of("ORBextractor.minThFAST: 30\n"),
+            "settings.yaml:1: key 'ORBextractor.minThFAST': must not exceed ORBextractor.iniThFAST");
+  EXPECT_EQ(settings_reference().size(), 17u);
+}
+
+TEST(Settings, FaceSizeFollowsTheLensAngularResolution) {
+  // Near the axis an OCamCalib lens has |a0| px per radian (a1 = 0): 209.2 for Lafida cam0,
+  // so faces of 2 * 209 = 418 px (the paper's 650 oversamples this lens 1.55 times).
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  const int w = face_size_for_camera(camera);
+  EXPECT_NEAR(w, 2 * std::abs(camera.params().unproject_poly[0]), 2.0);
+  EXPECT_EQ(w % 2, 0);
+}
+
+}  // namespace
+}  // namespace cubemap_slam
