@@ -1,5 +1,7 @@
 #include "cubemap_slam/map/map.h"
 
+#include "cubemap_slam/map/frame.h"
+
 #include <gtest/gtest.h>
 
 #include <thread>
@@ -76,6 +78,15 @@ TEST(Map, CovisibilityAndSpanningTreeSurviveRemoval) {
     single += observations.size() == 1;
   }
   EXPECT_EQ(single, 50u);
+}
+
+TEST(Frame, StartsUnmatchedAndUntracked) {
+  Frame frame(12, 0.4, features(30));
+  EXPECT_EQ(frame.points.size(), 30u);
+  EXPECT_EQ(frame.num_matched(), 0u);
+  EXPECT_FALSE(frame.cam_from_world);
+  frame.points[3] = 7;
+  EXPECT_EQ(frame.num_matched(), 1u);
 }
 
 TEST(Map, SafeFromTwoThreads) {

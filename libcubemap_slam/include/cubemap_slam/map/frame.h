@@ -1,0 +1,36 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "cubemap/rigid3.h"
+#include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/map/map.h"
+
+namespace cubemap_slam {
+
+/// A frame as tracking handles it: its features (shared with the keyframe it may become),
+/// its pose once tracked, and per keypoint the map point it was matched to. Owned by the
+/// tracker; not part of the Map until it becomes a keyframe.
+struct Frame {
+  uint64_t index = 0;
+  double timestamp = 0.0;
+  std::shared_ptr<const FrameFeatures> features;
+  std::optional<cubemap::Rigid3d> cam_from_world;  ///< empty until tracked
+  std::vector<MapPointId> points;                  ///< per keypoint; kNoMapPoint where none
+
+  Frame() = default;
+  Frame(uint64_t frame_index, double time, std::shared_ptr<const FrameFeatures> f)
+      : index(frame_index), timestamp(time), features(std::move(f)),
+        points(features ? features->size() : 0, kNoMapPoint) {}
+
+  /// Keypoints matched to a map point.
+  size_t num_matched() const {
+    size_t n = 0;
+    for (MapPointId p : points) n += p != kNoMapPoint;
+    return n;
+  }
+};
+
+}  // namespace cubemap_slam
