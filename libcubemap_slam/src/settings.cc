@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
+#include <sstream>
+#include <type_traits>
 
 #include "cubemap/file_format_error.h"
 #include "cubemap/key_value_file.h"
@@ -27,96 +29,100 @@ void check(const cubemap::KeyValueFile& file, const std::string& key, T value, T
   }
 }
 
+// A numeric key: read, range-checked, stored through `field`.
+template <typename T>
+Key number(const std::string& name, const std::string& meaning, T lo, T hi,
+           std::function<void(Settings&, T)> store) {
+  return {name, meaning, [=](const cubemap::KeyValueFile& f, Settings& s) {
+            T value;
+            if constexpr (std::is_integral_v<T>) {
+              value = static_cast<T>(f.get_int(name));
+            } else {
+              value = f.get_double(name);
+            }
+            check(f, name, value, lo, hi);
+            store(s, value);
+          }};
+}
+
+// A key naming one of a set of choices, parsed by `parse` (empty: not a choice).
+template <typename T>
+Key choice(const std::string& name, const std::string& meaning, const std::string& expected,
+           std::function<std::optional<T>(const std::string&)> parse,
+           std::function<void(Settings&, T)> store) {
+  return {name, meaning, [=](const cubemap::KeyValueFile& f, Settings& s) {
+            const std::string v = f.get_string(name);
+            const std::optional<T> parsed = parse(v);
+            if (!parsed) {
+              throw cubemap::FileFormatError(
+                  f.name(), f.line_of(name),
+                  "key '" + name + "': expected " + expected + ", got '" + v + "'");
+            }
+            store(s, *parsed);
+          }};
+}
+
 const std::vector<Key>& keys() {
-  using F = const cubemap::KeyValueFile&;
   static const std::vector<Key> k = {
       {"Camera.file", "camera file (calib_results.txt or CubemapSLAM YAML); default: the dataset's",
-       [](F f, Settings& s) { s.camera_file = f.get_string("Camera.file"); }},
-      {"Camera.fov", "full field of view in degrees; default: from the camera file",
-       [](F f, Settings& s) {
-         s.camera_fov_degrees = f.get_double("Camera.fov");
-         check(f, "Camera.fov", s.camera_fov_degrees, 1.0, 360.0);
+       [](const cubemap::KeyValueFile& f, Settings& s) {
+         s.camera_file = f.get_string("Camera.file");
        }},
-      {"Cube.faceSize", "cube face side in pixels; default 0: from the lens' angular resolution",
-       [](F f, Settings& s) {
-         s.face_size = f.get_int("Cube.faceSize");
-         check(f, "Cube.faceSize", s.face_size, 0, 4096);
-       }},
-      {"Cube.faceMargin", "pixels rendered around each face for descriptor patches (32)",
-       [](F f, Settings& s) {
-         s.face_margin = f.get_int("Cube.faceMargin");
-         check(f, "Cube.faceMargin", s.face_margin, 0, 512);
-       }},
-      {"Rig.type", "cube (the cube's faces) or rect100 (one rectified pinhole, the ORB-Rect baseline)",
-       [](F f, Settings& s) {
-         const std::string v = f.get_string("Rig.type");
-         if (v != "cube" && v != "rect100") {
-           throw cubemap::FileFormatError(f.name(), f.line_of("Rig.type"), "key 'Rig.type': expected cube or rect100, got '" + v + "'");
-         }
-         s.rig = v == "cube" ? RigKind::kCube : RigKind::kRectified;
-       }},
-      {"Rig.rectFov", "field of view of the rectified view in degrees (100)",
-       [](F f, Settings& s) {
-         s.rect_fov_degrees = f.get_double("Rig.rectFov");
-         check(f, "Rig.rectFov", s.rect_fov_degrees, 10.0, 170.0);
-       }},
-      {"ORBextractor.nFeatures", "features per frame, shared across faces by valid area (2000)",
-       [](F f, Settings& s) {
-         s.orb.num_features = f.get_int("ORBextractor.nFeatures");
-         check(f, "ORBextractor.nFeatures", s.orb.num_features, 10, 100000);
-       }},
-      {"ORBextractor.scaleFactor", "pyramid scale between levels (1.2)",
-       [](F f, Settings& s) {
-         s.orb.scale_factor = f.get_double("ORBextractor.scaleFactor");
-         check(f, "ORBextractor.scaleFactor", s.orb.scale_factor, 1.01, 4.0);
-         s.initializer.level_scale_factor = s.orb.scale_factor;
-       }},
-      {"ORBextractor.nLevels", "pyramid levels (8)",
-       [](F f, Settings& s) {
-         s.orb.num_levels = f.get_int("ORBextractor.nLevels");
-         check(f, "ORBextractor.nLevels", s.orb.num_levels, 1, 16);
-       }},
-      {"ORBextractor.iniThFAST", "FAST threshold tried first (20)",
-       [](F f, Settings& s) {
-         s.orb.initial_fast_threshold = f.get_int("ORBextractor.iniThFAST");
-         check(f, "ORBextractor.iniThFAST", s.orb.initial_fast_threshold, 1, 255);
-       }},
-      {"ORBextractor.minThFAST", "FAST threshold where the first finds too few corners (7)",
-       [](F f, Settings& s) {
-         s.orb.min_fast_threshold = f.get_int("ORBextractor.minThFAST");
-         check(f, "ORBextractor.minThFAST", s.orb.min_fast_threshold, 1, 255);
-       }},
-      {"Optimization.metric", "residual of pose optimisation and BA: ru (the paper's), ra1, ra2, rt, rf",
-       [](F f, Settings& s) {
-         const std::string v = f.get_string("Optimization.metric");
-         const auto m = residual_metric_from_name(v);
-         if (!m) throw cubemap::FileFormatError(f.name(), f.line_of("Optimization.metric"), "key 'Optimization.metric': unknown metric '" + v + "'");
-         s.metric = *m;
-       }},
-      {"Initializer.inlierMetric", "epipolar inlier test: sin-theta (the paper's), pixel-distance, constant-angle, reprojection-angle, algebraic",
-       [](F f, Settings& s) {
-         const std::string v = f.get_string("Initializer.inlierMetric");
-         const auto m = cubemap::metric_from_name(v);
-         if (!m) throw cubemap::FileFormatError(f.name(), f.line_of("Initializer.inlierMetric"), "key 'Initializer.inlierMetric': unknown metric '" + v + "'");
-         s.inlier_metric = *m;
-       }},
-      {"Initializer.minMatches", "matches needed to try (100)",
-       [](F f, Settings& s) {
-         s.initializer.min_matches = static_cast<size_t>(f.get_int("Initializer.minMatches"));
-         check(f, "Initializer.minMatches", static_cast<int>(s.initializer.min_matches), 8, 100000);
-       }},
-      {"Initializer.minParallaxDeg", "median parallax of the initial points, degrees (1)",
-       [](F f, Settings& s) {
-         s.initializer.recovery.min_parallax_deg = f.get_double("Initializer.minParallaxDeg");
-         check(f, "Initializer.minParallaxDeg", s.initializer.recovery.min_parallax_deg, 0.0, 45.0);
-       }},
-      {"Initializer.sigmaPx", "feature noise at pyramid level 0, pixels (1)",
-       [](F f, Settings& s) {
-         s.initializer.sigma_px = f.get_double("Initializer.sigmaPx");
-         check(f, "Initializer.sigmaPx", s.initializer.sigma_px, 0.01, 100.0);
-       }},
-      {"Initializer.seed", "seed of the initializer's RANSAC (0)",
-       [](F f, Settings& s) { s.initializer.ransac.ransac.seed = static_cast<uint64_t>(f.get_int("Initializer.seed")); }},
+      number<double>("Camera.fov", "full field of view in degrees; default: from the camera file",
+                     1.0, 360.0, [](Settings& s, double v) { s.camera_fov_degrees = v; }),
+      number<int>("Cube.faceSize",
+                  "cube face side in pixels; default 0: from the lens' angular resolution", 0, 4096,
+                  [](Settings& s, int v) { s.face_size = v; }),
+      number<int>("Cube.faceMargin", "pixels rendered around each face for descriptor patches (32)",
+                  0, 512, [](Settings& s, int v) { s.face_margin = v; }),
+      choice<RigKind>(
+          "Rig.type",
+          "cube (the cube's faces) or rect100 (one rectified pinhole, the ORB-Rect baseline)",
+          "cube or rect100",
+          [](const std::string& v) -> std::optional<RigKind> {
+            if (v == "cube") return RigKind::kCube;
+            if (v == "rect100") return RigKind::kRectified;
+            return std::nullopt;
+          },
+          [](Settings& s, RigKind v) { s.rig = v; }),
+      number<double>("Rig.rectFov", "field of view of the rectified view in degrees (100)", 10.0,
+                     170.0, [](Settings& s, double v) { s.rect_fov_degrees = v; }),
+      number<int>("ORBextractor.nFeatures",
+                  "features per frame, shared across faces by valid area (2000)", 10, 100000,
+                  [](Settings& s, int v) { s.orb.num_features = v; }),
+      number<double>(
+          "ORBextractor.scaleFactor", "pyramid scale between levels (1.2)", 1.01, 4.0,
+          [](Settings& s, double v) { s.orb.scale_factor = s.initializer.level_scale_factor = v; }),
+      number<int>("ORBextractor.nLevels", "pyramid levels (8)", 1, 16,
+                  [](Settings& s, int v) { s.orb.num_levels = v; }),
+      number<int>("ORBextractor.iniThFAST", "FAST threshold tried first (20)", 1, 255,
+                  [](Settings& s, int v) { s.orb.initial_fast_threshold = v; }),
+      number<int>("ORBextractor.minThFAST",
+                  "FAST threshold where the first finds too few corners (7)", 1, 255,
+                  [](Settings& s, int v) { s.orb.min_fast_threshold = v; }),
+      choice<ResidualMetric>(
+          "Optimization.metric",
+          "residual of pose optimisation and BA: ru (the paper's), ra1, ra2, rt, rf",
+          "ru, ra1, ra2, rt or rf",
+          [](const std::string& v) { return residual_metric_from_name(v); },
+          [](Settings& s, ResidualMetric v) { s.metric = v; }),
+      choice<cubemap::InlierMetricKind>(
+          "Initializer.inlierMetric",
+          "epipolar inlier test: sin-theta (the paper's), pixel-distance, constant-angle, "
+          "reprojection-angle, algebraic",
+          "sin-theta, pixel-distance, constant-angle, reprojection-angle or algebraic",
+          [](const std::string& v) { return cubemap::metric_from_name(v); },
+          [](Settings& s, cubemap::InlierMetricKind v) { s.inlier_metric = v; }),
+      number<int>("Initializer.minMatches", "matches needed to try (100)", 8, 100000,
+                  [](Settings& s, int v) { s.initializer.min_matches = static_cast<size_t>(v); }),
+      number<double>("Initializer.minParallaxDeg",
+                     "median parallax of the initial points, degrees (1)", 0.0, 45.0,
+                     [](Settings& s, double v) { s.initializer.recovery.min_parallax_deg = v; }),
+      number<double>("Initializer.sigmaPx", "feature noise at pyramid level 0, pixels (1)", 0.01,
+                     100.0, [](Settings& s, double v) { s.initializer.sigma_px = v; }),
+      number<int>(
+          "Initializer.seed", "seed of the initializer's RANSAC (0)", 0, 2147483647,
+          [](Settings& s, int v) { s.initializer.ransac.ransac.seed = static_cast<uint64_t>(v); }),
   };
   return k;
 }
@@ -130,12 +136,14 @@ Settings parse_settings(const std::string& text, const std::string& name) {
   Settings settings;
   for (const std::string& key : file.keys()) {
     const auto it = known.find(key);
-    if (it == known.end()) throw cubemap::FileFormatError(name, file.line_of(key), "unknown key '" + key + "'");
+    if (it == known.end())
+      throw cubemap::FileFormatError(name, file.line_of(key), "unknown key '" + key + "'");
     it->second->read(file, settings);
   }
   if (settings.orb.min_fast_threshold > settings.orb.initial_fast_threshold) {
-    throw cubemap::FileFormatError(name, file.line_of("ORBextractor.minThFAST"),
-                                   "key 'ORBextractor.minThFAST': must not exceed ORBextractor.iniThFAST");
+    throw cubemap::FileFormatError(
+        name, file.line_of("ORBextractor.minThFAST"),
+        "key 'ORBextractor.minThFAST': must not exceed ORBextractor.iniThFAST");
   }
   return settings;
 }

@@ -12,7 +12,8 @@ namespace {
 std::shared_ptr<const FrameFeatures> features(size_t n) {
   std::vector<FaceKeypoint> keypoints(n);
   cv::Mat descriptors(static_cast<int>(n), 32, CV_8UC1);
-  for (size_t i = 0; i < n; ++i) descriptors.row(static_cast<int>(i)).setTo(static_cast<int>(i % 256));
+  for (size_t i = 0; i < n; ++i)
+    descriptors.row(static_cast<int>(i)).setTo(static_cast<int>(i % 256));
   return std::make_shared<FrameFeatures>(std::move(keypoints), descriptors, 6, 100);
 }
 
@@ -27,8 +28,8 @@ TEST(Map, IdsObservationsAndExplicitRemoval) {
   map.add_observation(p, b, 9);
   EXPECT_EQ(map.keyframe(a)->points[7], p);
   EXPECT_EQ(map.map_point(p)->observations.at(b), 9u);
-  EXPECT_EQ(map.map_point(p)->descriptor[0], 7);  // from the first observation
-  EXPECT_THROW(map.add_observation(p, a, 8), std::invalid_argument);    // already observed by a
+  EXPECT_EQ(map.map_point(p)->descriptor[0], 7);                      // from the first observation
+  EXPECT_THROW(map.add_observation(p, a, 8), std::invalid_argument);  // already observed by a
   EXPECT_THROW(map.add_observation(p, a, 999), std::invalid_argument);  // no such keypoint
   EXPECT_THROW(map.add_observation(42, a, 1), std::invalid_argument);   // no such point
   map.erase_observation(p, a);
@@ -46,7 +47,8 @@ TEST(Map, IdsObservationsAndExplicitRemoval) {
 TEST(Map, CovisibilityAndSpanningTreeSurviveRemoval) {
   Map map;
   std::vector<KeyFrameId> kfs;
-  for (int k = 0; k < 3; ++k) kfs.push_back(map.add_keyframe(k, k, cubemap::Rigid3d(), features(100)));
+  for (int k = 0; k < 3; ++k)
+    kfs.push_back(map.add_keyframe(k, k, cubemap::Rigid3d(), features(100)));
   // 0-1 share 30 points, 1-2 share 20, 0-2 share 5.
   auto share = [&](KeyFrameId x, KeyFrameId y, int n, size_t offset) {
     for (int i = 0; i < n; ++i) {

@@ -22,7 +22,8 @@ std::string error_of(const std::string& text) {
 TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
   const Settings s = parse_settings(
       "%YAML:1.0\nCube.faceSize: 480\nRig.type: rect100\nORBextractor.nFeatures: 1500\n"
-      "Optimization.metric: rt\nInitializer.inlierMetric: constant-angle\nORBextractor.scaleFactor: 1.3\n",
+      "Optimization.metric: rt\nInitializer.inlierMetric: "
+      "constant-angle\nORBextractor.scaleFactor: 1.3\n",
       "settings.yaml");
   EXPECT_EQ(s.face_size, 480);
   EXPECT_EQ(s.rig, RigKind::kRectified);
@@ -33,11 +34,16 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
   EXPECT_EQ(error_of("Cube.faceSise: 480\n"), "settings.yaml:1: unknown key 'Cube.faceSise'");
   EXPECT_EQ(error_of("\nORBextractor.nFeatures: many\n"),
             "settings.yaml:2: key 'ORBextractor.nFeatures': expected an integer, got 'many'");
-  EXPECT_EQ(error_of("Rig.type: sphere\n"), "settings.yaml:1: key 'Rig.type': expected cube or rect100, got 'sphere'");
-  EXPECT_EQ(error_of("Optimization.metric: r2\n"), "settings.yaml:1: key 'Optimization.metric': unknown metric 'r2'");
-  EXPECT_NE(error_of("Cube.faceSize: -3\n").find("key 'Cube.faceSize': -3 is outside"), std::string::npos);
-  EXPECT_EQ(error_of("ORBextractor.minThFAST: 30\n"),
-            "settings.yaml:1: key 'ORBextractor.minThFAST': must not exceed ORBextractor.iniThFAST");
+  EXPECT_EQ(error_of("Rig.type: sphere\n"),
+            "settings.yaml:1: key 'Rig.type': expected cube or rect100, got 'sphere'");
+  EXPECT_EQ(
+      error_of("Optimization.metric: r2\n"),
+      "settings.yaml:1: key 'Optimization.metric': expected ru, ra1, ra2, rt or rf, got 'r2'");
+  EXPECT_NE(error_of("Cube.faceSize: -3\n").find("key 'Cube.faceSize': -3 is outside"),
+            std::string::npos);
+  EXPECT_EQ(
+      error_of("ORBextractor.minThFAST: 30\n"),
+      "settings.yaml:1: key 'ORBextractor.minThFAST': must not exceed ORBextractor.iniThFAST");
   EXPECT_EQ(settings_reference().size(), 17u);
 }
 

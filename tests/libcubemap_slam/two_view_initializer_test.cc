@@ -65,8 +65,9 @@ void expect_initializes(synth::ScenarioKind kind, double t1, double t2) {
   EXPECT_GE(faces.size(), 4u);
   // Into a map: two keyframes, every point observed by both, covisible.
   Map map;
-  const auto [kf1, kf2] = build_initial_map(map, init, std::make_shared<FrameFeatures>(pair.first), 0, 0.0,
-                                            std::make_shared<FrameFeatures>(pair.second), 1, t2 - t1);
+  const auto [kf1, kf2] =
+      build_initial_map(map, init, std::make_shared<FrameFeatures>(pair.first), 0, 0.0,
+                        std::make_shared<FrameFeatures>(pair.second), 1, t2 - t1);
   EXPECT_EQ(map.num_keyframes(), 2u);
   EXPECT_EQ(map.num_map_points(), init.points.size());
   EXPECT_EQ(map.keyframe(kf1)->covisibility.at(kf2), static_cast<int>(init.points.size()));

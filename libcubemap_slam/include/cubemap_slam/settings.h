@@ -22,7 +22,7 @@ struct Settings {
   RigKind rig = RigKind::kCube;   ///< Rig.type: cube | rect100
   double rect_fov_degrees = 100;  ///< Rig.rectFov
   OrbOptions orb;
-  ResidualMetric metric = ResidualMetric::kReprojection;           ///< Optimization.metric
+  ResidualMetric metric = ResidualMetric::kReprojection;  ///< Optimization.metric
   cubemap::InlierMetricKind inlier_metric = cubemap::InlierMetricKind::kSinTheta;
   InitializerOptions initializer;
 };

@@ -18,7 +18,8 @@ MapPoint& Map::point_locked(MapPointId point) {
   return it->second;
 }
 
-KeyFrameId Map::add_keyframe(uint64_t frame_index, double timestamp, const cubemap::Rigid3d& cam_from_world,
+KeyFrameId Map::add_keyframe(uint64_t frame_index, double timestamp,
+                             const cubemap::Rigid3d& cam_from_world,
                              std::shared_ptr<const FrameFeatures> features) {
   const std::lock_guard<std::mutex> lock(mutex_);
   KeyFrame kf;
@@ -50,8 +51,10 @@ void Map::add_observation(MapPointId point, KeyFrameId kf, size_t keypoint) {
   KeyFrame& frame = keyframe_locked(kf);
   MapPoint& p = point_locked(point);
   if (keypoint >= frame.points.size()) throw std::invalid_argument("keypoint index out of range");
-  if (frame.points[keypoint] != kNoMapPoint) throw std::invalid_argument("keypoint already observes a point");
-  if (p.observations.count(kf)) throw std::invalid_argument("the point is already observed by this keyframe");
+  if (frame.points[keypoint] != kNoMapPoint)
+    throw std::invalid_argument("keypoint already observes a point");
+  if (p.observations.count(kf))
+    throw std::invalid_argument("the point is already observed by this keyframe");
   frame.points[keypoint] = point;
   p.observations[kf] = keypoint;
   if (p.observations.size() == 1 && frame.features) {
@@ -75,7 +78,8 @@ void Map::erase_observation(MapPointId point, KeyFrameId kf) {
 
 void Map::remove_map_point_locked(MapPointId point) {
   MapPoint& p = point_locked(point);
-  for (const auto& [kf, keypoint] : p.observations) keyframe_locked(kf).points[keypoint] = kNoMapPoint;
+  for (const auto& [kf, keypoint] : p.observations)
+    keyframe_locked(kf).points[keypoint] = kNoMapPoint;
   points_.erase(point);
 }
 
@@ -90,7 +94,8 @@ void Map::remove_keyframe(KeyFrameId id) {
   for (MapPointId point : std::vector<MapPointId>(kf.points)) {
     if (point != kNoMapPoint) erase_observation_locked(point, id);
   }
-  for (const auto& [neighbour, weight] : kf.covisibility) keyframe_locked(neighbour).covisibility.erase(id);
+  for (const auto& [neighbour, weight] : kf.covisibility)
+    keyframe_locked(neighbour).covisibility.erase(id);
   // Spanning tree: children go to this keyframe's parent (or become roots).
   for (KeyFrameId child : kf.children) {
     KeyFrame& c = keyframe_locked(child);
@@ -115,7 +120,8 @@ void Map::update_connections(KeyFrameId id, int min_shared) {
       if (other != id) ++counts[other];
     }
   }
-  for (const auto& [neighbour, weight] : kf.covisibility) keyframe_locked(neighbour).covisibility.erase(id);
+  for (const auto& [neighbour, weight] : kf.covisibility)
+    keyframe_locked(neighbour).covisibility.erase(id);
   kf.covisibility.clear();
   KeyFrameId best = id;
   int best_weight = 0;
@@ -124,7 +130,8 @@ void Map::update_connections(KeyFrameId id, int min_shared) {
     if (weight >= min_shared) kf.covisibility[other] = weight;
   }
   if (kf.covisibility.empty() && best_weight > 0) kf.covisibility[best] = best_weight;
-  for (const auto& [neighbour, weight] : kf.covisibility) keyframe_locked(neighbour).covisibility[id] = weight;
+  for (const auto& [neighbour, weight] : kf.covisibility)
+    keyframe_locked(neighbour).covisibility[id] = weight;
   if (!kf.parent) {
     // The best neighbour created earlier becomes the parent.
     KeyFrameId parent = id;
@@ -144,7 +151,8 @@ std::vector<KeyFrameId> Map::best_covisible(KeyFrameId id, size_t n) const {
   const auto it = keyframes_.find(id);
   if (it == keyframes_.end()) return {};
   std::vector<std::pair<int, KeyFrameId>> ranked;
-  for (const auto& [neighbour, weight] : it->second.covisibility) ranked.emplace_back(-weight, neighbour);
+  for (const auto& [neighbour, weight] : it->second.covisibility)
+    ranked.emplace_back(-weight, neighbour);
   std::sort(ranked.begin(), ranked.end());
   std::vector<KeyFrameId> best;
   for (size_t i = 0; i < ranked.size() && i < n; ++i) best.push_back(ranked[i].second);

@@ -1,18 +1,14 @@
 #include "cubemap_slam/optim/face_cost_functions.h"
 
 #include <stdexcept>
+
 #include <string>
+#include "cubemap/epipolar.h"
 
 #include "cubemap_slam/optim/pose_manifold.h"
 
 namespace cubemap_slam {
 namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
 
 // A bearing functor with its point held fixed: pose block only.
 template <typename Functor>
@@ -133,7 +129,7 @@ bool FaceReprojectionCost::tangent_jacobians(const double* pose, const double* p
       -f * p1.y() * inv_z * inv_z;
   const Eigen::Matrix<double, 2, 3> a =
       du_dp1 * observation_.face.face_from_cam / observation_.sigma_px;
-  j_xi->leftCols<3>() = a * (-skew(p2));
+  j_xi->leftCols<3>() = a * (-cubemap::skew(p2));
   j_xi->rightCols<3>() = a;
   *j_p = a * q.toRotationMatrix();
   return true;

@@ -2,6 +2,8 @@
 
 #include <Eigen/QR>
 
+#include "cubemap/epipolar.h"
+
 namespace cubemap_slam {
 namespace {
 
@@ -15,12 +17,6 @@ Eigen::Quaterniond exp_so3(const Eigen::Vector3d& phi) {
 Eigen::Vector3d log_so3(const Eigen::Quaterniond& q) {
   const Eigen::AngleAxisd aa(q.normalized());
   return aa.angle() * aa.axis();
-}
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
 }
 
 }  // namespace
@@ -52,9 +48,9 @@ bool PoseManifold::PlusJacobian(const double* x, double* jacobian) const {
   const Eigen::Vector3d v(x[0], x[1], x[2]);
   const double w = x[3];
   // (phi / 2, 1) * q: vector part q_v + (w phi + phi x q_v) / 2, scalar w - phi . q_v / 2.
-  j.block<3, 3>(0, 0) = 0.5 * (w * Eigen::Matrix3d::Identity() - skew(v));
+  j.block<3, 3>(0, 0) = 0.5 * (w * Eigen::Matrix3d::Identity() - cubemap::skew(v));
   j.block<1, 3>(3, 0) = -0.5 * v.transpose();
-  j.block<3, 3>(4, 0) = -skew(Eigen::Vector3d(x[4], x[5], x[6]));
+  j.block<3, 3>(4, 0) = -cubemap::skew(Eigen::Vector3d(x[4], x[5], x[6]));
   j.block<3, 3>(4, 3) = Eigen::Matrix3d::Identity();
   return true;
 }
@@ -83,7 +79,7 @@ Eigen::Matrix<double, 3, 4> rotated_point_quaternion_jacobian(const Eigen::Quate
   const Eigen::Vector3d v = q.vec();
   const double w = q.w();
   Eigen::Matrix<double, 3, 4> j;
-  j.leftCols<3>() = 2.0 * (-w * skew(p) + v.dot(p) * Eigen::Matrix3d::Identity() +
+  j.leftCols<3>() = 2.0 * (-w * cubemap::skew(p) + v.dot(p) * Eigen::Matrix3d::Identity() +
                            v * p.transpose() - 2.0 * p * v.transpose());
   j.col(3) = 2.0 * v.cross(p);
   return j;

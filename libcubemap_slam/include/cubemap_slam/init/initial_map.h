@@ -12,9 +12,11 @@ namespace cubemap_slam {
 /// world origin), one map point per triangulated match observed by both, covisibility and
 /// spanning tree. Returns the two keyframe ids. Throws std::invalid_argument if
 /// `initialization` did not succeed.
-std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map, const TwoViewInitialization& initialization,
-                                                     std::shared_ptr<const FrameFeatures> frame1, uint64_t index1,
-                                                     double timestamp1, std::shared_ptr<const FrameFeatures> frame2,
-                                                     uint64_t index2, double timestamp2);
+std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map,
+                                                    const TwoViewInitialization& initialization,
+                                                    std::shared_ptr<const FrameFeatures> frame1,
+                                                    uint64_t index1, double timestamp1,
+                                                    std::shared_ptr<const FrameFeatures> frame2,
+                                                    uint64_t index2, double timestamp2);
 
 }  // namespace cubemap_slam

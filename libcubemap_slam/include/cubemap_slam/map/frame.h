@@ -22,7 +22,9 @@ struct Frame {
 
   Frame() = default;
   Frame(uint64_t frame_index, double time, std::shared_ptr<const FrameFeatures> f)
-      : index(frame_index), timestamp(time), features(std::move(f)),
+      : index(frame_index),
+        timestamp(time),
+        features(std::move(f)),
         points(features ? features->size() : 0, kNoMapPoint) {}
 
   /// Keypoints matched to a map point.

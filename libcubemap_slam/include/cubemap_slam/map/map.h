@@ -30,8 +30,8 @@ struct KeyFrame {
   double timestamp = 0.0;
   cubemap::Rigid3d cam_from_world;
   std::shared_ptr<const FrameFeatures> features;
-  std::vector<MapPointId> points;             ///< per keypoint; kNoMapPoint where none
-  std::map<KeyFrameId, int> covisibility;     ///< neighbour -> shared points
+  std::vector<MapPointId> points;          ///< per keypoint; kNoMapPoint where none
+  std::map<KeyFrameId, int> covisibility;  ///< neighbour -> shared points
   std::optional<KeyFrameId> parent;
   std::set<KeyFrameId> children;
 };
@@ -40,9 +40,9 @@ struct KeyFrame {
 struct MapPoint {
   MapPointId id = 0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  KeyFrameId reference = 0;                     ///< the keyframe that created it
+  KeyFrameId reference = 0;  ///< the keyframe that created it
   std::map<KeyFrameId, size_t> observations;
-  std::array<uint8_t, 32> descriptor{};         ///< the reference observation's descriptor
+  std::array<uint8_t, 32> descriptor{};  ///< the reference observation's descriptor
 };
 
 /// The map shared by tracking, local mapping and (later) loop closing: it owns every keyframe
@@ -54,7 +54,8 @@ struct MapPoint {
 /// to the removed element: no "bad" element stays behind.
 class Map {
  public:
-  KeyFrameId add_keyframe(uint64_t frame_index, double timestamp, const cubemap::Rigid3d& cam_from_world,
+  KeyFrameId add_keyframe(uint64_t frame_index, double timestamp,
+                          const cubemap::Rigid3d& cam_from_world,
                           std::shared_ptr<const FrameFeatures> features);
   MapPointId add_map_point(const Eigen::Vector3d& position, KeyFrameId reference);
 
