@@ -18,6 +18,7 @@ add_library(cubemap_slam
   src/map/map.cc
   src/optim/bundle_adjustment.cc
   src/optim/face_cost_functions.cc
+  src/optim/map_optimization.cc
   src/optim/pose_manifold.cc
   src/optim/pose_optimization.cc
   src/synth/fisheye_renderer.cc

@@ -162,6 +162,12 @@ std::vector<std::pair<std::string, std::string>> settings_reference() {
   return reference;
 }
 
+Rig make_rig(const Settings& settings, const cubemap::OcamModel& camera) {
+  const int face_size = settings.face_size > 0 ? settings.face_size : face_size_for_camera(camera);
+  if (settings.rig == RigKind::kCube) return Rig::cube(camera, face_size, settings.face_margin);
+  return Rig::rectified(camera, settings.rect_fov_degrees, 0.5 * face_size, settings.face_margin);
+}
+
 int face_size_for_camera(const cubemap::OcamModel& camera) {
   // Pixels per radian near the axis, from two rays 0.01 rad apart.
   const double step = 0.01;

@@ -47,6 +47,21 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
   EXPECT_EQ(settings_reference().size(), 17u);
 }
 
+TEST(Settings, MakesTheRigItNames) {
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  Settings s;
+  s.face_size = 200;
+  const Rig cube = make_rig(s, camera);
+  EXPECT_TRUE(cube.is_cube());
+  EXPECT_EQ(cube.faces()[0].width, 200);
+  EXPECT_EQ(cube.active_faces().size(), 5u);
+  s.rig = RigKind::kRectified;
+  const Rig rect = make_rig(s, camera);
+  EXPECT_FALSE(rect.is_cube());
+  EXPECT_DOUBLE_EQ(rect.faces()[0].focal, 100.0);  // the faces' focal length
+  EXPECT_EQ(rect.faces()[0].width, 238);           // 2 f tan(50 deg)
+}
+
 TEST(Settings, FaceSizeFollowsTheLensAngularResolution) {
   // Near the axis an OCamCalib lens has |a0| px per radian (a1 = 0): 209.2 for Lafida cam0,
   // so faces of 2 * 209 = 418 px (the paper's 650 oversamples this lens 1.55 times).

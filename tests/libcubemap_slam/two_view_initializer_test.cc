@@ -1,6 +1,7 @@
 #include "cubemap_slam/init/two_view_initializer.h"
 
 #include "cubemap_slam/init/initial_map.h"
+#include "cubemap_slam/optim/map_optimization.h"
 
 #include <gtest/gtest.h>
 
@@ -72,6 +73,30 @@ void expect_initializes(synth::ScenarioKind kind, double t1, double t2) {
   EXPECT_EQ(map.num_map_points(), init.points.size());
   EXPECT_EQ(map.keyframe(kf1)->covisibility.at(kf2), static_cast<int>(init.points.size()));
   EXPECT_EQ(map.keyframe(kf2)->parent, kf1);
+  // Over the data model: BA of the map brings a disturbed second keyframe back, and the
+  // second frame's pose is found again from its matches alone.
+  const FeatureNoise noise;
+  const cubemap::Rigid3d solved = map.keyframe(kf2)->cam_from_world;
+  map.set_keyframe_pose(
+      kf2, cubemap::Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY())) *
+                                solved.rotation,
+                            solved.translation + Eigen::Vector3d(0.01, 0, 0)));
+  ASSERT_TRUE(bundle_adjust_map(map, rig, {kf2}, {kf1}, noise).success);
+  EXPECT_LT(
+      cubemap::rotation_angle_between(map.keyframe(kf2)->cam_from_world.rotation, solved.rotation) *
+          kRadToDeg,
+      0.05);
+  Frame frame(1, t2 - t1, std::make_shared<FrameFeatures>(pair.second));
+  for (size_t i = 0; i < init.matches.size(); ++i)
+    frame.points[init.matches[i].index2] = map.keyframe(kf1)->points[init.matches[i].index1];
+  frame.cam_from_world = cubemap::Rigid3d();  // start from the first keyframe's pose
+  const PoseOptimizationResult tracked = optimize_frame_pose(frame, map, rig, noise);
+  ASSERT_TRUE(tracked.success);
+  EXPECT_LT(cubemap::rotation_angle_between(frame.cam_from_world->rotation,
+                                            map.keyframe(kf2)->cam_from_world.rotation) *
+                kRadToDeg,
+            0.1);
+  EXPECT_GT(frame.num_matched(), 0.8 * init.points.size());
   ::testing::Test::RecordProperty("rotation_error_deg", std::to_string(rotation_error));
   ::testing::Test::RecordProperty("translation_error_deg", std::to_string(translation_error));
   ::testing::Test::RecordProperty("points", static_cast<int>(init.points.size()));

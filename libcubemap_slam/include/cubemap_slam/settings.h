@@ -35,6 +35,10 @@ Settings parse_settings(const std::string& text, const std::string& name);
 /// Every key with its default and meaning, as written in docs/settings.md.
 std::vector<std::pair<std::string, std::string>> settings_reference();
 
+/// The rig the settings ask for: cube faces of Cube.faceSize (or the lens' size) with
+/// Cube.faceMargin, or the rectified view of Rig.rectFov with the same focal length.
+Rig make_rig(const Settings& settings, const cubemap::OcamModel& camera);
+
 /// A face size matching the lens' angular resolution near its axis (W / 2 px per radian at a
 /// face's centre), rounded to a multiple of 2: no oversampling of the fisheye's pixels.
 int face_size_for_camera(const cubemap::OcamModel& camera);

@@ -1,0 +1,38 @@
+#pragma once
+
+#include <vector>
+
+#include "cubemap_slam/map/frame.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/optim/bundle_adjustment.h"
+#include "cubemap_slam/optim/pose_optimization.h"
+#include "cubemap_slam/rig.h"
+
+namespace cubemap_slam {
+
+/// Pixel noise model of the features: sigma = sigma_px * level_scale_factor^level.
+struct FeatureNoise {
+  double sigma_px = 1.0;
+  double level_scale_factor = 1.2;
+  double sigma(int level) const;
+};
+
+/// The observation of a keypoint of `features` on its face, for the cost functions.
+FaceObservation face_observation(const Rig& rig, const FrameFeatures& features, size_t keypoint,
+                                 const FeatureNoise& noise);
+
+/// Optimises frame.cam_from_world (which must be set: the initial guess) against the map
+/// points it is matched to; matches that end as outliers are cut (set to kNoMapPoint).
+/// Returns the result of optimize_pose; the map is only read.
+PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const Rig& rig,
+                                           const FeatureNoise& noise,
+                                           const PoseOptimizationOptions& options = {});
+
+/// Bundle adjustment over the map: the keyframes in `free` move, those in `fixed` hold, every
+/// point observed by a free keyframe moves (observations in other keyframes are left out).
+/// Reads a snapshot, runs without holding the map's lock, writes poses and points back.
+BundleResult bundle_adjust_map(Map& map, const Rig& rig, const std::vector<KeyFrameId>& free,
+                               const std::vector<KeyFrameId>& fixed, const FeatureNoise& noise,
+                               const BundleOptions& options = {});
+
+}  // namespace cubemap_slam

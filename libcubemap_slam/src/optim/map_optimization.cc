@@ -1,0 +1,105 @@
+#include "cubemap_slam/optim/map_optimization.h"
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace cubemap_slam {
+
+double FeatureNoise::sigma(int level) const {
+  return sigma_px * std::pow(level_scale_factor, level);
+}
+
+FaceObservation face_observation(const Rig& rig, const FrameFeatures& features, size_t keypoint,
+                                 const FeatureNoise& noise) {
+  const FaceKeypoint& k = features.keypoints().at(keypoint);
+  FaceObservation o;
+  o.face = rig.faces().at(k.face);
+  o.pixel = k.pixel;
+  o.bearing = k.bearing;
+  o.sigma_px = noise.sigma(k.level);
+  return o;
+}
+
+PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const Rig& rig,
+                                           const FeatureNoise& noise,
+                                           const PoseOptimizationOptions& options) {
+  if (!frame.cam_from_world || !frame.features) {
+    throw std::invalid_argument(
+        "optimize_frame_pose: the frame needs features and an initial pose");
+  }
+  std::vector<PointObservation> observations;
+  std::vector<size_t> keypoints;
+  for (size_t i = 0; i < frame.points.size(); ++i) {
+    if (frame.points[i] == kNoMapPoint) continue;
+    const auto point = map.map_point(frame.points[i]);
+    if (!point) {
+      frame.points[i] = kNoMapPoint;  // removed by mapping meanwhile
+      continue;
+    }
+    observations.push_back({point->position, face_observation(rig, *frame.features, i, noise)});
+    keypoints.push_back(i);
+  }
+  PoseOptimizationResult result = optimize_pose(*frame.cam_from_world, observations, options);
+  if (!result.success) return result;
+  frame.cam_from_world = result.cam_from_world;
+  for (size_t n = 0; n < keypoints.size(); ++n) {
+    if (!result.inliers[n]) frame.points[keypoints[n]] = kNoMapPoint;
+  }
+  return result;
+}
+
+BundleResult bundle_adjust_map(Map& map, const Rig& rig, const std::vector<KeyFrameId>& free,
+                               const std::vector<KeyFrameId>& fixed, const FeatureNoise& noise,
+                               const BundleOptions& options) {
+  BundleProblem problem;
+  std::vector<KeyFrameId> pose_ids;
+  std::unordered_map<KeyFrameId, int> pose_index;
+  std::vector<KeyFrame> frames;
+  auto add_pose = [&](KeyFrameId id, bool is_fixed) {
+    if (pose_index.count(id)) return;
+    const auto kf = map.keyframe(id);
+    if (!kf) return;
+    pose_index[id] = static_cast<int>(problem.poses.size());
+    problem.poses.push_back(kf->cam_from_world);
+    problem.pose_fixed.push_back(is_fixed);
+    pose_ids.push_back(id);
+    frames.push_back(*kf);
+  };
+  for (KeyFrameId id : fixed) add_pose(id, true);
+  for (KeyFrameId id : free) add_pose(id, false);
+  // Points seen by a free keyframe, with their observations in any keyframe of the problem.
+  std::unordered_map<MapPointId, int> point_index;
+  std::vector<MapPointId> point_ids;
+  for (const KeyFrame& kf : frames) {
+    if (problem.pose_fixed[pose_index[kf.id]]) continue;
+    for (MapPointId p : kf.points) {
+      if (p == kNoMapPoint || point_index.count(p)) continue;
+      const auto point = map.map_point(p);
+      if (!point) continue;
+      point_index[p] = static_cast<int>(problem.points.size());
+      problem.points.push_back(point->position);
+      point_ids.push_back(p);
+      for (const auto& [kf_id, keypoint] : point->observations) {
+        const auto it = pose_index.find(kf_id);
+        if (it == pose_index.end()) continue;
+        const KeyFrame& observer = frames[it->second];
+        problem.observations.push_back(
+            {it->second, point_index[p],
+             face_observation(rig, *observer.features, keypoint, noise)});
+      }
+    }
+  }
+  const BundleResult result = bundle_adjust(problem, options);
+  if (!result.success) return result;
+  for (size_t i = 0; i < pose_ids.size(); ++i) {
+    if (!problem.pose_fixed[i]) map.set_keyframe_pose(pose_ids[i], problem.poses[i]);
+  }
+  for (size_t j = 0; j < point_ids.size(); ++j) {
+    if (map.map_point(point_ids[j])) map.set_map_point_position(point_ids[j], problem.points[j]);
+  }
+  return result;
+}
+
+}  // namespace cubemap_slam
