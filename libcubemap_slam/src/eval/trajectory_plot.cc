@@ -84,8 +84,12 @@ cv::Mat plot_trajectories(const Trajectory& estimate, const Trajectory& groundtr
                 axis_names[a], axis_names[b]);
   cv::putText(canvas, text, cv::Point(margin, height - 20), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  // Scale bar of a round length.
-  double length = std::pow(10.0, std::floor(std::log10(span / 4)));
+  // Scale bar: the longest 1, 2 or 5 x 10^k metres within a quarter of the view.
+  const double decade = std::pow(10.0, std::floor(std::log10(span / 4)));
+  double length = decade;
+  for (double step : {2.0, 5.0}) {
+    if (step * decade <= span / 4) length = step * decade;
+  }
   const cv::Point start(margin, height - 45);
   cv::line(canvas, start, start + cv::Point(static_cast<int>(length * s), 0), cv::Scalar(0, 0, 0),
            2);
