@@ -26,6 +26,9 @@ add_library(cubemap_slam
   src/synth/scene.cc
   src/synth/smooth_trajectory.cc
   src/synth/texture.cc
+  src/tracking/keyframe_decision.cc
+  src/tracking/motion_model.cc
+  src/tracking/projection_search.cc
 )
 add_library(cubemap::slam ALIAS cubemap_slam)
 set_target_properties(cubemap_slam PROPERTIES EXPORT_NAME slam)

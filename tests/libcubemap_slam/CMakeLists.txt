@@ -29,3 +29,4 @@ target_compile_options(test_libcubemap_slam_map_asan PRIVATE -fsanitize=address,
 target_link_options(test_libcubemap_slam_map_asan PRIVATE -fsanitize=address,undefined)
 gtest_discover_tests(test_libcubemap_slam_map_asan TEST_PREFIX "asan/libcubemap_slam/map/"
                      DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
+cubemap_slam_add_test(libcubemap_slam/tracking_units tracking_units_test.cc)

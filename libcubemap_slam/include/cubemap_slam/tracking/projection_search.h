@@ -1,0 +1,28 @@
+#pragma once
+
+#include <vector>
+
+#include "cubemap/rigid3.h"
+#include "cubemap_slam/map/frame.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/rig.h"
+
+namespace cubemap_slam {
+
+struct ProjectionSearchOptions {
+  double radius_px = 15.0;  ///< search window at level 0, face pixels; grows with the level
+  double level_scale_factor = 1.2;
+  int max_descriptor_distance = 100;  ///< ORB-SLAM's TH_HIGH for tracking
+  double ratio = 0.9;                 ///< best / second-best distance
+  int level_tolerance = 1;            ///< levels around the map point's reference level
+};
+
+/// Matches map points to the frame's keypoints by projection: each point is projected with
+/// `cam_from_world` to a bearing, searched by bearing on the faces around it (across seams),
+/// and matched by descriptor. Only keypoints without a match yet are used; each keypoint
+/// takes at most one point. Returns the number of new matches (written into frame.points).
+size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world, const Map& map,
+                            const std::vector<MapPointId>& candidates, const Rig& rig,
+                            const ProjectionSearchOptions& options = {});
+
+}  // namespace cubemap_slam

@@ -1,0 +1,58 @@
+#include "cubemap_slam/tracking/projection_search.h"
+
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+namespace cubemap_slam {
+
+size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world, const Map& map,
+                            const std::vector<MapPointId>& candidates, const Rig& rig,
+                            const ProjectionSearchOptions& options) {
+  if (!frame.features) return 0;
+  const FrameFeatures& features = *frame.features;
+  std::unordered_map<size_t, int> taken;  // keypoint -> distance of its new match
+  std::unordered_map<size_t, MapPointId> proposal;
+  for (MapPointId id : candidates) {
+    const auto point = map.map_point(id);
+    if (!point) continue;
+    const Eigen::Vector3d in_cam = cam_from_world * point->position;
+    if (!(in_cam.norm() > 0.0)) continue;
+    const Eigen::Vector3d bearing = in_cam.normalized();
+    if (!rig.locate(bearing)) continue;  // not seen by any active face
+    // The level the point was first seen at, in its reference keyframe.
+    int level = 0;
+    if (const auto ref = map.keyframe(point->reference)) {
+      const auto it = point->observations.find(point->reference);
+      if (it != point->observations.end() && ref->features)
+        level = ref->features->keypoints()[it->second].level;
+    }
+    const double radius = options.radius_px * std::pow(options.level_scale_factor, level);
+    int best = std::numeric_limits<int>::max(), second = best;
+    long best_index = -1;
+    for (size_t k :
+         search_by_bearing(rig, features, bearing, radius, level - options.level_tolerance,
+                           level + options.level_tolerance)) {
+      if (frame.points[k] != kNoMapPoint) continue;
+      const int d = hamming_distance(point->descriptor.data(), features.descriptor(k));
+      if (d < best) {
+        second = best;
+        best = d;
+        best_index = static_cast<long>(k);
+      } else if (d < second) {
+        second = d;
+      }
+    }
+    if (best_index < 0 || best > options.max_descriptor_distance) continue;
+    if (second != std::numeric_limits<int>::max() && best > options.ratio * second) continue;
+    const size_t k = static_cast<size_t>(best_index);
+    const auto it = taken.find(k);
+    if (it != taken.end() && it->second <= best) continue;  // a closer point holds it
+    taken[k] = best;
+    proposal[k] = id;
+  }
+  for (const auto& [k, id] : proposal) frame.points[k] = id;
+  return proposal.size();
+}
+
+}  // namespace cubemap_slam

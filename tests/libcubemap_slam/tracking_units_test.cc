@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/init/initial_map.h"
+#include "cubemap_slam/optim/map_optimization.h"
+#include "cubemap_slam/synth/fisheye_renderer.h"
+#include "cubemap_slam/synth/scenarios.h"
+#include "cubemap_slam/tracking/keyframe_decision.h"
+#include "cubemap_slam/tracking/motion_model.h"
+#include "cubemap_slam/tracking/projection_search.h"
+
+namespace cubemap_slam {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+TEST(MotionModel, PredictsConstantVelocityExactly) {
+  const cubemap::Rigid3d step(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.1, 1, 0).normalized())),
+      Eigen::Vector3d(0.1, 0.0, 0.02));
+  MotionModel model;
+  EXPECT_FALSE(model.predict());
+  cubemap::Rigid3d pose;
+  model.update(pose);
+  EXPECT_FALSE(model.predict());  // one pose: no velocity yet
+  for (int i = 0; i < 5; ++i) {
+    pose = step * pose;
+    model.update(pose);
+  }
+  const cubemap::Rigid3d next = step * pose;
+  ASSERT_TRUE(model.predict());
+  EXPECT_LT((model.predict()->translation - next.translation).norm(), 1e-12);
+  EXPECT_LT(cubemap::rotation_angle_between(model.predict()->rotation, next.rotation), 1e-12);
+  model.update(std::nullopt);  // lost
+  EXPECT_FALSE(model.has_velocity());
+}
+
+TEST(KeyframeDecision, FollowsOrbSlamsRules) {
+  KeyframeSituation s{100, 200, 5, true};
+  EXPECT_TRUE(should_insert_keyframe(s));  // mapping idle, tracking half the reference
+  s.mapping_idle = false;
+  EXPECT_FALSE(should_insert_keyframe(s));  // busy and not yet max_frames
+  s.frames_since_keyframe = 30;
+  EXPECT_TRUE(should_insert_keyframe(s));  // long since the last keyframe
+  s.tracked_points = 190;
+  EXPECT_FALSE(should_insert_keyframe(s));  // still tracking 95 % of the reference
+  s.tracked_points = 10;
+  EXPECT_FALSE(should_insert_keyframe(s));  // too few points to be a keyframe
+}
+
+// A third rendered frame is tracked against the initial map: projection search across faces
+// from the last keyframe's pose, then pose optimisation.
+TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  const Rig rig = Rig::cube(camera, 400, 24);
+  const synth::Scenario scenario = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
+  const synth::FisheyeRenderer renderer(camera);
+  const auto pose_at = [&](double t) { return scenario.path->world_from_cam(t); };
+  const OrbExtractor extractor(rig);
+  auto features_at = [&](double t, int seed) {
+    RigImages images;
+    rig.render(renderer.render(*scenario.scene, pose_at, t, 1.0f, seed), images);
+    return std::make_shared<FrameFeatures>(extractor.extract(images));
+  };
+  const auto f1 = features_at(0.0, 1), f2 = features_at(0.6, 2), f3 = features_at(0.7, 3);
+  const TwoViewInitialization init = initialize_two_view(rig, *f1, *f2);
+  ASSERT_TRUE(init.success) << init.reason;
+  Map map;
+  const auto [kf1, kf2] = build_initial_map(map, init, f1, 0, 0.0, f2, 1, 0.6);
+
+  Frame frame(2, 0.7, f3);
+  const cubemap::Rigid3d guess = map.keyframe(kf2)->cam_from_world;
+  const size_t found = search_by_projection(frame, guess, map, map.map_point_ids(), rig);
+  EXPECT_GT(found, 0.6 * map.num_map_points());
+  frame.cam_from_world = guess;
+  const PoseOptimizationResult tracked = optimize_frame_pose(frame, map, rig, FeatureNoise{});
+  ASSERT_TRUE(tracked.success);
+  EXPECT_GT(tracked.num_inliers, 0.5 * map.num_map_points());
+  // Against the truth in the map's frame (world = frame 1, scale of the initialization).
+  const cubemap::Rigid3d cam3_from_cam1 = pose_at(0.7).inverse() * pose_at(0.0);
+  const cubemap::Rigid3d cam2_from_cam1 = pose_at(0.6).inverse() * pose_at(0.0);
+  EXPECT_LT(
+      cubemap::rotation_angle_between(frame.cam_from_world->rotation, cam3_from_cam1.rotation) *
+          kRadToDeg,
+      0.5);
+  const double map_scale = map.keyframe(kf2)->cam_from_world.inverse().translation.norm() /
+                           cam2_from_cam1.inverse().translation.norm();
+  const Eigen::Vector3d centre = frame.cam_from_world->inverse().translation;
+  const Eigen::Vector3d true_centre = map_scale * cam3_from_cam1.inverse().translation;
+  EXPECT_LT((centre - true_centre).norm(), 0.03 * true_centre.norm());
+}
+
+}  // namespace
+}  // namespace cubemap_slam
