@@ -74,6 +74,50 @@ TEST(FisheyeRenderer, DeterministicForASeedAndBlackOutsideTheFieldOfView) {
   EXPECT_GT(cv::mean(cv::abs(gx))[0], 5.0);
 }
 
+// Motion blur averages poses over the exposure (fewer sharp gradients while the camera turns);
+// the exposure gain scales brightness; moving objects move.
+TEST(FisheyeRenderer, MotionBlurExposureAndMovingObjects) {
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera().scaled(0.5, 377, 240);
+  const Scenario scenario = make_scenario(ScenarioKind::kDynamicRoom, 2, false);
+  const cubemap::Rigid3d start = scenario.path->world_from_cam(0.0);
+  const auto turning = [&](double t) {
+    return cubemap::Rigid3d(
+        start.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(3.0 * t, Eigen::Vector3d::UnitY())),
+        start.translation);
+  };
+  RenderOptions sharp_options;
+  sharp_options.noise_sigma = 0.0;
+  RenderOptions blurred_options = sharp_options;
+  blurred_options.motion_blur_samples = 8;
+  blurred_options.exposure_s = 0.03;
+  const cv::Mat sharp =
+      FisheyeRenderer(camera, sharp_options).render(*scenario.scene, turning, 1.0, 1.0f, 0);
+  const cv::Mat blurred =
+      FisheyeRenderer(camera, blurred_options).render(*scenario.scene, turning, 1.0, 1.0f, 0);
+  auto gradient = [](const cv::Mat& image) {
+    cv::Mat gx;
+    cv::Sobel(image, gx, CV_32F, 1, 0);
+    return cv::mean(cv::abs(gx))[0];
+  };
+  EXPECT_LT(gradient(blurred), 0.85 * gradient(sharp));
+  const FisheyeRenderer renderer(camera, sharp_options);
+  const cv::Mat darker = renderer.render(*scenario.scene, turning, 1.0, 0.5f, 0);
+  const cv::Mat mask = sharp > 0;
+  EXPECT_NEAR(cv::mean(darker, mask)[0], 0.5 * cv::mean(sharp, mask)[0], 1.5);
+  // The same pose at two times: only the moving boxes change the image.
+  const auto still = [&](double) { return start; };
+  const cv::Mat t0 = renderer.render(*scenario.scene, still, 0.0, 1.0f, 0);
+  const cv::Mat t1 = renderer.render(*scenario.scene, still, 2.0, 1.0f, 0);
+  const double changed =
+      cv::countNonZero(cv::abs(t0 - t1) > 10) / static_cast<double>(cv::countNonZero(t0 > 0));
+  EXPECT_GT(changed, 0.005);
+  EXPECT_LT(changed, 0.6);
+  const Scenario static_room = make_scenario(ScenarioKind::kRoom, 2, false);
+  const cv::Mat s0 = renderer.render(*static_room.scene, still, 0.0, 1.0f, 0);
+  const cv::Mat s1 = renderer.render(*static_room.scene, still, 2.0, 1.0f, 0);
+  EXPECT_EQ(cv::countNonZero(s0 != s1), 0);
+}
+
 // Positions are C2: accelerations from finite differences change continuously.
 TEST(Scenarios, CameraPathsAreSmoothAndCoverTheirDuration) {
   for (ScenarioKind kind : all_scenarios()) {
