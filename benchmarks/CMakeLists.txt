@@ -13,6 +13,10 @@ add_executable(render_benchmark render_benchmark.cc)
 target_link_libraries(render_benchmark PRIVATE cubemap::slam benchmark::benchmark)
 cubemap_enable_warnings(render_benchmark)
 
+add_executable(frontend_benchmark frontend_benchmark.cc)
+target_link_libraries(frontend_benchmark PRIVATE cubemap::slam benchmark::benchmark)
+cubemap_enable_warnings(frontend_benchmark)
+
 if(CUBEMAP_BUILD_TESTS)
   # Runs each benchmark once so that they keep working; no time is asserted.
   add_test(NAME benchmarks/remap_smoke
@@ -21,6 +25,8 @@ if(CUBEMAP_BUILD_TESTS)
            COMMAND two_view_benchmark --benchmark_min_time=0.001
                    --benchmark_filter=BM_MetricErrors|BM_EssentialRansac/0/500/10/1|BM_OpenGv.*/500/10)
   add_test(NAME benchmarks/two_view_report_smoke COMMAND two_view_benchmark --report 1)
+  add_test(NAME benchmarks/frontend_smoke
+           COMMAND frontend_benchmark --benchmark_min_time=0.001 --benchmark_filter=/0)
   add_test(NAME benchmarks/render_smoke
            COMMAND render_benchmark --benchmark_min_time=0.001 --benchmark_filter=BM_RenderFrame/0)
 endif()
