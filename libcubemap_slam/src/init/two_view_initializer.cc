@@ -5,23 +5,13 @@
 #include <limits>
 #include <stdexcept>
 
-#include "cubemap_slam/optim/pose_optimization.h"
+#include "cubemap_slam/optim/map_optimization.h"
 
 namespace cubemap_slam {
 namespace {
 
 cubemap::BearingMeasurement measurement(const FaceKeypoint& k) {
   return cubemap::BearingMeasurement{k.bearing, k.face, k.level};
-}
-
-FaceObservation face_observation(const Rig& rig, const FaceKeypoint& k,
-                                 const InitializerOptions& o) {
-  FaceObservation obs;
-  obs.face = rig.faces()[k.face];
-  obs.pixel = k.pixel;
-  obs.bearing = k.bearing;
-  obs.sigma_px = o.sigma_px * std::pow(o.level_scale_factor, k.level);
-  return obs;
 }
 
 }  // namespace
@@ -123,6 +113,7 @@ TwoViewInitialization initialize_two_view(const Rig& rig, const FrameFeatures& f
     return result;
   }
   // Global BA of the two views and their points (the first view fixed), r_u per face.
+  const FeatureNoise noise{options.sigma_px, options.level_scale_factor};
   BundleProblem problem;
   problem.poses = {cubemap::Rigid3d(), pose.cam2_from_cam1};
   problem.pose_fixed = {1, 0};
@@ -132,9 +123,9 @@ TwoViewInitialization initialize_two_view(const Rig& rig, const FrameFeatures& f
     const int point = static_cast<int>(problem.points.size());
     problem.points.push_back(pose.points[m]);
     problem.observations.push_back(
-        {0, point, face_observation(rig, frame1.keypoints()[matches[m].index1], options)});
+        {0, point, face_observation(rig, frame1, matches[m].index1, noise)});
     problem.observations.push_back(
-        {1, point, face_observation(rig, frame2.keypoints()[matches[m].index2], options)});
+        {1, point, face_observation(rig, frame2, matches[m].index2, noise)});
     used.push_back(m);
   }
   if (!bundle_adjust(problem, options.bundle).success) {
