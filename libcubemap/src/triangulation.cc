@@ -1,5 +1,7 @@
 #include "cubemap/triangulation.h"
 
+#include "cubemap/epipolar.h"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <cmath>
@@ -32,11 +34,8 @@ Eigen::Vector3d linear_point(const Rigid3d& pose, const Eigen::Vector3d& b1,
   Eigen::Matrix<double, 3, 4> p2;
   p2.leftCols<3>() = pose.rotation_matrix();
   p2.col(3) = pose.translation;
-  Eigen::Matrix3d s1, s2;
-  s1 << 0, -b1.z(), b1.y(), b1.z(), 0, -b1.x(), -b1.y(), b1.x(), 0;
-  s2 << 0, -b2.z(), b2.y(), b2.z(), 0, -b2.x(), -b2.y(), b2.x(), 0;
-  a.topRows<3>() = s1 * p1;
-  a.bottomRows<3>() = s2 * p2;
+  a.topRows<3>() = skew(b1) * p1;
+  a.bottomRows<3>() = skew(b2) * p2;
   const Eigen::Vector4d x =
       Eigen::JacobiSVD<Eigen::Matrix<double, 6, 4>>(a, Eigen::ComputeFullV).matrixV().col(3);
   if (std::abs(x(3)) < 1e-300) return x.head<3>() * 1e300;  // at infinity
