@@ -12,6 +12,7 @@ add_library(cubemap_slam
   src/eval/trajectory_plot.cc
   src/init/initial_map.cc
   src/init/two_view_initializer.cc
+  src/io/atomic_file.cc
   src/io/dataset.cc
   src/io/text_records.cc
   src/io/tum_trajectory.cc

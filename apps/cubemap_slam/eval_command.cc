@@ -5,6 +5,7 @@
 
 #include "cubemap_slam/eval/trajectory_evaluation.h"
 #include "cubemap_slam/eval/trajectory_plot.h"
+#include "cubemap_slam/io/atomic_file.h"
 #include "image_files.h"
 
 namespace cubemap_cli {
@@ -29,7 +30,7 @@ void run_eval(EvalOptions o) {
     throw std::runtime_error(o.estimate + ": " + e.what());
   }
   std::cout << evaluation_to_table(ev);
-  if (!o.json.empty()) write_text_file_atomically(o.json, evaluation_to_json(ev));
+  if (!o.json.empty()) write_file_atomically(o.json, evaluation_to_json(ev));
   if (!o.plot.empty()) write_image_atomically(o.plot, plot_trajectories(estimate, groundtruth, ev));
 }
 

@@ -1,7 +1,8 @@
 #include "image_files.h"
 
+#include "cubemap_slam/io/atomic_file.h"
+
 #include <algorithm>
-#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -69,23 +70,8 @@ void write_image_atomically(const fs::path& path, const cv::Mat& image) {
   if (!cv::imencode(ext.empty() ? ".png" : ext, image, bytes)) {
     throw std::runtime_error(path.string() + ": cannot encode the image");
   }
-  const fs::path temporary = path.string() + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()),
-              static_cast<std::streamsize>(bytes.size()));
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(temporary, ignored);
-      throw std::runtime_error(path.string() + ": cannot write the file");
-    }
-  }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) {
-    fs::remove(temporary, error);
-    throw std::runtime_error(path.string() + ": cannot write the file");
-  }
+  cubemap_slam::write_file_atomically(
+      path.string(), std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 void ensure_directory(const fs::path& dir) {

@@ -16,8 +16,8 @@ std::vector<std::filesystem::path> collect_image_files(const std::vector<std::st
 /// "<path>: cannot read the image" when it cannot be decoded.
 cv::Mat read_image(const std::filesystem::path& path);
 
-/// Writes an image so that `path` is either absent or complete: encoded in memory, written
-/// beside it under a temporary name, then renamed. Throws std::runtime_error on failure.
+/// Writes an image so that `path` is either absent or complete: encoded in memory, then
+/// cubemap_slam::write_file_atomically. Throws std::runtime_error on failure.
 void write_image_atomically(const std::filesystem::path& path, const cv::Mat& image);
 
 /// Creates the folder (and parents) if needed; throws when it cannot.

@@ -8,6 +8,7 @@
 
 #include "cubemap/file_format_error.h"
 #include "cubemap/ocam_io.h"
+#include "cubemap_slam/io/atomic_file.h"
 #include "cubemap_slam/io/text_records.h"
 
 namespace cubemap_slam {
@@ -78,14 +79,14 @@ void write_dataset_files(const std::string& folder, const cubemap::OcamModel& ca
                          const std::vector<DatasetFrame>& frames, const Trajectory* groundtruth) {
   std::ostringstream calib;
   cubemap::write_ocam_calib_txt(camera, calib);
-  write_text_file_atomically((fs::path(folder) / "calib_results.txt").string(), calib.str());
+  write_file_atomically((fs::path(folder) / "calib_results.txt").string(), calib.str());
   std::ostringstream list;
   list << "# timestamp_s image\n";
   list.precision(9);
   for (const DatasetFrame& frame : frames) {
     list << std::fixed << frame.timestamp << ' ' << frame.relative_path << '\n';
   }
-  write_text_file_atomically((fs::path(folder) / "images.txt").string(), list.str());
+  write_file_atomically((fs::path(folder) / "images.txt").string(), list.str());
   if (groundtruth)
     write_tum_trajectory((fs::path(folder) / "groundtruth.txt").string(), *groundtruth);
 }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "cubemap/file_format_error.h"
+#include "cubemap_slam/io/atomic_file.h"
 #include "cubemap_slam/io/text_records.h"
 
 namespace cubemap_slam {
@@ -49,28 +50,10 @@ std::string format_tum_line(const StampedPose& pose) {
   return text;
 }
 
-void write_text_file_atomically(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".partial";
-  {
-    std::ofstream out(temporary);
-    out << text;
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw std::runtime_error(path + ": cannot write the file");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error(path + ": cannot write the file");
-  }
-}
-
 void write_tum_trajectory(const std::string& path, const Trajectory& trajectory) {
   std::string text = "# timestamp tx ty tz qx qy qz qw (camera pose in the world, T_wc)\n";
   for (const StampedPose& pose : trajectory) text += format_tum_line(pose) + "\n";
-  write_text_file_atomically(path, text);
+  write_file_atomically(path, text);
 }
 
 }  // namespace cubemap_slam

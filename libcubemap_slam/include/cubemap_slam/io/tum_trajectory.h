@@ -27,7 +27,4 @@ std::string format_tum_line(const StampedPose& pose);
 /// Throws std::runtime_error when it cannot write.
 void write_tum_trajectory(const std::string& path, const Trajectory& trajectory);
 
-/// Writes `text` to `path` through a temporary file and a rename.
-void write_text_file_atomically(const std::string& path, const std::string& text);
-
 }  // namespace cubemap_slam
