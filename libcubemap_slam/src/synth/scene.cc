@@ -86,18 +86,13 @@ Scene::Snapshot Scene::snapshot(double time, const Eigen::Vector3d& viewpoint) c
   return s;
 }
 
-bool Scene::Snapshot::intersect(const Plane& p, const Eigen::Vector3d& direction, double* t,
-                                double* a, double* b, double* cos_incidence) const {
-  const double denom = direction.dot(p.normal);
-  if (std::abs(denom) < 1e-9) return false;
-  *t = p.distance / denom;
-  if (!(*t > 1e-3)) return false;
-  *a = p.viewpoint_u + *t * direction.dot(p.axis_u);
+bool Scene::Snapshot::lands_inside(const Plane& p, const Eigen::Vector3d& direction, double t,
+                                   double* a, double* b) const {
+  if (!(t > 1e-3)) return false;
+  *a = p.viewpoint_u + t * direction.dot(p.axis_u);
   if (*a < 0.0 || *a > p.size_u) return false;
-  *b = p.viewpoint_v + *t * direction.dot(p.axis_v);
-  if (*b < 0.0 || *b > p.size_v) return false;
-  *cos_incidence = std::abs(denom);
-  return true;
+  *b = p.viewpoint_v + t * direction.dot(p.axis_v);
+  return *b >= 0.0 && *b <= p.size_v;
 }
 
 bool Scene::Snapshot::cast(const Eigen::Vector3d& direction, double angular_size, int* hint,
@@ -105,10 +100,16 @@ bool Scene::Snapshot::cast(const Eigen::Vector3d& direction, double angular_size
   double best = std::numeric_limits<double>::infinity();
   int best_index = -1;
   double best_a = 0, best_b = 0, best_cos = 1;
-  double t, a, b, c;
+  double a, b;
   const int n = static_cast<int>(planes_.size());
-  if (*hint >= 0 && *hint < n && intersect(planes_[*hint], direction, &t, &a, &b, &c)) {
-    best = t, best_index = *hint, best_a = a, best_b = b, best_cos = c;
+  // The ray meets plane p at t = distance / denom, denom = direction . normal.
+  if (*hint >= 0 && *hint < n) {
+    const Plane& p = planes_[*hint];
+    const double denom = direction.dot(p.normal);
+    if (std::abs(denom) >= 1e-9 && lands_inside(p, direction, p.distance / denom, &a, &b)) {
+      best = p.distance / denom, best_index = *hint, best_a = a, best_b = b,
+      best_cos = std::abs(denom);
+    }
   }
   // Where the ray leaves the bounds of the scene: no plane lies beyond.
   double exit = std::numeric_limits<double>::infinity();
@@ -122,11 +123,10 @@ bool Scene::Snapshot::cast(const Eigen::Vector3d& direction, double angular_size
     if (p.nearest >= best || p.nearest > exit) break;  // the rest are farther still
     if (k == best_index) continue;
     const double denom = direction.dot(p.normal);
-    // Closer than the best so far? (t = distance / denom, both signs handled.)
-    if (std::abs(denom) < 1e-9 || !(p.distance / denom < best)) continue;
-    if (intersect(p, direction, &t, &a, &b, &c)) {
-      best = t, best_index = k, best_a = a, best_b = b, best_cos = c;
-    }
+    if (std::abs(denom) < 1e-9) continue;
+    const double t = p.distance / denom;
+    if (!(t < best) || !lands_inside(p, direction, t, &a, &b)) continue;
+    best = t, best_index = k, best_a = a, best_b = b, best_cos = std::abs(denom);
   }
   *hint = best_index;
   if (best_index < 0) return false;

@@ -69,8 +69,9 @@ class Scene {
       const Texture* texture;
       float gain, offset;
     };
-    bool intersect(const Plane& p, const Eigen::Vector3d& direction, double* t, double* a,
-                   double* b, double* cos_incidence) const;
+    /// Whether viewpoint + t * direction (in front) lies on p's rectangle, and where (a, b).
+    bool lands_inside(const Plane& p, const Eigen::Vector3d& direction, double t, double* a,
+                      double* b) const;
     std::vector<Plane> planes_;                      ///< nearest first
     Eigen::Vector3d box_min_, box_max_, viewpoint_;  ///< bounds of all planes
   };
