@@ -16,17 +16,26 @@ void PoseOptimizationOptions::validate() const {
   }
 }
 
+namespace {
+
+// Squared residual of a pose-only cost at the 7 pose parameters; infinite when the cost
+// cannot be evaluated (the point behind its face).
+double squared_error(const ceres::CostFunction& cost, const double* pose) {
+  double residual[3] = {0, 0, 0};
+  const double* parameters[1] = {pose};
+  if (!cost.Evaluate(parameters, residual, nullptr)) return std::numeric_limits<double>::infinity();
+  return residual[0] * residual[0] + residual[1] * residual[1] + residual[2] * residual[2];
+}
+
+}  // namespace
+
 double whitened_squared_error(ResidualMetric metric, const cubemap::Rigid3d& cam_from_world,
                               const PointObservation& o) {
   double pose[7];
   pose_to_parameters(cam_from_world, pose);
   const std::unique_ptr<ceres::CostFunction> cost(
       make_face_pose_cost(metric, o.observation, o.point_world));
-  double residual[3] = {0, 0, 0};
-  const double* parameters[1] = {pose};
-  if (!cost->Evaluate(parameters, residual, nullptr))
-    return std::numeric_limits<double>::infinity();
-  return residual[0] * residual[0] + residual[1] * residual[1] + residual[2] * residual[2];
+  return squared_error(*cost, pose);
 }
 
 PoseOptimizationResult optimize_pose(const cubemap::Rigid3d& initial,
@@ -35,28 +44,30 @@ PoseOptimizationResult optimize_pose(const cubemap::Rigid3d& initial,
   options.validate();
   PoseOptimizationResult result;
   result.cam_from_world = initial;
-  result.inliers.assign(observations.size(), 1);
   double pose[7];
   pose_to_parameters(initial, pose);
+  // One cost per observation, shared by every round's problem and by the inlier decisions.
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  for (const PointObservation& o : observations) {
+    costs.emplace_back(make_face_pose_cost(options.metric, o.observation, o.point_world));
+  }
+  // Points behind their face at the start cannot be evaluated: outliers until re-decided.
+  result.inliers.resize(observations.size());
+  for (size_t i = 0; i < observations.size(); ++i) {
+    result.inliers[i] = std::isfinite(squared_error(*costs[i], pose));
+  }
   for (int round = 0; round < options.rounds; ++round) {
     ceres::Problem::Options problem_options;
     problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(problem_options);
     problem.AddParameterBlock(pose, 7, new PoseManifold);
     int used = 0;
     const bool robust = round < options.rounds - 1;
     for (size_t i = 0; i < observations.size(); ++i) {
       if (!result.inliers[i]) continue;
-      // Points behind their face cannot be evaluated: they are outliers for this round.
-      if (!std::isfinite(whitened_squared_error(options.metric, pose_from_parameters(pose),
-                                                observations[i]))) {
-        result.inliers[i] = 0;
-        continue;
-      }
-      problem.AddResidualBlock(make_face_pose_cost(options.metric, observations[i].observation,
-                                                   observations[i].point_world),
-                               robust ? new ceres::HuberLoss(std::sqrt(options.chi2)) : nullptr,
-                               pose);
+      problem.AddResidualBlock(
+          costs[i].get(), robust ? new ceres::HuberLoss(std::sqrt(options.chi2)) : nullptr, pose);
       ++used;
     }
     if (used < 3) {
@@ -71,10 +82,8 @@ PoseOptimizationResult optimize_pose(const cubemap::Rigid3d& initial,
     ceres::Solve(solver, &problem, &summary);
     if (!summary.IsSolutionUsable()) return result;
     // Re-decide every observation, the rejected ones included (they may come back).
-    const cubemap::Rigid3d current = pose_from_parameters(pose);
     for (size_t i = 0; i < observations.size(); ++i) {
-      result.inliers[i] =
-          whitened_squared_error(options.metric, current, observations[i]) <= options.chi2;
+      result.inliers[i] = squared_error(*costs[i], pose) <= options.chi2;
     }
   }
   result.cam_from_world = pose_from_parameters(pose);
