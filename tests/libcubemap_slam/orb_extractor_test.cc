@@ -58,7 +58,9 @@ TEST_F(OrbExtractorTest, KeypointsStayInsideOwnRegionsOnValidPixelsAndSpreadByAr
     EXPECT_LT((k.bearing - rig.faces()[k.face].unproject(k.pixel)).norm(), 1e-12);
     // The face of the largest axis, except on the seam itself (a tie the two faces share).
     const bool on_seam = k.pixel.x() < 1e-9 || k.pixel.y() < 1e-9;
-    if (!on_seam) EXPECT_EQ(rig.locate(k.bearing)->face, k.face);
+    if (!on_seam) {
+      EXPECT_EQ(rig.locate(k.bearing)->face, k.face);
+    }
   }
   // The front face is whole, the side faces partly valid: it gets the largest share.
   for (int f = 1; f < 5; ++f) {
