@@ -5,12 +5,15 @@ add_executable(cubemap_slam_cli
   cubemap_slam/demo_scene.cc
   cubemap_slam/image_files.cc
   cubemap_slam/progress.cc
+  cubemap_slam/frame_source.cc
+  cubemap_slam/run_command.cc
+  cubemap_slam/run_outputs.cc
   cubemap_slam/eval_command.cc
   cubemap_slam/remap_command.cc
   cubemap_slam/synth_command.cc
 )
 set_target_properties(cubemap_slam_cli PROPERTIES OUTPUT_NAME cubemap_slam)
 target_link_libraries(cubemap_slam_cli PRIVATE cubemap::cubemap cubemap::slam CLI11::CLI11
-                                               opencv_imgcodecs opencv_imgproc)
+                                               opencv_imgcodecs opencv_imgproc opencv_videoio)
 cubemap_enable_warnings(cubemap_slam_cli)
 install(TARGETS cubemap_slam_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,17 +6,24 @@ find_package(Ceres REQUIRED)
 add_library(cubemap_slam
   src/rig.cc
   src/settings.cc
+  src/slam_system.cc
+  src/trajectory_recorder.cc
   src/system_info.cc
   src/eval/trajectory_evaluation.cc
   src/features/orb_extractor.cc
   src/eval/trajectory_plot.cc
   src/init/initial_map.cc
+  src/init/stream_initializer.cc
   src/init/two_view_initializer.cc
   src/io/atomic_file.cc
   src/io/dataset.cc
   src/io/text_records.cc
   src/io/tum_trajectory.cc
   src/map/map.cc
+  src/mapping/local_mapper.cc
+  src/mapping/map_culling.cc
+  src/mapping/point_creation.cc
+  src/mapping/point_fusion.cc
   src/optim/bundle_adjustment.cc
   src/optim/face_cost_functions.cc
   src/optim/map_optimization.cc
@@ -28,8 +35,11 @@ add_library(cubemap_slam
   src/synth/smooth_trajectory.cc
   src/synth/texture.cc
   src/tracking/keyframe_decision.cc
+  src/tracking/keyframe_matching.cc
+  src/tracking/local_map.cc
   src/tracking/motion_model.cc
   src/tracking/projection_search.cc
+  src/tracking/tracker.cc
 )
 add_library(cubemap::slam ALIAS cubemap_slam)
 set_target_properties(cubemap_slam PROPERTIES EXPORT_NAME slam)

@@ -1,18 +1,24 @@
 // cubemap_slam: one executable, one subcommand per job.
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 #include <exception>
 #include <iostream>
 
 #include "cubemap/version.h"
 #include "eval_command.h"
 #include "remap_command.h"
+#include "run_command.h"
 #include "synth_command.h"
 
 int main(int argc, char** argv) {
+  // Ceres reports rejected Levenberg-Marquardt steps as glog warnings: routine in bundle
+  // adjustment (a step that puts a point behind its face), noise on a terminal.
+  FLAGS_minloglevel = google::GLOG_ERROR;
   CLI::App app{"cubemap_slam: monocular SLAM for fisheye cameras through a cubemap"};
   app.set_version_flag("--version", std::string("cubemap_slam ") + cubemap::version());
   app.require_subcommand(1);
   cubemap_cli::add_remap_command(app);
+  cubemap_cli::add_run_command(app);
   cubemap_cli::add_synth_command(app);
   cubemap_cli::add_eval_command(app);
   try {

@@ -48,6 +48,22 @@ MapPointId Map::add_map_point(const Eigen::Vector3d& position, KeyFrameId refere
 
 void Map::add_observation(MapPointId point, KeyFrameId kf, size_t keypoint) {
   const std::lock_guard<std::mutex> lock(mutex_);
+  add_observation_locked(point, kf, keypoint);
+}
+
+bool Map::try_add_observation(MapPointId point, KeyFrameId kf, size_t keypoint) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto frame = keyframes_.find(kf);
+  const auto p = points_.find(point);
+  if (frame == keyframes_.end() || p == points_.end() || keypoint >= frame->second.points.size() ||
+      frame->second.points[keypoint] != kNoMapPoint || p->second.observations.count(kf)) {
+    return false;
+  }
+  add_observation_locked(point, kf, keypoint);
+  return true;
+}
+
+void Map::add_observation_locked(MapPointId point, KeyFrameId kf, size_t keypoint) {
   KeyFrame& frame = keyframe_locked(kf);
   MapPoint& p = point_locked(point);
   if (keypoint >= frame.points.size()) throw std::invalid_argument("keypoint index out of range");
@@ -59,6 +75,8 @@ void Map::add_observation(MapPointId point, KeyFrameId kf, size_t keypoint) {
   p.observations[kf] = keypoint;
   if (p.observations.size() == 1 && frame.features) {
     std::copy_n(frame.features->descriptor(keypoint), 32, p.descriptor.begin());
+    p.level = frame.features->keypoints()[keypoint].level;
+    p.face = frame.features->keypoints()[keypoint].face;
   }
 }
 
@@ -103,6 +121,12 @@ void Map::remove_keyframe(KeyFrameId id) {
     if (kf.parent) keyframe_locked(*kf.parent).children.insert(child);
   }
   if (kf.parent) keyframe_locked(*kf.parent).children.erase(id);
+  RetiredKeyFrame retired;
+  retired.parent = kf.parent;
+  retired.cam_from_parent =
+      kf.parent ? kf.cam_from_world * keyframe_locked(*kf.parent).cam_from_world.inverse()
+                : kf.cam_from_world;
+  retired_[id] = retired;
   // Points whose reference was this keyframe take one of their remaining observers.
   for (auto& [pid, p] : points_) {
     if (p.reference == id && !p.observations.empty()) p.reference = p.observations.begin()->first;
@@ -171,6 +195,162 @@ std::optional<MapPoint> Map::map_point(MapPointId id) const {
   const auto it = points_.find(id);
   if (it == points_.end()) return std::nullopt;
   return it->second;
+}
+
+std::optional<cubemap::Rigid3d> Map::keyframe_pose_locked(KeyFrameId id) const {
+  cubemap::Rigid3d relative;  // cam_from_(the keyframe reached so far)
+  for (size_t hops = 0; hops <= retired_.size(); ++hops) {
+    const auto live = keyframes_.find(id);
+    if (live != keyframes_.end()) return relative * live->second.cam_from_world;
+    const auto gone = retired_.find(id);
+    if (gone == retired_.end()) return std::nullopt;
+    relative = relative * gone->second.cam_from_parent;
+    if (!gone->second.parent) return relative;
+    id = *gone->second.parent;
+  }
+  return std::nullopt;  // unreachable: parents are older, the chain ends
+}
+
+std::optional<cubemap::Rigid3d> Map::keyframe_pose(KeyFrameId id) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return keyframe_pose_locked(id);
+}
+
+KeyFrameId Map::add_keyframe_with_points(uint64_t frame_index, double timestamp,
+                                         const cubemap::Rigid3d& cam_from_world,
+                                         std::shared_ptr<const FrameFeatures> features,
+                                         const std::vector<MapPointId>& points) {
+  const KeyFrameId id = add_keyframe(frame_index, timestamp, cam_from_world, std::move(features));
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const KeyFrame& kf = keyframes_.at(id);
+  const size_t n = std::min(points.size(), kf.points.size());
+  for (size_t i = 0; i < n; ++i) {
+    const auto it = points_.find(points[i]);
+    if (it == points_.end() || it->second.observations.count(id)) continue;
+    add_observation_locked(points[i], id, i);
+  }
+  return id;
+}
+
+void Map::merge_map_points(MapPointId keep, MapPointId drop) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  merge_map_points_locked(keep, drop);
+}
+
+bool Map::fuse_observation(MapPointId point, KeyFrameId kf, size_t keypoint) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto frame = keyframes_.find(kf);
+  const auto p = points_.find(point);
+  if (frame == keyframes_.end() || p == points_.end() || keypoint >= frame->second.points.size())
+    return false;
+  const MapPointId existing = frame->second.points[keypoint];
+  if (existing == point) return false;
+  if (existing == kNoMapPoint) {
+    if (p->second.observations.count(kf)) return false;
+    add_observation_locked(point, kf, keypoint);
+    return true;
+  }
+  if (points_.at(existing).observations.size() >= p->second.observations.size())
+    merge_map_points_locked(existing, point);
+  else
+    merge_map_points_locked(point, existing);
+  return true;
+}
+
+void Map::merge_map_points_locked(MapPointId keep, MapPointId drop) {
+  if (keep == drop) return;
+  MapPoint& kept = point_locked(keep);
+  const MapPoint dropped = point_locked(drop);
+  remove_map_point_locked(drop);
+  for (const auto& [kf, keypoint] : dropped.observations) {
+    if (!kept.observations.count(kf)) add_observation_locked(keep, kf, keypoint);
+  }
+  kept.visible += dropped.visible;
+  kept.found += dropped.found;
+}
+
+void Map::add_tracking_counts(const std::vector<MapPointId>& visible,
+                              const std::vector<MapPointId>& found) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  for (MapPointId id : visible) {
+    const auto it = points_.find(id);
+    if (it != points_.end()) ++it->second.visible;
+  }
+  for (MapPointId id : found) {
+    const auto it = points_.find(id);
+    if (it != points_.end()) ++it->second.found;
+  }
+}
+
+std::vector<TrackingPointView> Map::tracking_views(const std::vector<MapPointId>& ids) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<TrackingPointView> views;
+  views.reserve(ids.size());
+  for (MapPointId id : ids) {
+    const auto it = points_.find(id);
+    if (it == points_.end()) continue;
+    views.push_back({id, it->second.position, it->second.descriptor, it->second.level});
+  }
+  return views;
+}
+
+std::vector<MapPointId> Map::points_of(const std::vector<KeyFrameId>& kfs) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<MapPointId> ids;
+  for (KeyFrameId kf : kfs) {
+    const auto it = keyframes_.find(kf);
+    if (it == keyframes_.end()) continue;
+    for (MapPointId p : it->second.points)
+      if (p != kNoMapPoint) ids.push_back(p);
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+double Map::share_observed_elsewhere(KeyFrameId id, int min_observers) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = keyframes_.find(id);
+  if (it == keyframes_.end() || !it->second.features) return 0.0;
+  const KeyFrame& kf = it->second;
+  size_t total = 0, redundant = 0;
+  for (size_t i = 0; i < kf.points.size(); ++i) {
+    if (kf.points[i] == kNoMapPoint) continue;
+    ++total;
+    const int level = kf.features->keypoints()[i].level;
+    int observers = 0;
+    for (const auto& [other, keypoint] : points_.at(kf.points[i]).observations) {
+      if (other == id) continue;
+      const KeyFrame& o = keyframes_.at(other);
+      if (o.features && o.features->keypoints()[keypoint].level <= level + 1) ++observers;
+    }
+    if (observers >= min_observers) ++redundant;
+  }
+  return total ? static_cast<double>(redundant) / total : 0.0;
+}
+
+size_t Map::num_points_with_observations(KeyFrameId id, size_t min_observations) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = keyframes_.find(id);
+  if (it == keyframes_.end()) return 0;
+  size_t n = 0;
+  for (MapPointId p : it->second.points)
+    if (p != kNoMapPoint && points_.at(p).observations.size() >= min_observations) ++n;
+  return n;
+}
+
+std::vector<KeyFrameId> Map::observers_of(const std::vector<MapPointId>& points,
+                                          const std::vector<KeyFrameId>& exclude) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const std::set<KeyFrameId> excluded(exclude.begin(), exclude.end());
+  std::set<KeyFrameId> found;
+  for (MapPointId p : points) {
+    const auto it = points_.find(p);
+    if (it == points_.end()) continue;
+    for (const auto& [kf, keypoint] : it->second.observations)
+      if (!excluded.count(kf)) found.insert(kf);
+  }
+  return {found.begin(), found.end()};
 }
 
 void Map::set_keyframe_pose(KeyFrameId id, const cubemap::Rigid3d& cam_from_world) {

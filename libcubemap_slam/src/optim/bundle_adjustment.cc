@@ -6,6 +6,21 @@
 #include "cubemap_slam/optim/pose_manifold.h"
 
 namespace cubemap_slam {
+namespace {
+
+/// Ends the solve once *stop turns true.
+class StopFlagCallback final : public ceres::IterationCallback {
+ public:
+  explicit StopFlagCallback(const std::atomic<bool>* stop) : stop_(stop) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return stop_->load() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::atomic<bool>* stop_;
+};
+
+}  // namespace
 
 void BundleOptions::validate() const {
   if (max_iterations < 1 || !(huber_chi2 > 0.0)) {
@@ -68,6 +83,8 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
   solver.linear_solver_type = ceres::SPARSE_SCHUR;
   solver.linear_solver_ordering.reset(ordering);
   solver.num_threads = 1;
+  StopFlagCallback stop_callback(options.stop);
+  if (options.stop) solver.callbacks.push_back(&stop_callback);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &ceres_problem, &summary);
   result.success = summary.IsSolutionUsable();

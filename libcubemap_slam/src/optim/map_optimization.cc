@@ -29,16 +29,22 @@ PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const R
     throw std::invalid_argument(
         "optimize_frame_pose: the frame needs features and an initial pose");
   }
+  std::vector<MapPointId> matched;
+  for (MapPointId p : frame.points)
+    if (p != kNoMapPoint) matched.push_back(p);
+  std::unordered_map<MapPointId, Eigen::Vector3d> positions;
+  for (const TrackingPointView& view : map.tracking_views(matched))
+    positions.emplace(view.id, view.position);
   std::vector<PointObservation> observations;
   std::vector<size_t> keypoints;
   for (size_t i = 0; i < frame.points.size(); ++i) {
     if (frame.points[i] == kNoMapPoint) continue;
-    const auto point = map.map_point(frame.points[i]);
-    if (!point) {
+    const auto it = positions.find(frame.points[i]);
+    if (it == positions.end()) {
       frame.points[i] = kNoMapPoint;  // removed by mapping meanwhile
       continue;
     }
-    observations.push_back({point->position, face_observation(rig, *frame.features, i, noise)});
+    observations.push_back({it->second, face_observation(rig, *frame.features, i, noise)});
     keypoints.push_back(i);
   }
   PoseOptimizationResult result = optimize_pose(*frame.cam_from_world, observations, options);

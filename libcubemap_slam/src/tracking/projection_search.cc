@@ -3,30 +3,27 @@
 #include <cmath>
 #include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace cubemap_slam {
 
 size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world, const Map& map,
                             const std::vector<MapPointId>& candidates, const Rig& rig,
-                            const ProjectionSearchOptions& options) {
+                            const ProjectionSearchOptions& options,
+                            std::vector<MapPointId>* in_view) {
   if (!frame.features) return 0;
   const FrameFeatures& features = *frame.features;
+  const std::unordered_set<MapPointId> held(frame.points.begin(), frame.points.end());
   std::unordered_map<size_t, int> taken;  // keypoint -> distance of its new match
   std::unordered_map<size_t, MapPointId> proposal;
-  for (MapPointId id : candidates) {
-    const auto point = map.map_point(id);
-    if (!point) continue;
-    const Eigen::Vector3d in_cam = cam_from_world * point->position;
+  for (const TrackingPointView& point : map.tracking_views(candidates)) {
+    if (held.count(point.id)) continue;
+    const Eigen::Vector3d in_cam = cam_from_world * point.position;
     if (!(in_cam.norm() > 0.0)) continue;
     const Eigen::Vector3d bearing = in_cam.normalized();
     if (!rig.locate(bearing)) continue;  // not seen by any active face
-    // The level the point was first seen at, in its reference keyframe.
-    int level = 0;
-    if (const auto ref = map.keyframe(point->reference)) {
-      const auto it = point->observations.find(point->reference);
-      if (it != point->observations.end() && ref->features)
-        level = ref->features->keypoints()[it->second].level;
-    }
+    if (in_view) in_view->push_back(point.id);
+    const int level = point.level;
     const double radius = options.radius_px * std::pow(options.level_scale_factor, level);
     int best = std::numeric_limits<int>::max(), second = best;
     long best_index = -1;
@@ -34,7 +31,7 @@ size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world
          search_by_bearing(rig, features, bearing, radius, level - options.level_tolerance,
                            level + options.level_tolerance)) {
       if (frame.points[k] != kNoMapPoint) continue;
-      const int d = hamming_distance(point->descriptor.data(), features.descriptor(k));
+      const int d = hamming_distance(point.descriptor.data(), features.descriptor(k));
       if (d < best) {
         second = best;
         best = d;
@@ -49,7 +46,7 @@ size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world
     const auto it = taken.find(k);
     if (it != taken.end() && it->second <= best) continue;  // a closer point holds it
     taken[k] = best;
-    proposal[k] = id;
+    proposal[k] = point.id;
   }
   for (const auto& [k, id] : proposal) frame.points[k] = id;
   return proposal.size();

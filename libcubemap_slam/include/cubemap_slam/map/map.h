@@ -20,6 +20,7 @@ namespace cubemap_slam {
 using KeyFrameId = uint64_t;
 using MapPointId = uint64_t;
 inline constexpr MapPointId kNoMapPoint = std::numeric_limits<MapPointId>::max();
+inline constexpr KeyFrameId kNoKeyframe = std::numeric_limits<KeyFrameId>::max();
 
 /// A keyframe: its pose, its (immutable) features, and per keypoint the map point it
 /// observes. Covisibility weights count shared map points; the spanning tree links each
@@ -43,6 +44,19 @@ struct MapPoint {
   KeyFrameId reference = 0;  ///< the keyframe that created it
   std::map<KeyFrameId, size_t> observations;
   std::array<uint8_t, 32> descriptor{};  ///< the reference observation's descriptor
+  int level = 0;                         ///< pyramid level of the first observation
+  int face = 0;                          ///< rig face of the first observation
+  /// Tracking statistics (ORB-SLAM's found ratio): frames whose view the point fell in, and
+  /// frames that matched it.
+  uint64_t visible = 1, found = 1;
+};
+
+/// What tracking needs of a map point to search for it in a frame.
+struct TrackingPointView {
+  MapPointId id = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::array<uint8_t, 32> descriptor{};
+  int level = 0;
 };
 
 /// The map shared by tracking, local mapping and (later) loop closing: it owns every keyframe
@@ -62,6 +76,9 @@ class Map {
   /// Links keypoint `keypoint` of keyframe `kf` with `point` (both ways). Throws
   /// std::invalid_argument for unknown ids, a keypoint out of range or already linked.
   void add_observation(MapPointId point, KeyFrameId kf, size_t keypoint);
+  /// As add_observation, but returns false instead of throwing when an id is gone or either
+  /// side is already linked (for units racing other threads' removals).
+  bool try_add_observation(MapPointId point, KeyFrameId kf, size_t keypoint);
   /// Unlinks `point` from `kf`; a point left with no observation is removed.
   void erase_observation(MapPointId point, KeyFrameId kf);
   /// Removes a point and all its observations.
@@ -69,6 +86,23 @@ class Map {
   /// Removes a keyframe: its observations (points left unobserved go too), its covisibility
   /// edges, and its place in the spanning tree (its children move to its parent).
   void remove_keyframe(KeyFrameId kf);
+
+  /// Adds a keyframe and links keypoint i with points[i] wherever it names a point that still
+  /// exists and is not yet observed by the keyframe (one lock). Returns the keyframe's id.
+  KeyFrameId add_keyframe_with_points(uint64_t frame_index, double timestamp,
+                                      const cubemap::Rigid3d& cam_from_world,
+                                      std::shared_ptr<const FrameFeatures> features,
+                                      const std::vector<MapPointId>& points);
+  /// Fuses `drop` into `keep`: drop's observations move to keep where keep has none in that
+  /// keyframe (the others are unlinked), tracking counts add up, and drop is removed.
+  void merge_map_points(MapPointId keep, MapPointId drop);
+  /// Fusion of `point` with keypoint `keypoint` of `kf`, in one step: a free keypoint gets
+  /// the point (unless kf already observes it elsewhere); a keypoint holding another point
+  /// merges the two into the one with more observations. Returns false when nothing changed.
+  bool fuse_observation(MapPointId point, KeyFrameId kf, size_t keypoint);
+  /// Adds tracking statistics: every id in `visible` was in view, those in `found` matched.
+  void add_tracking_counts(const std::vector<MapPointId>& visible,
+                           const std::vector<MapPointId>& found);
 
   /// Recomputes kf's covisibility edges (both ways) from shared points: edges with at least
   /// `min_shared` points, or the single best when none reaches it; a keyframe without parent
@@ -79,6 +113,23 @@ class Map {
 
   std::optional<KeyFrame> keyframe(KeyFrameId kf) const;
   std::optional<MapPoint> map_point(MapPointId point) const;
+  /// The current pose of a keyframe; for a removed one, its pose relative to the parent it
+  /// had when removed, composed with that parent's current pose (ORB-SLAM's way of keeping
+  /// culled keyframes' frames on the trajectory). Empty for ids never used.
+  std::optional<cubemap::Rigid3d> keyframe_pose(KeyFrameId kf) const;
+  /// The views of the listed points that still exist, in the order given.
+  std::vector<TrackingPointView> tracking_views(const std::vector<MapPointId>& points) const;
+  /// The distinct points observed by the listed keyframes (ascending ids).
+  std::vector<MapPointId> points_of(const std::vector<KeyFrameId>& kfs) const;
+  /// The share of kf's points that at least `min_observers` other keyframes observe at the
+  /// same, a coarser-by-one or any finer pyramid level (ORB-SLAM's redundancy test); 0 for
+  /// a keyframe without points.
+  double share_observed_elsewhere(KeyFrameId kf, int min_observers) const;
+  /// How many of kf's points at least `min_observations` keyframes observe.
+  size_t num_points_with_observations(KeyFrameId kf, size_t min_observations) const;
+  /// The keyframes (not in `exclude`) that observe any of the listed points, ascending.
+  std::vector<KeyFrameId> observers_of(const std::vector<MapPointId>& points,
+                                       const std::vector<KeyFrameId>& exclude) const;
   void set_keyframe_pose(KeyFrameId kf, const cubemap::Rigid3d& cam_from_world);
   void set_map_point_position(MapPointId point, const Eigen::Vector3d& position);
   std::vector<KeyFrameId> keyframe_ids() const;   ///< ascending
@@ -91,10 +142,18 @@ class Map {
   MapPoint& point_locked(MapPointId point);
   void erase_observation_locked(MapPointId point, KeyFrameId kf);
   void remove_map_point_locked(MapPointId point);
+  void add_observation_locked(MapPointId point, KeyFrameId kf, size_t keypoint);
+  void merge_map_points_locked(MapPointId keep, MapPointId drop);
+  std::optional<cubemap::Rigid3d> keyframe_pose_locked(KeyFrameId kf) const;
 
   mutable std::mutex mutex_;
   std::unordered_map<KeyFrameId, KeyFrame> keyframes_;
   std::unordered_map<MapPointId, MapPoint> points_;
+  struct RetiredKeyFrame {
+    std::optional<KeyFrameId> parent;
+    cubemap::Rigid3d cam_from_parent;  ///< or cam_from_world without a parent
+  };
+  std::unordered_map<KeyFrameId, RetiredKeyFrame> retired_;
   KeyFrameId next_keyframe_id_ = 0;
   MapPointId next_point_id_ = 0;
 };

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <vector>
 
 #include "cubemap/rigid3.h"
@@ -27,6 +28,9 @@ struct BundleOptions {
   ResidualMetric metric = ResidualMetric::kReprojection;
   int max_iterations = 20;
   double huber_chi2 = 5.991;  ///< Huber threshold on the whitened squared error
+  /// When set and true, the solver stops after the current iteration (the result so far is
+  /// kept): tracking interrupts local BA this way when it has a keyframe waiting.
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;
 };
 

@@ -20,9 +20,12 @@ struct ProjectionSearchOptions {
 /// Matches map points to the frame's keypoints by projection: each point is projected with
 /// `cam_from_world` to a bearing, searched by bearing on the faces around it (across seams),
 /// and matched by descriptor. Only keypoints without a match yet are used; each keypoint
-/// takes at most one point. Returns the number of new matches (written into frame.points).
+/// takes at most one point; candidates the frame already holds are skipped. Returns the
+/// number of new matches (written into frame.points); `in_view`, when given, receives the
+/// candidates that project into an active face (for the map's tracking counts).
 size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world, const Map& map,
                             const std::vector<MapPointId>& candidates, const Rig& rig,
-                            const ProjectionSearchOptions& options = {});
+                            const ProjectionSearchOptions& options = {},
+                            std::vector<MapPointId>* in_view = nullptr);
 
 }  // namespace cubemap_slam

@@ -1,0 +1,154 @@
+#include "frame_source.h"
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <stdexcept>
+
+#include "cubemap/file_format_error.h"
+#include "cubemap_slam/io/dataset.h"
+#include "image_files.h"
+
+namespace cubemap_cli {
+namespace {
+
+std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+cv::Mat to_gray(const cv::Mat& image) {
+  if (image.channels() == 1) return image;
+  cv::Mat gray;
+  cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+void check_size(const cv::Mat& image, const cubemap::OcamModel& camera, const std::string& what) {
+  if (image.cols != camera.width() || image.rows != camera.height()) {
+    throw std::runtime_error(what + ": the image is " + size_text(image.cols, image.rows) +
+                             ", the camera is " + size_text(camera.width(), camera.height()));
+  }
+}
+
+class DatasetSource final : public FrameSource {
+ public:
+  explicit DatasetSource(cubemap_slam::Dataset d) : dataset_(std::move(d)) {}
+  size_t size() const override { return dataset_.size(); }
+  double timestamp(size_t i) const override { return dataset_.frames()[i].timestamp; }
+  cv::Mat load(size_t i) override { return dataset_.load_gray(i); }
+  const cubemap::OcamModel& camera() const override { return dataset_.camera(); }
+  std::optional<cubemap_slam::Trajectory> groundtruth() const override {
+    return dataset_.groundtruth();
+  }
+
+ private:
+  cubemap_slam::Dataset dataset_;
+};
+
+class ImageFolderSource final : public FrameSource {
+ public:
+  ImageFolderSource(std::vector<std::filesystem::path> files, std::vector<double> times,
+                    cubemap::OcamModel camera)
+      : files_(std::move(files)), times_(std::move(times)), camera_(std::move(camera)) {}
+  size_t size() const override { return files_.size(); }
+  double timestamp(size_t i) const override { return times_[i]; }
+  cv::Mat load(size_t i) override {
+    const cv::Mat gray = to_gray(read_image(files_[i]));
+    check_size(gray, camera_, files_[i].string());
+    return gray;
+  }
+  const cubemap::OcamModel& camera() const override { return camera_; }
+
+ private:
+  std::vector<std::filesystem::path> files_;
+  std::vector<double> times_;
+  cubemap::OcamModel camera_;
+};
+
+class VideoSource final : public FrameSource {
+ public:
+  VideoSource(const std::string& path, double fps, cubemap::OcamModel camera)
+      : path_(path), camera_(std::move(camera)) {
+    if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file");
+    if (!capture_.open(path)) throw std::runtime_error(path + ": cannot open the video");
+    fps_ = fps > 0 ? fps : capture_.get(cv::CAP_PROP_FPS);
+    if (!(fps_ > 0)) throw std::runtime_error(path + ": the video has no frame rate; give --fps");
+    frames_ = static_cast<size_t>(std::max(0.0, capture_.get(cv::CAP_PROP_FRAME_COUNT)));
+  }
+  size_t size() const override { return frames_; }
+  double timestamp(size_t i) const override { return i / fps_; }
+  cv::Mat load(size_t i) override {
+    cv::Mat frame;
+    while (next_ <= i) {
+      if (!capture_.read(frame))
+        throw std::runtime_error(path_ + ": cannot decode frame " + std::to_string(next_));
+      ++next_;
+    }
+    const cv::Mat gray = to_gray(frame);
+    check_size(gray, camera_, path_ + " frame " + std::to_string(i));
+    return gray.clone();
+  }
+  const cubemap::OcamModel& camera() const override { return camera_; }
+
+ private:
+  std::string path_;
+  cubemap::OcamModel camera_;
+  cv::VideoCapture capture_;
+  double fps_ = 0;
+  size_t frames_ = 0;
+  size_t next_ = 0;
+};
+
+std::vector<double> read_timestamps(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the file");
+  std::vector<double> times;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const auto start = line.find_first_not_of(" \t\r");
+    if (start == std::string::npos || line[start] == '#') continue;
+    size_t used = 0;
+    double t = 0;
+    try {
+      t = std::stod(line.substr(start), &used);
+    } catch (const std::exception&) {
+      throw cubemap::FileFormatError(path, number, "expected a timestamp in seconds");
+    }
+    if (!times.empty() && !(t > times.back()))
+      throw cubemap::FileFormatError(path, number, "timestamps must increase");
+    times.push_back(t);
+  }
+  return times;
+}
+
+}  // namespace
+
+std::unique_ptr<FrameSource> open_dataset_source(const std::string& folder) {
+  return std::make_unique<DatasetSource>(cubemap_slam::Dataset::open(folder));
+}
+
+std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,
+                                                      const std::string& timestamps, double fps,
+                                                      const cubemap::OcamModel& camera) {
+  std::vector<std::filesystem::path> files = collect_image_files({folder});
+  if (files.empty()) throw std::runtime_error(folder + ": no image files in the folder");
+  std::vector<double> times;
+  if (!timestamps.empty()) {
+    times = read_timestamps(timestamps);
+    if (times.size() != files.size()) {
+      throw std::runtime_error(timestamps + ": " + std::to_string(times.size()) +
+                               " timestamps for " + std::to_string(files.size()) + " images in " +
+                               folder);
+    }
+  } else {
+    if (!(fps > 0)) throw std::runtime_error("--images needs --timestamps or --fps");
+    for (size_t i = 0; i < files.size(); ++i) times.push_back(i / fps);
+  }
+  return std::make_unique<ImageFolderSource>(std::move(files), std::move(times), camera);
+}
+
+std::unique_ptr<FrameSource> open_video_source(const std::string& path, double fps,
+                                               const cubemap::OcamModel& camera) {
+  return std::make_unique<VideoSource>(path, fps, camera);
+}
+
+}  // namespace cubemap_cli

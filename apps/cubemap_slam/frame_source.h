@@ -1,0 +1,40 @@
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+#include "cubemap/ocam_model.h"
+#include "cubemap_slam/io/tum_trajectory.h"
+
+namespace cubemap_cli {
+
+/// A sequence of gray fisheye frames with timestamps, whatever it is stored as.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// Number of frames (an estimate for videos).
+  virtual size_t size() const = 0;
+  virtual double timestamp(size_t index) const = 0;
+  /// Frame `index` as 8-bit gray of the camera's size. Throws std::runtime_error naming the
+  /// file and the problem when it cannot be read; frames are asked for in increasing order.
+  virtual cv::Mat load(size_t index) = 0;
+  virtual const cubemap::OcamModel& camera() const = 0;
+  virtual std::optional<cubemap_slam::Trajectory> groundtruth() const { return std::nullopt; }
+};
+
+/// A dataset folder (calib_results.txt, images.txt, optional groundtruth.txt).
+std::unique_ptr<FrameSource> open_dataset_source(const std::string& folder);
+
+/// An image folder (images in name order) with a timestamps file (one time in seconds per
+/// line, '#' comments) or, without one, frame i at i / fps.
+std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,
+                                                      const std::string& timestamps, double fps,
+                                                      const cubemap::OcamModel& camera);
+
+/// A video file decoded by OpenCV; frame i at i / fps (fps 0: the container's rate).
+std::unique_ptr<FrameSource> open_video_source(const std::string& path, double fps,
+                                               const cubemap::OcamModel& camera);
+
+}  // namespace cubemap_cli

@@ -1,0 +1,217 @@
+#include "run_command.h"
+
+#include <csignal>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cubemap/ocam_io.h"
+#include "cubemap_slam/eval/trajectory_evaluation.h"
+#include "cubemap_slam/eval/trajectory_plot.h"
+#include "cubemap_slam/io/atomic_file.h"
+#include "cubemap_slam/settings.h"
+#include "cubemap_slam/slam_system.h"
+#include "frame_source.h"
+#include "image_files.h"
+#include "progress.h"
+#include "run_outputs.h"
+
+namespace cubemap_cli {
+using namespace cubemap_slam;
+
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+void on_interrupt(int) { g_interrupted = 1; }
+
+struct RunOptions {
+  std::string dataset, images, timestamps, video, calib, settings, out;
+  double fps = 0.0;
+  std::string metric, rig, frames;
+  bool no_mapping_thread = false;
+  int write_every = 100;
+};
+
+/// "A:B" (half open; either side may be empty) within [0, size).
+std::pair<size_t, size_t> frame_range(const std::string& text, size_t size) {
+  if (text.empty()) return {0, size};
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) throw std::runtime_error("--frames: expected A:B, got '" + text + "'");
+  auto parse = [&](const std::string& part, size_t fallback) -> size_t {
+    if (part.empty()) return fallback;
+    size_t used = 0;
+    long long v = -1;
+    try {
+      v = std::stoll(part, &used);
+    } catch (const std::exception&) {
+    }
+    if (v < 0 || used != part.size())
+      throw std::runtime_error("--frames: '" + part + "' is not a frame number");
+    return std::min(static_cast<size_t>(v), size);
+  };
+  const size_t a = parse(text.substr(0, colon), 0), b = parse(text.substr(colon + 1), size);
+  if (a >= b) throw std::runtime_error("--frames: the range " + text + " holds no frame");
+  return {a, b};
+}
+
+Settings load_settings(const RunOptions& o) {
+  Settings s = o.settings.empty() ? Settings{} : read_settings(o.settings);
+  if (!o.metric.empty()) {
+    const auto m = residual_metric_from_name(o.metric);
+    if (!m) throw std::runtime_error("--metric: expected ru, ra1, ra2, rt or rf, got '" + o.metric + "'");
+    s.metric = *m;
+  }
+  if (o.rig == "cube") s.rig = RigKind::kCube;
+  else if (o.rig == "rect100") s.rig = RigKind::kRectified, s.rect_fov_degrees = 100;
+  else if (!o.rig.empty()) throw std::runtime_error("--rig: expected cube or rect100, got '" + o.rig + "'");
+  return s;
+}
+
+std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s) {
+  const int given = !o.dataset.empty() + !o.images.empty() + !o.video.empty();
+  if (given != 1) throw std::runtime_error("give one of --dataset, --images or --video");
+  if (!o.dataset.empty()) return open_dataset_source(o.dataset);
+  const std::string calib = !o.calib.empty() ? o.calib : s.camera_file;
+  if (calib.empty()) throw std::runtime_error("--images and --video need --calib (or Camera.file)");
+  const cubemap::OcamModel camera = cubemap::read_ocam_model(calib, s.camera_fov_degrees);
+  if (!o.images.empty()) return open_image_folder_source(o.images, o.timestamps, o.fps, camera);
+  return open_video_source(o.video, o.fps, camera);
+}
+
+std::string progress_detail(const FrameRecord& f, const SlamSystem& system) {
+  char text[160];
+  std::snprintf(text, sizeof(text), "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms",
+                f.state.c_str(), f.tracked_points, system.map().num_keyframes(),
+                system.map().num_map_points(), 1e3 * (f.decode_s + f.timing.total()));
+  return text;
+}
+
+void run_slam(const RunOptions& o) {
+  const Settings settings = load_settings(o);
+  std::unique_ptr<FrameSource> source = open_source(o, settings);
+  cubemap::OcamModel camera = source->camera();
+  if (!settings.camera_file.empty() && !o.dataset.empty())
+    camera = cubemap::read_ocam_model(settings.camera_file, settings.camera_fov_degrees);
+  if (source->size() == 0) throw std::runtime_error("the sequence holds no frames");
+  const auto [first, last] = frame_range(o.frames, source->size());
+  ensure_directory(o.out);
+  SlamSystem system(camera, settings, system_options(settings, !o.no_mapping_thread));
+  std::cout << "run: frames " << first << ":" << last << ", camera " << camera.width() << "x"
+            << camera.height() << ", rig " << (settings.rig == RigKind::kCube ? "cube" : "rect100")
+            << " (" << system.rig().active_faces().size() << " faces of "
+            << system.rig().faces().front().width << " px), metric "
+            << residual_metric_name(settings.metric) << ", mapping "
+            << (o.no_mapping_thread ? "in the tracking thread" : "thread") << std::endl;
+
+  g_interrupted = 0;
+  const auto previous_handler = std::signal(SIGINT, on_interrupt);
+  std::vector<FrameRecord> records;
+  Progress progress("run", last - first);
+  std::string failure;
+  try {
+    for (size_t i = first; i < last && !g_interrupted; ++i) {
+      FrameRecord record;
+      record.index = i;
+      record.timestamp = source->timestamp(i);
+      const auto decode_start = std::chrono::steady_clock::now();
+      cv::Mat image;
+      try {
+        image = source->load(i);
+      } catch (const std::exception& e) {
+        progress.finish();
+        std::cerr << "run: warning: skipping frame " << i << ": " << e.what() << std::endl;
+        record.state = "skipped";
+        records.push_back(record);
+        continue;
+      }
+      record.decode_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                      decode_start).count();
+      const FrameReport report = system.process(image, i, record.timestamp);
+      record.state = std::string(state_name(report.tracked.state));
+      record.tracked_points = report.tracked.tracked_points;
+      record.keypoints = report.keypoints;
+      record.keyframe = report.tracked.new_keyframe.has_value();
+      record.timing = report.timing;
+      records.push_back(record);
+      progress.update(i + 1 - first, progress_detail(record, system));
+      if (o.write_every > 0 && records.size() % o.write_every == 0)
+        write_run_outputs(o.out, system, records, "");
+    }
+    system.finish();
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  std::signal(SIGINT, previous_handler);
+  progress.finish();
+  if (g_interrupted) std::cerr << "run: interrupted; writing what was done" << std::endl;
+
+  std::string extra;
+  const Trajectory estimate = system.trajectory();
+  std::optional<TrajectoryEvaluation> evaluation;
+  if (const auto gt = source->groundtruth(); gt && failure.empty() && estimate.size() >= 3) {
+    try {
+      evaluation = evaluate_trajectory(estimate, *gt);
+      write_file_atomically(o.out + "/evaluation.json", evaluation_to_json(*evaluation));
+      write_image_atomically(o.out + "/trajectory.png",
+                             plot_trajectories(estimate, *gt, *evaluation));
+      std::ostringstream e;
+      e.precision(6);
+      e << "\"evaluation\": {\"ate_rmse_m\": " << evaluation->ate_rmse
+        << ", \"ate_rmse_percent_of_path\": " << evaluation->ate_rmse_percent_of_path
+        << ", \"path_length_m\": " << evaluation->path_length
+        << ", \"matched_poses\": " << evaluation->matched << "}";
+      extra = e.str();
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "run: warning: no evaluation: " << e.what() << std::endl;
+    }
+  }
+  write_run_outputs(o.out, system, records, extra);
+  if (!failure.empty()) throw std::runtime_error(failure + " (outputs of the frames done are in " + o.out + ")");
+
+  size_t tracked = 0;
+  for (const FrameRecord& r : records) tracked += r.state == "ok";
+  std::printf("run: tracked %zu of %zu frames (%.1f %%), %zu keyframes, %zu map points\n",
+              tracked, records.size(), records.empty() ? 0.0 : 100.0 * tracked / records.size(),
+              system.map().num_keyframes(), system.map().num_map_points());
+  if (evaluation) {
+    std::printf("run: ATE RMSE %.4f m (%.3f %% of %.2f m path) over %zu poses\n",
+                evaluation->ate_rmse, evaluation->ate_rmse_percent_of_path,
+                evaluation->path_length, evaluation->matched);
+  }
+  std::printf("run: wrote trajectory.txt, keyframes.txt, map.ply, stats.json%s to %s\n",
+              evaluation ? ", evaluation.json, trajectory.png" : "", o.out.c_str());
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "Monocular cubemap SLAM on a fisheye sequence");
+  cmd->add_option("--dataset", o->dataset,
+                  "Dataset folder: calib_results.txt, images.txt, images, [groundtruth.txt]");
+  cmd->add_option("--images", o->images, "Image folder (name order), with --timestamps or --fps");
+  cmd->add_option("--timestamps", o->timestamps, "One timestamp (s) per image, for --images");
+  cmd->add_option("--video", o->video, "Video file (frame i at i / fps)");
+  cmd->add_option("--fps", o->fps, "Frame rate for --images / --video")->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--calib", o->calib, "Camera for --images / --video (calib_results.txt or YAML)");
+  cmd->add_option("--settings", o->settings, "Settings file (docs/settings.md)");
+  cmd->add_option("--out", o->out, "Output folder")->required();
+  cmd->add_option("--metric", o->metric, "Optimisation error: ru (default), ra1, ra2, rt, rf");
+  cmd->add_option("--rig", o->rig, "cube (default) or rect100 (one 100-degree pinhole view)");
+  cmd->add_option("--frames", o->frames, "Frame range A:B (half open, either side optional)");
+  cmd->add_flag("--no-mapping-thread", o->no_mapping_thread,
+                "Run local mapping inside the tracking loop (deterministic results)");
+  cmd->add_option("--write-every", o->write_every,
+                  "Rewrite the outputs every N frames (0: only at the end)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  cmd->footer(
+      "Writes trajectory.txt (TUM, every tracked frame), keyframes.txt, map.ply, stats.json, "
+      "and with a ground truth evaluation.json and trajectory.png. Ctrl-C stops and writes "
+      "what was done.");
+  cmd->callback([o]() { run_slam(*o); });
+}
+
+}  // namespace cubemap_cli

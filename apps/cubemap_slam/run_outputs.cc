@@ -1,0 +1,120 @@
+#include "run_outputs.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "cubemap_slam/io/atomic_file.h"
+
+namespace cubemap_cli {
+using namespace cubemap_slam;
+
+namespace {
+
+// A colour per face id (BGR-free: PLY takes RGB).
+constexpr unsigned char kFaceColours[6][3] = {
+    {230, 80, 60}, {60, 170, 80}, {70, 110, 230}, {230, 190, 40}, {170, 80, 200}, {60, 200, 210}};
+
+std::string map_ply(const Map& map) {
+  std::ostringstream body;
+  size_t n = 0;
+  for (MapPointId id : map.map_point_ids()) {
+    const auto p = map.map_point(id);
+    if (!p) continue;
+    const int face = p->face;
+    const unsigned char* c = kFaceColours[std::clamp(face, 0, 5)];
+    char line[160];
+    std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %d %d %d %d %zu\n", p->position.x(),
+                  p->position.y(), p->position.z(), c[0], c[1], c[2], face,
+                  p->observations.size());
+    body << line;
+    ++n;
+  }
+  std::ostringstream out;
+  out << "ply\nformat ascii 1.0\ncomment cubemap_slam map points: colour and face = the cube "
+         "face of the first observation\nelement vertex "
+      << n
+      << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+         "property uchar green\nproperty uchar blue\nproperty uchar face\n"
+         "property int observations\nend_header\n"
+      << body.str();
+  return out.str();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + v.size() / 2;
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace
+
+std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRecord>& frames) {
+  size_t tracked = 0, tracked_points = 0, keyframes_inserted = 0;
+  std::vector<double> totals, remap, features, tracking;
+  for (const FrameRecord& f : frames) {
+    if (f.state == "ok") {
+      ++tracked;
+      tracked_points += f.tracked_points;
+    }
+    keyframes_inserted += f.keyframe;
+    totals.push_back(f.decode_s + f.timing.total());
+    remap.push_back(f.timing.remap);
+    features.push_back(f.timing.features);
+    tracking.push_back(f.timing.tracking);
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0.0 : s / v.size();
+  };
+  const LocalMappingStats m = system.mapping_stats();
+  char text[1400];
+  std::snprintf(
+      text, sizeof(text),
+      "\"frames\": %zu, \"tracked_frames\": %zu, \"tracked_percent\": %.3f, "
+      "\"mean_tracked_points\": %.1f, \"keyframes\": %zu, \"keyframes_inserted\": %zu, "
+      "\"map_points\": %zu, \"median_frame_ms\": %.3f, \"mean_frame_ms\": %.3f, "
+      "\"median_remap_ms\": %.3f, \"median_features_ms\": %.3f, \"median_tracking_ms\": %.3f, "
+      "\"mapping\": {\"keyframes\": %zu, \"points_created\": %zu, \"points_culled\": %zu, "
+      "\"fused\": %zu, \"outlier_observations\": %zu, \"keyframes_culled\": %zu, "
+      "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f}",
+      frames.size(), tracked, frames.empty() ? 0.0 : 100.0 * tracked / frames.size(),
+      tracked ? static_cast<double>(tracked_points) / tracked : 0.0, system.map().num_keyframes(),
+      keyframes_inserted, system.map().num_map_points(), 1e3 * median(totals), 1e3 * mean(totals),
+      1e3 * median(remap), 1e3 * median(features), 1e3 * median(tracking), m.keyframes,
+      m.points_created, m.points_culled, m.fused, m.outlier_observations, m.keyframes_culled,
+      m.bundle_adjustments, m.keyframes ? 1e3 * m.seconds / m.keyframes : 0.0);
+  return text;
+}
+
+void write_run_outputs(const std::string& folder, const SlamSystem& system,
+                       const std::vector<FrameRecord>& frames, const std::string& extra_json) {
+  const std::filesystem::path out(folder);
+  write_tum_trajectory((out / "trajectory.txt").string(), system.trajectory());
+  write_tum_trajectory((out / "keyframes.txt").string(), system.keyframe_trajectory());
+  write_file_atomically((out / "map.ply").string(), map_ply(system.map()));
+  std::ostringstream json;
+  json << "{\n  \"totals\": {" << run_totals_json(system, frames) << "}";
+  if (!extra_json.empty()) json << ",\n  " << extra_json;
+  json << ",\n  \"per_frame\": [";
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const FrameRecord& f = frames[i];
+    char line[400];
+    std::snprintf(line, sizeof(line),
+                  "%s\n    {\"index\": %llu, \"t\": %.6f, \"state\": \"%s\", \"tracked_points\": "
+                  "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"decode_ms\": %.3f, "
+                  "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f}",
+                  i ? "," : "", static_cast<unsigned long long>(f.index), f.timestamp,
+                  f.state.c_str(), f.tracked_points, f.keypoints, f.keyframe ? "true" : "false",
+                  1e3 * f.decode_s, 1e3 * f.timing.remap, 1e3 * f.timing.features,
+                  1e3 * f.timing.tracking);
+    json << line;
+  }
+  json << "\n  ]\n}\n";
+  write_file_atomically((out / "stats.json").string(), json.str());
+}
+
+}  // namespace cubemap_cli

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cubemap_slam/slam_system.h"
+
+namespace cubemap_cli {
+
+/// One frame of a run, as stats.json lists it.
+struct FrameRecord {
+  uint64_t index = 0;
+  double timestamp = 0.0;
+  std::string state;
+  size_t tracked_points = 0;
+  size_t keypoints = 0;
+  bool keyframe = false;
+  double decode_s = 0.0;
+  cubemap_slam::FrameTiming timing;
+};
+
+/// What a run writes into its output folder, each file atomically: trajectory.txt (TUM, every
+/// tracked frame), keyframes.txt (TUM), map.ply (points coloured by the face they were
+/// first seen on) and stats.json (per frame and totals).
+void write_run_outputs(const std::string& folder, const cubemap_slam::SlamSystem& system,
+                       const std::vector<FrameRecord>& frames, const std::string& extra_json);
+
+/// The totals of stats.json: tracked frames, mean tracked points, keyframes, map points,
+/// median and mean time per frame, as one JSON object body.
+std::string run_totals_json(const cubemap_slam::SlamSystem& system,
+                            const std::vector<FrameRecord>& frames);
+
+}  // namespace cubemap_cli

@@ -1,0 +1,97 @@
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/mapping/map_culling.h"
+#include "cubemap_slam/mapping/point_creation.h"
+#include "cubemap_slam/mapping/point_fusion.h"
+#include "cubemap_slam/optim/bundle_adjustment.h"
+#include "cubemap_slam/optim/map_optimization.h"
+#include "cubemap_slam/rig.h"
+
+namespace cubemap_slam {
+
+struct LocalMappingOptions {
+  size_t queue_capacity = 3;            ///< keyframes waiting; tracking blocks beyond this
+  size_t triangulation_neighbours = 10;  ///< covisible keyframes new points are made with
+  size_t fusion_neighbours = 10;         ///< covisible keyframes fused with (plus their best 5)
+  size_t bundle_neighbours = 10;         ///< covisible keyframes free in local BA
+  bool cull_keyframes = true;
+  FeatureNoise noise;
+  PointCreationOptions creation;
+  FusionOptions fusion;
+  PointCullingOptions point_culling;
+  KeyframeCullingOptions keyframe_culling;
+  BundleOptions bundle;  ///< its metric is the one of every local BA
+};
+
+/// What local mapping did so far.
+struct LocalMappingStats {
+  size_t keyframes = 0;
+  size_t points_created = 0;
+  size_t points_culled = 0;
+  size_t fused = 0;
+  size_t outlier_observations = 0;
+  size_t keyframes_culled = 0;
+  size_t bundle_adjustments = 0;
+  double seconds = 0.0;  ///< time spent processing keyframes
+};
+
+/// Local mapping (the paper's and ORB-SLAM's second thread): for each new keyframe, in
+/// order, it connects the keyframe in the covisibility graph, culls recent points that did
+/// not hold, triangulates new points with covisible keyframes, fuses duplicates, runs local
+/// BA with per-face costs, removes outlier observations and culls redundant keyframes.
+///
+/// Threading: run synchronously (enqueue processes on the caller's thread) or start() a
+/// thread that takes keyframes from a bounded queue. All map access goes through Map's
+/// locked members; the mapper holds no reference into the map between calls.
+class LocalMapper {
+ public:
+  /// Keeps references to `map` and `rig`, which must outlive the mapper.
+  LocalMapper(Map& map, const Rig& rig, const LocalMappingOptions& options = {});
+  ~LocalMapper();
+  LocalMapper(const LocalMapper&) = delete;
+  LocalMapper& operator=(const LocalMapper&) = delete;
+
+  /// Starts the mapping thread; without it, enqueue processes each keyframe at once.
+  void start();
+  /// Hands over a keyframe. With the thread running, waits while the queue is full (and
+  /// asks the running local BA to stop early so that mapping catches up).
+  void enqueue(KeyFrameId kf);
+  /// True when mapping has nothing queued and is not processing (ORB-SLAM's AcceptKeyFrames).
+  bool idle() const;
+  /// Processes what is queued, then stops the thread. Rethrows an error the thread met.
+  void finish();
+
+  LocalMappingStats stats() const;
+
+ private:
+  void process(KeyFrameId kf);
+  void run();
+
+  Map& map_;
+  const Rig& rig_;
+  LocalMappingOptions options_;
+  std::vector<RecentPoint> recent_points_;
+  uint64_t processed_ = 0;
+
+  mutable std::mutex mutex_;  ///< guards the queue, the flags and stats_
+  std::condition_variable changed_;
+  std::deque<KeyFrameId> queue_;
+  bool processing_ = false;
+  bool stopping_ = false;
+  std::exception_ptr error_;
+  LocalMappingStats stats_;
+  std::atomic<bool> stop_bundle_{false};
+  std::thread thread_;
+};
+
+}  // namespace cubemap_slam

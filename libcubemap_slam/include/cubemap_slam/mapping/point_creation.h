@@ -1,0 +1,45 @@
+#pragma once
+
+#include <vector>
+
+#include "cubemap/inlier_metrics.h"
+#include "cubemap_slam/init/two_view_initializer.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/optim/map_optimization.h"
+#include "cubemap_slam/rig.h"
+
+namespace cubemap_slam {
+
+struct PointCreationOptions {
+  int max_descriptor_distance = 50;  ///< ORB-SLAM's TH_LOW
+  double ratio = 0.6;                ///< best / second-best among epipolar-consistent candidates
+  int max_level_difference = 1;
+  double min_parallax_degrees = 1.0;
+  double reprojection_chi2 = 5.991;    ///< per view, on the measured face (2 dof)
+  double min_baseline_ratio = 0.01;    ///< baseline / median scene depth of the neighbour
+  cubemap::InlierThreshold epipolar;   ///< sin-theta bound on bearings (1 dof)
+  cubemap::InlierMetricKind epipolar_metric = cubemap::InlierMetricKind::kSinTheta;
+};
+
+/// Matches keypoints of two keyframes that observe no map point yet: same or adjacent
+/// pyramid levels, Hamming distance within bound with a ratio test, and the epipolar
+/// constraint of their known relative pose under the configured bearing metric (the paper's
+/// sin-theta by default), one match per keypoint of either frame.
+std::vector<TwoViewMatch> match_for_triangulation(const Rig& rig, const KeyFrame& kf1,
+                                                  const KeyFrame& kf2,
+                                                  const cubemap::EpipolarInlierMetric& metric,
+                                                  const PointCreationOptions& options);
+
+/// Triangulates new map points between `kf` and each neighbour (ORB-SLAM's
+/// CreateNewMapPoints): matches from match_for_triangulation, then points in front of both
+/// views, with parallax, and reprojecting within the bound on both measured faces. Returns
+/// the ids of the points created (each observed by the two keyframes).
+std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId kf,
+                                          const std::vector<KeyFrameId>& neighbours,
+                                          const FeatureNoise& noise,
+                                          const PointCreationOptions& options = {});
+
+/// The median distance from the camera of the points a keyframe observes (0 without any).
+double median_scene_depth(const Map& map, const KeyFrame& kf);
+
+}  // namespace cubemap_slam

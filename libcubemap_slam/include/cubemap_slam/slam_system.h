@@ -1,0 +1,72 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+
+#include "cubemap/ocam_model.h"
+#include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/mapping/local_mapper.h"
+#include "cubemap_slam/rig.h"
+#include "cubemap_slam/settings.h"
+#include "cubemap_slam/tracking/tracker.h"
+#include "cubemap_slam/trajectory_recorder.h"
+
+namespace cubemap_slam {
+
+/// Where one frame's time went, seconds.
+struct FrameTiming {
+  double remap = 0.0;     ///< fisheye -> rig faces
+  double features = 0.0;  ///< ORB on the faces
+  double tracking = 0.0;  ///< the tracker (includes waiting for a full mapping queue)
+  double total() const { return remap + features + tracking; }
+};
+
+struct FrameReport {
+  TrackedFrame tracked;
+  FrameTiming timing;
+  size_t keypoints = 0;
+};
+
+struct SystemOptions {
+  bool mapping_thread = true;  ///< false: local mapping runs inside process() (deterministic)
+  TrackingOptions tracking;
+  LocalMappingOptions mapping;
+};
+
+/// The options a Settings file asks for (metrics, ORB, initializer) on top of the defaults.
+SystemOptions system_options(const Settings& settings, bool mapping_thread);
+
+/// The monocular cubemap SLAM pipeline for one camera: rig rendering, ORB on the faces, the
+/// tracker, and the local mapper (its own thread unless disabled), around one Map. Loop
+/// closing will be a third unit fed with the mapper's keyframes.
+class SlamSystem {
+ public:
+  SlamSystem(const cubemap::OcamModel& camera, const Settings& settings,
+             const SystemOptions& options);
+  ~SlamSystem();
+
+  /// Tracks the next 8-bit gray fisheye frame (the camera's size).
+  FrameReport process(const cv::Mat& fisheye_gray, uint64_t index, double timestamp);
+  /// Lets local mapping finish its queue and stops its thread; rethrows its error.
+  void finish();
+
+  const Map& map() const { return map_; }
+  const Rig& rig() const { return *rig_; }
+  Trajectory trajectory() const { return recorder_.frames(map_); }
+  Trajectory keyframe_trajectory() const { return TrajectoryRecorder::keyframes(map_); }
+  LocalMappingStats mapping_stats() const { return mapper_->stats(); }
+
+ private:
+  cubemap::OcamModel camera_;
+  std::unique_ptr<Rig> rig_;
+  std::unique_ptr<OrbExtractor> extractor_;
+  Map map_;
+  std::unique_ptr<LocalMapper> mapper_;
+  std::unique_ptr<Tracker> tracker_;
+  TrajectoryRecorder recorder_;
+  RigImages images_;
+};
+
+}  // namespace cubemap_slam

@@ -1,0 +1,38 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "cubemap_slam/io/tum_trajectory.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/tracking/tracker.h"
+
+namespace cubemap_slam {
+
+/// Every frame's pose kept relative to its reference keyframe, so that the final trajectory
+/// follows what local BA did to the keyframes afterwards (and survives keyframe culling
+/// through Map::keyframe_pose).
+class TrajectoryRecorder {
+ public:
+  /// Records a tracked frame (and, on the frame that completed initialization, the first
+  /// frame of the pair). Frames without a pose are counted but get no trajectory entry.
+  void record(const TrackedFrame& frame);
+
+  /// The trajectory of every tracked frame, T_wc, in frame order.
+  Trajectory frames(const Map& map) const;
+  /// The keyframes still in the map, T_wc, by time.
+  static Trajectory keyframes(const Map& map);
+
+ private:
+  struct Entry {
+    uint64_t index = 0;
+    double timestamp = 0.0;
+    KeyFrameId reference = 0;
+    cubemap::Rigid3d cam_from_reference;
+    cubemap::Rigid3d cam_from_world;  ///< as tracked, used if the reference cannot be resolved
+  };
+  std::vector<Entry> entries_;
+};
+
+}  // namespace cubemap_slam

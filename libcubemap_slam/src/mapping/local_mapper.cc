@@ -1,0 +1,179 @@
+#include "cubemap_slam/mapping/local_mapper.h"
+
+#include <algorithm>
+#include <chrono>
+#include <set>
+
+namespace cubemap_slam {
+
+LocalMapper::LocalMapper(Map& map, const Rig& rig, const LocalMappingOptions& options)
+    : map_(map), rig_(rig), options_(options) {
+  options_.bundle.stop = &stop_bundle_;
+}
+
+LocalMapper::~LocalMapper() {
+  try {
+    finish();
+  } catch (...) {
+    // An error of the thread was not collected by finish(); nothing to report it to here.
+  }
+}
+
+void LocalMapper::start() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (thread_.joinable()) return;
+  stopping_ = false;
+  thread_ = std::thread([this] { run(); });
+}
+
+void LocalMapper::enqueue(KeyFrameId kf) {
+  if (!thread_.joinable()) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      processing_ = true;
+    }
+    process(kf);
+    const std::lock_guard<std::mutex> lock(mutex_);
+    processing_ = false;
+    return;
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (queue_.size() >= options_.queue_capacity) stop_bundle_ = true;
+  changed_.wait(lock, [&] { return queue_.size() < options_.queue_capacity || error_; });
+  if (error_) std::rethrow_exception(error_);
+  queue_.push_back(kf);
+  changed_.notify_all();
+}
+
+bool LocalMapper::idle() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return queue_.empty() && !processing_;
+}
+
+void LocalMapper::finish() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+    changed_.notify_all();
+  }
+  if (thread_.joinable()) thread_.join();
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (error_) {
+    const std::exception_ptr error = error_;
+    error_ = nullptr;
+    std::rethrow_exception(error);
+  }
+}
+
+LocalMappingStats LocalMapper::stats() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+void LocalMapper::run() {
+  for (;;) {
+    KeyFrameId kf;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [&] { return !queue_.empty() || stopping_; });
+      if (queue_.empty()) return;  // stopping, and everything is processed
+      kf = queue_.front();
+      queue_.pop_front();
+      processing_ = true;
+      stop_bundle_ = false;
+      changed_.notify_all();
+    }
+    try {
+      process(kf);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      error_ = std::current_exception();
+      processing_ = false;
+      queue_.clear();
+      changed_.notify_all();
+      return;
+    }
+    const std::lock_guard<std::mutex> lock(mutex_);
+    processing_ = false;
+    changed_.notify_all();
+  }
+}
+
+void LocalMapper::process(KeyFrameId kf) {
+  const auto start = std::chrono::steady_clock::now();
+  LocalMappingStats done;
+  if (!map_.keyframe(kf)) return;  // removed before its turn
+  map_.update_connections(kf);
+  done.points_culled = cull_recent_points(map_, recent_points_, processed_, options_.point_culling);
+
+  // New points with the best covisible keyframes.
+  const std::vector<KeyFrameId> neighbours =
+      map_.best_covisible(kf, options_.triangulation_neighbours);
+  for (MapPointId p : create_map_points(map_, rig_, kf, neighbours, options_.noise,
+                                        options_.creation)) {
+    recent_points_.push_back({p, processed_});
+    ++done.points_created;
+  }
+
+  // Fusion with the neighbours and their best neighbours.
+  std::set<KeyFrameId> targets;
+  for (KeyFrameId n : map_.best_covisible(kf, options_.fusion_neighbours)) {
+    targets.insert(n);
+    for (KeyFrameId second : map_.best_covisible(n, 5))
+      if (second != kf) targets.insert(second);
+  }
+  const std::vector<KeyFrameId> fusion_targets(targets.begin(), targets.end());
+  done.fused = fuse_with_neighbours(map_, rig_, kf, fusion_targets, options_.noise, options_.fusion);
+  map_.update_connections(kf);
+  for (KeyFrameId n : fusion_targets)
+    if (map_.keyframe(n)) map_.update_connections(n);
+
+  // Local BA: the keyframe and its best covisible ones move; the other observers of their
+  // points hold, and so does the first keyframe (the gauge).
+  std::vector<KeyFrameId> free = map_.best_covisible(kf, options_.bundle_neighbours);
+  free.push_back(kf);
+  std::vector<KeyFrameId> fixed = map_.observers_of(map_.points_of(free), free);
+  if (const auto first = std::find(free.begin(), free.end(), KeyFrameId{0}); first != free.end()) {
+    free.erase(first);
+    fixed.push_back(0);
+  }
+  if (fixed.empty() && free.size() > 1) {
+    const auto oldest = std::min_element(free.begin(), free.end());
+    fixed.push_back(*oldest);
+    free.erase(oldest);
+  }
+  if (!free.empty() && !fixed.empty()) {
+    const BundleResult ba =
+        bundle_adjust_map(map_, rig_, free, fixed, options_.noise, options_.bundle);
+    done.bundle_adjustments = ba.success ? 1 : 0;
+    std::vector<KeyFrameId> involved = free;
+    involved.insert(involved.end(), fixed.begin(), fixed.end());
+    done.outlier_observations = remove_outlier_observations(
+        map_, rig_, involved, options_.bundle.metric, options_.noise, options_.bundle.huber_chi2);
+  }
+
+  if (options_.cull_keyframes) {
+    // Older keyframes only: newer ones may still wait in the queue.
+    std::vector<KeyFrameId> candidates;
+    for (KeyFrameId n : map_.best_covisible(kf, 1000))
+      if (n < kf) candidates.push_back(n);
+    done.keyframes_culled =
+        cull_redundant_keyframes(map_, candidates, options_.keyframe_culling).size();
+  }
+  ++processed_;
+  done.keyframes = 1;
+  done.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const std::lock_guard<std::mutex> lock(mutex_);
+  stats_.keyframes += done.keyframes;
+  stats_.points_created += done.points_created;
+  stats_.points_culled += done.points_culled;
+  stats_.fused += done.fused;
+  stats_.outlier_observations += done.outlier_observations;
+  stats_.keyframes_culled += done.keyframes_culled;
+  stats_.bundle_adjustments += done.bundle_adjustments;
+  stats_.seconds += done.seconds;
+}
+
+}  // namespace cubemap_slam

@@ -1,0 +1,125 @@
+#include "cubemap_slam/mapping/point_creation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cubemap/epipolar.h"
+#include "cubemap/triangulation.h"
+
+namespace cubemap_slam {
+namespace {
+
+cubemap::BearingMeasurement measurement(const FaceKeypoint& k) {
+  return cubemap::BearingMeasurement{k.bearing, k.face, k.level};
+}
+
+std::vector<size_t> free_keypoints(const KeyFrame& kf) {
+  std::vector<size_t> free;
+  for (size_t i = 0; i < kf.points.size(); ++i)
+    if (kf.points[i] == kNoMapPoint) free.push_back(i);
+  return free;
+}
+
+}  // namespace
+
+double median_scene_depth(const Map& map, const KeyFrame& kf) {
+  std::vector<MapPointId> ids;
+  for (MapPointId p : kf.points)
+    if (p != kNoMapPoint) ids.push_back(p);
+  std::vector<double> depths;
+  for (const TrackingPointView& view : map.tracking_views(ids))
+    depths.push_back((kf.cam_from_world * view.position).norm());
+  if (depths.empty()) return 0.0;
+  const auto middle = depths.begin() + depths.size() / 2;
+  std::nth_element(depths.begin(), middle, depths.end());
+  return *middle;
+}
+
+std::vector<TwoViewMatch> match_for_triangulation(const Rig& rig, const KeyFrame& kf1,
+                                                  const KeyFrame& kf2,
+                                                  const cubemap::EpipolarInlierMetric& metric,
+                                                  const PointCreationOptions& options) {
+  (void)rig;
+  const FrameFeatures& f1 = *kf1.features;
+  const FrameFeatures& f2 = *kf2.features;
+  cubemap::EpipolarModel model;
+  model.cam2_from_cam1 = kf2.cam_from_world * kf1.cam_from_world.inverse();
+  model.essential = cubemap::essential_from_pose(model.cam2_from_cam1);
+  const std::vector<size_t> free2 = free_keypoints(kf2);
+  constexpr int kNone = std::numeric_limits<int>::max();
+  std::vector<int> best_for_2(f2.size(), kNone);
+  std::vector<long> match_of_2(f2.size(), -1);
+  for (size_t i : free_keypoints(kf1)) {
+    const FaceKeypoint& k1 = f1.keypoints()[i];
+    const uint8_t* d1 = f1.descriptor(i);
+    int best = kNone, second = kNone;
+    long best_index = -1;
+    for (size_t j : free2) {
+      const FaceKeypoint& k2 = f2.keypoints()[j];
+      if (std::abs(k1.level - k2.level) > options.max_level_difference) continue;
+      const int d = hamming_distance(d1, f2.descriptor(j));
+      if (d > options.max_descriptor_distance || d >= second) continue;
+      if (!metric.is_inlier(model, {measurement(k1), measurement(k2)})) continue;
+      if (d < best) {
+        second = best;
+        best = d;
+        best_index = static_cast<long>(j);
+      } else {
+        second = d;
+      }
+    }
+    if (best_index < 0) continue;
+    if (second != kNone && best > options.ratio * second) continue;
+    if (best >= best_for_2[best_index]) continue;
+    best_for_2[best_index] = best;
+    match_of_2[best_index] = static_cast<long>(i);
+  }
+  std::vector<TwoViewMatch> matches;
+  for (size_t j = 0; j < f2.size(); ++j)
+    if (match_of_2[j] >= 0) matches.push_back({static_cast<size_t>(match_of_2[j]), j});
+  return matches;
+}
+
+std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId kf_id,
+                                          const std::vector<KeyFrameId>& neighbours,
+                                          const FeatureNoise& noise,
+                                          const PointCreationOptions& options) {
+  std::vector<MapPointId> created;
+  const auto metric =
+      cubemap::make_inlier_metric(options.epipolar_metric, rig.faces(), options.epipolar);
+  const double min_parallax = options.min_parallax_degrees * M_PI / 180.0;
+  for (KeyFrameId other_id : neighbours) {
+    // Fresh copies each time: the previous neighbour's points now occupy keypoints of kf.
+    const auto kf = map.keyframe(kf_id);
+    const auto other = map.keyframe(other_id);
+    if (!kf || !other || !kf->features || !other->features) continue;
+    const double baseline = (kf->cam_from_world.inverse().translation -
+                             other->cam_from_world.inverse().translation)
+                                .norm();
+    const double depth = median_scene_depth(map, *other);
+    if (depth <= 0.0 || baseline / depth < options.min_baseline_ratio) continue;
+    const cubemap::Rigid3d other_from_kf = other->cam_from_world * kf->cam_from_world.inverse();
+    const cubemap::Rigid3d world_from_kf = kf->cam_from_world.inverse();
+    for (const TwoViewMatch& m : match_for_triangulation(rig, *kf, *other, *metric, options)) {
+      const FaceKeypoint& k1 = kf->features->keypoints()[m.index1];
+      const FaceKeypoint& k2 = other->features->keypoints()[m.index2];
+      const cubemap::TwoViewTriangulation t = cubemap::triangulate_two_view(
+          other_from_kf, {measurement(k1), measurement(k2)}, rig.faces());
+      if (!t.in_front() || t.parallax < min_parallax) continue;
+      const double bound1 = std::sqrt(options.reprojection_chi2) * noise.sigma(k1.level);
+      const double bound2 = std::sqrt(options.reprojection_chi2) * noise.sigma(k2.level);
+      if (!(t.reprojection_error1_px <= bound1) || !(t.reprojection_error2_px <= bound2)) continue;
+      const MapPointId point = map.add_map_point(world_from_kf * t.point, kf_id);
+      if (!map.try_add_observation(point, kf_id, m.index1) ||
+          !map.try_add_observation(point, other_id, m.index2)) {
+        map.remove_map_point(point);  // a keypoint was taken meanwhile
+        continue;
+      }
+      created.push_back(point);
+    }
+  }
+  return created;
+}
+
+}  // namespace cubemap_slam

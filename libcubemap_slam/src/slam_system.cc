@@ -1,0 +1,72 @@
+#include "cubemap_slam/slam_system.h"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace cubemap_slam {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+SystemOptions system_options(const Settings& settings, bool mapping_thread) {
+  SystemOptions o;
+  o.mapping_thread = mapping_thread;
+  o.tracking.initializer.two_view = settings.initializer;
+  o.tracking.pose.metric = settings.metric;
+  o.tracking.noise.level_scale_factor = settings.orb.scale_factor;
+  o.mapping.noise = o.tracking.noise;
+  o.mapping.bundle.metric = settings.metric;
+  o.mapping.creation.epipolar_metric = settings.inlier_metric;
+  o.mapping.creation.epipolar.level_scale_factor = settings.orb.scale_factor;
+  for (ProjectionSearchOptions* search : {&o.tracking.motion_search, &o.tracking.local_search})
+    search->level_scale_factor = settings.orb.scale_factor;
+  return o;
+}
+
+SlamSystem::SlamSystem(const cubemap::OcamModel& camera, const Settings& settings,
+                       const SystemOptions& options)
+    : camera_(camera) {
+  rig_ = std::make_unique<Rig>(make_rig(settings, camera_));
+  extractor_ = std::make_unique<OrbExtractor>(*rig_, settings.orb);
+  mapper_ = std::make_unique<LocalMapper>(map_, *rig_, options.mapping);
+  tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, options.tracking);
+  if (options.mapping_thread) mapper_->start();
+}
+
+SlamSystem::~SlamSystem() {
+  try {
+    mapper_->finish();
+  } catch (...) {
+    // finish() was not called and mapping failed: nothing left to report it to.
+  }
+}
+
+FrameReport SlamSystem::process(const cv::Mat& fisheye_gray, uint64_t index, double timestamp) {
+  if (fisheye_gray.type() != CV_8UC1 || fisheye_gray.cols != camera_.width() ||
+      fisheye_gray.rows != camera_.height()) {
+    throw std::invalid_argument("SlamSystem::process: expected an 8-bit gray image of " +
+                                std::to_string(camera_.width()) + "x" +
+                                std::to_string(camera_.height()));
+  }
+  FrameReport report;
+  auto start = std::chrono::steady_clock::now();
+  rig_->render(fisheye_gray, images_);
+  report.timing.remap = seconds_since(start);
+  start = std::chrono::steady_clock::now();
+  auto features = std::make_shared<const FrameFeatures>(extractor_->extract(images_));
+  report.timing.features = seconds_since(start);
+  report.keypoints = features->size();
+  start = std::chrono::steady_clock::now();
+  report.tracked = tracker_->track(Frame(index, timestamp, std::move(features)));
+  report.timing.tracking = seconds_since(start);
+  recorder_.record(report.tracked);
+  return report;
+}
+
+void SlamSystem::finish() { mapper_->finish(); }
+
+}  // namespace cubemap_slam

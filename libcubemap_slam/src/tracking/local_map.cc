@@ -1,0 +1,43 @@
+#include "cubemap_slam/tracking/local_map.h"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+namespace cubemap_slam {
+
+LocalMap build_local_map(const Map& map, const Frame& frame, std::optional<KeyFrameId> fallback,
+                         const LocalMapOptions& options) {
+  std::vector<MapPointId> matched;
+  for (MapPointId p : frame.points)
+    if (p != kNoMapPoint) matched.push_back(p);
+  // Keyframes by the number of the frame's points they observe.
+  std::map<KeyFrameId, int> shared;
+  for (MapPointId p : matched) {
+    const auto point = map.map_point(p);
+    if (!point) continue;
+    for (const auto& [kf, keypoint] : point->observations) ++shared[kf];
+  }
+  std::vector<std::pair<int, KeyFrameId>> ranked;
+  for (const auto& [kf, n] : shared) ranked.emplace_back(-n, kf);
+  std::sort(ranked.begin(), ranked.end());
+  LocalMap local;
+  std::set<KeyFrameId> chosen;
+  auto add = [&](KeyFrameId kf) {
+    if (chosen.size() < options.max_keyframes && chosen.insert(kf).second)
+      local.keyframes.push_back(kf);
+  };
+  if (!ranked.empty()) local.reference = ranked.front().second;
+  for (const auto& [n, kf] : ranked) add(kf);
+  if (fallback && map.keyframe(*fallback)) {
+    if (!local.reference) local.reference = fallback;
+    add(*fallback);
+  }
+  const std::vector<KeyFrameId> first_ring = local.keyframes;
+  for (KeyFrameId kf : first_ring)
+    for (KeyFrameId n : map.best_covisible(kf, options.neighbours_per_keyframe)) add(n);
+  local.points = map.points_of(local.keyframes);
+  return local;
+}
+
+}  // namespace cubemap_slam

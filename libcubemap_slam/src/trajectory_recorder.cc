@@ -1,0 +1,54 @@
+#include "cubemap_slam/trajectory_recorder.h"
+
+#include <algorithm>
+
+namespace cubemap_slam {
+
+void TrajectoryRecorder::record(const TrackedFrame& frame) {
+  if (frame.first_frame_index) {
+    // The first frame of the pair is the world origin: its keyframe's identity pose.
+    entries_.push_back({*frame.first_frame_index, frame.first_frame_timestamp,
+                        frame.first_keyframe, cubemap::Rigid3d(), cubemap::Rigid3d()});
+  }
+  if (!frame.cam_from_world) return;
+  Entry e;
+  e.index = frame.index;
+  e.timestamp = frame.timestamp;
+  e.cam_from_world = *frame.cam_from_world;
+  if (frame.reference) {
+    e.reference = *frame.reference;
+    e.cam_from_reference = frame.cam_from_reference;
+  } else {
+    e.reference = kNoKeyframe;
+  }
+  entries_.push_back(e);
+}
+
+Trajectory TrajectoryRecorder::frames(const Map& map) const {
+  std::vector<Entry> sorted = entries_;
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const Entry& a, const Entry& b) { return a.index < b.index; });
+  Trajectory trajectory;
+  for (const Entry& e : sorted) {
+    cubemap::Rigid3d cam_from_world = e.cam_from_world;
+    if (e.reference != kNoKeyframe) {
+      if (const auto ref = map.keyframe_pose(e.reference))
+        cam_from_world = e.cam_from_reference * *ref;
+    }
+    trajectory.push_back({e.timestamp, cam_from_world.inverse()});
+  }
+  return trajectory;
+}
+
+Trajectory TrajectoryRecorder::keyframes(const Map& map) {
+  Trajectory trajectory;
+  for (KeyFrameId id : map.keyframe_ids()) {
+    const auto kf = map.keyframe(id);
+    if (kf) trajectory.push_back({kf->timestamp, kf->cam_from_world.inverse()});
+  }
+  std::sort(trajectory.begin(), trajectory.end(),
+            [](const StampedPose& a, const StampedPose& b) { return a.timestamp < b.timestamp; });
+  return trajectory;
+}
+
+}  // namespace cubemap_slam
