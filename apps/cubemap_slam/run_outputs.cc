@@ -71,6 +71,7 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
     return v.empty() ? 0.0 : s / v.size();
   };
   const LocalMappingStats m = system.mapping_stats();
+  auto per_keyframe = [&](double seconds) { return m.keyframes ? 1e3 * seconds / m.keyframes : 0.0; };
   char text[1400];
   std::snprintf(
       text, sizeof(text),
@@ -80,13 +81,16 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       "\"median_remap_ms\": %.3f, \"median_features_ms\": %.3f, \"median_tracking_ms\": %.3f, "
       "\"mapping\": {\"keyframes\": %zu, \"points_created\": %zu, \"points_culled\": %zu, "
       "\"fused\": %zu, \"outlier_observations\": %zu, \"keyframes_culled\": %zu, "
-      "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f}",
+      "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f, \"creation_ms\": %.3f, "
+      "\"fusion_ms\": %.3f, \"bundle_ms\": %.3f, \"culling_ms\": %.3f}",
       frames.size(), tracked, frames.empty() ? 0.0 : 100.0 * tracked / frames.size(),
       tracked ? static_cast<double>(tracked_points) / tracked : 0.0, system.map().num_keyframes(),
       keyframes_inserted, system.map().num_map_points(), 1e3 * median(totals), 1e3 * mean(totals),
       1e3 * median(remap), 1e3 * median(features), 1e3 * median(tracking), m.keyframes,
       m.points_created, m.points_culled, m.fused, m.outlier_observations, m.keyframes_culled,
-      m.bundle_adjustments, m.keyframes ? 1e3 * m.seconds / m.keyframes : 0.0);
+      m.bundle_adjustments, per_keyframe(m.seconds), per_keyframe(m.creation_seconds),
+      per_keyframe(m.fusion_seconds), per_keyframe(m.bundle_seconds),
+      per_keyframe(m.culling_seconds));
   return text;
 }
 

@@ -5,6 +5,16 @@
 #include <set>
 
 namespace cubemap_slam {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point& mark) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - mark).count();
+  mark = now;
+  return s;
+}
+
+}  // namespace
 
 LocalMapper::LocalMapper(Map& map, const Rig& rig, const LocalMappingOptions& options)
     : map_(map), rig_(rig), options_(options) {
@@ -101,10 +111,12 @@ void LocalMapper::run() {
 
 void LocalMapper::process(KeyFrameId kf) {
   const auto start = std::chrono::steady_clock::now();
+  auto mark = start;
   LocalMappingStats done;
   if (!map_.keyframe(kf)) return;  // removed before its turn
   map_.update_connections(kf);
   done.points_culled = cull_recent_points(map_, recent_points_, processed_, options_.point_culling);
+  done.culling_seconds += seconds_since(mark);
 
   // New points with the best covisible keyframes.
   const std::vector<KeyFrameId> neighbours =
@@ -114,6 +126,7 @@ void LocalMapper::process(KeyFrameId kf) {
     recent_points_.push_back({p, processed_});
     ++done.points_created;
   }
+  done.creation_seconds = seconds_since(mark);
 
   // Fusion with the neighbours and their best neighbours.
   std::set<KeyFrameId> targets;
@@ -127,6 +140,7 @@ void LocalMapper::process(KeyFrameId kf) {
   map_.update_connections(kf);
   for (KeyFrameId n : fusion_targets)
     if (map_.keyframe(n)) map_.update_connections(n);
+  done.fusion_seconds = seconds_since(mark);
 
   // Local BA: the keyframe and its best covisible ones move; the other observers of their
   // points hold, and so does the first keyframe (the gauge).
@@ -151,6 +165,7 @@ void LocalMapper::process(KeyFrameId kf) {
     done.outlier_observations = remove_outlier_observations(
         map_, rig_, involved, options_.bundle.metric, options_.noise, options_.bundle.huber_chi2);
   }
+  done.bundle_seconds = seconds_since(mark);
 
   if (options_.cull_keyframes) {
     // Older keyframes only: newer ones may still wait in the queue.
@@ -160,6 +175,7 @@ void LocalMapper::process(KeyFrameId kf) {
     done.keyframes_culled =
         cull_redundant_keyframes(map_, candidates, options_.keyframe_culling).size();
   }
+  done.culling_seconds += seconds_since(mark);
   ++processed_;
   done.keyframes = 1;
   done.seconds =
@@ -174,6 +190,10 @@ void LocalMapper::process(KeyFrameId kf) {
   stats_.keyframes_culled += done.keyframes_culled;
   stats_.bundle_adjustments += done.bundle_adjustments;
   stats_.seconds += done.seconds;
+  stats_.creation_seconds += done.creation_seconds;
+  stats_.fusion_seconds += done.fusion_seconds;
+  stats_.bundle_seconds += done.bundle_seconds;
+  stats_.culling_seconds += done.culling_seconds;
 }
 
 }  // namespace cubemap_slam

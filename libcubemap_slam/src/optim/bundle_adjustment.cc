@@ -80,7 +80,10 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
   }
   ceres::Solver::Options solver;
   solver.max_num_iterations = options.max_iterations;
-  solver.linear_solver_type = ceres::SPARSE_SCHUR;
+  // The reduced camera system of a local BA is small: dense Cholesky beats sparse there.
+  constexpr size_t kDenseSchurMaxPoses = 60;
+  solver.linear_solver_type =
+      problem.poses.size() <= kDenseSchurMaxPoses ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
   solver.linear_solver_ordering.reset(ordering);
   solver.num_threads = 1;
   StopFlagCallback stop_callback(options.stop);

@@ -31,6 +31,7 @@ struct LocalMappingOptions {
   PointCullingOptions point_culling;
   KeyframeCullingOptions keyframe_culling;
   BundleOptions bundle;  ///< its metric is the one of every local BA
+  LocalMappingOptions() { bundle.max_iterations = 10; }  // ORB-SLAM: 5 + 10
 };
 
 /// What local mapping did so far.
@@ -42,7 +43,9 @@ struct LocalMappingStats {
   size_t outlier_observations = 0;
   size_t keyframes_culled = 0;
   size_t bundle_adjustments = 0;
-  double seconds = 0.0;  ///< time spent processing keyframes
+  double seconds = 0.0;  ///< time spent processing keyframes, of which:
+  double creation_seconds = 0.0, fusion_seconds = 0.0, bundle_seconds = 0.0,
+         culling_seconds = 0.0;
 };
 
 /// Local mapping (the paper's and ORB-SLAM's second thread): for each new keyframe, in

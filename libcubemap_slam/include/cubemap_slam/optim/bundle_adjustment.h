@@ -40,7 +40,8 @@ struct BundleResult {
   double initial_cost = 0.0, final_cost = 0.0;
 };
 
-/// Bundle adjustment of `problem` in place with per-face costs, Ceres' Schur solver.
+/// Bundle adjustment of `problem` in place with per-face costs, Ceres' Schur solvers (dense
+/// for up to 60 poses, sparse beyond).
 BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options = {});
 
 }  // namespace cubemap_slam
