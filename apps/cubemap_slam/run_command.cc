@@ -135,10 +135,14 @@ void run_slam(const RunOptions& o) {
       record.keyframe = report.tracked.new_keyframe.has_value();
       record.timing = report.timing;
       records.push_back(record);
-      if (const auto first_index = report.tracked.first_frame_index) {
-        // The initialization's first frame became the world origin: tracked after all.
-        for (FrameRecord& r : records)
-          if (r.index == *first_index) r.state = "ok";
+      for (const TrackedFrame& earlier : report.tracked.earlier) {
+        // Frames that got their pose when the initialization succeeded.
+        for (FrameRecord& r : records) {
+          if (r.index != earlier.index) continue;
+          r.state = std::string(state_name(earlier.state));
+          r.tracked_points = earlier.tracked_points;
+          r.keyframe = earlier.new_keyframe.has_value();
+        }
       }
       progress.update(i + 1 - first, progress_detail(record, system));
       if (o.write_every > 0 && records.size() % o.write_every == 0)

@@ -5,11 +5,7 @@
 namespace cubemap_slam {
 
 void TrajectoryRecorder::record(const TrackedFrame& frame) {
-  if (frame.first_frame_index) {
-    // The first frame of the pair is the world origin: its keyframe's identity pose.
-    entries_.push_back({*frame.first_frame_index, frame.first_frame_timestamp,
-                        frame.first_keyframe, cubemap::Rigid3d(), cubemap::Rigid3d()});
-  }
+  for (const TrackedFrame& earlier : frame.earlier) record(earlier);
   if (!frame.cam_from_world) return;
   Entry e;
   e.index = frame.index;

@@ -15,8 +15,8 @@ namespace cubemap_slam {
 /// through Map::keyframe_pose).
 class TrajectoryRecorder {
  public:
-  /// Records a tracked frame (and, on the frame that completed initialization, the first
-  /// frame of the pair). Frames without a pose are counted but get no trajectory entry.
+  /// Records a tracked frame (and the earlier frames it carries, see TrackedFrame::earlier).
+  /// Frames without a pose get no trajectory entry.
   void record(const TrackedFrame& frame);
 
   /// The trajectory of every tracked frame, T_wc, in frame order.

@@ -10,7 +10,7 @@ StreamInitializer::StreamInitializer(const Rig& rig, const StreamInitializerOpti
 std::optional<StreamInitialization> StreamInitializer::add(const Frame& frame) {
   if (!frame.features || frame.features->size() < options_.min_keypoints) {
     last_failure_ = "too few keypoints in frame " + std::to_string(frame.index);
-    first_.reset();
+    reset();
     return std::nullopt;
   }
   if (!first_) {
@@ -18,18 +18,25 @@ std::optional<StreamInitialization> StreamInitializer::add(const Frame& frame) {
     return std::nullopt;
   }
   const uint64_t gap = frame.index - first_->index;
-  if (gap < options_.min_frame_gap) return std::nullopt;
+  if (gap < options_.min_frame_gap) {
+    between_.push_back(frame);
+    return std::nullopt;
+  }
   TwoViewInitialization init =
       initialize_two_view(rig_, *first_->features, *frame.features, options_.two_view);
   if (init.success) {
-    StreamInitialization done{std::move(init), *first_, frame};
-    first_.reset();
+    StreamInitialization done{std::move(init), *first_, frame, std::move(between_)};
+    reset();
     last_failure_.clear();
     return done;
   }
   last_failure_ = init.reason;
-  if (init.candidate_matches < options_.two_view.min_matches || gap >= options_.max_frame_gap)
+  if (init.candidate_matches < options_.two_view.min_matches || gap >= options_.max_frame_gap) {
+    reset();
     first_ = frame;
+  } else {
+    between_.push_back(frame);
+  }
   return std::nullopt;
 }
 

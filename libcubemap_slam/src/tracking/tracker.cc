@@ -14,6 +14,14 @@ std::vector<MapPointId> matched_points(const Frame& frame) {
 
 void clear_matches(Frame& frame) { frame.points.assign(frame.points.size(), kNoMapPoint); }
 
+/// The pose a fraction of the way from a to b (camera centres on the line, slerped rotation).
+cubemap::Rigid3d interpolate(const cubemap::Rigid3d& a, const cubemap::Rigid3d& b, double f) {
+  const cubemap::Rigid3d wa = a.inverse(), wb = b.inverse();
+  const cubemap::Rigid3d world_from_cam(wa.rotation.slerp(f, wb.rotation),
+                                        (1 - f) * wa.translation + f * wb.translation);
+  return world_from_cam.inverse();
+}
+
 }  // namespace
 
 std::string_view state_name(TrackingState state) {
@@ -70,9 +78,48 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   result.tracked_points = frame.num_matched();
   result.reference = kf2;
   result.new_keyframe = kf2;
-  result.first_frame_index = init->first.index;
-  result.first_frame_timestamp = init->first.timestamp;
-  result.first_keyframe = kf1;
+
+  TrackedFrame origin;
+  origin.index = init->first.index;
+  origin.timestamp = init->first.timestamp;
+  origin.state = TrackingState::kOk;
+  origin.cam_from_world = cubemap::Rigid3d();
+  origin.tracked_points = map_.num_points_with_observations(kf1, 1);
+  origin.reference = kf1;
+  origin.new_keyframe = kf1;
+  result.earlier.push_back(origin);
+  const double span = init->second.timestamp - init->first.timestamp;
+  for (const Frame& between : init->between) {
+    const double f = span > 0 ? (between.timestamp - init->first.timestamp) / span : 0.5;
+    result.earlier.push_back(
+        track_against_initial_map(between, interpolate(cubemap::Rigid3d(), *frame.cam_from_world, f), kf1));
+  }
+  return result;
+}
+
+TrackedFrame Tracker::track_against_initial_map(const Frame& input, const cubemap::Rigid3d& guess,
+                                                KeyFrameId reference) {
+  TrackedFrame result;
+  result.index = input.index;
+  result.timestamp = input.timestamp;
+  Frame frame = input;
+  clear_matches(frame);
+  frame.cam_from_world = guess;
+  const std::vector<MapPointId> points = map_.points_of(map_.keyframe_ids());
+  search_by_projection(frame, guess, map_, points, rig_, options_.motion_search);
+  const PoseOptimizationResult r =
+      optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose);
+  if (!r.success || r.num_inliers < options_.min_local_map_inliers) {
+    result.note = "not tracked against the initial map";
+    return result;
+  }
+  const auto ref_pose = map_.keyframe_pose(reference);
+  if (!ref_pose) return result;
+  result.state = TrackingState::kOk;
+  result.cam_from_world = frame.cam_from_world;
+  result.tracked_points = frame.num_matched();
+  result.reference = reference;
+  result.cam_from_reference = *frame.cam_from_world * ref_pose->inverse();
   return result;
 }
 

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cubemap_slam/init/two_view_initializer.h"
 #include "cubemap_slam/map/frame.h"
@@ -21,6 +22,7 @@ struct StreamInitializerOptions {
 struct StreamInitialization {
   TwoViewInitialization result;
   Frame first, second;
+  std::vector<Frame> between;  ///< the frames offered between the two, in order
 };
 
 /// Initialization driven by the stream (ORB-SLAM's monocular initializer): the first usable
@@ -33,12 +35,16 @@ class StreamInitializer {
   std::optional<StreamInitialization> add(const Frame& frame);
   /// Why the last attempt failed (empty before any attempt).
   const std::string& last_failure() const { return last_failure_; }
-  void reset() { first_.reset(); }
+  void reset() {
+    first_.reset();
+    between_.clear();
+  }
 
  private:
   const Rig& rig_;
   StreamInitializerOptions options_;
   std::optional<Frame> first_;
+  std::vector<Frame> between_;
   std::string last_failure_;
 };
 

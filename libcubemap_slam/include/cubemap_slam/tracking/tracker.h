@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "cubemap/rigid3.h"
 #include "cubemap_slam/init/stream_initializer.h"
@@ -53,11 +54,10 @@ struct TrackedFrame {
   std::optional<KeyFrameId> reference;
   cubemap::Rigid3d cam_from_reference;
   std::optional<KeyFrameId> new_keyframe;  ///< set when this frame became a keyframe
-  /// Set on the frame that completed the initialization: the earlier frame of the pair,
-  /// which became keyframe `first_keyframe` at the world origin.
-  std::optional<uint64_t> first_frame_index;
-  double first_frame_timestamp = 0.0;
-  KeyFrameId first_keyframe = 0;
+  /// On the frame that completed the initialization: the earlier frames that got their
+  /// pose only now, in order: the first frame of the pair (the world origin, the first
+  /// keyframe) and the frames between the pair that track against the initial map.
+  std::vector<TrackedFrame> earlier;
   std::string note;  ///< why initialization or tracking failed, when it did
 };
 
@@ -77,6 +77,9 @@ class Tracker {
 
  private:
   TrackedFrame initialize(const Frame& frame);
+  /// Tracks a frame taken between the initial pair against the initial map from `guess`.
+  TrackedFrame track_against_initial_map(const Frame& frame, const cubemap::Rigid3d& guess,
+                                         KeyFrameId reference);
   bool track_with_motion_model(Frame& frame);
   bool track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& guess);
   bool track_local_map(Frame& frame);
