@@ -30,3 +30,4 @@ target_link_options(test_libcubemap_slam_map_asan PRIVATE -fsanitize=address,und
 gtest_discover_tests(test_libcubemap_slam_map_asan TEST_PREFIX "asan/libcubemap_slam/map/"
                      DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 cubemap_slam_add_test(libcubemap_slam/tracking_units tracking_units_test.cc)
+cubemap_slam_add_test(libcubemap_slam/local_mapping local_mapping_test.cc)

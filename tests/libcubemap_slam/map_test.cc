@@ -82,6 +82,69 @@ TEST(Map, CovisibilityAndSpanningTreeSurviveRemoval) {
   EXPECT_EQ(single, 50u);
 }
 
+TEST(Map, FuseObservationLinksOrMergesIntoTheBetterObservedPoint) {
+  Map map;
+  std::vector<KeyFrameId> kfs;
+  for (int k = 0; k < 3; ++k) kfs.push_back(map.add_keyframe(k, k, cubemap::Rigid3d(), features(10)));
+  const MapPointId seen_twice = map.add_map_point({1, 2, 3}, kfs[0]);
+  map.add_observation(seen_twice, kfs[0], 0);
+  map.add_observation(seen_twice, kfs[1], 0);
+  const MapPointId seen_once = map.add_map_point({1, 2, 3.1}, kfs[2]);
+  map.add_observation(seen_once, kfs[2], 4);
+  map.add_tracking_counts({seen_once, seen_once}, {seen_once});
+  // A free keypoint gains the point.
+  EXPECT_TRUE(map.fuse_observation(seen_once, kfs[1], 5));
+  EXPECT_EQ(map.map_point(seen_once)->observations.size(), 2u);
+  // Keypoint 0 of kf 1 holds seen_twice: the two merge into the one with more observations
+  // (a tie keeps the one already there), its keyframes keep their keypoints.
+  EXPECT_FALSE(map.fuse_observation(seen_twice, kfs[0], 0));  // already that point
+  EXPECT_TRUE(map.fuse_observation(seen_once, kfs[1], 0));
+  ASSERT_FALSE(map.map_point(seen_once));
+  const MapPoint merged = *map.map_point(seen_twice);
+  EXPECT_EQ(merged.observations.size(), 3u);
+  EXPECT_EQ(merged.observations.at(kfs[2]), 4u);
+  EXPECT_EQ(merged.observations.at(kfs[1]), 0u);
+  EXPECT_EQ(map.keyframe(kfs[1])->points[5], kNoMapPoint);  // its second link was dropped
+  EXPECT_EQ(merged.visible, 1u + 3u);
+  EXPECT_EQ(merged.found, 1u + 2u);
+  EXPECT_EQ(map.num_points_with_observations(kfs[2], 3), 1u);
+  const auto views = map.tracking_views({seen_once, seen_twice});
+  ASSERT_EQ(views.size(), 1u);
+  EXPECT_EQ(views[0].id, seen_twice);
+}
+
+TEST(Map, RemovedKeyframePoseFollowsItsParent) {
+  Map map;
+  const cubemap::Rigid3d p0(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0));
+  const cubemap::Rigid3d p1(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY())),
+                            Eigen::Vector3d(0.3, 0, 0));
+  const cubemap::Rigid3d p2(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())),
+                            Eigen::Vector3d(0.6, 0.1, 0));
+  const KeyFrameId a = map.add_keyframe(0, 0, p0, features(40));
+  const KeyFrameId b = map.add_keyframe(1, 1, p1, features(40));
+  const KeyFrameId c = map.add_keyframe(2, 2, p2, features(40));
+  for (size_t k = 0; k < 20; ++k) {
+    const MapPointId p = map.add_map_point({0, 0, 1.0 + k}, a);
+    for (KeyFrameId kf : {a, b, c}) map.add_observation(p, kf, k);
+  }
+  for (KeyFrameId kf : {a, b, c}) map.update_connections(kf);
+  EXPECT_DOUBLE_EQ(map.share_observed_elsewhere(b, 2), 1.0);
+  EXPECT_DOUBLE_EQ(map.share_observed_elsewhere(b, 3), 0.0);
+  map.remove_keyframe(c);  // parent: a or b
+  map.remove_keyframe(b);  // c's chain now ends at a
+  const cubemap::Rigid3d moved(Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ())),
+                               Eigen::Vector3d(1, 2, 3));
+  map.set_keyframe_pose(a, moved * p0);
+  for (const auto& [id, pose] : {std::pair{b, p1}, std::pair{c, p2}}) {
+    const auto resolved = map.keyframe_pose(id);
+    ASSERT_TRUE(resolved);
+    const cubemap::Rigid3d expected = pose * p0.inverse() * moved * p0;
+    EXPECT_LT((resolved->translation - expected.translation).norm(), 1e-12);
+    EXPECT_LT(cubemap::rotation_angle_between(resolved->rotation, expected.rotation), 1e-12);
+  }
+  EXPECT_FALSE(map.keyframe_pose(99));
+}
+
 TEST(Frame, StartsUnmatchedAndUntracked) {
   Frame frame(12, 0.4, features(30));
   EXPECT_EQ(frame.points.size(), 30u);

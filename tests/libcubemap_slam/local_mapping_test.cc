@@ -1,0 +1,263 @@
+// Local mapping units on synthetic features: keypoints are exact projections of known
+// points onto the cube faces, each point with its own random descriptor, so that what
+// triangulation, fusion and culling should do is known.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/mapping/local_mapper.h"
+#include "cubemap_slam/mapping/map_culling.h"
+#include "cubemap_slam/mapping/point_creation.h"
+#include "cubemap_slam/mapping/point_fusion.h"
+#include "cubemap_slam/trajectory_recorder.h"
+
+namespace cubemap_slam {
+namespace {
+
+using Descriptor = std::array<uint8_t, 32>;
+
+struct World {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Descriptor> descriptors;
+};
+
+World random_world(size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> byte(0, 255);
+  World w;
+  while (w.points.size() < n) {
+    // A shell 3 to 6 m around the origin: every face sees some.
+    Eigen::Vector3d d(u(rng), u(rng), u(rng));
+    if (d.norm() < 0.2 || d.norm() > 1.0) continue;
+    w.points.push_back(d.normalized() * (3.0 + 1.5 * (u(rng) + 1.0)));
+    Descriptor desc;
+    for (auto& b : desc) b = static_cast<uint8_t>(byte(rng));
+    w.descriptors.push_back(desc);
+  }
+  return w;
+}
+
+/// The features a camera at cam_from_world sees of `world` (exact pixels, level 0), and
+/// which world point each keypoint is.
+std::shared_ptr<const FrameFeatures> observe(const Rig& rig, const World& world,
+                                             const cubemap::Rigid3d& cam_from_world,
+                                             std::vector<size_t>* point_of_keypoint) {
+  std::vector<FaceKeypoint> keypoints;
+  cv::Mat descriptors(0, 32, CV_8UC1);
+  point_of_keypoint->clear();
+  for (size_t i = 0; i < world.points.size(); ++i) {
+    const Eigen::Vector3d bearing = (cam_from_world * world.points[i]).normalized();
+    const auto at = rig.locate(bearing);
+    if (!at) continue;
+    FaceKeypoint k;
+    k.face = at->face;
+    k.pixel = at->pixel;
+    k.bearing = rig.faces()[k.face].unproject(k.pixel);
+    keypoints.push_back(k);
+    descriptors.push_back(cv::Mat(1, 32, CV_8UC1, const_cast<uint8_t*>(world.descriptors[i].data())));
+    point_of_keypoint->push_back(i);
+  }
+  return std::make_shared<const FrameFeatures>(std::move(keypoints), descriptors,
+                                               static_cast<int>(rig.faces().size()),
+                                               rig.faces().front().width);
+}
+
+cubemap::Rigid3d camera_at(const Eigen::Vector3d& centre, double yaw) {
+  const Eigen::Quaterniond world_from_cam(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()));
+  return cubemap::Rigid3d(world_from_cam, centre).inverse();
+}
+
+class LocalMappingTest : public ::testing::Test {
+ protected:
+  LocalMappingTest()
+      : rig_(Rig::cube(cubemap::lafida_cam0_camera(), 400, 24)), world_(random_world(800, 7)) {}
+
+  KeyFrameId add_keyframe(const cubemap::Rigid3d& pose, std::vector<size_t>* truth) {
+    auto features = observe(rig_, world_, pose, truth);
+    return map_.add_keyframe(map_.num_keyframes(), 0.1 * map_.num_keyframes(), pose, features);
+  }
+
+  Rig rig_;
+  World world_;
+  Map map_;
+  FeatureNoise noise_;
+};
+
+TEST_F(LocalMappingTest, TriangulationRecoversThePointsBetweenTwoKeyframes) {
+  std::vector<size_t> truth1, truth2;
+  const KeyFrameId a = add_keyframe(camera_at({0, 0, 0}, 0.0), &truth1);
+  const KeyFrameId b = add_keyframe(camera_at({0.4, 0.05, 0.2}, 0.3), &truth2);
+  // The neighbour needs a scene depth: one existing point it observes.
+  const MapPointId anchor = map_.add_map_point(world_.points[truth2[0]], b);
+  map_.add_observation(anchor, b, 0);
+
+  const std::vector<MapPointId> created = create_map_points(map_, rig_, a, {b}, noise_);
+  // Points both see, minus those too close to the baseline's direction (low parallax).
+  size_t seen_by_both = 0;
+  for (size_t i : truth1) seen_by_both += std::count(truth2.begin(), truth2.end(), i);
+  EXPECT_GT(created.size(), 0.8 * seen_by_both);
+  EXPECT_LE(created.size(), seen_by_both);
+  size_t wrong = 0;
+  for (MapPointId id : created) {
+    const MapPoint p = *map_.map_point(id);
+    ASSERT_EQ(p.observations.size(), 2u);
+    const size_t k1 = p.observations.at(a), k2 = p.observations.at(b);
+    EXPECT_EQ(truth1[k1], truth2[k2]) << "a wrong match became a point";
+    wrong += (p.position - world_.points[truth1[k1]]).norm() > 1e-6;
+  }
+  EXPECT_EQ(wrong, 0u);  // exact pixels: the exact points
+}
+
+TEST_F(LocalMappingTest, EpipolarCheckRejectsADescriptorTwinOffTheEpipolarCurve) {
+  // Two keyframes see different points carrying the same descriptors: every candidate
+  // passes the descriptor test, none the sin-theta epipolar test (or, rarely by chance,
+  // triangulation's reprojection test).
+  std::vector<size_t> truth1, truth2;
+  const KeyFrameId a = add_keyframe(camera_at({0, 0, 0}, 0.0), &truth1);
+  World shuffled = world_;
+  std::mt19937 rng(3);
+  std::shuffle(shuffled.points.begin(), shuffled.points.end(), rng);
+  const cubemap::Rigid3d pose_b = camera_at({0.4, 0.0, 0.2}, 0.2);
+  auto features = observe(rig_, shuffled, pose_b, &truth2);
+  const KeyFrameId b = map_.add_keyframe(1, 0.1, pose_b, features);
+  const MapPointId anchor = map_.add_map_point(shuffled.points[truth2[0]], b);
+  map_.add_observation(anchor, b, 0);
+  const auto metric = cubemap::make_inlier_metric(cubemap::InlierMetricKind::kSinTheta, rig_.faces());
+  const auto matches = match_for_triangulation(rig_, *map_.keyframe(a), *map_.keyframe(b), *metric, {});
+  EXPECT_LT(matches.size(), 0.02 * truth1.size());
+}
+
+TEST_F(LocalMappingTest, FusionMergesDuplicatesAndAddsMissingObservations) {
+  std::vector<size_t> truth1, truth2;
+  const KeyFrameId a = add_keyframe(camera_at({0, 0, 0}, 0.0), &truth1);
+  const KeyFrameId b = add_keyframe(camera_at({0.3, 0.0, 0.1}, 0.2), &truth2);
+  // Each keyframe got its own copy of every point it sees; half of b's copies are missing.
+  std::map<size_t, MapPointId> in_a;
+  for (size_t k = 0; k < truth1.size(); ++k) {
+    const MapPointId p = map_.add_map_point(world_.points[truth1[k]], a);
+    map_.add_observation(p, a, k);
+    in_a[truth1[k]] = p;
+  }
+  size_t duplicates = 0, shared = 0;
+  for (size_t k = 0; k < truth2.size(); ++k) {
+    if (!in_a.count(truth2[k])) continue;
+    ++shared;
+    if (k % 2) continue;
+    const MapPointId p = map_.add_map_point(world_.points[truth2[k]] + Eigen::Vector3d(0.001, 0, 0), b);
+    map_.add_observation(p, b, k);
+    ++duplicates;
+  }
+  const size_t before = map_.num_map_points();
+  const size_t fused = fuse_with_neighbours(map_, rig_, b, {a}, noise_);
+  EXPECT_EQ(before - map_.num_map_points(), duplicates);  // every duplicate merged
+  EXPECT_GE(fused, shared);
+  // Now every point both see is one map point observed by both, at the right keypoints.
+  const KeyFrame kb = *map_.keyframe(b);
+  size_t linked = 0;
+  for (size_t k = 0; k < truth2.size(); ++k) {
+    if (!in_a.count(truth2[k])) continue;
+    ASSERT_NE(kb.points[k], kNoMapPoint);
+    const MapPoint p = *map_.map_point(kb.points[k]);
+    EXPECT_EQ(truth1[p.observations.at(a)], truth2[k]);
+    ++linked;
+  }
+  EXPECT_EQ(linked, shared);
+}
+
+TEST_F(LocalMappingTest, RecentPointsCulledWhenTooFewKeyframesObserveThem) {
+  std::vector<size_t> truth;
+  const KeyFrameId a = add_keyframe(camera_at({0, 0, 0}, 0.0), &truth);
+  const KeyFrameId b = add_keyframe(camera_at({0.1, 0, 0}, 0.0), &truth);
+  const KeyFrameId c = add_keyframe(camera_at({0.2, 0, 0}, 0.0), &truth);
+  std::vector<RecentPoint> recent;
+  const MapPointId weak = map_.add_map_point({0, 0, 4}, a);
+  map_.add_observation(weak, a, 0);
+  map_.add_observation(weak, b, 0);
+  const MapPointId strong = map_.add_map_point({0, 0, 5}, a);
+  for (KeyFrameId kf : {a, b, c}) map_.add_observation(strong, kf, 1);
+  const MapPointId unfound = map_.add_map_point({0, 0, 6}, a);
+  for (KeyFrameId kf : {a, b, c}) map_.add_observation(unfound, kf, 2);
+  map_.add_tracking_counts(std::vector<MapPointId>(10, unfound), {});  // found 1 of 11
+  recent = {{weak, 0}, {strong, 0}, {unfound, 0}};
+  EXPECT_EQ(cull_recent_points(map_, recent, 1), 1u);  // too soon for the observation rule
+  EXPECT_FALSE(map_.map_point(unfound));
+  EXPECT_EQ(cull_recent_points(map_, recent, 2), 1u);  // two keyframes on: weak goes
+  EXPECT_FALSE(map_.map_point(weak));
+  EXPECT_TRUE(map_.map_point(strong));
+  cull_recent_points(map_, recent, 3);
+  EXPECT_TRUE(recent.empty());  // watched long enough
+}
+
+TEST_F(LocalMappingTest, RedundantKeyframeIsCulledAndItsFramesStayOnTheTrajectory) {
+  std::vector<size_t> truth;
+  std::vector<KeyFrameId> kfs;
+  for (int i = 0; i < 5; ++i) kfs.push_back(add_keyframe(camera_at({0.1 * i, 0, 0}, 0.0), &truth));
+  // Keyframe 2's points: every one is seen by all five keyframes (at the same keypoint
+  // index, the features being alike enough for the test).
+  for (size_t k = 0; k < 50; ++k) {
+    const MapPointId p = map_.add_map_point(world_.points[k], kfs[0]);
+    for (KeyFrameId kf : kfs) map_.add_observation(p, kf, k);
+  }
+  for (KeyFrameId kf : kfs) map_.update_connections(kf);
+  TrajectoryRecorder recorder;
+  TrackedFrame f;
+  f.index = 7;
+  f.timestamp = 0.7;
+  f.state = TrackingState::kOk;
+  const cubemap::Rigid3d cam_from_ref(Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX())),
+                                      Eigen::Vector3d(0.01, 0.02, 0.03));
+  f.cam_from_world = cam_from_ref * map_.keyframe(kfs[2])->cam_from_world;
+  f.reference = kfs[2];
+  f.cam_from_reference = cam_from_ref;
+  recorder.record(f);
+
+  const auto removed = cull_redundant_keyframes(map_, {kfs[0], kfs[2]});
+  ASSERT_EQ(removed, std::vector<KeyFrameId>{kfs[2]});  // never the first keyframe
+  EXPECT_FALSE(map_.keyframe(kfs[2]));
+  // Move its parent: the culled keyframe's frame follows it.
+  const KeyFrameId parent = *map_.keyframe(kfs[3])->parent;
+  const cubemap::Rigid3d shift(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.5, 0, 0));
+  const cubemap::Rigid3d parent_before = map_.keyframe(parent)->cam_from_world;
+  map_.set_keyframe_pose(parent, shift * parent_before);
+  const Trajectory t = recorder.frames(map_);
+  ASSERT_EQ(t.size(), 1u);
+  const cubemap::Rigid3d expected =
+      cam_from_ref * (map_.keyframe_pose(kfs[2]).value());
+  EXPECT_LT((t[0].world_from_cam.translation - expected.inverse().translation).norm(), 1e-12);
+  const cubemap::Rigid3d removed_pose = *map_.keyframe_pose(kfs[2]);
+  const cubemap::Rigid3d relative = removed_pose * (shift * parent_before).inverse();
+  const cubemap::Rigid3d original_relative = camera_at({0.2, 0, 0}, 0.0) * parent_before.inverse();
+  EXPECT_LT((relative.translation - original_relative.translation).norm(), 1e-12);
+}
+
+TEST_F(LocalMappingTest, MapperThreadProcessesTheQueueAndReportsStats) {
+  std::vector<size_t> truth;
+  const KeyFrameId a = add_keyframe(camera_at({0, 0, 0}, 0.0), &truth);
+  std::vector<size_t> truth_b;
+  const KeyFrameId b = add_keyframe(camera_at({0.4, 0.0, 0.1}, 0.2), &truth_b);
+  // An initial map of 30 shared points so that the two keyframes are connected.
+  size_t made = 0;
+  for (size_t k = 0; k < truth.size() && made < 30; ++k) {
+    const auto it = std::find(truth_b.begin(), truth_b.end(), truth[k]);
+    if (it == truth_b.end()) continue;
+    const MapPointId p = map_.add_map_point(world_.points[truth[k]], a);
+    map_.add_observation(p, a, k);
+    map_.add_observation(p, b, static_cast<size_t>(it - truth_b.begin()));
+    ++made;
+  }
+  LocalMapper mapper(map_, rig_);
+  mapper.start();
+  mapper.enqueue(a);
+  mapper.enqueue(b);
+  mapper.finish();
+  EXPECT_TRUE(mapper.idle());
+  const LocalMappingStats stats = mapper.stats();
+  EXPECT_EQ(stats.keyframes, 2u);
+  EXPECT_GT(stats.points_created, 200u);
+  EXPECT_GT(map_.num_map_points(), 230u);
+}
+
+}  // namespace
+}  // namespace cubemap_slam
