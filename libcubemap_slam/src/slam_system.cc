@@ -15,6 +15,10 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   SystemOptions o;
   o.mapping_thread = mapping_thread;
+  // Without the thread, mapping is always idle when tracking asks, and ORB-SLAM's rule would
+  // make nearly every frame a keyframe; keyframes at least 3 frames apart are about what the
+  // thread sustains at 30 frames/s (docs/benchmarks.md).
+  if (!mapping_thread) o.tracking.keyframes.min_frames = 3;
   o.tracking.initializer.two_view = settings.initializer;
   o.tracking.pose.metric = settings.metric;
   o.tracking.noise.level_scale_factor = settings.orb.scale_factor;

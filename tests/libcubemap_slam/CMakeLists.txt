@@ -31,3 +31,11 @@ gtest_discover_tests(test_libcubemap_slam_map_asan TEST_PREFIX "asan/libcubemap_
                      DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 cubemap_slam_add_test(libcubemap_slam/tracking_units tracking_units_test.cc)
 cubemap_slam_add_test(libcubemap_slam/local_mapping local_mapping_test.cc)
+
+# End to end on rendered sequences (about a minute); label end_to_end, which the
+# ThreadSanitizer build runs (scripts/tsan.sh).
+add_executable(test_libcubemap_slam_slam_system slam_system_test.cc)
+target_link_libraries(test_libcubemap_slam_slam_system PRIVATE cubemap::slam GTest::gtest_main)
+cubemap_enable_warnings(test_libcubemap_slam_slam_system)
+gtest_discover_tests(test_libcubemap_slam_slam_system TEST_PREFIX "end_to_end/"
+                     DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 900)

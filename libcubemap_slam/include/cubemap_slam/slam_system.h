@@ -30,7 +30,8 @@ struct FrameReport {
 };
 
 struct SystemOptions {
-  bool mapping_thread = true;  ///< false: local mapping runs inside process() (deterministic)
+  /// false: local mapping runs inside process() (deterministic), keyframes >= 3 frames apart
+  bool mapping_thread = true;
   TrackingOptions tracking;
   LocalMappingOptions mapping;
 };

@@ -23,6 +23,13 @@ struct InitializerOptions {
   cubemap::EssentialRansacOptions ransac;
   cubemap::PoseRecoveryOptions recovery;
   BundleOptions bundle;
+  /// Less strict than ORB-SLAM's pinhole checks: 180+ degrees of view put many inliers near
+  /// the two epipoles, where parallax is small and cheirality noisy, so a median parallax of
+  /// 0.75 degrees and 75 % of the inliers triangulating well suffice.
+  InitializerOptions() {
+    recovery.min_parallax_deg = 0.75;
+    recovery.min_triangulated_ratio = 0.75;
+  }
   void validate() const;
 };
 

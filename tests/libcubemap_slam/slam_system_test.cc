@@ -1,0 +1,97 @@
+// End to end: rendered fisheye sequences through the whole system (rig, ORB, tracker,
+// local mapping), the trajectory evaluated against the renderer's ground truth.
+#include <gtest/gtest.h>
+
+#include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/eval/trajectory_evaluation.h"
+#include "cubemap_slam/slam_system.h"
+#include "cubemap_slam/synth/fisheye_renderer.h"
+#include "cubemap_slam/synth/scenarios.h"
+
+namespace cubemap_slam {
+namespace {
+
+#if defined(__SANITIZE_THREAD__)
+constexpr int kFrames = 60;  // ThreadSanitizer runs everything about ten times slower
+#else
+constexpr int kFrames = 150;
+#endif
+constexpr double kFps = 30.0;
+
+struct Sequence {
+  std::vector<cv::Mat> images;
+  Trajectory groundtruth;
+};
+
+Sequence render(synth::ScenarioKind kind, int frames) {
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  const synth::Scenario scenario = synth::make_scenario(kind, 1);
+  const synth::FisheyeRenderer renderer(camera);
+  const auto pose_at = [&](double t) { return scenario.path->world_from_cam(t); };
+  Sequence s;
+  for (int i = 0; i < frames; ++i) {
+    const double t = i / kFps;
+    s.images.push_back(renderer.render(*scenario.scene, pose_at, t, 1.0f, 1000 + i));
+    s.groundtruth.push_back({t, pose_at(t)});
+  }
+  return s;
+}
+
+struct RunResult {
+  size_t tracked = 0;
+  TrajectoryEvaluation evaluation;
+  size_t keyframes = 0;
+};
+
+RunResult run(const Sequence& sequence, bool mapping_thread, RigKind rig = RigKind::kCube) {
+  Settings settings;
+  settings.rig = rig;
+  SlamSystem system(cubemap::lafida_cam0_camera(), settings, system_options(settings, mapping_thread));
+  for (size_t i = 0; i < sequence.images.size(); ++i) {
+    const FrameReport report = system.process(sequence.images[i], i, sequence.groundtruth[i].timestamp);
+    if (report.tracked.state != TrackingState::kOk)
+      std::cout << "frame " << i << ": " << state_name(report.tracked.state) << " " << report.tracked.note << "\n";
+  }
+  system.finish();
+  RunResult r;
+  const Trajectory estimate = system.trajectory();
+  r.tracked = estimate.size();
+  r.keyframes = system.map().num_keyframes();
+  if (estimate.size() >= 3) r.evaluation = evaluate_trajectory(estimate, sequence.groundtruth);
+  return r;
+}
+
+void expect_issue_bounds(const RunResult& r, size_t frames) {
+  // The issue's bounds: at least 95 % of the frames tracked, ATE RMSE within 1 % of the path.
+  EXPECT_GE(r.tracked, 0.95 * frames);
+  EXPECT_LE(r.evaluation.ate_rmse_percent_of_path, 1.0)
+      << "ATE " << r.evaluation.ate_rmse << " m over " << r.evaluation.path_length << " m";
+  EXPECT_GT(r.evaluation.path_length, 0.5);  // the camera did move
+  EXPECT_GE(r.keyframes, 3u);
+  std::cout << "tracked " << r.tracked << "/" << frames << ", ATE "
+            << r.evaluation.ate_rmse_percent_of_path << " % of " << r.evaluation.path_length
+            << " m, " << r.keyframes << " keyframes" << std::endl;
+}
+
+#if !defined(__SANITIZE_THREAD__)
+TEST(SlamSystem, SynchronousRunOnTheRoomIsAccurate) {
+  const Sequence sequence = render(synth::ScenarioKind::kRoom, kFrames);
+  const RunResult first = run(sequence, false);
+  expect_issue_bounds(first, kFrames);
+  // Without the mapping thread the run is deterministic.
+  const RunResult second = run(sequence, false);
+  EXPECT_EQ(first.tracked, second.tracked);
+  EXPECT_EQ(first.keyframes, second.keyframes);
+  EXPECT_DOUBLE_EQ(first.evaluation.ate_rmse, second.evaluation.ate_rmse);
+}
+#endif
+
+// The mapping thread and the tracker share the map: this test is the one the ThreadSanitizer
+// build runs (ctest -L end_to_end in a -DCUBEMAP_SANITIZE=thread build).
+TEST(SlamSystem, ThreadedRunOnFastRotationsIsAccurate) {
+  const Sequence sequence = render(synth::ScenarioKind::kRotation, kFrames);
+  expect_issue_bounds(run(sequence, true), kFrames);
+}
+
+}  // namespace
+}  // namespace cubemap_slam
