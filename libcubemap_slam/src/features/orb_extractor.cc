@@ -84,8 +84,8 @@ OrbExtractor::OrbExtractor(const Rig& rig, const OrbOptions& options)
 
 double OrbExtractor::level_sigma(int level) const { return std::pow(options_.scale_factor, level); }
 
-std::vector<cv::KeyPoint> OrbExtractor::detect_face(int face, const cv::Mat& image,
-                                                    int budget) const {
+OrbExtractor::FaceFeatures OrbExtractor::detect_face(int face, const cv::Mat& image,
+                                                     int budget) const {
   const int m = rig_->margin();
   const cv::Mat& distance = distance_to_invalid_[face];
   // Corners only in the face's own region, on pixels whose level-0 patch is valid.
@@ -93,38 +93,35 @@ std::vector<cv::KeyPoint> OrbExtractor::detect_face(int face, const cv::Mat& ima
   cv::Mat own = cv::Mat::zeros(mask.size(), CV_8UC1);
   own(cv::Rect(m, m, face_size_, face_size_)).setTo(255);
   mask &= own;
+  // One ORB pass detects and describes (one pyramid); a second, with the lower FAST
+  // threshold, only where the first found too few corners.
   std::vector<cv::KeyPoint> corners;
+  cv::Mat descriptors;
   for (int threshold : {options_.initial_fast_threshold, options_.min_fast_threshold}) {
     const cv::Ptr<cv::ORB> orb =
         cv::ORB::create(3 * budget, static_cast<float>(options_.scale_factor), options_.num_levels,
                         kEdgeThreshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, threshold);
-    orb->detect(image, corners, mask);
+    orb->detectAndCompute(image, mask, corners, descriptors);
     if (static_cast<int>(corners.size()) >= budget || threshold == options_.min_fast_threshold)
       break;
   }
-  // The patch at the keypoint's level must stay on valid pixels.
-  corners.erase(
-      std::remove_if(corners.begin(), corners.end(),
-                     [&](const cv::KeyPoint& k) {
-                       const int x =
-                           std::clamp(static_cast<int>(std::lround(k.pt.x)), 0, distance.cols - 1);
-                       const int y =
-                           std::clamp(static_cast<int>(std::lround(k.pt.y)), 0, distance.rows - 1);
-                       return distance.at<float>(y, x) < kPatchRadius * level_sigma(k.octave);
-                     }),
-      corners.end());
-  // Even spread: best corner of every cell first, then the second best, ...
-  std::map<int, std::vector<cv::KeyPoint>> cells;
-  for (const cv::KeyPoint& k : corners) {
+  // The patch at the keypoint's level must stay on valid pixels; then an even spread: the
+  // best corner of every cell first, then the second best, ...
+  std::map<int, std::vector<int>> cells;
+  for (int i = 0; i < static_cast<int>(corners.size()); ++i) {
+    const cv::KeyPoint& k = corners[i];
+    const int x = std::clamp(static_cast<int>(std::lround(k.pt.x)), 0, distance.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(k.pt.y)), 0, distance.rows - 1);
+    if (distance.at<float>(y, x) < kPatchRadius * level_sigma(k.octave)) continue;
     const int key = static_cast<int>(k.pt.y) / options_.cell_size_px * 10000 +
                     static_cast<int>(k.pt.x) / options_.cell_size_px;
-    cells[key].push_back(k);
+    cells[key].push_back(i);
   }
   for (auto& [key, list] : cells) {
-    std::sort(list.begin(), list.end(),
-              [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+    std::stable_sort(list.begin(), list.end(),
+                     [&](int a, int b) { return corners[a].response > corners[b].response; });
   }
-  std::vector<cv::KeyPoint> kept;
+  std::vector<int> kept;
   for (size_t rank = 0; static_cast<int>(kept.size()) < budget; ++rank) {
     bool any = false;
     for (auto& [key, list] : cells) {
@@ -136,24 +133,26 @@ std::vector<cv::KeyPoint> OrbExtractor::detect_face(int face, const cv::Mat& ima
     }
     if (!any) break;
   }
-  return kept;
+  FaceFeatures out;
+  out.descriptors.create(static_cast<int>(kept.size()), kDescriptorBytes, CV_8UC1);
+  for (size_t n = 0; n < kept.size(); ++n) {
+    out.keypoints.push_back(corners[kept[n]]);
+    descriptors.row(kept[n]).copyTo(out.descriptors.row(static_cast<int>(n)));
+  }
+  return out;
 }
 
 FrameFeatures OrbExtractor::extract(const RigImages& images) const {
   std::vector<FaceKeypoint> keypoints;
   std::vector<cv::Mat> descriptor_blocks;
   const int m = rig_->margin();
+  // One face at a time: OpenCV's ORB already spreads its pyramid work over the cores.
   for (int f : rig_->active_faces()) {
     const int budget = static_cast<int>(std::lround(options_.num_features * valid_share_[f]));
     if (budget <= 0) continue;
-    std::vector<cv::KeyPoint> corners = detect_face(f, images.faces[f], budget);
-    if (corners.empty()) continue;
-    cv::Mat descriptors;
-    const cv::Ptr<cv::ORB> orb = cv::ORB::create(budget, static_cast<float>(options_.scale_factor),
-                                                 options_.num_levels, kEdgeThreshold);
-    orb->compute(images.faces[f], corners, descriptors);
-    for (size_t i = 0; i < corners.size(); ++i) {
-      const cv::KeyPoint& k = corners[i];
+    const FaceFeatures found = detect_face(f, images.faces[f], budget);
+    if (found.keypoints.empty()) continue;
+    for (const cv::KeyPoint& k : found.keypoints) {
       FaceKeypoint fk;
       fk.face = f;
       fk.pixel = Eigen::Vector2d(k.pt.x - m, k.pt.y - m);
@@ -163,7 +162,7 @@ FrameFeatures OrbExtractor::extract(const RigImages& images) const {
       fk.bearing = rig_->faces()[f].unproject(fk.pixel);
       keypoints.push_back(fk);
     }
-    descriptor_blocks.push_back(descriptors);
+    descriptor_blocks.push_back(found.descriptors);
   }
   cv::Mat all;
   if (!descriptor_blocks.empty()) cv::vconcat(descriptor_blocks, all);

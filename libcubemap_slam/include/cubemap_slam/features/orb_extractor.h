@@ -72,7 +72,11 @@ class OrbExtractor {
   double level_sigma(int level) const;
 
  private:
-  std::vector<cv::KeyPoint> detect_face(int face, const cv::Mat& image, int budget) const;
+  struct FaceFeatures {
+    std::vector<cv::KeyPoint> keypoints;
+    cv::Mat descriptors;
+  };
+  FaceFeatures detect_face(int face, const cv::Mat& image, int budget) const;
 
   const Rig* rig_;
   OrbOptions options_;
