@@ -6,3 +6,7 @@ add_test(NAME cli/synth_eval
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/synth_eval_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/synth_eval_work)
 set_tests_properties(cli/synth_eval PROPERTIES TIMEOUT 300)
+add_test(NAME cli/run
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/run_work)
+set_tests_properties(cli/run PROPERTIES TIMEOUT 600 LABELS end_to_end)

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Builds with ThreadSanitizer and runs the end-to-end tests (label end_to_end), where the
+# tracker and the local mapping thread share the map. About 10 minutes on two cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install_deps.sh
+cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_SANITIZE=thread \
+  -DCUBEMAP_BUILD_BENCHMARKS=OFF
+cmake --build build-tsan -j"$(nproc)" --target test_libcubemap_slam_slam_system test_libcubemap_slam_local_mapping
+# halt_on_error: a reported race fails the test.
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+  ctest --test-dir build-tsan --output-on-failure -R "end_to_end/|local_mapping"

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# End-to-end checks of `cubemap_slam run`: outputs, evaluation, bad input, Ctrl-C.
+set -u
+cli="$1"; work="$2"
+rm -rf "$work"; mkdir -p "$work"
+source "$(dirname "$0")/check_helpers.sh"
+json_number() {  # json_number FILE KEY: the first value of "KEY": in FILE
+  sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1
+}
+at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= b) }'; }
+at_most() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
+poses() { grep -vc '^#' "$1"; }
+
+check "run --help" "$cli" run --help >/dev/null
+"$cli" synth --scenario room --frames 60 --supersampling 1 --out "$work/room" >/dev/null 2>&1
+check "synth for run" test -s "$work/room/images.txt"
+
+check "run on the dataset" "$cli" run --dataset "$work/room" --out "$work/out" --no-mapping-thread \
+  >"$work/run.txt" 2>"$work/run_err.txt"
+for f in trajectory.txt keyframes.txt map.ply stats.json evaluation.json trajectory.png; do
+  check "writes $f" test -s "$work/out/$f"
+done
+check "prints the ATE" grep -q "ATE RMSE" "$work/run.txt"
+check "tracks nearly every frame" at_least "$(poses "$work/out/trajectory.txt")" 57
+check "stats: 60 frames" test "$(json_number "$work/out/stats.json" frames)" -eq 60
+check "stats: tracked frames" at_least "$(json_number "$work/out/stats.json" tracked_frames)" 57
+check "stats: per-stage time" test -n "$(json_number "$work/out/stats.json" median_features_ms)"
+check "stats: one record per frame" test "$(grep -c '"state"' "$work/out/stats.json")" -eq 60
+check "ATE within 1 % of the path" at_most "$(json_number "$work/out/evaluation.json" ate_rmse_percent_of_path)" 1.0
+check "map.ply header matches its points" test "$(sed -n 's/^element vertex //p' "$work/out/map.ply")" \
+  -eq "$(awk 'f {n++} /^end_header/ {f=1} END {print n}' "$work/out/map.ply")"
+check "keyframes are a subset in time" at_most "$(poses "$work/out/keyframes.txt")" "$(poses "$work/out/trajectory.txt")"
+check "eval reads the trajectory" "$cli" eval --est "$work/out/trajectory.txt" --gt "$work/room/groundtruth.txt" >/dev/null
+
+check "frame range and rect100" "$cli" run --dataset "$work/room" --out "$work/rect" --rig rect100 \
+  --frames 10:40 --metric rt --no-mapping-thread >/dev/null 2>&1
+check "range: 30 frames in stats" test "$(json_number "$work/rect/stats.json" frames)" -eq 30
+
+# A frame that cannot be read is skipped with a warning.
+cp -r "$work/room" "$work/broken"
+echo "not a png" > "$work/broken/images/000030.png"
+check "a broken image is skipped" "$cli" run --dataset "$work/broken" --out "$work/broken_out" \
+  --frames 0:40 --no-mapping-thread >/dev/null 2>"$work/broken_err.txt"
+check "warning names the image" grep -q "warning: skipping frame 30.*000030.png" "$work/broken_err.txt"
+check "skipped frame in stats" grep -q '"state": "skipped"' "$work/broken_out/stats.json"
+
+# Ctrl-C: the run stops and still writes complete outputs of what it did.
+"$cli" run --dataset "$work/room" --out "$work/interrupted" >/dev/null 2>"$work/int_err.txt" &
+pid=$!
+for _ in $(seq 1 100); do
+  grep -q "run: " "$work/int_err.txt" 2>/dev/null && break
+  sleep 0.1
+done
+sleep 2
+kill -INT "$pid"
+wait "$pid"
+check "interrupted run exits cleanly" test $? -eq 0
+check "interrupted run writes stats" test -s "$work/interrupted/stats.json"
+check "interrupted run writes a readable trajectory" "$cli" eval --est "$work/interrupted/trajectory.txt" \
+  --gt "$work/room/groundtruth.txt" >/dev/null
+check "no partial files left" test -z "$(ls "$work/interrupted" | grep partial)"
+
+expect_error "missing dataset" "images.txt\|no such\|cannot" run --dataset "$work/nowhere" --out "$work/x"
+expect_error "needs an input" "one of --dataset" run --out "$work/x"
+expect_error "bad metric" "--metric" run --dataset "$work/room" --out "$work/x" --metric rz
+expect_error "bad rig" "--rig" run --dataset "$work/room" --out "$work/x" --rig sphere
+expect_error "bad range" "--frames" run --dataset "$work/room" --out "$work/x" --frames 50:10
+expect_error "images need a camera" "--calib" run --images "$work/room/images" --fps 30 --out "$work/x"
+mkdir -p "$work/empty"
+printf '# nothing\n' > "$work/empty/images.txt"
+cp "$work/room/calib_results.txt" "$work/empty/"
+expect_error "empty sequence" "no images listed" run --dataset "$work/empty" --out "$work/x"
+check "image folder with --fps runs" "$cli" run --images "$work/room/images" --fps 30 \
+  --calib "$work/room/calib_results.txt" --frames 0:20 --out "$work/folder" --no-mapping-thread >/dev/null 2>&1
+check "image folder: trajectory written" test -s "$work/folder/trajectory.txt"
+finish_checks
