@@ -23,3 +23,7 @@ finish_checks() {
   echo "$passed passed, $failures failed"
   [ "$failures" -eq 0 ]
 }
+# json_number FILE KEY: the first value of "KEY": in FILE.
+json_number() {
+  sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1
+}

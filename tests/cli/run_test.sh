@@ -4,9 +4,6 @@ set -u
 cli="$1"; work="$2"
 rm -rf "$work"; mkdir -p "$work"
 source "$(dirname "$0")/check_helpers.sh"
-json_number() {  # json_number FILE KEY: the first value of "KEY": in FILE
-  sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1
-}
 at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= b) }'; }
 at_most() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
 poses() { grep -vc '^#' "$1"; }

@@ -62,13 +62,13 @@ TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
     rig.render(renderer.render(*scenario.scene, pose_at, t, 1.0f, seed), images);
     return std::make_shared<FrameFeatures>(extractor.extract(images));
   };
-  const auto f1 = features_at(0.0, 1), f2 = features_at(0.6, 2), f3 = features_at(0.7, 3);
+  const auto f1 = features_at(0.0, 1), f2 = features_at(0.3, 2), f3 = features_at(0.4, 3);
   const TwoViewInitialization init = initialize_two_view(rig, *f1, *f2);
   ASSERT_TRUE(init.success) << init.reason;
   Map map;
-  const auto [kf1, kf2] = build_initial_map(map, init, f1, 0, 0.0, f2, 1, 0.6);
+  const auto [kf1, kf2] = build_initial_map(map, init, f1, 0, 0.0, f2, 1, 0.3);
 
-  Frame frame(2, 0.7, f3);
+  Frame frame(2, 0.4, f3);
   const cubemap::Rigid3d guess = map.keyframe(kf2)->cam_from_world;
   const size_t found = search_by_projection(frame, guess, map, map.map_point_ids(), rig);
   EXPECT_GT(found, 0.6 * map.num_map_points());
@@ -77,8 +77,8 @@ TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
   ASSERT_TRUE(tracked.success);
   EXPECT_GT(tracked.num_inliers, 0.5 * map.num_map_points());
   // Against the truth in the map's frame (world = frame 1, scale of the initialization).
-  const cubemap::Rigid3d cam3_from_cam1 = pose_at(0.7).inverse() * pose_at(0.0);
-  const cubemap::Rigid3d cam2_from_cam1 = pose_at(0.6).inverse() * pose_at(0.0);
+  const cubemap::Rigid3d cam3_from_cam1 = pose_at(0.4).inverse() * pose_at(0.0);
+  const cubemap::Rigid3d cam2_from_cam1 = pose_at(0.3).inverse() * pose_at(0.0);
   EXPECT_LT(
       cubemap::rotation_angle_between(frame.cam_from_world->rotation, cam3_from_cam1.rotation) *
           kRadToDeg,

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "cubemap_slam/features/best_match.h"
 #include "cubemap_slam/optim/map_optimization.h"
 
 namespace cubemap_slam {
@@ -36,23 +37,13 @@ std::vector<TwoViewMatch> match_for_initialization(const Rig& rig, const FrameFe
   std::vector<long> match_of_2(frame2.size(), -1);
   for (size_t i = 0; i < frame1.size(); ++i) {
     const FaceKeypoint& k = frame1.keypoints()[i];
-    int best = kUnmatched, second = kUnmatched;
-    long best_index = -1;
-    for (size_t j : search_by_bearing(rig, frame2, k.bearing, radius, k.level, k.level)) {
-      const int d = hamming_distance(frame1.descriptor(i), frame2.descriptor(j));
-      if (d < best) {
-        second = best;
-        best = d;
-        best_index = static_cast<long>(j);
-      } else if (d < second) {
-        second = d;
-      }
-    }
-    if (best_index < 0 || best > options.max_descriptor_distance) continue;
-    if (second != kUnmatched && best >= options.ratio * second) continue;
-    if (best >= best_for_2[best_index]) continue;  // frame 2's keypoint has a better partner
-    best_for_2[best_index] = best;
-    match_of_2[best_index] = static_cast<long>(i);
+    BestMatch m;
+    for (size_t j : search_by_bearing(rig, frame2, k.bearing, radius, k.level, k.level))
+      m.offer(hamming_distance(frame1.descriptor(i), frame2.descriptor(j)), j);
+    if (!m.accepted(options.max_descriptor_distance, options.ratio, /*strict=*/true)) continue;
+    if (m.best >= best_for_2[m.index]) continue;  // frame 2's keypoint has a better partner
+    best_for_2[m.index] = m.best;
+    match_of_2[m.index] = static_cast<long>(i);
   }
   std::vector<TwoViewMatch> matches;
   for (size_t j = 0; j < frame2.size(); ++j) {

@@ -6,6 +6,7 @@
 
 #include "cubemap/epipolar.h"
 #include "cubemap/triangulation.h"
+#include "cubemap_slam/features/best_match.h"
 
 namespace cubemap_slam {
 namespace {
@@ -47,33 +48,24 @@ std::vector<TwoViewMatch> match_for_triangulation(const Rig& rig, const KeyFrame
   model.cam2_from_cam1 = kf2.cam_from_world * kf1.cam_from_world.inverse();
   model.essential = cubemap::essential_from_pose(model.cam2_from_cam1);
   const std::vector<size_t> free2 = free_keypoints(kf2);
-  constexpr int kNone = std::numeric_limits<int>::max();
-  std::vector<int> best_for_2(f2.size(), kNone);
+  std::vector<int> best_for_2(f2.size(), BestMatch::kNone);
   std::vector<long> match_of_2(f2.size(), -1);
   for (size_t i : free_keypoints(kf1)) {
     const FaceKeypoint& k1 = f1.keypoints()[i];
     const uint8_t* d1 = f1.descriptor(i);
-    int best = kNone, second = kNone;
-    long best_index = -1;
+    BestMatch m;
     for (size_t j : free2) {
       const FaceKeypoint& k2 = f2.keypoints()[j];
       if (std::abs(k1.level - k2.level) > options.max_level_difference) continue;
       const int d = hamming_distance(d1, f2.descriptor(j));
-      if (d > options.max_descriptor_distance || d >= second) continue;
-      if (!metric.is_inlier(model, {measurement(k1), measurement(k2)})) continue;
-      if (d < best) {
-        second = best;
-        best = d;
-        best_index = static_cast<long>(j);
-      } else {
-        second = d;
-      }
+      // The epipolar test (the costly part) only for candidates that could still count.
+      if (d > options.max_descriptor_distance || d >= m.second) continue;
+      if (metric.is_inlier(model, {measurement(k1), measurement(k2)})) m.offer(d, j);
     }
-    if (best_index < 0) continue;
-    if (second != kNone && best > options.ratio * second) continue;
-    if (best >= best_for_2[best_index]) continue;
-    best_for_2[best_index] = best;
-    match_of_2[best_index] = static_cast<long>(i);
+    if (!m.accepted(options.max_descriptor_distance, options.ratio)) continue;
+    if (m.best >= best_for_2[m.index]) continue;
+    best_for_2[m.index] = m.best;
+    match_of_2[m.index] = static_cast<long>(i);
   }
   std::vector<TwoViewMatch> matches;
   for (size_t j = 0; j < f2.size(); ++j)

@@ -1,7 +1,8 @@
 #include "cubemap_slam/tracking/keyframe_matching.h"
 
-#include <limits>
 #include <map>
+
+#include "cubemap_slam/features/best_match.h"
 
 namespace cubemap_slam {
 
@@ -10,30 +11,18 @@ size_t match_frame_to_keyframe(Frame& frame, const KeyFrame& kf,
   if (!frame.features || !kf.features) return 0;
   const FrameFeatures& f = *frame.features;
   const FrameFeatures& k = *kf.features;
-  constexpr int kNone = std::numeric_limits<int>::max();
-  std::vector<int> best_for_frame(f.size(), kNone);
+  std::vector<int> best_for_frame(f.size(), BestMatch::kNone);
   std::vector<long> match_of_frame(f.size(), -1);  // keyframe keypoint
   for (size_t i = 0; i < kf.points.size(); ++i) {
     if (kf.points[i] == kNoMapPoint) continue;
     const uint8_t* d = k.descriptor(i);
-    int best = kNone, second = kNone;
-    long best_index = -1;
-    for (size_t j = 0; j < f.size(); ++j) {
-      if (frame.points[j] != kNoMapPoint) continue;
-      const int dist = hamming_distance(d, f.descriptor(j));
-      if (dist < best) {
-        second = best;
-        best = dist;
-        best_index = static_cast<long>(j);
-      } else if (dist < second) {
-        second = dist;
-      }
-    }
-    if (best_index < 0 || best > options.max_descriptor_distance) continue;
-    if (second != kNone && best > options.ratio * second) continue;
-    if (best >= best_for_frame[best_index]) continue;
-    best_for_frame[best_index] = best;
-    match_of_frame[best_index] = static_cast<long>(i);
+    BestMatch m;
+    for (size_t j = 0; j < f.size(); ++j)
+      if (frame.points[j] == kNoMapPoint) m.offer(hamming_distance(d, f.descriptor(j)), j);
+    if (!m.accepted(options.max_descriptor_distance, options.ratio)) continue;
+    if (m.best >= best_for_frame[m.index]) continue;
+    best_for_frame[m.index] = m.best;
+    match_of_frame[m.index] = static_cast<long>(i);
   }
   // Rotation consistency, per face of the frame's keypoint.
   std::map<int, std::vector<size_t>> by_face;

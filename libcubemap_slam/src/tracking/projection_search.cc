@@ -1,7 +1,8 @@
 #include "cubemap_slam/tracking/projection_search.h"
 
+#include "cubemap_slam/features/best_match.h"
+
 #include <cmath>
-#include <limits>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -25,27 +26,18 @@ size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world
     if (in_view) in_view->push_back(point.id);
     const int level = point.level;
     const double radius = options.radius_px * std::pow(options.level_scale_factor, level);
-    int best = std::numeric_limits<int>::max(), second = best;
-    long best_index = -1;
+    BestMatch m;
     for (size_t k :
          search_by_bearing(rig, features, bearing, radius, level - options.level_tolerance,
                            level + options.level_tolerance)) {
-      if (frame.points[k] != kNoMapPoint) continue;
-      const int d = hamming_distance(point.descriptor.data(), features.descriptor(k));
-      if (d < best) {
-        second = best;
-        best = d;
-        best_index = static_cast<long>(k);
-      } else if (d < second) {
-        second = d;
-      }
+      if (frame.points[k] == kNoMapPoint)
+        m.offer(hamming_distance(point.descriptor.data(), features.descriptor(k)), k);
     }
-    if (best_index < 0 || best > options.max_descriptor_distance) continue;
-    if (second != std::numeric_limits<int>::max() && best > options.ratio * second) continue;
-    const size_t k = static_cast<size_t>(best_index);
+    if (!m.accepted(options.max_descriptor_distance, options.ratio)) continue;
+    const size_t k = static_cast<size_t>(m.index);
     const auto it = taken.find(k);
-    if (it != taken.end() && it->second <= best) continue;  // a closer point holds it
-    taken[k] = best;
+    if (it != taken.end() && it->second <= m.best) continue;  // a closer point holds it
+    taken[k] = m.best;
     proposal[k] = point.id;
   }
   for (const auto& [k, id] : proposal) frame.points[k] = id;
