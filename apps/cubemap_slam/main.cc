@@ -1,6 +1,6 @@
 // cubemap_slam: one executable, one subcommand per job.
-#include <CLI/CLI.hpp>
 #include <glog/logging.h>
+#include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 

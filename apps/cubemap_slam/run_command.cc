@@ -1,7 +1,7 @@
 #include "run_command.h"
 
-#include <csignal>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -38,7 +38,8 @@ struct RunOptions {
 std::pair<size_t, size_t> frame_range(const std::string& text, size_t size) {
   if (text.empty()) return {0, size};
   const auto colon = text.find(':');
-  if (colon == std::string::npos) throw std::runtime_error("--frames: expected A:B, got '" + text + "'");
+  if (colon == std::string::npos)
+    throw std::runtime_error("--frames: expected A:B, got '" + text + "'");
   auto parse = [&](const std::string& part, size_t fallback) -> size_t {
     if (part.empty()) return fallback;
     size_t used = 0;
@@ -60,12 +61,16 @@ Settings load_settings(const RunOptions& o) {
   Settings s = o.settings.empty() ? Settings{} : read_settings(o.settings);
   if (!o.metric.empty()) {
     const auto m = residual_metric_from_name(o.metric);
-    if (!m) throw std::runtime_error("--metric: expected ru, ra1, ra2, rt or rf, got '" + o.metric + "'");
+    if (!m)
+      throw std::runtime_error("--metric: expected ru, ra1, ra2, rt or rf, got '" + o.metric + "'");
     s.metric = *m;
   }
-  if (o.rig == "cube") s.rig = RigKind::kCube;
-  else if (o.rig == "rect100") s.rig = RigKind::kRectified, s.rect_fov_degrees = 100;
-  else if (!o.rig.empty()) throw std::runtime_error("--rig: expected cube or rect100, got '" + o.rig + "'");
+  if (o.rig == "cube")
+    s.rig = RigKind::kCube;
+  else if (o.rig == "rect100")
+    s.rig = RigKind::kRectified, s.rect_fov_degrees = 100;
+  else if (!o.rig.empty())
+    throw std::runtime_error("--rig: expected cube or rect100, got '" + o.rig + "'");
   return s;
 }
 
@@ -82,9 +87,9 @@ std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s)
 
 std::string progress_detail(const FrameRecord& f, const SlamSystem& system) {
   char text[160];
-  std::snprintf(text, sizeof(text), "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms",
-                f.state.c_str(), f.tracked_points, system.map().num_keyframes(),
-                system.map().num_map_points(), 1e3 * (f.decode_s + f.timing.total()));
+  std::snprintf(text, sizeof(text), "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms", f.state.c_str(),
+                f.tracked_points, system.map().num_keyframes(), system.map().num_map_points(),
+                1e3 * (f.decode_s + f.timing.total()));
   return text;
 }
 
@@ -110,6 +115,7 @@ void run_slam(const RunOptions& o) {
   std::vector<FrameRecord> records;
   Progress progress("run", last - first);
   std::string failure;
+  std::string last_state = "not-initialized";
   try {
     for (size_t i = first; i < last && !g_interrupted; ++i) {
       FrameRecord record;
@@ -126,10 +132,19 @@ void run_slam(const RunOptions& o) {
         records.push_back(record);
         continue;
       }
-      record.decode_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                      decode_start).count();
+      record.decode_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - decode_start).count();
       const FrameReport report = system.process(image, i, record.timestamp);
       record.state = std::string(state_name(report.tracked.state));
+      if (record.state != last_state && (record.state == "lost" || last_state == "lost")) {
+        // Losing and regaining track are worth a line of their own.
+        progress.finish();
+        std::cerr << "run: frame " << i << ": "
+                  << (record.state == "lost" ? "tracking lost (" + report.tracked.note + ")"
+                                             : "tracking regained")
+                  << std::endl;
+      }
+      last_state = record.state;
       record.tracked_points = report.tracked.tracked_points;
       record.keypoints = report.keypoints;
       record.keyframe = report.tracked.new_keyframe.has_value();
@@ -177,17 +192,18 @@ void run_slam(const RunOptions& o) {
     }
   }
   write_run_outputs(o.out, system, records, extra);
-  if (!failure.empty()) throw std::runtime_error(failure + " (outputs of the frames done are in " + o.out + ")");
+  if (!failure.empty())
+    throw std::runtime_error(failure + " (outputs of the frames done are in " + o.out + ")");
 
   size_t tracked = 0;
   for (const FrameRecord& r : records) tracked += r.state == "ok";
-  std::printf("run: tracked %zu of %zu frames (%.1f %%), %zu keyframes, %zu map points\n",
-              tracked, records.size(), records.empty() ? 0.0 : 100.0 * tracked / records.size(),
+  std::printf("run: tracked %zu of %zu frames (%.1f %%), %zu keyframes, %zu map points\n", tracked,
+              records.size(), records.empty() ? 0.0 : 100.0 * tracked / records.size(),
               system.map().num_keyframes(), system.map().num_map_points());
   if (evaluation) {
     std::printf("run: ATE RMSE %.4f m (%.3f %% of %.2f m path) over %zu poses\n",
-                evaluation->ate_rmse, evaluation->ate_rmse_percent_of_path,
-                evaluation->path_length, evaluation->matched);
+                evaluation->ate_rmse, evaluation->ate_rmse_percent_of_path, evaluation->path_length,
+                evaluation->matched);
   }
   std::printf("run: wrote trajectory.txt, keyframes.txt, map.ply, stats.json%s to %s\n",
               evaluation ? ", evaluation.json, trajectory.png" : "", o.out.c_str());
@@ -203,7 +219,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--images", o->images, "Image folder (name order), with --timestamps or --fps");
   cmd->add_option("--timestamps", o->timestamps, "One timestamp (s) per image, for --images");
   cmd->add_option("--video", o->video, "Video file (frame i at i / fps)");
-  cmd->add_option("--fps", o->fps, "Frame rate for --images / --video")->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--fps", o->fps, "Frame rate for --images / --video")
+      ->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--calib", o->calib, "Camera for --images / --video (calib_results.txt or YAML)");
   cmd->add_option("--settings", o->settings, "Settings file (docs/settings.md)");
   cmd->add_option("--out", o->out, "Output folder")->required();

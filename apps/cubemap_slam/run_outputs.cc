@@ -13,8 +13,8 @@ using namespace cubemap_slam;
 namespace {
 
 // A colour per face id (BGR-free: PLY takes RGB).
-constexpr unsigned char kFaceColours[6][3] = {
-    {230, 80, 60}, {60, 170, 80}, {70, 110, 230}, {230, 190, 40}, {170, 80, 200}, {60, 200, 210}};
+constexpr unsigned char kFaceColours[6][3] = {{230, 80, 60},  {60, 170, 80},  {70, 110, 230},
+                                              {230, 190, 40}, {170, 80, 200}, {60, 200, 210}};
 
 std::string map_ply(const Map& map) {
   std::ostringstream body;
@@ -26,8 +26,7 @@ std::string map_ply(const Map& map) {
     const unsigned char* c = kFaceColours[std::clamp(face, 0, 5)];
     char line[160];
     std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %d %d %d %d %zu\n", p->position.x(),
-                  p->position.y(), p->position.z(), c[0], c[1], c[2], face,
-                  p->observations.size());
+                  p->position.y(), p->position.z(), c[0], c[1], c[2], face, p->observations.size());
     body << line;
     ++n;
   }
@@ -71,7 +70,9 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
     return v.empty() ? 0.0 : s / v.size();
   };
   const LocalMappingStats m = system.mapping_stats();
-  auto per_keyframe = [&](double seconds) { return m.keyframes ? 1e3 * seconds / m.keyframes : 0.0; };
+  auto per_keyframe = [&](double seconds) {
+    return m.keyframes ? 1e3 * seconds / m.keyframes : 0.0;
+  };
   char text[1400];
   std::snprintf(
       text, sizeof(text),

@@ -56,7 +56,8 @@ std::shared_ptr<const FrameFeatures> observe(const Rig& rig, const World& world,
     k.pixel = at->pixel;
     k.bearing = rig.faces()[k.face].unproject(k.pixel);
     keypoints.push_back(k);
-    descriptors.push_back(cv::Mat(1, 32, CV_8UC1, const_cast<uint8_t*>(world.descriptors[i].data())));
+    descriptors.push_back(
+        cv::Mat(1, 32, CV_8UC1, const_cast<uint8_t*>(world.descriptors[i].data())));
     point_of_keypoint->push_back(i);
   }
   return std::make_shared<const FrameFeatures>(std::move(keypoints), descriptors,
@@ -124,8 +125,10 @@ TEST_F(LocalMappingTest, EpipolarCheckRejectsADescriptorTwinOffTheEpipolarCurve)
   const KeyFrameId b = map_.add_keyframe(1, 0.1, pose_b, features);
   const MapPointId anchor = map_.add_map_point(shuffled.points[truth2[0]], b);
   map_.add_observation(anchor, b, 0);
-  const auto metric = cubemap::make_inlier_metric(cubemap::InlierMetricKind::kSinTheta, rig_.faces());
-  const auto matches = match_for_triangulation(rig_, *map_.keyframe(a), *map_.keyframe(b), *metric, {});
+  const auto metric =
+      cubemap::make_inlier_metric(cubemap::InlierMetricKind::kSinTheta, rig_.faces());
+  const auto matches =
+      match_for_triangulation(rig_, *map_.keyframe(a), *map_.keyframe(b), *metric, {});
   EXPECT_LT(matches.size(), 0.02 * truth1.size());
 }
 
@@ -145,7 +148,8 @@ TEST_F(LocalMappingTest, FusionMergesDuplicatesAndAddsMissingObservations) {
     if (!in_a.count(truth2[k])) continue;
     ++shared;
     if (k % 2) continue;
-    const MapPointId p = map_.add_map_point(world_.points[truth2[k]] + Eigen::Vector3d(0.001, 0, 0), b);
+    const MapPointId p =
+        map_.add_map_point(world_.points[truth2[k]] + Eigen::Vector3d(0.001, 0, 0), b);
     map_.add_observation(p, b, k);
     ++duplicates;
   }
@@ -206,8 +210,9 @@ TEST_F(LocalMappingTest, RedundantKeyframeIsCulledAndItsFramesStayOnTheTrajector
   f.index = 7;
   f.timestamp = 0.7;
   f.state = TrackingState::kOk;
-  const cubemap::Rigid3d cam_from_ref(Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX())),
-                                      Eigen::Vector3d(0.01, 0.02, 0.03));
+  const cubemap::Rigid3d cam_from_ref(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX())),
+      Eigen::Vector3d(0.01, 0.02, 0.03));
   f.cam_from_world = cam_from_ref * map_.keyframe(kfs[2])->cam_from_world;
   f.reference = kfs[2];
   f.cam_from_reference = cam_from_ref;
@@ -223,8 +228,7 @@ TEST_F(LocalMappingTest, RedundantKeyframeIsCulledAndItsFramesStayOnTheTrajector
   map_.set_keyframe_pose(parent, shift * parent_before);
   const Trajectory t = recorder.frames(map_);
   ASSERT_EQ(t.size(), 1u);
-  const cubemap::Rigid3d expected =
-      cam_from_ref * (map_.keyframe_pose(kfs[2]).value());
+  const cubemap::Rigid3d expected = cam_from_ref * (map_.keyframe_pose(kfs[2]).value());
   EXPECT_LT((t[0].world_from_cam.translation - expected.inverse().translation).norm(), 1e-12);
   const cubemap::Rigid3d removed_pose = *map_.keyframe_pose(kfs[2]);
   const cubemap::Rigid3d relative = removed_pose * (shift * parent_before).inverse();

@@ -85,7 +85,8 @@ TEST(Map, CovisibilityAndSpanningTreeSurviveRemoval) {
 TEST(Map, FuseObservationLinksOrMergesIntoTheBetterObservedPoint) {
   Map map;
   std::vector<KeyFrameId> kfs;
-  for (int k = 0; k < 3; ++k) kfs.push_back(map.add_keyframe(k, k, cubemap::Rigid3d(), features(10)));
+  for (int k = 0; k < 3; ++k)
+    kfs.push_back(map.add_keyframe(k, k, cubemap::Rigid3d(), features(10)));
   const MapPointId seen_twice = map.add_map_point({1, 2, 3}, kfs[0]);
   map.add_observation(seen_twice, kfs[0], 0);
   map.add_observation(seen_twice, kfs[1], 0);

@@ -46,11 +46,14 @@ struct RunResult {
 RunResult run(const Sequence& sequence, bool mapping_thread, RigKind rig = RigKind::kCube) {
   Settings settings;
   settings.rig = rig;
-  SlamSystem system(cubemap::lafida_cam0_camera(), settings, system_options(settings, mapping_thread));
+  SlamSystem system(cubemap::lafida_cam0_camera(), settings,
+                    system_options(settings, mapping_thread));
   for (size_t i = 0; i < sequence.images.size(); ++i) {
-    const FrameReport report = system.process(sequence.images[i], i, sequence.groundtruth[i].timestamp);
+    const FrameReport report =
+        system.process(sequence.images[i], i, sequence.groundtruth[i].timestamp);
     if (report.tracked.state != TrackingState::kOk)
-      std::cout << "frame " << i << ": " << state_name(report.tracked.state) << " " << report.tracked.note << "\n";
+      std::cout << "frame " << i << ": " << state_name(report.tracked.state) << " "
+                << report.tracked.note << "\n";
   }
   system.finish();
   RunResult r;

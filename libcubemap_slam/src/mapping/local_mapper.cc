@@ -121,8 +121,8 @@ void LocalMapper::process(KeyFrameId kf) {
   // New points with the best covisible keyframes.
   const std::vector<KeyFrameId> neighbours =
       map_.best_covisible(kf, options_.triangulation_neighbours);
-  for (MapPointId p : create_map_points(map_, rig_, kf, neighbours, options_.noise,
-                                        options_.creation)) {
+  for (MapPointId p :
+       create_map_points(map_, rig_, kf, neighbours, options_.noise, options_.creation)) {
     recent_points_.push_back({p, processed_});
     ++done.points_created;
   }
@@ -136,7 +136,8 @@ void LocalMapper::process(KeyFrameId kf) {
       if (second != kf) targets.insert(second);
   }
   const std::vector<KeyFrameId> fusion_targets(targets.begin(), targets.end());
-  done.fused = fuse_with_neighbours(map_, rig_, kf, fusion_targets, options_.noise, options_.fusion);
+  done.fused =
+      fuse_with_neighbours(map_, rig_, kf, fusion_targets, options_.noise, options_.fusion);
   map_.update_connections(kf);
   for (KeyFrameId n : fusion_targets)
     if (map_.keyframe(n)) map_.update_connections(n);
@@ -178,8 +179,7 @@ void LocalMapper::process(KeyFrameId kf) {
   done.culling_seconds += seconds_since(mark);
   ++processed_;
   done.keyframes = 1;
-  done.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  done.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const std::lock_guard<std::mutex> lock(mutex_);
   stats_.keyframes += done.keyframes;

@@ -55,7 +55,8 @@ size_t remove_outlier_observations(Map& map, const Rig& rig, const std::vector<K
   return removed;
 }
 
-std::vector<KeyFrameId> cull_redundant_keyframes(Map& map, const std::vector<KeyFrameId>& candidates,
+std::vector<KeyFrameId> cull_redundant_keyframes(Map& map,
+                                                 const std::vector<KeyFrameId>& candidates,
                                                  const KeyframeCullingOptions& options) {
   std::vector<KeyFrameId> removed;
   for (KeyFrameId id : candidates) {

@@ -86,9 +86,9 @@ std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId k
     const auto kf = map.keyframe(kf_id);
     const auto other = map.keyframe(other_id);
     if (!kf || !other || !kf->features || !other->features) continue;
-    const double baseline = (kf->cam_from_world.inverse().translation -
-                             other->cam_from_world.inverse().translation)
-                                .norm();
+    const double baseline =
+        (kf->cam_from_world.inverse().translation - other->cam_from_world.inverse().translation)
+            .norm();
     const double depth = median_scene_depth(map, *other);
     if (depth <= 0.0 || baseline / depth < options.min_baseline_ratio) continue;
     const cubemap::Rigid3d other_from_kf = other->cam_from_world * kf->cam_from_world.inverse();

@@ -20,8 +20,8 @@ size_t fuse_points_into(Map& map, const Rig& rig, KeyFrameId target,
     const double radius = options.radius_px * noise.sigma(point.level) / noise.sigma_px;
     int best = std::numeric_limits<int>::max();
     long best_index = -1;
-    for (size_t k : search_by_bearing(rig, features, bearing, radius, point.level - 1,
-                                      point.level + 1)) {
+    for (size_t k :
+         search_by_bearing(rig, features, bearing, radius, point.level - 1, point.level + 1)) {
       // The reprojection error on the keypoint's own face.
       const FaceKeypoint& key = features.keypoints()[k];
       Eigen::Vector2d projected;
@@ -42,7 +42,8 @@ size_t fuse_with_neighbours(Map& map, const Rig& rig, KeyFrameId kf,
                             const std::vector<KeyFrameId>& neighbours, const FeatureNoise& noise,
                             const FusionOptions& options) {
   size_t fused = 0;
-  for (KeyFrameId n : neighbours) fused += fuse_points_into(map, rig, n, map.points_of({kf}), noise, options);
+  for (KeyFrameId n : neighbours)
+    fused += fuse_points_into(map, rig, n, map.points_of({kf}), noise, options);
   fused += fuse_points_into(map, rig, kf, map.points_of(neighbours), noise, options);
   return fused;
 }

@@ -54,10 +54,9 @@ TrackedFrame Tracker::initialize(const Frame& input) {
     result.note = initializer_.last_failure();
     return result;
   }
-  const auto [kf1, kf2] =
-      build_initial_map(map_, init->result, init->first.features, init->first.index,
-                        init->first.timestamp, init->second.features, init->second.index,
-                        init->second.timestamp);
+  const auto [kf1, kf2] = build_initial_map(
+      map_, init->result, init->first.features, init->first.index, init->first.timestamp,
+      init->second.features, init->second.index, init->second.timestamp);
   mapper_.enqueue(kf1);
   mapper_.enqueue(kf2);
   Frame frame = input;
@@ -91,8 +90,8 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   const double span = init->second.timestamp - init->first.timestamp;
   for (const Frame& between : init->between) {
     const double f = span > 0 ? (between.timestamp - init->first.timestamp) / span : 0.5;
-    result.earlier.push_back(
-        track_against_initial_map(between, interpolate(cubemap::Rigid3d(), *frame.cam_from_world, f), kf1));
+    result.earlier.push_back(track_against_initial_map(
+        between, interpolate(cubemap::Rigid3d(), *frame.cam_from_world, f), kf1));
   }
   return result;
 }
@@ -128,8 +127,8 @@ bool Tracker::track_with_motion_model(Frame& frame) {
   if (!predicted || !last_frame_) return false;
   frame.cam_from_world = predicted;
   const std::vector<MapPointId> candidates = matched_points(*last_frame_);
-  size_t found = search_by_projection(frame, *predicted, map_, candidates, rig_,
-                                      options_.motion_search);
+  size_t found =
+      search_by_projection(frame, *predicted, map_, candidates, rig_, options_.motion_search);
   if (found < options_.min_motion_matches) {
     clear_matches(frame);
     ProjectionSearchOptions wide = options_.motion_search;
@@ -176,9 +175,8 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
   s.frames_since_keyframe = frame.index - last_keyframe_index_;
   s.mapping_idle = mapper_.idle();
   if (!should_insert_keyframe(s, options_.keyframes)) return;
-  const KeyFrameId kf = map_.add_keyframe_with_points(frame.index, frame.timestamp,
-                                                      *frame.cam_from_world, frame.features,
-                                                      frame.points);
+  const KeyFrameId kf = map_.add_keyframe_with_points(
+      frame.index, frame.timestamp, *frame.cam_from_world, frame.features, frame.points);
   mapper_.enqueue(kf);
   reference_ = kf;
   last_keyframe_index_ = frame.index;

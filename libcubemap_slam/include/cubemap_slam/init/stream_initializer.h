@@ -12,9 +12,9 @@
 namespace cubemap_slam {
 
 struct StreamInitializerOptions {
-  size_t min_keypoints = 100;  ///< a frame with fewer cannot start an initialization
-  uint64_t max_frame_gap = 30; ///< the first frame is replaced after this many failures
-  uint64_t min_frame_gap = 1;  ///< frames between the first frame and the first attempt
+  size_t min_keypoints = 100;   ///< a frame with fewer cannot start an initialization
+  uint64_t max_frame_gap = 30;  ///< the first frame is replaced after this many failures
+  uint64_t min_frame_gap = 1;   ///< frames between the first frame and the first attempt
   InitializerOptions two_view;
 };
 

@@ -20,7 +20,7 @@
 namespace cubemap_slam {
 
 struct LocalMappingOptions {
-  size_t queue_capacity = 3;            ///< keyframes waiting; tracking blocks beyond this
+  size_t queue_capacity = 3;             ///< keyframes waiting; tracking blocks beyond this
   size_t triangulation_neighbours = 10;  ///< covisible keyframes new points are made with
   size_t fusion_neighbours = 10;         ///< covisible keyframes fused with (plus their best 5)
   size_t bundle_neighbours = 10;         ///< covisible keyframes free in local BA
@@ -44,8 +44,7 @@ struct LocalMappingStats {
   size_t keyframes_culled = 0;
   size_t bundle_adjustments = 0;
   double seconds = 0.0;  ///< time spent processing keyframes, of which:
-  double creation_seconds = 0.0, fusion_seconds = 0.0, bundle_seconds = 0.0,
-         culling_seconds = 0.0;
+  double creation_seconds = 0.0, fusion_seconds = 0.0, bundle_seconds = 0.0, culling_seconds = 0.0;
 };
 
 /// Local mapping (the paper's and ORB-SLAM's second thread): for each new keyframe, in

@@ -20,7 +20,7 @@ struct PointCullingOptions {
   double min_found_ratio = 0.25;  ///< found / visible by tracking
   size_t min_observations = 3;    ///< needed once `observation_grace` keyframes have passed
   uint64_t observation_grace = 2;
-  uint64_t watch_keyframes = 3;   ///< after this many keyframes a point is no longer watched
+  uint64_t watch_keyframes = 3;  ///< after this many keyframes a point is no longer watched
 };
 
 /// Removes recent points that tracking rarely finds where it expects them, or that too few
@@ -46,7 +46,8 @@ struct KeyframeCullingOptions {
 /// `redundancy` of them, observed by `min_observers` other keyframes at the same or a finer
 /// level (one level of slack) is removed. The first keyframe (id 0) is never removed.
 /// Returns the removed ids.
-std::vector<KeyFrameId> cull_redundant_keyframes(Map& map, const std::vector<KeyFrameId>& candidates,
+std::vector<KeyFrameId> cull_redundant_keyframes(Map& map,
+                                                 const std::vector<KeyFrameId>& candidates,
                                                  const KeyframeCullingOptions& options = {});
 
 }  // namespace cubemap_slam

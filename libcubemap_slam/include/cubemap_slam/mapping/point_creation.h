@@ -15,9 +15,9 @@ struct PointCreationOptions {
   double ratio = 0.6;                ///< best / second-best among epipolar-consistent candidates
   int max_level_difference = 1;
   double min_parallax_degrees = 1.0;
-  double reprojection_chi2 = 5.991;    ///< per view, on the measured face (2 dof)
-  double min_baseline_ratio = 0.01;    ///< baseline / median scene depth of the neighbour
-  cubemap::InlierThreshold epipolar;   ///< sin-theta bound on bearings (1 dof)
+  double reprojection_chi2 = 5.991;   ///< per view, on the measured face (2 dof)
+  double min_baseline_ratio = 0.01;   ///< baseline / median scene depth of the neighbour
+  cubemap::InlierThreshold epipolar;  ///< sin-theta bound on bearings (1 dof)
   cubemap::InlierMetricKind epipolar_metric = cubemap::InlierMetricKind::kSinTheta;
 };
 
