@@ -7,8 +7,8 @@ bash scripts/install_deps.sh
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_SANITIZE=thread \
   -DCUBEMAP_BUILD_BENCHMARKS=OFF
 cmake --build build-tsan -j"$(nproc)" --target test_libcubemap_slam_slam_system test_libcubemap_slam_local_mapping
-# halt_on_error: a reported race fails the test. OpenCV runs single-threaded (its TBB pool
-# is not instrumented); libraries built without TSan are suppressed (tests/tsan.supp).
-OPENCV_FOR_THREADS_NUM=1 \
+# halt_on_error: a reported race fails the test. Under TSan the tests run OpenCV on the
+# calling thread (its TBB pool is not instrumented); tests/tsan.supp lists what libraries
+# built without TSan report.
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
   ctest --test-dir build-tsan --output-on-failure -R "end_to_end/|local_mapping"

@@ -15,6 +15,12 @@
 namespace cubemap_slam {
 namespace {
 
+#if defined(__SANITIZE_THREAD__)
+// OpenCV's TBB workers are not instrumented, so ThreadSanitizer cannot see their
+// synchronisation: under it, OpenCV runs on the calling thread.
+const bool kOpenCvOnCallingThread = (cv::setNumThreads(0), true);
+#endif
+
 using Descriptor = std::array<uint8_t, 32>;
 
 struct World {

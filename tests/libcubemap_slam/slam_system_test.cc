@@ -12,6 +12,12 @@ namespace cubemap_slam {
 namespace {
 
 #if defined(__SANITIZE_THREAD__)
+// OpenCV's TBB workers are not instrumented, so ThreadSanitizer cannot see their
+// synchronisation: under it, OpenCV runs on the calling thread.
+const bool kOpenCvOnCallingThread = (cv::setNumThreads(0), true);
+#endif
+
+#if defined(__SANITIZE_THREAD__)
 constexpr int kFrames = 60;  // ThreadSanitizer runs everything about ten times slower
 #else
 constexpr int kFrames = 150;
