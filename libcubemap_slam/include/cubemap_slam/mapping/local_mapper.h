@@ -21,9 +21,9 @@ namespace cubemap_slam {
 
 struct LocalMappingOptions {
   size_t queue_capacity = 3;             ///< keyframes waiting; tracking blocks beyond this
-  size_t triangulation_neighbours = 10;  ///< covisible keyframes new points are made with
+  size_t triangulation_neighbours = 20;  ///< covisible keyframes new points are made with
   size_t fusion_neighbours = 10;         ///< covisible keyframes fused with (plus their best 5)
-  size_t bundle_neighbours = 10;         ///< covisible keyframes free in local BA
+  size_t bundle_neighbours = 20;         ///< covisible keyframes free in local BA
   bool cull_keyframes = true;
   FeatureNoise noise;
   PointCreationOptions creation;
