@@ -108,15 +108,15 @@ const std::vector<Key>& keys() {
           [](Settings& s, ResidualMetric v) { s.metric = v; }),
       choice<cubemap::InlierMetricKind>(
           "Initializer.inlierMetric",
-          "epipolar inlier test: sin-theta (the paper's), pixel-distance, constant-angle, "
-          "reprojection-angle, algebraic",
+          "epipolar inlier test of initialization and map-point creation: sin-theta (the "
+          "paper's), pixel-distance, constant-angle, reprojection-angle, algebraic",
           "sin-theta, pixel-distance, constant-angle, reprojection-angle or algebraic",
           [](const std::string& v) { return cubemap::metric_from_name(v); },
           [](Settings& s, cubemap::InlierMetricKind v) { s.inlier_metric = v; }),
       number<int>("Initializer.minMatches", "matches needed to try (100)", 8, 100000,
                   [](Settings& s, int v) { s.initializer.min_matches = static_cast<size_t>(v); }),
       number<double>("Initializer.minParallaxDeg",
-                     "median parallax of the initial points, degrees (1)", 0.0, 45.0,
+                     "median parallax of the initial points, degrees (0.75)", 0.0, 45.0,
                      [](Settings& s, double v) { s.initializer.recovery.min_parallax_deg = v; }),
       number<double>("Initializer.sigmaPx", "feature noise at pyramid level 0, pixels (1)", 0.01,
                      100.0, [](Settings& s, double v) { s.initializer.sigma_px = v; }),

@@ -20,6 +20,7 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   // thread sustains at 30 frames/s (docs/benchmarks.md).
   if (!mapping_thread) o.tracking.keyframes.min_frames = 3;
   o.tracking.initializer.two_view = settings.initializer;
+  o.tracking.initializer.two_view.metric = settings.inlier_metric;
   o.tracking.pose.metric = settings.metric;
   o.tracking.noise.level_scale_factor = settings.orb.scale_factor;
   o.mapping.noise = o.tracking.noise;

@@ -89,9 +89,9 @@ TwoViewInitialization initialize_two_view(const Rig& rig, const FrameFeatures& f
   cubemap::InlierThreshold threshold;
   threshold.sigma_px = options.sigma_px;
   threshold.level_scale_factor = options.level_scale_factor;
-  const cubemap::SinThetaMetric metric(rig.faces(), threshold);
+  const auto metric = cubemap::make_inlier_metric(options.metric, rig.faces(), threshold);
   const cubemap::EssentialResult essential =
-      cubemap::estimate_essential(correspondences, metric, options.ransac);
+      cubemap::estimate_essential(correspondences, *metric, options.ransac);
   result.ransac = essential.stats;
   if (!essential.success) {
     result.reason = "no essential matrix fits the matches";

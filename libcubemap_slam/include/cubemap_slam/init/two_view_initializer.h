@@ -20,6 +20,7 @@ struct InitializerOptions {
   size_t min_points = 60;           ///< triangulated points after BA
   double sigma_px = 1.0;            ///< feature noise at level 0
   double level_scale_factor = 1.2;  ///< sigma grows by this per pyramid level
+  cubemap::InlierMetricKind metric = cubemap::InlierMetricKind::kSinTheta;  ///< of E-RANSAC
   cubemap::EssentialRansacOptions ransac;
   cubemap::PoseRecoveryOptions recovery;
   BundleOptions bundle;
