@@ -27,8 +27,11 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   o.mapping.bundle.metric = settings.metric;
   o.mapping.creation.epipolar_metric = settings.inlier_metric;
   o.mapping.creation.epipolar.level_scale_factor = settings.orb.scale_factor;
-  for (ProjectionSearchOptions* search : {&o.tracking.motion_search, &o.tracking.local_search})
+  for (ProjectionSearchOptions* search : {&o.tracking.motion_search, &o.tracking.local_search}) {
     search->level_scale_factor = settings.orb.scale_factor;
+    search->num_levels = settings.orb.num_levels;
+  }
+  o.mapping.fusion.num_levels = settings.orb.num_levels;
   return o;
 }
 

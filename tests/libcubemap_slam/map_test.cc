@@ -146,6 +146,24 @@ TEST(Map, RemovedKeyframePoseFollowsItsParent) {
   EXPECT_FALSE(map.keyframe_pose(99));
 }
 
+TEST(TrackingPointView, PredictsTheLevelFromTheDistance) {
+  TrackingPointView v;
+  v.level = 2;
+  v.level_distance = 4.0;
+  EXPECT_EQ(v.predicted_level(4.0, 1.2, 8), 2);
+  EXPECT_EQ(v.predicted_level(4.0 / (1.2 * 1.2), 1.2, 8), 4);  // nearer: coarser level
+  EXPECT_EQ(v.predicted_level(4.0 * 1.2, 1.2, 8), 1);          // farther: finer level
+  EXPECT_EQ(v.predicted_level(100.0, 1.2, 8), 0);              // clamped
+  EXPECT_EQ(v.predicted_level(0.01, 1.2, 8), 7);
+  // The map records the distance with the first observation.
+  Map map;
+  const cubemap::Rigid3d cam_from_world(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, -1));
+  const KeyFrameId kf = map.add_keyframe(0, 0, cam_from_world, features(5));
+  const MapPointId p = map.add_map_point({0, 0, 3}, kf);  // 2 from the centre (0, 0, 1)
+  map.add_observation(p, kf, 2);
+  EXPECT_DOUBLE_EQ(map.tracking_views({p})[0].level_distance, 2.0);
+}
+
 TEST(Frame, StartsUnmatchedAndUntracked) {
   Frame frame(12, 0.4, features(30));
   EXPECT_EQ(frame.points.size(), 30u);

@@ -1,10 +1,17 @@
 #include "cubemap_slam/map/map.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
 namespace cubemap_slam {
+
+int TrackingPointView::predicted_level(double distance, double scale_factor, int num_levels) const {
+  if (!(distance > 0.0) || !(level_distance > 0.0)) return level;
+  const double shift = std::log(level_distance / distance) / std::log(scale_factor);
+  return std::clamp(level + static_cast<int>(std::lround(shift)), 0, num_levels - 1);
+}
 
 KeyFrame& Map::keyframe_locked(KeyFrameId kf) {
   const auto it = keyframes_.find(kf);
@@ -77,6 +84,7 @@ void Map::add_observation_locked(MapPointId point, KeyFrameId kf, size_t keypoin
     std::copy_n(frame.features->descriptor(keypoint), 32, p.descriptor.begin());
     p.level = frame.features->keypoints()[keypoint].level;
     p.face = frame.features->keypoints()[keypoint].face;
+    p.level_distance = (p.position - frame.cam_from_world.inverse().translation).norm();
   }
 }
 
@@ -289,7 +297,8 @@ std::vector<TrackingPointView> Map::tracking_views(const std::vector<MapPointId>
   for (MapPointId id : ids) {
     const auto it = points_.find(id);
     if (it == points_.end()) continue;
-    views.push_back({id, it->second.position, it->second.descriptor, it->second.level});
+    views.push_back({id, it->second.position, it->second.descriptor, it->second.level,
+                     it->second.level_distance});
   }
   return views;
 }

@@ -17,11 +17,12 @@ size_t fuse_points_into(Map& map, const Rig& rig, KeyFrameId target,
     if (!(in_cam.norm() > 0.0)) continue;
     const Eigen::Vector3d bearing = in_cam.normalized();
     if (!rig.locate(bearing)) continue;
-    const double radius = options.radius_px * noise.sigma(point.level) / noise.sigma_px;
+    const int level =
+        point.predicted_level(in_cam.norm(), noise.level_scale_factor, options.num_levels);
+    const double radius = options.radius_px * noise.sigma(level) / noise.sigma_px;
     int best = std::numeric_limits<int>::max();
     long best_index = -1;
-    for (size_t k :
-         search_by_bearing(rig, features, bearing, radius, point.level - 1, point.level + 1)) {
+    for (size_t k : search_by_bearing(rig, features, bearing, radius, level - 1, level + 1)) {
       // The reprojection error on the keypoint's own face.
       const FaceKeypoint& key = features.keypoints()[k];
       Eigen::Vector2d projected;

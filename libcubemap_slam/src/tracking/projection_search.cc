@@ -24,7 +24,8 @@ size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world
     const Eigen::Vector3d bearing = in_cam.normalized();
     if (!rig.locate(bearing)) continue;  // not seen by any active face
     if (in_view) in_view->push_back(point.id);
-    const int level = point.level;
+    const int level =
+        point.predicted_level(in_cam.norm(), options.level_scale_factor, options.num_levels);
     const double radius = options.radius_px * std::pow(options.level_scale_factor, level);
     BestMatch m;
     for (size_t k :

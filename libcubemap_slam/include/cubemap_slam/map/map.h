@@ -46,6 +46,7 @@ struct MapPoint {
   std::array<uint8_t, 32> descriptor{};  ///< the reference observation's descriptor
   int level = 0;                         ///< pyramid level of the first observation
   int face = 0;                          ///< rig face of the first observation
+  double level_distance = 0.0;           ///< distance from the first observer's centre at `level`
   /// Tracking statistics (ORB-SLAM's found ratio): frames whose view the point fell in, and
   /// frames that matched it.
   uint64_t visible = 1, found = 1;
@@ -57,6 +58,12 @@ struct TrackingPointView {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   std::array<uint8_t, 32> descriptor{};
   int level = 0;
+  double level_distance = 0.0;
+
+  /// The pyramid level the point should appear at from a camera `distance` away: the first
+  /// observation's level, shifted by how much nearer or farther the camera is (ORB-SLAM's
+  /// PredictScale), clamped to [0, num_levels).
+  int predicted_level(double distance, double scale_factor, int num_levels) const;
 };
 
 /// The map shared by tracking, local mapping and (later) loop closing: it owns every keyframe

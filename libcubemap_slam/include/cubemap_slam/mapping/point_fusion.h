@@ -12,6 +12,7 @@ struct FusionOptions {
   double radius_px = 3.0;            ///< search window at level 0, grows with the level
   int max_descriptor_distance = 50;  ///< ORB-SLAM's TH_LOW
   double reprojection_chi2 = 5.991;  ///< on the measured face (2 dof)
+  int num_levels = 8;                ///< of the ORB pyramid
 };
 
 /// Projects each point into keyframe `target` (ORB-SLAM's Fuse): where a keypoint near the

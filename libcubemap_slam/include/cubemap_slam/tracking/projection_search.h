@@ -14,7 +14,8 @@ struct ProjectionSearchOptions {
   double level_scale_factor = 1.2;
   int max_descriptor_distance = 100;  ///< ORB-SLAM's TH_HIGH for tracking
   double ratio = 0.9;                 ///< best / second-best distance
-  int level_tolerance = 1;            ///< levels around the map point's reference level
+  int level_tolerance = 1;            ///< levels around the level predicted from the distance
+  int num_levels = 8;                 ///< of the ORB pyramid
 };
 
 /// Matches map points to the frame's keypoints by projection: each point is projected with
