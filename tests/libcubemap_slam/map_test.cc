@@ -109,6 +109,8 @@ TEST(Map, FuseObservationLinksOrMergesIntoTheBetterObservedPoint) {
   EXPECT_EQ(merged.visible, 1u + 3u);
   EXPECT_EQ(merged.found, 1u + 2u);
   EXPECT_EQ(map.num_points_with_observations(kfs[2], 3), 1u);
+  const std::map<KeyFrameId, int> counts = map.observation_counts({seen_twice, seen_once});
+  EXPECT_EQ(counts, (std::map<KeyFrameId, int>{{kfs[0], 1}, {kfs[1], 1}, {kfs[2], 1}}));
   const auto views = map.tracking_views({seen_once, seen_twice});
   ASSERT_EQ(views.size(), 1u);
   EXPECT_EQ(views[0].id, seen_twice);

@@ -348,6 +348,17 @@ size_t Map::num_points_with_observations(KeyFrameId id, size_t min_observations)
   return n;
 }
 
+std::map<KeyFrameId, int> Map::observation_counts(const std::vector<MapPointId>& points) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::map<KeyFrameId, int> counts;
+  for (MapPointId p : points) {
+    const auto it = points_.find(p);
+    if (it == points_.end()) continue;
+    for (const auto& [kf, keypoint] : it->second.observations) ++counts[kf];
+  }
+  return counts;
+}
+
 std::vector<KeyFrameId> Map::observers_of(const std::vector<MapPointId>& points,
                                           const std::vector<KeyFrameId>& exclude) const {
   const std::lock_guard<std::mutex> lock(mutex_);

@@ -12,14 +12,8 @@ LocalMap build_local_map(const Map& map, const Frame& frame, std::optional<KeyFr
   for (MapPointId p : frame.points)
     if (p != kNoMapPoint) matched.push_back(p);
   // Keyframes by the number of the frame's points they observe.
-  std::map<KeyFrameId, int> shared;
-  for (MapPointId p : matched) {
-    const auto point = map.map_point(p);
-    if (!point) continue;
-    for (const auto& [kf, keypoint] : point->observations) ++shared[kf];
-  }
   std::vector<std::pair<int, KeyFrameId>> ranked;
-  for (const auto& [kf, n] : shared) ranked.emplace_back(-n, kf);
+  for (const auto& [kf, n] : map.observation_counts(matched)) ranked.emplace_back(-n, kf);
   std::sort(ranked.begin(), ranked.end());
   LocalMap local;
   std::set<KeyFrameId> chosen;

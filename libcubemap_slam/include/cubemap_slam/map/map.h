@@ -134,6 +134,8 @@ class Map {
   double share_observed_elsewhere(KeyFrameId kf, int min_observers) const;
   /// How many of kf's points at least `min_observations` keyframes observe.
   size_t num_points_with_observations(KeyFrameId kf, size_t min_observations) const;
+  /// Per keyframe, how many of the listed points it observes.
+  std::map<KeyFrameId, int> observation_counts(const std::vector<MapPointId>& points) const;
   /// The keyframes (not in `exclude`) that observe any of the listed points, ascending.
   std::vector<KeyFrameId> observers_of(const std::vector<MapPointId>& points,
                                        const std::vector<KeyFrameId>& exclude) const;
