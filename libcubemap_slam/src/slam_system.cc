@@ -17,7 +17,7 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   o.mapping_thread = mapping_thread;
   // Without the thread, mapping is always idle when tracking asks, and ORB-SLAM's rule would
   // make nearly every frame a keyframe; keyframes at least 3 frames apart are about what the
-  // thread sustains at 30 frames/s (docs/benchmarks.md).
+  // thread sustains at 30 frames/s (docs/results.md).
   if (!mapping_thread) o.tracking.keyframes.min_frames = 3;
   o.tracking.initializer.two_view = settings.initializer;
   o.tracking.initializer.two_view.metric = settings.inlier_metric;

@@ -133,8 +133,7 @@ TEST_F(LocalMappingTest, EpipolarCheckRejectsADescriptorTwinOffTheEpipolarCurve)
   map_.add_observation(anchor, b, 0);
   const auto metric =
       cubemap::make_inlier_metric(cubemap::InlierMetricKind::kSinTheta, rig_.faces());
-  const auto matches =
-      match_for_triangulation(rig_, *map_.keyframe(a), *map_.keyframe(b), *metric, {});
+  const auto matches = match_for_triangulation(*map_.keyframe(a), *map_.keyframe(b), *metric, {});
   EXPECT_LT(matches.size(), 0.02 * truth1.size());
 }
 

@@ -303,6 +303,24 @@ std::vector<TrackingPointView> Map::tracking_views(const std::vector<MapPointId>
   return views;
 }
 
+std::vector<MapPointId> linked_points(const std::vector<MapPointId>& per_keypoint) {
+  std::vector<MapPointId> ids;
+  for (MapPointId p : per_keypoint)
+    if (p != kNoMapPoint) ids.push_back(p);
+  return ids;
+}
+
+std::unordered_map<MapPointId, Eigen::Vector3d> Map::positions(
+    const std::vector<MapPointId>& points) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::unordered_map<MapPointId, Eigen::Vector3d> found;
+  for (MapPointId id : points) {
+    const auto it = points_.find(id);
+    if (it != points_.end()) found.emplace(id, it->second.position);
+  }
+  return found;
+}
+
 std::vector<MapPointId> Map::points_of(const std::vector<KeyFrameId>& kfs) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   std::vector<MapPointId> ids;

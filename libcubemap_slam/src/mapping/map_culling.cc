@@ -1,7 +1,6 @@
 #include "cubemap_slam/mapping/map_culling.h"
 
 #include <cmath>
-#include <unordered_map>
 
 #include "cubemap_slam/optim/pose_optimization.h"
 
@@ -35,11 +34,7 @@ size_t remove_outlier_observations(Map& map, const Rig& rig, const std::vector<K
   for (KeyFrameId id : kfs) {
     const auto kf = map.keyframe(id);
     if (!kf || !kf->features) continue;
-    std::vector<MapPointId> ids;
-    for (MapPointId p : kf->points)
-      if (p != kNoMapPoint) ids.push_back(p);
-    std::unordered_map<MapPointId, Eigen::Vector3d> positions;
-    for (const TrackingPointView& v : map.tracking_views(ids)) positions.emplace(v.id, v.position);
+    const auto positions = map.positions(linked_points(kf->points));
     for (size_t i = 0; i < kf->points.size(); ++i) {
       const auto it = positions.find(kf->points[i]);
       if (it == positions.end()) continue;

@@ -25,23 +25,18 @@ std::vector<size_t> free_keypoints(const KeyFrame& kf) {
 }  // namespace
 
 double median_scene_depth(const Map& map, const KeyFrame& kf) {
-  std::vector<MapPointId> ids;
-  for (MapPointId p : kf.points)
-    if (p != kNoMapPoint) ids.push_back(p);
   std::vector<double> depths;
-  for (const TrackingPointView& view : map.tracking_views(ids))
-    depths.push_back((kf.cam_from_world * view.position).norm());
+  for (const auto& [id, position] : map.positions(linked_points(kf.points)))
+    depths.push_back((kf.cam_from_world * position).norm());
   if (depths.empty()) return 0.0;
   const auto middle = depths.begin() + depths.size() / 2;
   std::nth_element(depths.begin(), middle, depths.end());
   return *middle;
 }
 
-std::vector<TwoViewMatch> match_for_triangulation(const Rig& rig, const KeyFrame& kf1,
-                                                  const KeyFrame& kf2,
+std::vector<TwoViewMatch> match_for_triangulation(const KeyFrame& kf1, const KeyFrame& kf2,
                                                   const cubemap::EpipolarInlierMetric& metric,
                                                   const PointCreationOptions& options) {
-  (void)rig;
   const FrameFeatures& f1 = *kf1.features;
   const FrameFeatures& f2 = *kf2.features;
   cubemap::EpipolarModel model;
@@ -93,7 +88,7 @@ std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId k
     if (depth <= 0.0 || baseline / depth < options.min_baseline_ratio) continue;
     const cubemap::Rigid3d other_from_kf = other->cam_from_world * kf->cam_from_world.inverse();
     const cubemap::Rigid3d world_from_kf = kf->cam_from_world.inverse();
-    for (const TwoViewMatch& m : match_for_triangulation(rig, *kf, *other, *metric, options)) {
+    for (const TwoViewMatch& m : match_for_triangulation(*kf, *other, *metric, options)) {
       const FaceKeypoint& k1 = kf->features->keypoints()[m.index1];
       const FaceKeypoint& k2 = other->features->keypoints()[m.index2];
       const cubemap::TwoViewTriangulation t = cubemap::triangulate_two_view(

@@ -29,12 +29,7 @@ PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const R
     throw std::invalid_argument(
         "optimize_frame_pose: the frame needs features and an initial pose");
   }
-  std::vector<MapPointId> matched;
-  for (MapPointId p : frame.points)
-    if (p != kNoMapPoint) matched.push_back(p);
-  std::unordered_map<MapPointId, Eigen::Vector3d> positions;
-  for (const TrackingPointView& view : map.tracking_views(matched))
-    positions.emplace(view.id, view.position);
+  const auto positions = map.positions(linked_points(frame.points));
   std::vector<PointObservation> observations;
   std::vector<size_t> keypoints;
   for (size_t i = 0; i < frame.points.size(); ++i) {

@@ -8,9 +8,7 @@ namespace cubemap_slam {
 
 LocalMap build_local_map(const Map& map, const Frame& frame, std::optional<KeyFrameId> fallback,
                          const LocalMapOptions& options) {
-  std::vector<MapPointId> matched;
-  for (MapPointId p : frame.points)
-    if (p != kNoMapPoint) matched.push_back(p);
+  const std::vector<MapPointId> matched = linked_points(frame.points);
   // Keyframes by the number of the frame's points they observe.
   std::vector<std::pair<int, KeyFrameId>> ranked;
   for (const auto& [kf, n] : map.observation_counts(matched)) ranked.emplace_back(-n, kf);

@@ -5,13 +5,6 @@
 namespace cubemap_slam {
 namespace {
 
-std::vector<MapPointId> matched_points(const Frame& frame) {
-  std::vector<MapPointId> ids;
-  for (MapPointId p : frame.points)
-    if (p != kNoMapPoint) ids.push_back(p);
-  return ids;
-}
-
 void clear_matches(Frame& frame) { frame.points.assign(frame.points.size(), kNoMapPoint); }
 
 /// The pose a fraction of the way from a to b (camera centres on the line, slerped rotation).
@@ -59,13 +52,11 @@ TrackedFrame Tracker::initialize(const Frame& input) {
       init->second.features, init->second.index, init->second.timestamp);
   mapper_.enqueue(kf1);
   mapper_.enqueue(kf2);
+  // The second keyframe as local mapping left it (synchronous mapping refines it at once).
+  const KeyFrame second = map_.keyframe(kf2).value();
   Frame frame = input;
-  frame.cam_from_world = init->result.cam2_from_world;
-  clear_matches(frame);
-  if (const auto second = map_.keyframe(kf2)) {  // local mapping may have refined it
-    frame.points = second->points;
-    frame.cam_from_world = second->cam_from_world;
-  }
+  frame.points = second.points;
+  frame.cam_from_world = second.cam_from_world;
   state_ = TrackingState::kOk;
   reference_ = kf2;
   last_keyframe_index_ = frame.index;
@@ -88,15 +79,17 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   origin.new_keyframe = kf1;
   result.earlier.push_back(origin);
   const double span = init->second.timestamp - init->first.timestamp;
+  const std::vector<MapPointId> initial_points = map_.points_of({kf1, kf2});
   for (const Frame& between : init->between) {
     const double f = span > 0 ? (between.timestamp - init->first.timestamp) / span : 0.5;
     result.earlier.push_back(track_against_initial_map(
-        between, interpolate(cubemap::Rigid3d(), *frame.cam_from_world, f), kf1));
+        between, interpolate(cubemap::Rigid3d(), *frame.cam_from_world, f), initial_points, kf1));
   }
   return result;
 }
 
 TrackedFrame Tracker::track_against_initial_map(const Frame& input, const cubemap::Rigid3d& guess,
+                                                const std::vector<MapPointId>& points,
                                                 KeyFrameId reference) {
   TrackedFrame result;
   result.index = input.index;
@@ -104,7 +97,6 @@ TrackedFrame Tracker::track_against_initial_map(const Frame& input, const cubema
   Frame frame = input;
   clear_matches(frame);
   frame.cam_from_world = guess;
-  const std::vector<MapPointId> points = map_.points_of(map_.keyframe_ids());
   search_by_projection(frame, guess, map_, points, rig_, options_.motion_search);
   const PoseOptimizationResult r =
       optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose);
@@ -126,7 +118,7 @@ bool Tracker::track_with_motion_model(Frame& frame) {
   const auto predicted = motion_.predict();
   if (!predicted || !last_frame_) return false;
   frame.cam_from_world = predicted;
-  const std::vector<MapPointId> candidates = matched_points(*last_frame_);
+  const std::vector<MapPointId> candidates = linked_points(last_frame_->points);
   size_t found =
       search_by_projection(frame, *predicted, map_, candidates, rig_, options_.motion_search);
   if (found < options_.min_motion_matches) {
@@ -157,12 +149,12 @@ bool Tracker::track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& gue
 bool Tracker::track_local_map(Frame& frame) {
   const LocalMap local = build_local_map(map_, frame, reference_, options_.local_map);
   if (local.reference) reference_ = local.reference;
-  std::vector<MapPointId> visible = matched_points(frame);
+  std::vector<MapPointId> visible = linked_points(frame.points);
   search_by_projection(frame, *frame.cam_from_world, map_, local.points, rig_,
                        options_.local_search, &visible);
   const PoseOptimizationResult r =
       optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose);
-  map_.add_tracking_counts(visible, matched_points(frame));
+  map_.add_tracking_counts(visible, linked_points(frame.points));
   return r.success && r.num_inliers >= options_.min_local_map_inliers;
 }
 

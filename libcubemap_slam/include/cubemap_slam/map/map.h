@@ -66,6 +66,10 @@ struct TrackingPointView {
   int predicted_level(double distance, double scale_factor, int num_levels) const;
 };
 
+/// The map points named in a per-keypoint list (a keyframe's or frame's `points`), in
+/// keypoint order, without the kNoMapPoint entries.
+std::vector<MapPointId> linked_points(const std::vector<MapPointId>& per_keypoint);
+
 /// The map shared by tracking, local mapping and (later) loop closing: it owns every keyframe
 /// and map point, as tables indexed by ids that are never reused.
 ///
@@ -126,6 +130,9 @@ class Map {
   std::optional<cubemap::Rigid3d> keyframe_pose(KeyFrameId kf) const;
   /// The views of the listed points that still exist, in the order given.
   std::vector<TrackingPointView> tracking_views(const std::vector<MapPointId>& points) const;
+  /// The positions of the listed points that still exist.
+  std::unordered_map<MapPointId, Eigen::Vector3d> positions(
+      const std::vector<MapPointId>& points) const;
   /// The distinct points observed by the listed keyframes (ascending ids).
   std::vector<MapPointId> points_of(const std::vector<KeyFrameId>& kfs) const;
   /// The share of kf's points that at least `min_observers` other keyframes observe at the

@@ -25,8 +25,7 @@ struct PointCreationOptions {
 /// pyramid levels, Hamming distance within bound with a ratio test, and the epipolar
 /// constraint of their known relative pose under the configured bearing metric (the paper's
 /// sin-theta by default), one match per keypoint of either frame.
-std::vector<TwoViewMatch> match_for_triangulation(const Rig& rig, const KeyFrame& kf1,
-                                                  const KeyFrame& kf2,
+std::vector<TwoViewMatch> match_for_triangulation(const KeyFrame& kf1, const KeyFrame& kf2,
                                                   const cubemap::EpipolarInlierMetric& metric,
                                                   const PointCreationOptions& options);
 

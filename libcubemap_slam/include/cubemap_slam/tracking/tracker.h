@@ -77,8 +77,10 @@ class Tracker {
 
  private:
   TrackedFrame initialize(const Frame& frame);
-  /// Tracks a frame taken between the initial pair against the initial map from `guess`.
+  /// Tracks a frame taken between the initial pair against the initial map's `points` from
+  /// `guess`.
   TrackedFrame track_against_initial_map(const Frame& frame, const cubemap::Rigid3d& guess,
+                                         const std::vector<MapPointId>& points,
                                          KeyFrameId reference);
   bool track_with_motion_model(Frame& frame);
   bool track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& guess);
