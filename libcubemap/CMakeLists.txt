@@ -3,6 +3,7 @@ find_package(opengv REQUIRED)
 find_package(Ceres REQUIRED)
 
 add_library(cubemap
+  src/absolute_pose_estimation.cc
   src/bearing_correspondence.cc
   src/builtin_cameras.cc
   src/cube_face.cc

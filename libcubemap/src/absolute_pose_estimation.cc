@@ -1,0 +1,212 @@
+#include "cubemap/absolute_pose_estimation.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opengv/absolute_pose/CentralAbsoluteAdapter.hpp>
+#include <opengv/absolute_pose/methods.hpp>
+#include <stdexcept>
+
+namespace cubemap {
+namespace {
+
+/// OpenGV's [R | t] is world_from_cam (R rotates camera into world, t the camera centre).
+Rigid3d cam_from_opengv(const opengv::transformation_t& t) {
+  const Eigen::Matrix3d r = t.block<3, 3>(0, 0);
+  if (!r.allFinite() || !t.col(3).allFinite()) return Rigid3d(Eigen::Quaterniond(0, 0, 0, 0), {});
+  return Rigid3d(r, t.col(3)).inverse();
+}
+
+bool valid_pose(const Rigid3d& pose) {
+  return pose.rotation.coeffs().allFinite() && pose.translation.allFinite() &&
+         std::abs(pose.rotation.norm() - 1.0) < 1e-6;
+}
+
+class AbsolutePoseEstimator {
+ public:
+  using Model = Rigid3d;
+
+  AbsolutePoseEstimator(const std::vector<PointBearing>& data, const FaceViews& faces,
+                        const AbsolutePoseOptions& options)
+      : data_(data), faces_(faces), options_(options) {
+    for (const PointBearing& d : data) {
+      bearings_.push_back(d.measurement.bearing.normalized());
+      points_.push_back(d.point);
+      const double sigma =
+          options.sigma_px * std::pow(options.level_scale_factor, d.measurement.level);
+      thresholds_.push_back(options.chi2 * sigma * sigma);
+    }
+  }
+
+  size_t sample_size() const { return options_.solver == AbsolutePoseSolver::kEPnP ? 6 : 3; }
+  size_t num_data() const { return data_.size(); }
+
+  void generate_models(const std::vector<size_t>& sample, std::vector<Model>* models) const {
+    opengv::absolute_pose::CentralAbsoluteAdapter adapter(bearings_, points_);
+    const std::vector<int> indices(sample.begin(), sample.end());
+    opengv::transformations_t solutions;
+    switch (options_.solver) {
+      case AbsolutePoseSolver::kP3PKneip:
+        solutions = opengv::absolute_pose::p3p_kneip(adapter, indices);
+        break;
+      case AbsolutePoseSolver::kP3PGao:
+        solutions = opengv::absolute_pose::p3p_gao(adapter, indices);
+        break;
+      case AbsolutePoseSolver::kEPnP:
+        solutions.push_back(opengv::absolute_pose::epnp(adapter, indices));
+        break;
+    }
+    for (const auto& s : solutions) {
+      const Rigid3d pose = cam_from_opengv(s);
+      if (!valid_pose(pose)) continue;
+      // The sample must lie in front of the camera along its bearings.
+      bool in_front = true;
+      for (size_t i : sample) in_front &= (pose * points_[i]).dot(bearings_[i]) > 0.0;
+      if (in_front) models->push_back(pose);
+    }
+  }
+
+  double score_model(const Model& pose, double bail_out, size_t* num_inliers) const {
+    double score = 0.0;
+    *num_inliers = 0;
+    for (size_t i = 0; i < data_.size(); ++i) {
+      const double e2 = face_reprojection_error_squared(pose, data_[i], faces_);
+      if (e2 < thresholds_[i]) {
+        score += e2 / thresholds_[i];
+        ++*num_inliers;
+      } else {
+        score += 1.0;
+      }
+      if (score > bail_out) return score;
+    }
+    return score;
+  }
+
+  void refine_model(Model* pose) const {
+    if (!options_.refine) return;
+    std::vector<int> inliers;
+    for (size_t i = 0; i < data_.size(); ++i)
+      if (face_reprojection_error_squared(*pose, data_[i], faces_) < thresholds_[i])
+        inliers.push_back(static_cast<int>(i));
+    if (inliers.size() < 6) return;
+    opengv::absolute_pose::CentralAbsoluteAdapter adapter(bearings_, points_);
+    const Rigid3d world_from_cam = pose->inverse();
+    adapter.sett(world_from_cam.translation);
+    adapter.setR(world_from_cam.rotation_matrix());
+    const Rigid3d refined =
+        cam_from_opengv(opengv::absolute_pose::optimize_nonlinear(adapter, inliers));
+    if (valid_pose(refined)) *pose = refined;
+  }
+
+  std::vector<char> inliers(const Model& pose, size_t* count) const {
+    std::vector<char> flags(data_.size(), 0);
+    *count = 0;
+    for (size_t i = 0; i < data_.size(); ++i) {
+      flags[i] = face_reprojection_error_squared(pose, data_[i], faces_) < thresholds_[i];
+      *count += flags[i];
+    }
+    return flags;
+  }
+
+ private:
+  const std::vector<PointBearing>& data_;
+  const FaceViews& faces_;
+  AbsolutePoseOptions options_;
+  opengv::bearingVectors_t bearings_;
+  opengv::points_t points_;
+  std::vector<double> thresholds_;
+};
+
+}  // namespace
+
+void AbsolutePoseOptions::validate() const {
+  ransac.validate();
+  if (!(chi2 > 0.0) || !(sigma_px > 0.0) || !(level_scale_factor >= 1.0))
+    throw std::invalid_argument("AbsolutePoseOptions: chi2 and sigma_px > 0, scale factor >= 1");
+}
+
+double face_reprojection_error_squared(const Rigid3d& cam_from_world, const PointBearing& data,
+                                       const FaceViews& faces) {
+  const int face = data.measurement.face;
+  if (face < 0 || face >= static_cast<int>(faces.size()))
+    return std::numeric_limits<double>::infinity();
+  const VirtualPinhole& view = faces[face];
+  Eigen::Vector2d predicted, measured;
+  const Eigen::Vector3d in_cam = cam_from_world * data.point;
+  if (!view.project(in_cam, &predicted) || !view.project(data.measurement.bearing, &measured))
+    return std::numeric_limits<double>::infinity();
+  return (predicted - measured).squaredNorm();
+}
+
+bool camera_centre_covariance(const Rigid3d& cam_from_world, const std::vector<PointBearing>& data,
+                              const FaceViews& faces, double sigma_px, double level_scale_factor,
+                              Eigen::Matrix3d* covariance) {
+  const Rigid3d world_from_cam = cam_from_world.inverse();
+  // Pixel of a point on its measured face for the pose moved by (rotation dtheta about the
+  // camera's axes, centre + dc).
+  const auto pixel = [&](const PointBearing& d, const Eigen::Matrix<double, 6, 1>& delta,
+                         Eigen::Vector2d* out) {
+    const Eigen::Vector3d dtheta = delta.head<3>();
+    const double angle = dtheta.norm();
+    const Eigen::Quaterniond dq = angle > 0
+                                      ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, dtheta / angle))
+                                      : Eigen::Quaterniond::Identity();
+    const Rigid3d moved(world_from_cam.rotation * dq, world_from_cam.translation + delta.tail<3>());
+    return faces[d.measurement.face].project(Eigen::Vector3d(moved.inverse() * d.point), out);
+  };
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  size_t used = 0;
+  for (const PointBearing& d : data) {
+    if (d.measurement.face < 0 || d.measurement.face >= static_cast<int>(faces.size())) continue;
+    const double depth = (cam_from_world * d.point).norm();
+    const double steps[2] = {1e-6, 1e-6 * std::max(depth, 1e-3)};  // rotation, centre
+    Eigen::Matrix<double, 2, 6> jacobian;
+    bool ok = true;
+    for (int k = 0; k < 6 && ok; ++k) {
+      Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
+      const double h = steps[k / 3];
+      Eigen::Vector2d plus, minus;
+      delta[k] = h;
+      ok = pixel(d, delta, &plus);
+      delta[k] = -h;
+      ok = ok && pixel(d, delta, &minus);
+      jacobian.col(k) = (plus - minus) / (2 * h);
+    }
+    if (!ok || !jacobian.allFinite()) continue;
+    const double sigma = sigma_px * std::pow(level_scale_factor, d.measurement.level);
+    information += jacobian.transpose() * jacobian / (sigma * sigma);
+    ++used;
+  }
+  if (used < 3) return false;
+  // Marginal of the centre: the Schur complement of the rotation block.
+  const Eigen::Matrix3d a = information.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d b = information.topRightCorner<3, 3>();
+  const Eigen::Matrix3d c = information.bottomRightCorner<3, 3>();
+  Eigen::FullPivLU<Eigen::Matrix3d> lu_a(a);
+  if (!lu_a.isInvertible()) return false;
+  const Eigen::Matrix3d centre_information = c - b.transpose() * lu_a.inverse() * b;
+  Eigen::FullPivLU<Eigen::Matrix3d> lu_c(centre_information);
+  if (!lu_c.isInvertible()) return false;
+  *covariance = lu_c.inverse();
+  return covariance->allFinite();
+}
+
+AbsolutePoseResult estimate_absolute_pose(const std::vector<PointBearing>& data,
+                                          const FaceViews& faces,
+                                          const AbsolutePoseOptions& options, size_t min_inliers) {
+  options.validate();
+  AbsolutePoseResult result;
+  result.inliers.assign(data.size(), 0);
+  const AbsolutePoseEstimator estimator(data, faces, options);
+  if (data.size() < estimator.sample_size()) return result;
+  Rigid3d best;
+  result.stats = ransac(estimator, options.ransac, &best);
+  if (result.stats.iterations == 0 || !std::isfinite(result.stats.score)) return result;
+  result.cam_from_world = best;
+  result.inliers = estimator.inliers(best, &result.num_inliers);
+  result.success = result.num_inliers >= std::max(min_inliers, estimator.sample_size());
+  return result;
+}
+
+}  // namespace cubemap
