@@ -10,6 +10,7 @@ add_library(cubemap_slam
   src/trajectory_recorder.cc
   src/system_info.cc
   src/eval/trajectory_evaluation.cc
+  src/features/bow_matching.cc
   src/features/orb_extractor.cc
   src/eval/trajectory_plot.cc
   src/init/initial_map.cc
@@ -24,6 +25,11 @@ add_library(cubemap_slam
   src/mapping/map_culling.cc
   src/mapping/point_creation.cc
   src/mapping/point_fusion.cc
+  src/place/bow_vector.cc
+  src/place/keyframe_database.cc
+  src/place/training_descriptors.cc
+  src/place/vocabulary.cc
+  src/place/vocabulary_io.cc
   src/optim/bundle_adjustment.cc
   src/optim/face_cost_functions.cc
   src/optim/map_optimization.cc
@@ -39,6 +45,7 @@ add_library(cubemap_slam
   src/tracking/local_map.cc
   src/tracking/motion_model.cc
   src/tracking/projection_search.cc
+  src/tracking/relocalization.cc
   src/tracking/tracker.cc
 )
 add_library(cubemap::slam ALIAS cubemap_slam)

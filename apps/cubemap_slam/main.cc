@@ -9,6 +9,7 @@
 #include "remap_command.h"
 #include "run_command.h"
 #include "synth_command.h"
+#include "vocab_command.h"
 
 int main(int argc, char** argv) {
   // Ceres reports rejected Levenberg-Marquardt steps as glog warnings: routine in bundle
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   cubemap_cli::add_run_command(app);
   cubemap_cli::add_synth_command(app);
   cubemap_cli::add_eval_command(app);
+  cubemap_cli::add_vocab_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -39,3 +39,7 @@ target_link_libraries(test_libcubemap_slam_slam_system PRIVATE cubemap::slam GTe
 cubemap_enable_warnings(test_libcubemap_slam_slam_system)
 gtest_discover_tests(test_libcubemap_slam_slam_system TEST_PREFIX "end_to_end/"
                      DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 900)
+
+cubemap_slam_add_test(libcubemap_slam/place_recognition place_recognition_test.cc)
+target_compile_definitions(test_libcubemap_slam_place_recognition PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
