@@ -3,6 +3,8 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include "cubemap_slam/eval/trajectory_evaluation.h"
 #include "cubemap_slam/eval/trajectory_plot.h"
 #include "cubemap_slam/io/atomic_file.h"
+#include "cubemap_slam/place/vocabulary_io.h"
 #include "cubemap_slam/settings.h"
 #include "cubemap_slam/slam_system.h"
 #include "frame_source.h"
@@ -20,6 +23,7 @@
 
 namespace cubemap_cli {
 using namespace cubemap_slam;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -32,6 +36,71 @@ struct RunOptions {
   std::string metric, rig, frames;
   bool no_mapping_thread = false;
   int write_every = 100;
+  std::string vocab;
+  bool no_relocalization = false;
+};
+
+/// The vocabulary `run` uses without --vocab: $CUBEMAP_VOCABULARY, the one installed beside
+/// the tool (PREFIX/share/cubemap_slam), or the one in the source tree it was built from.
+std::string default_vocabulary_path() {
+  if (const char* env = std::getenv("CUBEMAP_VOCABULARY"); env && *env) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / CUBEMAP_INSTALLED_VOCABULARY;
+    if (fs::exists(installed, ec)) return installed.string();
+  }
+  return CUBEMAP_SOURCE_VOCABULARY;
+}
+
+std::shared_ptr<const Vocabulary> load_vocabulary(const RunOptions& o) {
+  if (o.no_relocalization) return nullptr;
+  const std::string path = o.vocab.empty() ? default_vocabulary_path() : o.vocab;
+  if (o.vocab.empty() && !fs::exists(path)) {
+    std::cerr << "run: warning: no vocabulary at " << path
+              << " (give --vocab): relocalization is off" << std::endl;
+    return nullptr;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto vocabulary = std::make_shared<const Vocabulary>(read_vocabulary(path));
+  std::cout
+      << "run: vocabulary " << path << ": " << vocabulary->num_words() << " words, read in "
+      << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count()
+      << " ms" << std::endl;
+  return vocabulary;
+}
+
+/// Counts and frames of the tracking events, for the progress line and stats.json.
+struct EventLog {
+  size_t lost = 0, relocalized = 0, recovered = 0, resets = 0, uninformative_frames = 0;
+  TrackingState previous = TrackingState::kNotInitialized;
+  std::vector<std::pair<uint64_t, std::string>> events;  // frame, event (uninformative runs once)
+  bool in_uninformative_run = false;
+
+  void add(uint64_t frame, const TrackedFrame& t) {
+    const bool uninformative = t.event == TrackingEvent::kUninformative;
+    if (uninformative) ++uninformative_frames;
+    // Every loss counts, also the one on a frame without information.
+    if (previous == TrackingState::kOk && t.state == TrackingState::kLost) ++lost;
+    previous = t.state;
+    if (t.event == TrackingEvent::kRelocalized) ++relocalized;
+    if (t.event == TrackingEvent::kRecovered) ++recovered;
+    if (t.event == TrackingEvent::kReset) ++resets;
+    if (t.event != TrackingEvent::kNone && !(uninformative && in_uninformative_run))
+      events.emplace_back(frame, std::string(event_name(t.event)));
+    in_uninformative_run = uninformative;
+  }
+  std::string json() const {
+    std::ostringstream j;
+    j << "\"tracking_events\": {\"lost\": " << lost << ", \"relocalized\": " << relocalized
+      << ", \"recovered\": " << recovered << ", \"resets\": " << resets
+      << ", \"uninformative_frames\": " << uninformative_frames << ", \"events\": [";
+    for (size_t i = 0; i < events.size(); ++i)
+      j << (i ? ", " : "") << "{\"frame\": " << events[i].first << ", \"event\": \""
+        << events[i].second << "\"}";
+    j << "]}";
+    return j.str();
+  }
 };
 
 /// "A:B" (half open; either side may be empty) within [0, size).
@@ -85,11 +154,14 @@ std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s)
   return open_video_source(o.video, o.fps, camera);
 }
 
-std::string progress_detail(const FrameRecord& f, const SlamSystem& system) {
-  char text[160];
-  std::snprintf(text, sizeof(text), "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms", f.state.c_str(),
-                f.tracked_points, system.map().num_keyframes(), system.map().num_map_points(),
-                1e3 * (f.decode_s + f.timing.total()));
+std::string progress_detail(const FrameRecord& f, const SlamSystem& system,
+                            const EventLog& events) {
+  char text[200];
+  std::snprintf(text, sizeof(text),
+                "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms  lost %zu reloc %zu reset %zu",
+                f.state.c_str(), f.tracked_points, system.map().num_keyframes(),
+                system.map().num_map_points(), 1e3 * (f.decode_s + f.timing.total()), events.lost,
+                events.relocalized, events.resets);
   return text;
 }
 
@@ -102,7 +174,9 @@ void run_slam(const RunOptions& o) {
   if (source->size() == 0) throw std::runtime_error("the sequence holds no frames");
   const auto [first, last] = frame_range(o.frames, source->size());
   ensure_directory(o.out);
-  SlamSystem system(camera, settings, system_options(settings, !o.no_mapping_thread));
+  SystemOptions system_opts = system_options(settings, !o.no_mapping_thread);
+  system_opts.vocabulary = load_vocabulary(o);
+  SlamSystem system(camera, settings, system_opts);
   std::cout << "run: frames " << first << ":" << last << ", camera " << camera.width() << "x"
             << camera.height() << ", rig " << (settings.rig == RigKind::kCube ? "cube" : "rect100")
             << " (" << system.rig().active_faces().size() << " faces of "
@@ -115,7 +189,7 @@ void run_slam(const RunOptions& o) {
   std::vector<FrameRecord> records;
   Progress progress("run", last - first);
   std::string failure;
-  std::string last_state = "not-initialized";
+  EventLog events;
   try {
     for (size_t i = first; i < last && !g_interrupted; ++i) {
       FrameRecord record;
@@ -136,15 +210,47 @@ void run_slam(const RunOptions& o) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - decode_start).count();
       const FrameReport report = system.process(image, i, record.timestamp);
       record.state = std::string(state_name(report.tracked.state));
-      if (record.state != last_state && (record.state == "lost" || last_state == "lost")) {
-        // Losing and regaining track are worth a line of their own.
-        progress.finish();
-        std::cerr << "run: frame " << i << ": "
-                  << (record.state == "lost" ? "tracking lost (" + report.tracked.note + ")"
-                                             : "tracking regained")
-                  << std::endl;
+      const bool new_uninformative_run =
+          report.tracked.event == TrackingEvent::kUninformative && !events.in_uninformative_run;
+      events.add(i, report.tracked);
+      if (report.tracked.event == TrackingEvent::kReset) {
+        // Their map is gone: the frames tracked before the reset have no pose any more.
+        for (FrameRecord& r : records)
+          if (r.state == "ok") r.state = "discarded";
       }
-      last_state = record.state;
+      record.event = std::string(event_name(report.tracked.event));
+      if ((report.tracked.event != TrackingEvent::kNone &&
+           report.tracked.event != TrackingEvent::kUninformative) ||
+          new_uninformative_run) {
+        // Losing, regaining and resetting are worth a line of their own.
+        progress.finish();
+        std::string line;
+        switch (report.tracked.event) {
+          case TrackingEvent::kLost:
+            line = "tracking lost (" + report.tracked.note + ")";
+            break;
+          case TrackingEvent::kRelocalized:
+            line = "relocalized";
+            if (!report.tracked.earlier.empty())
+              line += " at frame " + std::to_string(report.tracked.earlier.front().index);
+            if (report.tracked.relocalization)
+              line += " against keyframe " +
+                      std::to_string(report.tracked.relocalization->keyframe) + " (" +
+                      std::to_string(report.tracked.relocalization->inliers) + " inliers)";
+            break;
+          case TrackingEvent::kRecovered:
+            line = "tracking recovered by the motion model";
+            if (!report.tracked.earlier.empty())
+              line += " at frame " + std::to_string(report.tracked.earlier.front().index);
+            break;
+          case TrackingEvent::kReset:
+            line = "lost with a young map: map reset, initializing again";
+            break;
+          default:
+            line = report.tracked.note + ": not tracked";
+        }
+        std::cerr << "run: frame " << i << ": " << line << std::endl;
+      }
       record.tracked_points = report.tracked.tracked_points;
       record.keypoints = report.keypoints;
       record.keyframe = report.tracked.new_keyframe.has_value();
@@ -159,9 +265,9 @@ void run_slam(const RunOptions& o) {
           r.keyframe = earlier.new_keyframe.has_value();
         }
       }
-      progress.update(i + 1 - first, progress_detail(record, system));
+      progress.update(i + 1 - first, progress_detail(record, system, events));
       if (o.write_every > 0 && records.size() % o.write_every == 0)
-        write_run_outputs(o.out, system, records, "");
+        write_run_outputs(o.out, system, records, events.json());
     }
     system.finish();
   } catch (const std::exception& e) {
@@ -171,7 +277,7 @@ void run_slam(const RunOptions& o) {
   progress.finish();
   if (g_interrupted) std::cerr << "run: interrupted; writing what was done" << std::endl;
 
-  std::string extra;
+  std::string extra = events.json();
   const Trajectory estimate = system.trajectory();
   std::optional<TrajectoryEvaluation> evaluation;
   if (const auto gt = source->groundtruth(); gt && failure.empty() && estimate.size() >= 3) {
@@ -186,7 +292,7 @@ void run_slam(const RunOptions& o) {
         << ", \"ate_rmse_percent_of_path\": " << evaluation->ate_rmse_percent_of_path
         << ", \"path_length_m\": " << evaluation->path_length
         << ", \"matched_poses\": " << evaluation->matched << "}";
-      extra = e.str();
+      extra += ", " + e.str();
     } catch (const std::invalid_argument& e) {
       std::cerr << "run: warning: no evaluation: " << e.what() << std::endl;
     }
@@ -200,6 +306,10 @@ void run_slam(const RunOptions& o) {
   std::printf("run: tracked %zu of %zu frames (%.1f %%), %zu keyframes, %zu map points\n", tracked,
               records.size(), records.empty() ? 0.0 : 100.0 * tracked / records.size(),
               system.map().num_keyframes(), system.map().num_map_points());
+  std::printf(
+      "run: lost %zu times, relocalized %zu, recovered %zu, reset %zu, %zu uninformative frames\n",
+      events.lost, events.relocalized, events.recovered, events.resets,
+      events.uninformative_frames);
   if (evaluation) {
     std::printf("run: ATE RMSE %.4f m (%.3f %% of %.2f m path) over %zu poses\n",
                 evaluation->ate_rmse, evaluation->ate_rmse_percent_of_path, evaluation->path_length,
@@ -229,6 +339,12 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--frames", o->frames, "Frame range A:B (half open, either side optional)");
   cmd->add_flag("--no-mapping-thread", o->no_mapping_thread,
                 "Run local mapping inside the tracking loop (deterministic results)");
+  cmd->add_option(
+      "--vocab", o->vocab,
+      "ORB vocabulary (ours or DBoW2 text such as ORBvoc.txt); default: the built-in one");
+  cmd->add_flag("--no-relocalization", o->no_relocalization,
+                "No vocabulary, no keyframe database: a lost track recovers only through the "
+                "reference keyframe");
   cmd->add_option("--write-every", o->write_every,
                   "Rewrite the outputs every N frames (0: only at the end)")
       ->check(CLI::Range(0, 1000000))

@@ -83,7 +83,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       "\"mapping\": {\"keyframes\": %zu, \"points_created\": %zu, \"points_culled\": %zu, "
       "\"fused\": %zu, \"outlier_observations\": %zu, \"keyframes_culled\": %zu, "
       "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f, \"creation_ms\": %.3f, "
-      "\"fusion_ms\": %.3f, \"bundle_ms\": %.3f, \"culling_ms\": %.3f}",
+      "\"fusion_ms\": %.3f, \"bundle_ms\": %.3f, \"culling_ms\": %.3f, \"database_ms\": %.3f}, "
+      "\"database_keyframes\": %zu",
       frames.size(), tracked, frames.empty() ? 0.0 : 100.0 * tracked / frames.size(),
       tracked ? static_cast<double>(tracked_points) / tracked : 0.0, system.map().num_keyframes(),
       keyframes_inserted, system.map().num_map_points(), 1e3 * median(totals), 1e3 * mean(totals),
@@ -91,7 +92,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       m.points_created, m.points_culled, m.fused, m.outlier_observations, m.keyframes_culled,
       m.bundle_adjustments, per_keyframe(m.seconds), per_keyframe(m.creation_seconds),
       per_keyframe(m.fusion_seconds), per_keyframe(m.bundle_seconds),
-      per_keyframe(m.culling_seconds));
+      per_keyframe(m.culling_seconds), per_keyframe(m.database_seconds),
+      system.database() ? system.database()->size() : size_t{0});
   return text;
 }
 
@@ -109,13 +111,14 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
     const FrameRecord& f = frames[i];
     char line[400];
     std::snprintf(line, sizeof(line),
-                  "%s\n    {\"index\": %llu, \"t\": %.6f, \"state\": \"%s\", \"tracked_points\": "
+                  "%s\n    {\"index\": %llu, \"t\": %.6f, \"state\": \"%s\", \"event\": \"%s\", "
+                  "\"tracked_points\": "
                   "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"decode_ms\": %.3f, "
                   "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f}",
                   i ? "," : "", static_cast<unsigned long long>(f.index), f.timestamp,
-                  f.state.c_str(), f.tracked_points, f.keypoints, f.keyframe ? "true" : "false",
-                  1e3 * f.decode_s, 1e3 * f.timing.remap, 1e3 * f.timing.features,
-                  1e3 * f.timing.tracking);
+                  f.state.c_str(), f.event.c_str(), f.tracked_points, f.keypoints,
+                  f.keyframe ? "true" : "false", 1e3 * f.decode_s, 1e3 * f.timing.remap,
+                  1e3 * f.timing.features, 1e3 * f.timing.tracking);
     json << line;
   }
   json << "\n  ]\n}\n";

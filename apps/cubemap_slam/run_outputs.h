@@ -12,6 +12,7 @@ struct FrameRecord {
   uint64_t index = 0;
   double timestamp = 0.0;
   std::string state;
+  std::string event = "none";  ///< TrackingEvent's name
   size_t tracked_points = 0;
   size_t keypoints = 0;
   bool keyframe = false;

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap/ocam_io.h"
@@ -33,7 +35,49 @@ struct SynthOptions {
   synth::RenderOptions render;
   double exposure_variation = 0.0;
   bool no_photos = false;
+  // Faults for relocalization tests, frame ranges "A:B" (half open).
+  std::vector<std::string> drop, cover, kidnap;
+  std::string kidnap_scenario;
+  std::string teleport;  // "A:T": from frame A on, the camera goes on from path time T
 };
+
+struct FrameRange {
+  int first = 0, last = 0;
+  bool contains(int i) const { return i >= first && i < last; }
+};
+
+std::vector<FrameRange> parse_ranges(const std::vector<std::string>& texts, const char* flag) {
+  std::vector<FrameRange> ranges;
+  for (const std::string& t : texts) {
+    FrameRange r;
+    char extra = 0;
+    if (std::sscanf(t.c_str(), "%d:%d%c", &r.first, &r.last, &extra) != 2 || r.first < 0 ||
+        r.last <= r.first) {
+      throw std::runtime_error(std::string(flag) + ": expected A:B with 0 <= A < B, got '" + t +
+                               "'");
+    }
+    ranges.push_back(r);
+  }
+  return ranges;
+}
+
+bool in_any(const std::vector<FrameRange>& ranges, int i) {
+  for (const FrameRange& r : ranges)
+    if (r.contains(i)) return true;
+  return false;
+}
+
+/// A covered lens: a uniform dark frame with sensor noise.
+cv::Mat covered_frame(const cubemap::OcamModel& camera, double noise_sigma, uint64_t seed) {
+  cv::Mat frame(camera.height(), camera.width(), CV_8UC1, cv::Scalar(6));
+  cv::Mat noise(frame.size(), CV_16SC1);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, noise_sigma);
+  cv::Mat sum;
+  cv::add(frame, noise, sum, cv::noArray(), CV_16SC1);
+  sum.convertTo(frame, CV_8UC1);
+  return frame;
+}
 
 cubemap::OcamModel synth_camera(const SynthOptions& o) {
   cubemap::OcamModel camera =
@@ -63,6 +107,36 @@ void run_synth(const SynthOptions& o) {
                              std::to_string(scenario.duration_s) + " s, " + std::to_string(frames) +
                              " frames at " + std::to_string(o.fps) + " fps do not fit");
   }
+  const std::vector<FrameRange> drop = parse_ranges(o.drop, "--drop");
+  const std::vector<FrameRange> cover = parse_ranges(o.cover, "--cover");
+  const std::vector<FrameRange> kidnap = parse_ranges(o.kidnap, "--kidnap");
+  std::optional<synth::Scenario> elsewhere;
+  if (!kidnap.empty()) {
+    const std::string other =
+        !o.kidnap_scenario.empty()
+            ? o.kidnap_scenario
+            : (*kind == synth::ScenarioKind::kRoom ? "block_forward" : "room");
+    const auto other_kind = synth::scenario_from_name(other);
+    if (!other_kind)
+      throw std::runtime_error("--kidnap-scenario: unknown scenario '" + other + "'");
+    elsewhere = synth::make_scenario(*other_kind, o.seed + 7, !o.no_photos);
+  }
+  int teleport_frame = -1;
+  double teleport_time = 0.0;
+  if (!o.teleport.empty()) {
+    char extra = 0;
+    if (std::sscanf(o.teleport.c_str(), "%d:%lf%c", &teleport_frame, &teleport_time, &extra) != 2 ||
+        teleport_frame < 0 || teleport_time < 0.0) {
+      throw std::runtime_error("--teleport: expected FRAME:TIME (frame >= 0, time >= 0 s), got '" +
+                               o.teleport + "'");
+    }
+  }
+  // The time along the path of frame i (after a teleport, the path goes on from elsewhere).
+  const auto path_time = [&](int i) {
+    const double t = i / o.fps;
+    return teleport_frame >= 0 && i >= teleport_frame ? teleport_time + (i - teleport_frame) / o.fps
+                                                      : t;
+  };
   const fs::path out(o.out);
   ensure_directory(out / "images");
   const synth::FisheyeRenderer renderer(camera, o.render);
@@ -78,15 +152,34 @@ void run_synth(const SynthOptions& o) {
   Progress progress("synth", static_cast<size_t>(frames));
   for (int i = 0; i < frames; ++i) {
     const double t = i / o.fps;
+    if (in_any(drop, i)) {
+      progress.update(static_cast<size_t>(i + 1));
+      continue;  // a gap in the stream: neither image nor ground truth
+    }
     const float gain =
         static_cast<float>(1.0 + o.exposure_variation * std::sin(2 * M_PI * t / 7.0));
-    const cv::Mat frame =
-        renderer.render(*scenario.scene, pose_at, t, gain, o.seed * 100000ull + i);
+    const uint64_t noise_seed = o.seed * 100000ull + i;
+    cv::Mat frame;
+    if (in_any(cover, i)) {
+      frame = covered_frame(camera, std::max(o.render.noise_sigma, 1.0), noise_seed);
+    } else if (in_any(kidnap, i)) {
+      const auto other_path = elsewhere->path;
+      const double u = std::fmod(t, elsewhere->duration_s);
+      frame = renderer.render(
+          *elsewhere->scene, [other_path](double x) { return other_path->world_from_cam(x); }, u,
+          gain, noise_seed);
+    } else {
+      // The renderer's time drives the path and the scene's moving objects alike.
+      const double shift = t - path_time(i);
+      frame = renderer.render(
+          *scenario.scene, [&](double x) { return pose_at(x - shift); }, t, gain, noise_seed);
+    }
     char name[32];
     std::snprintf(name, sizeof(name), "images/%06d.png", i);
     write_image_atomically(out / name, frame);
     listed.push_back({t, name, 0});
-    groundtruth.push_back({t, pose_at(t)});
+    // Frames of another scene have no pose in this one.
+    if (!in_any(kidnap, i)) groundtruth.push_back({t, pose_at(path_time(i))});
     // Keep the folder a valid (shorter) dataset should the run stop here.
     if ((i + 1) % kListRewriteEvery == 0 || i + 1 == frames) {
       write_dataset_files(out.string(), camera, listed, &groundtruth);
@@ -94,7 +187,10 @@ void run_synth(const SynthOptions& o) {
     progress.update(static_cast<size_t>(i + 1));
   }
   progress.finish();
-  std::cout << "synth: wrote " << frames << " frames, images.txt, groundtruth.txt and "
+  if (listed.empty()) throw std::runtime_error("--drop: every frame was dropped");
+  write_dataset_files(out.string(), camera, listed, &groundtruth);
+  std::cout << "synth: wrote " << listed.size() << " of " << frames
+            << " frames, images.txt, groundtruth.txt and "
             << "calib_results.txt to " << out.string() << std::endl;
 }
 
@@ -134,6 +230,15 @@ void add_synth_command(CLI::App& app) {
                   "Relative brightness change over time (0: constant)")
       ->check(CLI::Range(0.0, 0.9));
   cmd->add_flag("--no-photos", o->no_photos, "Procedural textures only");
+  cmd->add_option("--drop", o->drop, "Frames A:B left out of the sequence (a gap); repeatable");
+  cmd->add_option("--cover", o->cover, "Frames A:B of a covered lens (uniform dark); repeatable");
+  cmd->add_option("--kidnap", o->kidnap,
+                  "Frames A:B rendered in another scene (no ground truth); repeatable");
+  cmd->add_option("--teleport", o->teleport,
+                  "FRAME:TIME: from this frame on the camera goes on from TIME s along its path "
+                  "(a jump to another, possibly mapped, place)");
+  cmd->add_option("--kidnap-scenario", o->kidnap_scenario,
+                  "The other scene of --kidnap (default: block_forward, or room for the others)");
   cmd->add_option("--out", o->out, "Output dataset folder")->required();
   cmd->footer(
       "Writes DIR/images/NNNNNN.png, images.txt, groundtruth.txt (TUM, T_wc) and "

@@ -32,6 +32,11 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
     search->num_levels = settings.orb.num_levels;
   }
   o.mapping.fusion.num_levels = settings.orb.num_levels;
+  for (ProjectionSearchOptions* search :
+       {&o.tracking.relocalization.wide_search, &o.tracking.relocalization.narrow_search}) {
+    search->level_scale_factor = settings.orb.scale_factor;
+    search->num_levels = settings.orb.num_levels;
+  }
   return o;
 }
 
@@ -40,8 +45,11 @@ SlamSystem::SlamSystem(const cubemap::OcamModel& camera, const Settings& setting
     : camera_(camera) {
   rig_ = std::make_unique<Rig>(make_rig(settings, camera_));
   extractor_ = std::make_unique<OrbExtractor>(*rig_, settings.orb);
-  mapper_ = std::make_unique<LocalMapper>(map_, *rig_, options.mapping);
-  tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, options.tracking);
+  vocabulary_ = options.vocabulary;
+  if (vocabulary_ && !vocabulary_->empty())
+    database_ = std::make_unique<KeyframeDatabase>(*vocabulary_);
+  mapper_ = std::make_unique<LocalMapper>(map_, *rig_, options.mapping, database_.get());
+  tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, options.tracking, database_.get());
   if (options.mapping_thread) mapper_->start();
 }
 
@@ -71,6 +79,8 @@ FrameReport SlamSystem::process(const cv::Mat& fisheye_gray, uint64_t index, dou
   start = std::chrono::steady_clock::now();
   report.tracked = tracker_->track(Frame(index, timestamp, std::move(features)));
   report.timing.tracking = seconds_since(start);
+  // A reset dropped the map the earlier frames were tracked in: their poses go with it.
+  if (report.tracked.event == TrackingEvent::kReset) recorder_.clear();
   recorder_.record(report.tracked);
   return report;
 }

@@ -35,6 +35,35 @@ TEST(MotionModel, PredictsConstantVelocityExactly) {
   EXPECT_FALSE(model.has_velocity());
 }
 
+TEST(MotionModel, ScalesTheVelocityToTheTimeSinceTheLastPose) {
+  // A pure rotation about one axis composes exactly: k steps are the step's angle times k.
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.2, 1, 0.1).normalized();
+  const cubemap::Rigid3d step(Eigen::Quaterniond(Eigen::AngleAxisd(0.02, axis)),
+                              Eigen::Vector3d::Zero());
+  MotionModel model;
+  cubemap::Rigid3d pose;
+  model.update(pose, 0.0);
+  pose = step * pose;
+  model.update(pose, 0.1);
+  // Ten intervals later (a gap, or frames without information in between).
+  const cubemap::Rigid3d ten(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, axis)),
+                             Eigen::Vector3d::Zero());
+  EXPECT_NEAR(model.intervals_until(1.1), 10.0, 1e-9);
+  EXPECT_LT(cubemap::rotation_angle_between(model.predict(1.1)->rotation, (ten * pose).rotation),
+            1e-9);
+  // A translation scales linearly; half an interval gives half the step.
+  MotionModel moving;
+  moving.update(cubemap::Rigid3d(), 0.0);
+  moving.update(cubemap::Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.3, 0, 0)), 0.5);
+  EXPECT_NEAR(moving.predict(0.75)->translation.x(), 0.45, 1e-12);
+  EXPECT_NEAR(moving.predict(2.5)->translation.x(), 1.5, 1e-12);
+  // Times that do not increase give no velocity.
+  MotionModel stuck;
+  stuck.update(cubemap::Rigid3d(), 1.0);
+  stuck.update(cubemap::Rigid3d(), 1.0);
+  EXPECT_FALSE(stuck.has_velocity());
+}
+
 TEST(KeyframeDecision, FollowsOrbSlamsRules) {
   KeyframeSituation s{100, 200, 5, true};
   EXPECT_TRUE(should_insert_keyframe(s));  // mapping idle, tracking half the reference

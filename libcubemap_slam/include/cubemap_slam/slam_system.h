@@ -8,6 +8,8 @@
 #include "cubemap_slam/features/orb_extractor.h"
 #include "cubemap_slam/map/map.h"
 #include "cubemap_slam/mapping/local_mapper.h"
+#include "cubemap_slam/place/keyframe_database.h"
+#include "cubemap_slam/place/vocabulary.h"
 #include "cubemap_slam/rig.h"
 #include "cubemap_slam/settings.h"
 #include "cubemap_slam/tracking/tracker.h"
@@ -34,6 +36,9 @@ struct SystemOptions {
   bool mapping_thread = true;
   TrackingOptions tracking;
   LocalMappingOptions mapping;
+  /// Place recognition: with a vocabulary, keyframes go into a keyframe database and a lost
+  /// track relocalizes; without one, it recovers only through the reference keyframe.
+  std::shared_ptr<const Vocabulary> vocabulary;
 };
 
 /// The options a Settings file asks for (metrics, ORB, initializer) on top of the defaults.
@@ -58,12 +63,16 @@ class SlamSystem {
   Trajectory trajectory() const { return recorder_.frames(map_); }
   Trajectory keyframe_trajectory() const { return TrajectoryRecorder::keyframes(map_); }
   LocalMappingStats mapping_stats() const { return mapper_->stats(); }
+  /// The keyframe database; null without a vocabulary.
+  const KeyframeDatabase* database() const { return database_.get(); }
 
  private:
   cubemap::OcamModel camera_;
   std::unique_ptr<Rig> rig_;
   std::unique_ptr<OrbExtractor> extractor_;
   Map map_;
+  std::shared_ptr<const Vocabulary> vocabulary_;
+  std::unique_ptr<KeyframeDatabase> database_;  ///< outlives the mapper and the tracker
   std::unique_ptr<LocalMapper> mapper_;
   std::unique_ptr<Tracker> tracker_;
   TrajectoryRecorder recorder_;

@@ -18,6 +18,8 @@ class TrajectoryRecorder {
   /// Records a tracked frame (and the earlier frames it carries, see TrackedFrame::earlier).
   /// Frames without a pose get no trajectory entry.
   void record(const TrackedFrame& frame);
+  /// Forgets every frame recorded so far (after a map reset their map is gone).
+  void clear() { entries_.clear(); }
 
   /// The trajectory of every tracked frame, T_wc, in frame order.
   Trajectory frames(const Map& map) const;

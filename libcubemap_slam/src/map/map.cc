@@ -198,6 +198,18 @@ std::optional<KeyFrame> Map::keyframe(KeyFrameId id) const {
   return it->second;
 }
 
+bool Map::has_keyframe(KeyFrameId id) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return keyframes_.count(id) > 0;
+}
+
+void Map::clear() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  keyframes_.clear();
+  points_.clear();
+  retired_.clear();
+}
+
 std::optional<MapPoint> Map::map_point(MapPointId id) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   const auto it = points_.find(id);

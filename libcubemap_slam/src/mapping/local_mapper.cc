@@ -16,8 +16,9 @@ double seconds_since(std::chrono::steady_clock::time_point& mark) {
 
 }  // namespace
 
-LocalMapper::LocalMapper(Map& map, const Rig& rig, const LocalMappingOptions& options)
-    : map_(map), rig_(rig), options_(options) {
+LocalMapper::LocalMapper(Map& map, const Rig& rig, const LocalMappingOptions& options,
+                         KeyframeDatabase* database)
+    : map_(map), rig_(rig), options_(options), database_(database) {
   options_.bundle.stop = &stop_bundle_;
 }
 
@@ -75,6 +76,13 @@ void LocalMapper::finish() {
   }
 }
 
+void LocalMapper::reset() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return (queue_.empty() && !processing_) || error_; });
+  if (error_) std::rethrow_exception(error_);
+  recent_points_.clear();
+}
+
 LocalMappingStats LocalMapper::stats() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   return stats_;
@@ -113,7 +121,12 @@ void LocalMapper::process(KeyFrameId kf) {
   const auto start = std::chrono::steady_clock::now();
   auto mark = start;
   LocalMappingStats done;
-  if (!map_.keyframe(kf)) return;  // removed before its turn
+  {
+    const auto keyframe = map_.keyframe(kf);
+    if (!keyframe) return;  // removed before its turn
+    if (database_ && keyframe->features) database_->add_keyframe(kf, *keyframe->features);
+  }
+  done.database_seconds = seconds_since(mark);
   map_.update_connections(kf);
   done.points_culled = cull_recent_points(map_, recent_points_, processed_, options_.point_culling);
   done.culling_seconds += seconds_since(mark);
@@ -173,8 +186,11 @@ void LocalMapper::process(KeyFrameId kf) {
     std::vector<KeyFrameId> candidates;
     for (KeyFrameId n : map_.best_covisible(kf, 1000))
       if (n < kf) candidates.push_back(n);
-    done.keyframes_culled =
-        cull_redundant_keyframes(map_, candidates, options_.keyframe_culling).size();
+    const std::vector<KeyFrameId> culled =
+        cull_redundant_keyframes(map_, candidates, options_.keyframe_culling);
+    done.keyframes_culled = culled.size();
+    if (database_)
+      for (KeyFrameId c : culled) database_->erase(c);
   }
   done.culling_seconds += seconds_since(mark);
   ++processed_;
@@ -194,6 +210,7 @@ void LocalMapper::process(KeyFrameId kf) {
   stats_.fusion_seconds += done.fusion_seconds;
   stats_.bundle_seconds += done.bundle_seconds;
   stats_.culling_seconds += done.culling_seconds;
+  stats_.database_seconds += done.database_seconds;
 }
 
 }  // namespace cubemap_slam

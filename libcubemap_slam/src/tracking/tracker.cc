@@ -1,5 +1,8 @@
 #include "cubemap_slam/tracking/tracker.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "cubemap_slam/init/initial_map.h"
 
 namespace cubemap_slam {
@@ -29,13 +32,52 @@ std::string_view state_name(TrackingState state) {
   return "unknown";
 }
 
-Tracker::Tracker(Map& map, const Rig& rig, LocalMapper& mapper, const TrackingOptions& options)
+std::string_view event_name(TrackingEvent event) {
+  switch (event) {
+    case TrackingEvent::kNone:
+      return "none";
+    case TrackingEvent::kLost:
+      return "lost";
+    case TrackingEvent::kRelocalized:
+      return "relocalized";
+    case TrackingEvent::kRecovered:
+      return "recovered";
+    case TrackingEvent::kReset:
+      return "reset";
+    case TrackingEvent::kUninformative:
+      return "uninformative";
+  }
+  return "unknown";
+}
+
+Tracker::Tracker(Map& map, const Rig& rig, LocalMapper& mapper, const TrackingOptions& options,
+                 KeyframeDatabase* database)
     : map_(map),
       rig_(rig),
       mapper_(mapper),
       options_(options),
-      initializer_(rig, options.initializer) {
+      initializer_(rig, options.initializer),
+      database_(database) {
   options_.pose.validate();
+  if (database_) {
+    relocalizer_ =
+        std::make_unique<Relocalizer>(map_, *database_, database_->vocabulary(), rig_,
+                                      options_.noise, options_.pose, options_.relocalization);
+  }
+}
+
+void Tracker::reset() {
+  mapper_.reset();  // waits until mapping is idle: nothing touches the map meanwhile
+  map_.clear();
+  if (database_) database_->clear();
+  initializer_.reset();
+  motion_ = MotionModel();
+  last_frame_.reset();
+  reference_.reset();
+  last_relocalization_index_.reset();
+  pending_.reset();
+  recent_centres_.clear();
+  state_ = TrackingState::kNotInitialized;
 }
 
 TrackedFrame Tracker::initialize(const Frame& input) {
@@ -61,7 +103,7 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   reference_ = kf2;
   last_keyframe_index_ = frame.index;
   motion_.update(std::nullopt);
-  motion_.update(frame.cam_from_world);
+  motion_.update(frame.cam_from_world, frame.timestamp);
   last_frame_ = frame;
   result.state = state_;
   result.cam_from_world = frame.cam_from_world;
@@ -114,16 +156,26 @@ TrackedFrame Tracker::track_against_initial_map(const Frame& input, const cubema
   return result;
 }
 
-bool Tracker::track_with_motion_model(Frame& frame) {
-  const auto predicted = motion_.predict();
+bool Tracker::track_with_motion_model(Frame& frame, bool across_blackout) {
+  const auto predicted = motion_.predict(frame.timestamp);
   if (!predicted || !last_frame_) return false;
   frame.cam_from_world = predicted;
-  const std::vector<MapPointId> candidates = linked_points(last_frame_->points);
-  size_t found =
-      search_by_projection(frame, *predicted, map_, candidates, rig_, options_.motion_search);
+  std::vector<MapPointId> candidates = linked_points(last_frame_->points);
+  if (across_blackout && reference_) {
+    // The camera may have gone far: the last frame's points and those of the reference
+    // keyframe's neighbourhood.
+    std::vector<KeyFrameId> around = map_.best_covisible(*reference_, 20);
+    around.push_back(*reference_);
+    candidates = map_.points_of(around);
+  }
+  // A prediction over several frame intervals is less sure: a wider window from the start.
+  ProjectionSearchOptions search = options_.motion_search;
+  const double intervals = motion_.intervals_until(frame.timestamp);
+  if (intervals > 1.5) search.radius_px *= std::min(4.0, std::sqrt(intervals));
+  size_t found = search_by_projection(frame, *predicted, map_, candidates, rig_, search);
   if (found < options_.min_motion_matches) {
     clear_matches(frame);
-    ProjectionSearchOptions wide = options_.motion_search;
+    ProjectionSearchOptions wide = search;
     wide.radius_px *= 2.0;
     found = search_by_projection(frame, *predicted, map_, candidates, rig_, wide);
   }
@@ -146,7 +198,7 @@ bool Tracker::track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& gue
   return r.success && r.num_inliers >= options_.min_pose_inliers;
 }
 
-bool Tracker::track_local_map(Frame& frame) {
+bool Tracker::track_local_map(Frame& frame, size_t min_inliers) {
   const LocalMap local = build_local_map(map_, frame, reference_, options_.local_map);
   if (local.reference) reference_ = local.reference;
   std::vector<MapPointId> visible = linked_points(frame.points);
@@ -154,8 +206,64 @@ bool Tracker::track_local_map(Frame& frame) {
                        options_.local_search, &visible);
   const PoseOptimizationResult r =
       optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose);
-  map_.add_tracking_counts(visible, linked_points(frame.points));
-  return r.success && r.num_inliers >= options_.min_local_map_inliers;
+  // A pose not yet confirmed leaves the points' statistics alone.
+  if (!pending_ && min_inliers < options_.min_recovery_inliers)
+    map_.add_tracking_counts(visible, linked_points(frame.points));
+  const double ratio = min_inliers >= options_.min_recovery_inliers
+                           ? options_.min_recovery_inlier_ratio
+                           : options_.min_local_map_inlier_ratio;
+  last_local_map_ratio_ =
+      visible.empty() ? 0.0
+                      : static_cast<double>(r.num_inliers) / static_cast<double>(visible.size());
+  return r.success && r.num_inliers >= min_inliers &&
+         static_cast<double>(r.num_inliers) >= ratio * static_cast<double>(visible.size());
+}
+
+bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
+  clear_matches(frame);
+  if (!relocalizer_) {
+    // Without a vocabulary: the reference keyframe from the last pose, under the same check.
+    if (!last_frame_ || !track_reference_keyframe(frame, *last_frame_->cam_from_world)) {
+      result.note = "reference keyframe matching failed";
+      return false;
+    }
+  } else {
+    const RelocalizationResult r = relocalizer_->relocalize(frame, frame.index);
+    result.relocalization = r;
+    if (!r.success) {
+      result.note = "relocalization: " + r.reason;
+      return false;
+    }
+    reference_ = r.keyframe;
+  }
+  if (!track_local_map(frame, options_.min_recovery_inliers)) {
+    result.note = "relocalized pose not confirmed by the local map";
+    if (result.relocalization) result.relocalization->success = false;
+    clear_matches(frame);
+    return false;
+  }
+  if (result.relocalization && !recent_centres_.empty()) {
+    // How far could the camera have gone since it was last tracked?
+    double top_speed = 0.0;
+    for (size_t i = 1; i < recent_centres_.size(); ++i) {
+      const double dt = recent_centres_[i].first - recent_centres_[i - 1].first;
+      if (dt > 0)
+        top_speed = std::max(
+            top_speed, (recent_centres_[i].second - recent_centres_[i - 1].second).norm() / dt);
+    }
+    const double lost_for = std::max(0.0, frame.timestamp - recent_centres_.back().first);
+    const double reach = options_.reach_factor * top_speed * (lost_for + options_.reach_slack_s);
+    const Eigen::Vector3d centre = frame.cam_from_world->inverse().translation;
+    const bool jump = (centre - recent_centres_.back().second).norm() > reach;
+    if (jump && (result.relocalization->inliers < options_.jump_min_inliers ||
+                 last_local_map_ratio_ < options_.jump_min_inlier_ratio)) {
+      result.note = "relocalized far from the last pose without decisive support";
+      result.relocalization->success = false;
+      clear_matches(frame);
+      return false;
+    }
+  }
+  return true;
 }
 
 void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
@@ -166,6 +274,10 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
   s.reference_points = map_.num_points_with_observations(*reference_, min_observations);
   s.frames_since_keyframe = frame.index - last_keyframe_index_;
   s.mapping_idle = mapper_.idle();
+  if (last_relocalization_index_ &&
+      frame.index < *last_relocalization_index_ + options_.frames_after_relocalization &&
+      map_.num_keyframes() > options_.frames_after_relocalization)
+    return;
   if (!should_insert_keyframe(s, options_.keyframes)) return;
   const KeyFrameId kf = map_.add_keyframe_with_points(
       frame.index, frame.timestamp, *frame.cam_from_world, frame.features, frame.points);
@@ -176,31 +288,89 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
 }
 
 TrackedFrame Tracker::track(const Frame& input) {
-  if (state_ == TrackingState::kNotInitialized) return initialize(input);
   TrackedFrame result;
   result.index = input.index;
   result.timestamp = input.timestamp;
+  const size_t keypoints = input.features ? input.features->size() : 0;
+  if (keypoints < options_.min_informative_keypoints) {
+    // Nothing to track on: a covered lens, a blank or black frame. Reported, not tracked;
+    // the motion model is dropped since the time without measurements is unknown.
+    result.event = TrackingEvent::kUninformative;
+    result.note = "uninformative frame (" + std::to_string(keypoints) + " keypoints)";
+    // The motion model is kept: once the view comes back, it predicts across the blackout.
+    if (state_ == TrackingState::kOk) state_ = TrackingState::kLost;
+    pending_.reset();
+    result.state = state_;
+    return result;
+  }
+  bool reset_now = false;
+  if (state_ == TrackingState::kLost && map_.num_keyframes() <= options_.reset_keyframes) {
+    reset();
+    reset_now = true;
+  }
+  if (state_ == TrackingState::kNotInitialized) {
+    TrackedFrame init = initialize(input);
+    if (reset_now) init.event = TrackingEvent::kReset;
+    return init;
+  }
   Frame frame = input;
   clear_matches(frame);
+  const bool was_ok = state_ == TrackingState::kOk;
   bool ok = false;
-  if (state_ == TrackingState::kOk && motion_.has_velocity()) ok = track_with_motion_model(frame);
-  if (!ok && last_frame_) {
-    ok = track_reference_keyframe(frame, *last_frame_->cam_from_world);
-    if (!ok) result.note = "reference keyframe matching failed";
+  if (was_ok) {
+    const bool recent_relocalization =
+        last_relocalization_index_ &&
+        frame.index < *last_relocalization_index_ + options_.frames_after_relocalization;
+    bool recovery = false;
+    if (motion_.has_velocity()) ok = track_with_motion_model(frame);
+    if (!ok && last_frame_) {
+      clear_matches(frame);
+      ok = track_reference_keyframe(frame, *last_frame_->cam_from_world);
+      recovery = true;
+      if (!ok) result.note = "reference keyframe matching failed";
+    }
+    if (ok) {
+      const size_t needed = recovery || recent_relocalization ? options_.min_recovery_inliers
+                                                              : options_.min_local_map_inliers;
+      ok = track_local_map(frame, needed);
+      if (!ok) result.note = "too few inliers in the local map";
+    }
+    // Lost on this frame: it may already see a mapped place again (after a gap in the stream).
+    if (!ok && relocalizer_) {
+      ok = relocalize(frame, result);
+      if (ok) result.event = TrackingEvent::kRelocalized;
+    }
+  } else {
+    // After a blackout (frames without information) the motion model may still know where
+    // the camera went; its pose must pass the recovery check like any other.
+    if (motion_.has_velocity() && last_frame_ &&
+        frame.timestamp - last_frame_->timestamp <= options_.max_blackout_prediction_s) {
+      ok = track_with_motion_model(frame, true) &&
+           track_local_map(frame, options_.min_recovery_inliers);
+      if (ok) result.event = TrackingEvent::kRecovered;
+      if (!ok) motion_.update(std::nullopt);  // one chance: after it, relocalization only
+    }
+    if (!ok) {
+      ok = relocalize(frame, result);
+      if (ok) result.event = TrackingEvent::kRelocalized;
+    }
   }
-  if (ok) {
-    ok = track_local_map(frame);
-    if (!ok) result.note = "too few inliers in the local map";
-  }
+  const bool recovered =
+      result.event == TrackingEvent::kRelocalized || result.event == TrackingEvent::kRecovered;
+  if (recovered) last_relocalization_index_ = frame.index;
+  if (!ok && was_ok && !pending_) result.event = TrackingEvent::kLost;
   state_ = ok ? TrackingState::kOk : TrackingState::kLost;
   result.state = state_;
   if (!ok) {
+    if (pending_) result.note = "recovery not confirmed: " + result.note;
+    pending_.reset();
     motion_.update(std::nullopt);
     return result;
   }
   result.note.clear();
-  motion_.update(frame.cam_from_world);
-  decide_keyframe(frame, result);
+  if (result.event == TrackingEvent::kRelocalized) motion_.update(std::nullopt);
+  motion_.update(frame.cam_from_world, frame.timestamp);
+  if (!pending_ && !recovered) decide_keyframe(frame, result);
   result.cam_from_world = frame.cam_from_world;
   result.tracked_points = frame.num_matched();
   if (reference_) {
@@ -210,6 +380,45 @@ TrackedFrame Tracker::track(const Frame& input) {
     }
   }
   last_frame_ = std::move(frame);
+  return confirm_recovery(std::move(result), recovered);
+}
+
+TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
+  if (recovered && options_.recovery_confirmation_frames > 0) {
+    // Held back until the next frames track too: repeated structure can verify a wrong
+    // place on one frame, but the wrong place does not hold as the camera moves on.
+    pending_ = PendingRecovery{result.event, result.relocalization, {result}};
+    TrackedFrame held;
+    held.index = result.index;
+    held.timestamp = result.timestamp;
+    held.state = TrackingState::kLost;
+    held.note = "recovery to be confirmed";
+    return held;
+  }
+  const auto remember = [this](const TrackedFrame& f) {
+    recent_centres_.emplace_back(f.timestamp, f.cam_from_world->inverse().translation);
+    while (recent_centres_.size() > 30) recent_centres_.pop_front();
+  };
+  if (!pending_) {
+    remember(result);
+    return result;
+  }
+  pending_->frames.push_back(result);
+  if (pending_->frames.size() <= options_.recovery_confirmation_frames) {
+    TrackedFrame held;
+    held.index = result.index;
+    held.timestamp = result.timestamp;
+    held.state = TrackingState::kLost;
+    held.note = "recovery to be confirmed";
+    return held;
+  }
+  // Confirmed: this frame reports the recovery and the frames held back since.
+  result.event = pending_->event;
+  result.relocalization = pending_->relocalization;
+  for (const TrackedFrame& f : pending_->frames) remember(f);
+  pending_->frames.pop_back();
+  result.earlier = std::move(pending_->frames);
+  pending_.reset();
   return result;
 }
 

@@ -97,6 +97,8 @@ class Map {
   /// Removes a keyframe: its observations (points left unobserved go too), its covisibility
   /// edges, and its place in the spanning tree (its children move to its parent).
   void remove_keyframe(KeyFrameId kf);
+  /// Removes everything, retired keyframes' poses included (a reset); ids are not reused.
+  void clear();
 
   /// Adds a keyframe and links keypoint i with points[i] wherever it names a point that still
   /// exists and is not yet observed by the keyframe (one lock). Returns the keyframe's id.
@@ -123,6 +125,8 @@ class Map {
   std::vector<KeyFrameId> best_covisible(KeyFrameId kf, size_t n) const;
 
   std::optional<KeyFrame> keyframe(KeyFrameId kf) const;
+  /// Whether kf is in the map now (not removed, never cleared).
+  bool has_keyframe(KeyFrameId kf) const;
   std::optional<MapPoint> map_point(MapPointId point) const;
   /// The current pose of a keyframe; for a removed one, its pose relative to the parent it
   /// had when removed, composed with that parent's current pose (ORB-SLAM's way of keeping

@@ -15,6 +15,7 @@
 #include "cubemap_slam/mapping/point_fusion.h"
 #include "cubemap_slam/optim/bundle_adjustment.h"
 #include "cubemap_slam/optim/map_optimization.h"
+#include "cubemap_slam/place/keyframe_database.h"
 #include "cubemap_slam/rig.h"
 
 namespace cubemap_slam {
@@ -45,10 +46,12 @@ struct LocalMappingStats {
   size_t bundle_adjustments = 0;
   double seconds = 0.0;  ///< time spent processing keyframes, of which:
   double creation_seconds = 0.0, fusion_seconds = 0.0, bundle_seconds = 0.0, culling_seconds = 0.0;
+  double database_seconds = 0.0;  ///< words of the keyframes, into the keyframe database
 };
 
 /// Local mapping (the paper's and ORB-SLAM's second thread): for each new keyframe, in
-/// order, it connects the keyframe in the covisibility graph, culls recent points that did
+/// order, it computes the keyframe's words into the keyframe database (when there is one),
+/// connects the keyframe in the covisibility graph, culls recent points that did
 /// not hold, triangulates new points with covisible keyframes, fuses duplicates, runs local
 /// BA with per-face costs, removes outlier observations and culls redundant keyframes.
 ///
@@ -57,8 +60,9 @@ struct LocalMappingStats {
 /// locked members; the mapper holds no reference into the map between calls.
 class LocalMapper {
  public:
-  /// Keeps references to `map` and `rig`, which must outlive the mapper.
-  LocalMapper(Map& map, const Rig& rig, const LocalMappingOptions& options = {});
+  /// Keeps references to `map`, `rig` and `database` (optional), which must outlive the mapper.
+  LocalMapper(Map& map, const Rig& rig, const LocalMappingOptions& options = {},
+              KeyframeDatabase* database = nullptr);
   ~LocalMapper();
   LocalMapper(const LocalMapper&) = delete;
   LocalMapper& operator=(const LocalMapper&) = delete;
@@ -72,6 +76,9 @@ class LocalMapper {
   bool idle() const;
   /// Processes what is queued, then stops the thread. Rethrows an error the thread met.
   void finish();
+  /// Waits until mapping is idle and forgets its own state (the recent points): for a reset
+  /// of the map by the tracker, which is the only thread that hands keyframes over.
+  void reset();
 
   LocalMappingStats stats() const;
 
@@ -82,6 +89,7 @@ class LocalMapper {
   Map& map_;
   const Rig& rig_;
   LocalMappingOptions options_;
+  KeyframeDatabase* database_ = nullptr;
   std::vector<RecentPoint> recent_points_;
   uint64_t processed_ = 0;
 

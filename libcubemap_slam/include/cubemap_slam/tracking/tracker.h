@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,11 +21,23 @@
 #include "cubemap_slam/tracking/local_map.h"
 #include "cubemap_slam/tracking/motion_model.h"
 #include "cubemap_slam/tracking/projection_search.h"
+#include "cubemap_slam/tracking/relocalization.h"
 
 namespace cubemap_slam {
 
 enum class TrackingState { kNotInitialized, kOk, kLost };
 std::string_view state_name(TrackingState state);
+
+/// What happened to the tracking on a frame, beyond its state.
+enum class TrackingEvent {
+  kNone,
+  kLost,           ///< tracking was ok on the previous frame and failed on this one
+  kRelocalized,    ///< lost before, found again in the map through place recognition
+  kRecovered,      ///< found again by the motion model after frames without information
+  kReset,          ///< lost with a map too young to relocalize in: the map was cleared
+  kUninformative,  ///< too few features to track (a covered lens, a blank frame)
+};
+std::string_view event_name(TrackingEvent event);
 
 struct TrackingOptions {
   StreamInitializerOptions initializer;
@@ -37,6 +51,34 @@ struct TrackingOptions {
   size_t min_motion_matches = 20;     ///< below this the window doubles, then the model fails
   size_t min_pose_inliers = 10;       ///< after motion-model or reference-keyframe tracking
   size_t min_local_map_inliers = 30;  ///< after tracking the local map
+  /// After a recovery (reference-keyframe matching when the motion model failed, or
+  /// relocalization) and for `frames_after_relocalization` frames after a relocalization:
+  /// the local map must confirm the pose with this many inliers (ORB-SLAM: 50).
+  size_t min_recovery_inliers = 50;
+  /// Inliers of the local map as a share of its points that project into the frame's faces:
+  /// a pose the map supports matches a fair part of what it should see (20-30 % here), a
+  /// wrong one near its neighbourhood only a few percent, however many points that is.
+  double min_local_map_inlier_ratio = 0.02;
+  double min_recovery_inlier_ratio = 0.05;    ///< the same after a recovery
+  uint64_t frames_after_relocalization = 10;  ///< no keyframe is inserted in this window
+  size_t min_informative_keypoints = 50;      ///< fewer: the frame is reported, not tracked
+  /// After frames without information (a covered lens), the motion model's prediction
+  /// across the blackout is tried first, for blackouts up to this long (seconds).
+  double max_blackout_prediction_s = 3.0;
+  /// A recovery (relocalization or the motion model across a blackout) is reported only once
+  /// this many following frames tracked too; until then its frames are held back (state
+  /// lost), and dropped if tracking fails in between.
+  size_t recovery_confirmation_frames = 8;
+  /// A relocalization farther from the last tracked pose than the camera could have gone
+  /// (reach_factor x its recent top speed x (time lost + reach_slack_s)) is a jump: it is
+  /// accepted only on decisive evidence, since repeated structure elsewhere in the map can
+  /// verify on its own (a kidnapped camera still relocalizes, on strong support).
+  double reach_factor = 1.5;
+  double reach_slack_s = 0.25;
+  size_t jump_min_inliers = 150;        ///< of the relocalized pose, for a jump
+  double jump_min_inlier_ratio = 0.12;  ///< of the local map's points in view, for a jump
+  size_t reset_keyframes = 5;  ///< lost with at most this many keyframes: reset, reinitialize
+  RelocalizationOptions relocalization;
   TrackingOptions() {
     local_search.radius_px = 4.0;
     local_search.ratio = 0.8;
@@ -56,21 +98,30 @@ struct TrackedFrame {
   std::optional<KeyFrameId> new_keyframe;  ///< set when this frame became a keyframe
   /// On the frame that completed the initialization: the earlier frames that got their
   /// pose only now, in order: the first frame of the pair (the world origin, the first
-  /// keyframe) and the frames between the pair that track against the initial map.
+  /// keyframe) and the frames between the pair that track against the initial map. On the
+  /// frame that confirmed a recovery: the frames held back since it.
   std::vector<TrackedFrame> earlier;
   std::string note;  ///< why initialization or tracking failed, when it did
+  TrackingEvent event = TrackingEvent::kNone;
+  /// Set when relocalization was attempted on this frame.
+  std::optional<RelocalizationResult> relocalization;
 };
 
 /// The tracking thread's logic (ORB-SLAM's Tracking, cut into units): initialization from
 /// the stream, then per frame the constant-velocity model with a projection search across
 /// faces (or, when it fails, descriptor matching against the reference keyframe), pose
 /// optimisation, the local map, pose optimisation again, and the keyframe decision. New
-/// keyframes go to the local mapper. When lost, each frame retries against the reference
-/// keyframe from the last pose (relocalization proper comes with loop closing).
+/// keyframes go to the local mapper. A recovery through the reference keyframe must pass the
+/// local map's check with min_recovery_inliers. When lost, each frame tries relocalization
+/// through the keyframe database (with one; without, reference-keyframe matching from the
+/// last pose under the same check); lost with a young map, the map is reset and the stream
+/// initialized again. Frames with too few features are reported and not tracked.
 class Tracker {
  public:
-  /// Keeps references to map, rig and mapper, which must outlive the tracker.
-  Tracker(Map& map, const Rig& rig, LocalMapper& mapper, const TrackingOptions& options = {});
+  /// Keeps references to map, rig, mapper and the database (optional: without it there is no
+  /// relocalization), which must outlive the tracker.
+  Tracker(Map& map, const Rig& rig, LocalMapper& mapper, const TrackingOptions& options = {},
+          KeyframeDatabase* database = nullptr);
 
   TrackedFrame track(const Frame& frame);
   TrackingState state() const { return state_; }
@@ -82,10 +133,23 @@ class Tracker {
   TrackedFrame track_against_initial_map(const Frame& frame, const cubemap::Rigid3d& guess,
                                          const std::vector<MapPointId>& points,
                                          KeyFrameId reference);
-  bool track_with_motion_model(Frame& frame);
+  /// `across_blackout`: the prediction spans frames without information; the reference
+  /// keyframe's neighbourhood is searched besides the last frame's points.
+  bool track_with_motion_model(Frame& frame, bool across_blackout = false);
   bool track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& guess);
-  bool track_local_map(Frame& frame);
+  bool track_local_map(Frame& frame, size_t min_inliers);
+  /// Relocalization and the local map's confirmation; on success the frame has its pose.
+  bool relocalize(Frame& frame, TrackedFrame& result);
   void decide_keyframe(const Frame& frame, TrackedFrame& result);
+  /// Clears the map, the database and the mapper's state; the stream initializes again.
+  void reset();
+  /// Holds a recovered frame back, or releases the held frames once confirmed.
+  TrackedFrame confirm_recovery(TrackedFrame result, bool recovered);
+  struct PendingRecovery {
+    TrackingEvent event = TrackingEvent::kNone;
+    std::optional<RelocalizationResult> relocalization;
+    std::vector<TrackedFrame> frames;
+  };
 
   Map& map_;
   const Rig& rig_;
@@ -97,6 +161,13 @@ class Tracker {
   std::optional<Frame> last_frame_;  ///< the last frame tracked
   std::optional<KeyFrameId> reference_;
   uint64_t last_keyframe_index_ = 0;
+  KeyframeDatabase* database_ = nullptr;
+  std::unique_ptr<Relocalizer> relocalizer_;
+  std::optional<uint64_t> last_relocalization_index_;
+  std::optional<PendingRecovery> pending_;
+  /// Camera centres of the last tracked frames with their times (for the top speed).
+  std::deque<std::pair<double, Eigen::Vector3d>> recent_centres_;
+  double last_local_map_ratio_ = 0.0;  ///< inliers / points in view of the last local map
 };
 
 }  // namespace cubemap_slam

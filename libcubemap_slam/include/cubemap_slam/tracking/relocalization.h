@@ -1,0 +1,97 @@
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "cubemap/absolute_pose_estimation.h"
+#include "cubemap_slam/features/bow_matching.h"
+#include "cubemap_slam/map/frame.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/optim/map_optimization.h"
+#include "cubemap_slam/place/keyframe_database.h"
+#include "cubemap_slam/place/vocabulary.h"
+#include "cubemap_slam/rig.h"
+#include "cubemap_slam/tracking/projection_search.h"
+
+namespace cubemap_slam {
+
+struct RelocalizationOptions {
+  RelocalizationQueryOptions query;
+  BowMatchOptions bow_match;
+  size_t max_candidates = 5;  ///< keyframes tried per frame, best group first
+  /// A verified candidate with this many inliers ends the search; below it every candidate
+  /// is tried and the one with most inliers wins (repeated structure can verify a wrong one).
+  size_t decisive_inliers = 150;
+  size_t min_bow_matches = 15;  ///< to try a candidate at all (ORB-SLAM: 15)
+  cubemap::AbsolutePoseOptions ransac;
+  size_t min_ransac_inliers = 10;
+  ProjectionSearchOptions wide_search;    ///< more of the candidate's points (ORB-SLAM: 10 px, 100)
+  ProjectionSearchOptions narrow_search;  ///< a second, tighter pass (3 px, 64)
+  /// Inliers of the optimised pose needed to accept it (ORB-SLAM: 50). Nothing less is
+  /// returned: a wrong relocalization is worse than none.
+  size_t min_inliers = 50;
+  /// The pose must also be well determined: the camera centre's standard deviation along its
+  /// worst direction (from the inliers' information) at most this share of the inliers'
+  /// median distance. Points all far ahead leave the distance along the view open, and
+  /// such a pose can be metres off while every inlier reprojects within a pixel.
+  double max_centre_std_ratio = 0.01;
+  RelocalizationOptions() {
+    ransac.ransac.max_iterations = 300;
+    ransac.ransac.min_iterations = 5;
+    ransac.ransac.confidence = 0.99;
+    wide_search.radius_px = 10.0;
+    wide_search.max_descriptor_distance = 100;
+    narrow_search.radius_px = 3.0;
+    narrow_search.max_descriptor_distance = 64;
+  }
+};
+
+struct RelocalizationResult {
+  bool success = false;
+  KeyFrameId keyframe = kNoKeyframe;  ///< the candidate that gave the pose
+  size_t inliers = 0;
+  size_t candidates = 0;          ///< keyframes the database proposed
+  size_t tried = 0;               ///< of which geometrically checked
+  std::string reason;             ///< why it failed
+  double centre_std_ratio = 0.0;  ///< of the accepted pose (see max_centre_std_ratio)
+};
+
+/// How well a tracked frame's pose is fixed by its matches: the camera centre's worst
+/// standard deviation over the median distance of the matched points (infinity when the
+/// matches do not fix it at all).
+double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& rig,
+                                const FeatureNoise& noise);
+
+/// Relocalization of a frame in the map (ORB-SLAM's Tracking::Relocalization on bearings):
+/// candidates from the keyframe database, BoW-accelerated matching to each, absolute pose
+/// RANSAC on bearings (P3P inside our ransac.h, inliers per face in pixels), pose
+/// optimisation with per-face r_u, projection search of the candidate's points for more
+/// matches, and acceptance only with min_inliers. Reads the map and database only.
+class Relocalizer {
+ public:
+  /// Keeps references, which must outlive it.
+  Relocalizer(const Map& map, const KeyframeDatabase& database, const Vocabulary& vocabulary,
+              const Rig& rig, const FeatureNoise& noise, const PoseOptimizationOptions& pose,
+              const RelocalizationOptions& options = {});
+
+  /// On success frame.cam_from_world and frame.points hold the pose and its inlier matches;
+  /// on failure the frame is left without pose and matches.
+  RelocalizationResult relocalize(Frame& frame, uint64_t seed = 0) const;
+
+  /// The frame's words (BoW and direct index), as the database computes a keyframe's.
+  void words_of(const FrameFeatures& features, BowVector* bow, FeatureVector* direct) const;
+
+ private:
+  bool try_candidate(Frame& frame, const FeatureVector& frame_words, KeyFrameId candidate,
+                     uint64_t seed, size_t* inliers, double* centre_ratio) const;
+
+  const Map& map_;
+  const KeyframeDatabase& database_;
+  const Vocabulary& vocabulary_;
+  const Rig& rig_;
+  FeatureNoise noise_;
+  PoseOptimizationOptions pose_;
+  RelocalizationOptions options_;
+};
+
+}  // namespace cubemap_slam
