@@ -43,3 +43,12 @@ gtest_discover_tests(test_libcubemap_slam_slam_system TEST_PREFIX "end_to_end/"
 cubemap_slam_add_test(libcubemap_slam/place_recognition place_recognition_test.cc)
 target_compile_definitions(test_libcubemap_slam_place_recognition PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+
+# Relocalization end to end (rendered room walks with a gap, a covered lens, another scene).
+add_executable(test_libcubemap_slam_relocalization relocalization_test.cc)
+target_link_libraries(test_libcubemap_slam_relocalization PRIVATE cubemap::slam GTest::gtest_main)
+target_compile_definitions(test_libcubemap_slam_relocalization PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+cubemap_enable_warnings(test_libcubemap_slam_relocalization)
+gtest_discover_tests(test_libcubemap_slam_relocalization TEST_PREFIX "end_to_end/"
+                     DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 900)

@@ -274,10 +274,6 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
   s.reference_points = map_.num_points_with_observations(*reference_, min_observations);
   s.frames_since_keyframe = frame.index - last_keyframe_index_;
   s.mapping_idle = mapper_.idle();
-  if (last_relocalization_index_ &&
-      frame.index < *last_relocalization_index_ + options_.frames_after_relocalization &&
-      map_.num_keyframes() > options_.frames_after_relocalization)
-    return;
   if (!should_insert_keyframe(s, options_.keyframes)) return;
   const KeyFrameId kf = map_.add_keyframe_with_points(
       frame.index, frame.timestamp, *frame.cam_from_world, frame.features, frame.points);
@@ -357,7 +353,7 @@ TrackedFrame Tracker::track(const Frame& input) {
   }
   const bool recovered =
       result.event == TrackingEvent::kRelocalized || result.event == TrackingEvent::kRecovered;
-  if (recovered) last_relocalization_index_ = frame.index;
+  if (result.event == TrackingEvent::kRelocalized) last_relocalization_index_ = frame.index;
   if (!ok && was_ok && !pending_) result.event = TrackingEvent::kLost;
   state_ = ok ? TrackingState::kOk : TrackingState::kLost;
   result.state = state_;
@@ -380,11 +376,33 @@ TrackedFrame Tracker::track(const Frame& input) {
     }
   }
   last_frame_ = std::move(frame);
-  return confirm_recovery(std::move(result), recovered);
+  TrackedFrame reported = confirm_recovery(std::move(result), recovered);
+  if (!reported.earlier.empty() && !reported.new_keyframe) {
+    // A confirmed recovery becomes a keyframe at once: the map grows again from the place
+    // found, while the old points are still matched.
+    const KeyFrameId kf = map_.add_keyframe_with_points(last_frame_->index, last_frame_->timestamp,
+                                                        *last_frame_->cam_from_world,
+                                                        last_frame_->features, last_frame_->points);
+    mapper_.enqueue(kf);
+    reference_ = kf;
+    last_keyframe_index_ = last_frame_->index;
+    reported.new_keyframe = kf;
+    if (const auto ref_pose = map_.keyframe_pose(kf)) {
+      reported.reference = kf;
+      reported.cam_from_reference = *reported.cam_from_world * ref_pose->inverse();
+    }
+  }
+  return reported;
 }
 
 TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
-  if (recovered && options_.recovery_confirmation_frames > 0) {
+  const size_t confirmation = pending_ && pending_->event == TrackingEvent::kRecovered
+                                  ? options_.blackout_confirmation_frames
+                                  : options_.recovery_confirmation_frames;
+  const size_t first_confirmation = result.event == TrackingEvent::kRecovered
+                                        ? options_.blackout_confirmation_frames
+                                        : options_.recovery_confirmation_frames;
+  if (recovered && first_confirmation > 0) {
     // Held back until the next frames track too: repeated structure can verify a wrong
     // place on one frame, but the wrong place does not hold as the camera moves on.
     pending_ = PendingRecovery{result.event, result.relocalization, {result}};
@@ -404,7 +422,7 @@ TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
     return result;
   }
   pending_->frames.push_back(result);
-  if (pending_->frames.size() <= options_.recovery_confirmation_frames) {
+  if (pending_->frames.size() <= confirmation) {
     TrackedFrame held;
     held.index = result.index;
     held.timestamp = result.timestamp;

@@ -59,9 +59,9 @@ struct TrackingOptions {
   /// a pose the map supports matches a fair part of what it should see (20-30 % here), a
   /// wrong one near its neighbourhood only a few percent, however many points that is.
   double min_local_map_inlier_ratio = 0.02;
-  double min_recovery_inlier_ratio = 0.05;    ///< the same after a recovery
-  uint64_t frames_after_relocalization = 10;  ///< no keyframe is inserted in this window
-  size_t min_informative_keypoints = 50;      ///< fewer: the frame is reported, not tracked
+  double min_recovery_inlier_ratio = 0.05;  ///< the same after a recovery
+  uint64_t frames_after_relocalization = 10;
+  size_t min_informative_keypoints = 50;  ///< fewer: the frame is reported, not tracked
   /// After frames without information (a covered lens), the motion model's prediction
   /// across the blackout is tried first, for blackouts up to this long (seconds).
   double max_blackout_prediction_s = 3.0;
@@ -69,6 +69,8 @@ struct TrackingOptions {
   /// this many following frames tracked too; until then its frames are held back (state
   /// lost), and dropped if tracking fails in between.
   size_t recovery_confirmation_frames = 8;
+  /// The same for the motion model across a blackout: the motion itself is evidence.
+  size_t blackout_confirmation_frames = 2;
   /// A relocalization farther from the last tracked pose than the camera could have gone
   /// (reach_factor x its recent top speed x (time lost + reach_slack_s)) is a jump: it is
   /// accepted only on decisive evidence, since repeated structure elsewhere in the map can

@@ -1,0 +1,169 @@
+// Relocalization end to end: rendered room walks with a jump, a covered lens and frames of
+// another scene, through the whole system with the default vocabulary (synchronous mapping:
+// deterministic). The cases: (a) a gap after which the camera reappears at a mapped
+// place, (b) a covered lens, (c) a kidnap into another scene that must never relocalize.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <opencv2/core.hpp>
+
+#include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/eval/trajectory_evaluation.h"
+#include "cubemap_slam/place/vocabulary_io.h"
+#include "cubemap_slam/slam_system.h"
+#include "cubemap_slam/synth/fisheye_renderer.h"
+#include "cubemap_slam/synth/scenarios.h"
+
+namespace cubemap_slam {
+namespace {
+
+constexpr double kFps = 30.0;
+
+/// What frame i of a test sequence shows.
+struct Shot {
+  enum Kind { kScene, kCovered, kElsewhere } kind = kScene;
+  double path_time = 0.0;  ///< along the room's path (or the other scene's)
+};
+
+struct Sequence {
+  std::vector<uint64_t> indices;  ///< frame numbers; a gap leaves numbers and time out
+  std::vector<double> times;
+  std::vector<cv::Mat> images;
+  Trajectory groundtruth;  ///< frames of the room only
+};
+
+Sequence render(const std::vector<std::pair<uint64_t, Shot>>& shots) {
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  const synth::Scenario room = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
+  const synth::Scenario other = synth::make_scenario(synth::ScenarioKind::kBlockForward, 8);
+  const synth::FisheyeRenderer renderer(camera);
+  Sequence s;
+  for (const auto& [index, shot] : shots) {
+    const double t = index / kFps;
+    cv::Mat image;
+    if (shot.kind == Shot::kCovered) {
+      image = cv::Mat(camera.height(), camera.width(), CV_8UC1, cv::Scalar(6));
+      cv::Mat noise(image.size(), CV_8SC1);
+      cv::randn(noise, 0, 2);
+      cv::add(image, noise, image, cv::noArray(), CV_8UC1);
+    } else {
+      const synth::Scenario& scene = shot.kind == Shot::kScene ? room : other;
+      const double shift = t - shot.path_time;
+      const auto path = scene.path;
+      image = renderer.render(
+          *scene.scene, [&](double x) { return path->world_from_cam(x - shift); }, t, 1.0f,
+          2000 + index);
+    }
+    s.indices.push_back(index);
+    s.times.push_back(t);
+    s.images.push_back(image);
+    if (shot.kind != Shot::kElsewhere)
+      s.groundtruth.push_back({t, room.path->world_from_cam(shot.path_time)});
+  }
+  return s;
+}
+
+struct RunResult {
+  Trajectory estimate;
+  TrajectoryEvaluation evaluation;
+  std::vector<TrackingEvent> events;
+};
+
+RunResult run(const Sequence& s) {
+  static const auto vocabulary =
+      std::make_shared<const Vocabulary>(read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY));
+  Settings settings;
+  SystemOptions options = system_options(settings, false);
+  options.vocabulary = vocabulary;
+  SlamSystem system(cubemap::lafida_cam0_camera(), settings, options);
+  RunResult r;
+  for (size_t i = 0; i < s.images.size(); ++i) {
+    const FrameReport report = system.process(s.images[i], s.indices[i], s.times[i]);
+    r.events.push_back(report.tracked.event);
+    if (report.tracked.event != TrackingEvent::kNone)
+      std::cout << "frame " << s.indices[i] << ": " << event_name(report.tracked.event) << " "
+                << report.tracked.note << "\n";
+  }
+  system.finish();
+  r.estimate = system.trajectory();
+  r.evaluation = evaluate_trajectory(r.estimate, s.groundtruth);
+  std::cout << "tracked " << r.estimate.size() << " of " << s.images.size() << ", ATE "
+            << r.evaluation.ate_rmse << " m (" << r.evaluation.ate_rmse_percent_of_path << " % of "
+            << r.evaluation.path_length << " m)\n";
+  return r;
+}
+
+/// The first tracked frame at or after time t, as a frame number (or -1).
+long first_tracked_from(const Trajectory& estimate, double t) {
+  for (const StampedPose& p : estimate)
+    if (p.timestamp >= t - 1e-9) return static_cast<long>(std::lround(p.timestamp * kFps));
+  return -1;
+}
+
+size_t tracked_within(const Trajectory& estimate, double from, double to) {
+  size_t n = 0;
+  for (const StampedPose& p : estimate) n += p.timestamp >= from - 1e-9 && p.timestamp < to - 1e-9;
+  return n;
+}
+
+std::vector<std::pair<uint64_t, Shot>> walk(uint64_t first, uint64_t last, double path_start) {
+  std::vector<std::pair<uint64_t, Shot>> shots;
+  for (uint64_t i = first; i < last; ++i)
+    shots.push_back({i, Shot{Shot::kScene, path_start + (i - first) / kFps}});
+  return shots;
+}
+
+class Relocalization : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // The uninterrupted walk every case is compared with: 8 s of the room.
+    baseline_ = new RunResult(run(render(walk(0, 240, 0.0))));
+  }
+  static void TearDownTestSuite() { delete baseline_; }
+  static RunResult* baseline_;
+};
+RunResult* Relocalization::baseline_ = nullptr;
+
+#if !defined(__SANITIZE_THREAD__)
+TEST_F(Relocalization, AfterAGapTheCameraIsFoundAgainAtAMappedPlace) {
+  // 5 s of walk, 1 s of frames missing, then the camera is back where it was at 1 s.
+  auto shots = walk(0, 150, 0.0);
+  for (auto& s : walk(180, 240, 1.0)) shots.push_back(s);
+  const RunResult r = run(render(shots));
+  EXPECT_EQ(tracked_within(r.estimate, 0.0, 5.0), 150u);
+  const long back = first_tracked_from(r.estimate, 6.0);
+  EXPECT_GE(back, 180);
+  EXPECT_LE(back, 182);  // the first frames back
+  EXPECT_GE(tracked_within(r.estimate, 6.0, 8.0), 57u);
+  EXPECT_EQ(std::count(r.events.begin(), r.events.end(), TrackingEvent::kReset), 0);
+  EXPECT_LE(r.evaluation.ate_rmse, 1.5 * baseline_->evaluation.ate_rmse + 1e-3);
+}
+
+TEST_F(Relocalization, CoveredLensAndAnotherSceneGiveNoPoseAndTrackingComesBack) {
+  // 4 s of walk, 1 s covered, 1 s of walk, 1 s in another scene, 1 s of walk.
+  auto shots = walk(0, 120, 0.0);
+  for (uint64_t i = 120; i < 150; ++i) shots.push_back({i, Shot{Shot::kCovered, i / kFps}});
+  for (auto& s : walk(150, 180, 5.0)) shots.push_back(s);
+  for (uint64_t i = 180; i < 210; ++i) shots.push_back({i, Shot{Shot::kElsewhere, 2.0 + i / kFps}});
+  for (auto& s : walk(210, 240, 7.0)) shots.push_back(s);
+  const RunResult r = run(render(shots));
+  EXPECT_EQ(tracked_within(r.estimate, 4.0, 5.0), 0u);  // covered: no pose
+  EXPECT_EQ(tracked_within(r.estimate, 6.0, 7.0), 0u);  // elsewhere: never put into the map
+  EXPECT_EQ(
+      std::count(r.events.begin() + 120, r.events.begin() + 150, TrackingEvent::kUninformative),
+      30);
+  const long after_cover = first_tracked_from(r.estimate, 5.0);
+  EXPECT_GE(after_cover, 150);
+  EXPECT_LE(after_cover, 152);
+  const long after_kidnap = first_tracked_from(r.estimate, 7.0);
+  EXPECT_GE(after_kidnap, 210);
+  EXPECT_LE(after_kidnap, 213);
+  EXPECT_GE(tracked_within(r.estimate, 0.0, 8.0), 175u);
+  EXPECT_LE(r.evaluation.ate_rmse, 1.5 * baseline_->evaluation.ate_rmse + 1e-3);
+}
+#endif
+
+}  // namespace
+}  // namespace cubemap_slam
