@@ -17,6 +17,12 @@ add_executable(frontend_benchmark frontend_benchmark.cc)
 target_link_libraries(frontend_benchmark PRIVATE cubemap::slam benchmark::benchmark)
 cubemap_enable_warnings(frontend_benchmark)
 
+add_executable(place_recognition_benchmark place_recognition_benchmark.cc)
+target_link_libraries(place_recognition_benchmark PRIVATE cubemap::slam benchmark::benchmark)
+target_compile_definitions(place_recognition_benchmark PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+cubemap_enable_warnings(place_recognition_benchmark)
+
 if(CUBEMAP_BUILD_TESTS)
   # Runs each benchmark once so that they keep working; no time is asserted.
   add_test(NAME benchmarks/remap_smoke
@@ -27,6 +33,9 @@ if(CUBEMAP_BUILD_TESTS)
   add_test(NAME benchmarks/two_view_report_smoke COMMAND two_view_benchmark --report 1)
   add_test(NAME benchmarks/frontend_smoke
            COMMAND frontend_benchmark --benchmark_min_time=0.001 --benchmark_filter=/0)
+  add_test(NAME benchmarks/place_recognition_smoke
+           COMMAND place_recognition_benchmark --benchmark_min_time=0.001
+                   --benchmark_filter=BM_BowTransform|BM_DatabaseQuery)
   add_test(NAME benchmarks/render_smoke
            COMMAND render_benchmark --benchmark_min_time=0.001 --benchmark_filter=BM_RenderFrame/0)
 endif()

@@ -250,25 +250,37 @@ WordId Vocabulary::word_of(const uint8_t* descriptor, int depth, NodeId* node_at
 
 void Vocabulary::transform(const uint8_t* descriptors, size_t count, size_t stride, BowVector* bow,
                            FeatureVector* features, int direct_index_depth) const {
-  std::map<WordId, double> weights;
-  std::map<NodeId, std::vector<uint32_t>> index;
+  // (word, feature) and (node, feature) pairs, sorted: cheaper than maps for a few thousand.
+  std::vector<std::pair<WordId, uint32_t>> words(count);
+  std::vector<std::pair<NodeId, uint32_t>> nodes(features ? count : 0);
   for (size_t i = 0; i < count; ++i) {
     NodeId node = 0;
-    const WordId w = word_of(descriptors + i * stride, direct_index_depth, &node);
-    const double weight = nodes_[words_[w]].weight;
-    if (weight > 0.0) weights[w] += weight;
-    if (features) index[node].push_back(static_cast<uint32_t>(i));
+    words[i] = {word_of(descriptors + i * stride, direct_index_depth, &node),
+                static_cast<uint32_t>(i)};
+    if (features) nodes[i] = {node, static_cast<uint32_t>(i)};
   }
   if (bow) {
-    bow->entries.assign(weights.begin(), weights.end());
+    std::sort(words.begin(), words.end());
+    bow->entries.clear();
     double total = 0.0;
-    for (const auto& e : bow->entries) total += e.second;
+    for (const auto& [w, i] : words) {
+      const double weight = nodes_[words_[w]].weight;
+      if (!(weight > 0.0)) continue;
+      if (bow->entries.empty() || bow->entries.back().first != w) bow->entries.push_back({w, 0.0});
+      bow->entries.back().second += weight;
+      total += weight;
+    }
     if (total > 0.0)
       for (auto& e : bow->entries) e.second /= total;
   }
   if (features) {
+    std::sort(nodes.begin(), nodes.end());
     features->nodes.clear();
-    for (auto& [node, list] : index) features->nodes.push_back({node, std::move(list)});
+    for (const auto& [node, i] : nodes) {
+      if (features->nodes.empty() || features->nodes.back().first != node)
+        features->nodes.push_back({node, {}});
+      features->nodes.back().second.push_back(i);
+    }
   }
 }
 
