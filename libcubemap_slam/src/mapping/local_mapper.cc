@@ -134,8 +134,8 @@ void LocalMapper::process(KeyFrameId kf) {
   // New points with the best covisible keyframes.
   const std::vector<KeyFrameId> neighbours =
       map_.best_covisible(kf, options_.triangulation_neighbours);
-  for (MapPointId p :
-       create_map_points(map_, rig_, kf, neighbours, options_.noise, options_.creation)) {
+  for (MapPointId p : create_map_points(map_, rig_, kf, neighbours, options_.noise,
+                                        options_.creation, database_)) {
     recent_points_.push_back({p, processed_});
     ++done.points_created;
   }

@@ -36,32 +36,56 @@ double median_scene_depth(const Map& map, const KeyFrame& kf) {
 
 std::vector<TwoViewMatch> match_for_triangulation(const KeyFrame& kf1, const KeyFrame& kf2,
                                                   const cubemap::EpipolarInlierMetric& metric,
-                                                  const PointCreationOptions& options) {
+                                                  const PointCreationOptions& options,
+                                                  const FeatureVector* words1,
+                                                  const FeatureVector* words2) {
   const FrameFeatures& f1 = *kf1.features;
   const FrameFeatures& f2 = *kf2.features;
   cubemap::EpipolarModel model;
   model.cam2_from_cam1 = kf2.cam_from_world * kf1.cam_from_world.inverse();
   model.essential = cubemap::essential_from_pose(model.cam2_from_cam1);
-  const std::vector<size_t> free2 = free_keypoints(kf2);
   std::vector<int> best_for_2(f2.size(), BestMatch::kNone);
   std::vector<long> match_of_2(f2.size(), -1);
-  for (size_t i : free_keypoints(kf1)) {
-    const FaceKeypoint& k1 = f1.keypoints()[i];
-    const uint8_t* d1 = f1.descriptor(i);
-    BestMatch m;
-    for (size_t j : free2) {
-      const FaceKeypoint& k2 = f2.keypoints()[j];
-      if (std::abs(k1.level - k2.level) > options.max_level_difference) continue;
-      const int d = hamming_distance(d1, f2.descriptor(j));
-      // The epipolar test (the costly part) only for candidates that could still count.
-      if (d > options.max_descriptor_distance || d >= m.second) continue;
-      if (metric.is_inlier(model, {measurement(k1), measurement(k2)})) m.offer(d, j);
+  // Candidate pairs: the free keypoints of kf1 with those of kf2, all of them or per node.
+  std::vector<std::pair<std::vector<size_t>, std::vector<size_t>>> groups;
+  if (words1 && words2) {
+    auto a = words1->nodes.begin();
+    auto b = words2->nodes.begin();
+    while (a != words1->nodes.end() && b != words2->nodes.end()) {
+      if (a->first != b->first) {
+        a->first < b->first ? ++a : ++b;
+        continue;
+      }
+      std::pair<std::vector<size_t>, std::vector<size_t>> g;
+      for (uint32_t i : a->second)
+        if (i < kf1.points.size() && kf1.points[i] == kNoMapPoint) g.first.push_back(i);
+      for (uint32_t j : b->second)
+        if (j < kf2.points.size() && kf2.points[j] == kNoMapPoint) g.second.push_back(j);
+      if (!g.first.empty() && !g.second.empty()) groups.push_back(std::move(g));
+      ++a;
+      ++b;
     }
-    if (!m.accepted(options.max_descriptor_distance, options.ratio)) continue;
-    if (m.best >= best_for_2[m.index]) continue;
-    best_for_2[m.index] = m.best;
-    match_of_2[m.index] = static_cast<long>(i);
+  } else {
+    groups.push_back({free_keypoints(kf1), free_keypoints(kf2)});
   }
+  for (const auto& [ones, twos] : groups)
+    for (size_t i : ones) {
+      const FaceKeypoint& k1 = f1.keypoints()[i];
+      const uint8_t* d1 = f1.descriptor(i);
+      BestMatch m;
+      for (size_t j : twos) {
+        const FaceKeypoint& k2 = f2.keypoints()[j];
+        if (std::abs(k1.level - k2.level) > options.max_level_difference) continue;
+        const int d = hamming_distance(d1, f2.descriptor(j));
+        // The epipolar test (the costly part) only for candidates that could still count.
+        if (d > options.max_descriptor_distance || d >= m.second) continue;
+        if (metric.is_inlier(model, {measurement(k1), measurement(k2)})) m.offer(d, j);
+      }
+      if (!m.accepted(options.max_descriptor_distance, options.ratio)) continue;
+      if (m.best >= best_for_2[m.index]) continue;
+      best_for_2[m.index] = m.best;
+      match_of_2[m.index] = static_cast<long>(i);
+    }
   std::vector<TwoViewMatch> matches;
   for (size_t j = 0; j < f2.size(); ++j)
     if (match_of_2[j] >= 0) matches.push_back({static_cast<size_t>(match_of_2[j]), j});
@@ -71,8 +95,10 @@ std::vector<TwoViewMatch> match_for_triangulation(const KeyFrame& kf1, const Key
 std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId kf_id,
                                           const std::vector<KeyFrameId>& neighbours,
                                           const FeatureNoise& noise,
-                                          const PointCreationOptions& options) {
+                                          const PointCreationOptions& options,
+                                          const KeyframeDatabase* database) {
   std::vector<MapPointId> created;
+  const auto kf_words = database ? database->words(kf_id) : nullptr;
   const auto metric =
       cubemap::make_inlier_metric(options.epipolar_metric, rig.faces(), options.epipolar);
   const double min_parallax = options.min_parallax_degrees * M_PI / 180.0;
@@ -88,7 +114,11 @@ std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId k
     if (depth <= 0.0 || baseline / depth < options.min_baseline_ratio) continue;
     const cubemap::Rigid3d other_from_kf = other->cam_from_world * kf->cam_from_world.inverse();
     const cubemap::Rigid3d world_from_kf = kf->cam_from_world.inverse();
-    for (const TwoViewMatch& m : match_for_triangulation(*kf, *other, *metric, options)) {
+    const auto other_words = database ? database->words(other_id) : nullptr;
+    const bool guided = kf_words && other_words;
+    for (const TwoViewMatch& m : match_for_triangulation(
+             *kf, *other, *metric, options, guided ? &kf_words->features : nullptr,
+             guided ? &other_words->features : nullptr)) {
       const FaceKeypoint& k1 = kf->features->keypoints()[m.index1];
       const FaceKeypoint& k2 = other->features->keypoints()[m.index2];
       const cubemap::TwoViewTriangulation t = cubemap::triangulate_two_view(

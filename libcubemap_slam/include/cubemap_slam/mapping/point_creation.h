@@ -6,6 +6,7 @@
 #include "cubemap_slam/init/two_view_initializer.h"
 #include "cubemap_slam/map/map.h"
 #include "cubemap_slam/optim/map_optimization.h"
+#include "cubemap_slam/place/keyframe_database.h"
 #include "cubemap_slam/rig.h"
 
 namespace cubemap_slam {
@@ -25,18 +26,24 @@ struct PointCreationOptions {
 /// pyramid levels, Hamming distance within bound with a ratio test, and the epipolar
 /// constraint of their known relative pose under the configured bearing metric (the paper's
 /// sin-theta by default), one match per keypoint of either frame.
+/// With both keyframes' direct indices (`words1`, `words2`), only keypoints under the same
+/// vocabulary node are compared (ORB-SLAM's SearchForTriangulation); without, all pairs.
 std::vector<TwoViewMatch> match_for_triangulation(const KeyFrame& kf1, const KeyFrame& kf2,
                                                   const cubemap::EpipolarInlierMetric& metric,
-                                                  const PointCreationOptions& options);
+                                                  const PointCreationOptions& options,
+                                                  const FeatureVector* words1 = nullptr,
+                                                  const FeatureVector* words2 = nullptr);
 
 /// Triangulates new map points between `kf` and each neighbour (ORB-SLAM's
 /// CreateNewMapPoints): matches from match_for_triangulation, then points in front of both
 /// views, with parallax, and reprojecting within the bound on both measured faces. Returns
 /// the ids of the points created (each observed by the two keyframes).
+/// With a `database`, matching is BoW-guided wherever both keyframes have their words in it.
 std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId kf,
                                           const std::vector<KeyFrameId>& neighbours,
                                           const FeatureNoise& noise,
-                                          const PointCreationOptions& options = {});
+                                          const PointCreationOptions& options = {},
+                                          const KeyframeDatabase* database = nullptr);
 
 /// The median distance from the camera of the points a keyframe observes (0 without any).
 double median_scene_depth(const Map& map, const KeyFrame& kf);

@@ -68,7 +68,7 @@ struct TrackingOptions {
   /// A recovery (relocalization or the motion model across a blackout) is reported only once
   /// this many following frames tracked too; until then its frames are held back (state
   /// lost), and dropped if tracking fails in between.
-  size_t recovery_confirmation_frames = 8;
+  size_t recovery_confirmation_frames = 5;
   /// The same for the motion model across a blackout: the motion itself is evidence.
   size_t blackout_confirmation_frames = 2;
   /// A relocalization farther from the last tracked pose than the camera could have gone
