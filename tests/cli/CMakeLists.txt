@@ -10,3 +10,7 @@ add_test(NAME cli/run
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/run_work)
 set_tests_properties(cli/run PROPERTIES TIMEOUT 600 LABELS end_to_end)
+add_test(NAME cli/place
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/place_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/place_work)
+set_tests_properties(cli/place PROPERTIES TIMEOUT 600 LABELS end_to_end)
