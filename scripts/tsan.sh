@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_SANITIZE=thread \
   -DCUBEMAP_BUILD_BENCHMARKS=OFF
-cmake --build build-tsan -j"$(nproc)" --target test_libcubemap_slam_slam_system test_libcubemap_slam_local_mapping
+cmake --build build-tsan -j"$(nproc)" --target test_libcubemap_slam_slam_system test_libcubemap_slam_local_mapping \
+  test_libcubemap_slam_relocalization
 # halt_on_error: a reported race fails the test. Under TSan the tests run OpenCV on the
 # calling thread (its TBB pool is not instrumented); tests/tsan.supp lists what libraries
 # built without TSan report.

@@ -71,11 +71,11 @@ struct RunResult {
   std::vector<TrackingEvent> events;
 };
 
-RunResult run(const Sequence& s) {
+RunResult run(const Sequence& s, bool mapping_thread = false) {
   static const auto vocabulary =
       std::make_shared<const Vocabulary>(read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY));
   Settings settings;
-  SystemOptions options = system_options(settings, false);
+  SystemOptions options = system_options(settings, mapping_thread);
   options.vocabulary = vocabulary;
   SlamSystem system(cubemap::lafida_cam0_camera(), settings, options);
   RunResult r;
@@ -184,6 +184,25 @@ TEST_F(Relocalization, CoveredLensAndAnotherSceneGiveNoPoseAndTrackingComesBack)
   EXPECT_LE(r.evaluation.ate_rmse, 2.5 * baseline_->evaluation.ate_rmse + 1e-3);
 }
 #endif
+
+// With the mapping thread: local mapping writes the keyframe database while tracking reads
+// it to relocalize. The test the ThreadSanitizer build runs (scripts/tsan.sh).
+TEST(RelocalizationThreaded, AfterAGapWithTheMappingThread) {
+#if defined(__SANITIZE_THREAD__)
+  cv::setNumThreads(0);  // OpenCV on the calling thread: its TBB pool is not instrumented
+#endif
+  // 3 s of walk, 0.3 s in another scene (relocalization tried while mapping works), then
+  // back where the camera was at 1 s.
+  auto shots = walk(0, 90, 0.0);
+  for (uint64_t i = 90; i < 100; ++i) shots.push_back({i, Shot{Shot::kElsewhere, i / kFps}});
+  for (auto& s : walk(100, 130, 1.0)) shots.push_back(s);
+  const RunResult r = run(render(shots), true);
+  EXPECT_EQ(tracked_within(r.estimate, 0.0, 3.0), 90u);
+  EXPECT_EQ(tracked_within(r.estimate, 3.0, 3.33), 0u);
+  EXPECT_GE(std::count(r.events.begin(), r.events.end(), TrackingEvent::kRelocalized), 1);
+  EXPECT_GE(tracked_within(r.estimate, 3.33, 4.34), 25u);
+  EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 1.0);
+}
 
 }  // namespace
 }  // namespace cubemap_slam
