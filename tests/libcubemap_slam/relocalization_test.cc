@@ -185,6 +185,36 @@ TEST_F(Relocalization, CoveredLensAndAnotherSceneGiveNoPoseAndTrackingComesBack)
 }
 #endif
 
+#if !defined(__SANITIZE_THREAD__)
+TEST(RelocalizationYoungMap, LostRightAfterInitializationResetsAndInitializesAgain) {
+  // 0.4 s of the room (a map of 5 keyframes), then another scene for good.
+  auto shots = walk(0, 12, 0.0);
+  for (uint64_t i = 12; i < 60; ++i) shots.push_back({i, Shot{Shot::kElsewhere, i / kFps}});
+  const Sequence s = render(shots);
+  Settings settings;
+  SystemOptions options = system_options(settings, false);
+  options.vocabulary =
+      std::make_shared<const Vocabulary>(read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY));
+  SlamSystem system(cubemap::lafida_cam0_camera(), settings, options);
+  long reset_at = -1, first_ok = -1, tracked_after = 0;
+  for (size_t i = 0; i < s.images.size(); ++i) {
+    const FrameReport report = system.process(s.images[i], s.indices[i], s.times[i]);
+    if (report.tracked.event == TrackingEvent::kReset && reset_at < 0) reset_at = i;
+    if (i < 12 && report.tracked.state == TrackingState::kOk && first_ok < 0) first_ok = i;
+    if (reset_at >= 0 && report.tracked.state == TrackingState::kOk) ++tracked_after;
+  }
+  system.finish();
+  ASSERT_GE(first_ok, 0);  // the room was initialized
+  EXPECT_GE(reset_at, 12);
+  EXPECT_LE(reset_at, 14);       // on the first frames of the other scene
+  EXPECT_GE(tracked_after, 20);  // initialized again there, and tracked
+  // The trajectory holds the new map's frames only: the room's went with their map.
+  const Trajectory estimate = system.trajectory();
+  ASSERT_FALSE(estimate.empty());
+  EXPECT_GE(estimate.front().timestamp, 12 / kFps - 1e-9);
+}
+#endif
+
 // With the mapping thread: local mapping writes the keyframe database while tracking reads
 // it to relocalize. The test the ThreadSanitizer build runs (scripts/tsan.sh).
 TEST(RelocalizationThreaded, AfterAGapWithTheMappingThread) {
