@@ -34,7 +34,7 @@ first_back() {
 
 row() {  # row LABEL DATA FIRST_BACK RUN_ARGS...
   local label="$1" data="$2" back="$3"; shift 3
-  local out="$work/runs/$(echo "$label" | tr ' ,/()' '_____')"
+  local out="$work/runs/$(basename "$data")$(echo "$*" | tr -d ' -')"
   if [ ! -s "$out/stats.json" ]; then
     "$cli" run --dataset "$data" --out "$out" "$@" >"$out.log" 2>&1 || true
   fi

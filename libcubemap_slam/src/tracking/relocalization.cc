@@ -14,6 +14,16 @@ void clear_matches(Frame& frame) {
   frame.cam_from_world.reset();
 }
 
+/// A map point and the bearing of the keypoint that observes it.
+cubemap::PointBearing point_bearing(const Eigen::Vector3d& point, const FaceKeypoint& k) {
+  cubemap::PointBearing d;
+  d.point = point;
+  d.measurement.bearing = k.bearing;
+  d.measurement.face = k.face;
+  d.measurement.level = k.level;
+  return d;
+}
+
 }  // namespace
 
 double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& rig,
@@ -25,13 +35,7 @@ double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& r
   for (size_t i = 0; i < frame.points.size(); ++i) {
     const auto p = positions.find(frame.points[i]);
     if (frame.points[i] == kNoMapPoint || p == positions.end()) continue;
-    const FaceKeypoint& k = frame.features->keypoints()[i];
-    cubemap::PointBearing d;
-    d.point = p->second;
-    d.measurement.bearing = k.bearing;
-    d.measurement.face = k.face;
-    d.measurement.level = k.level;
-    data.push_back(d);
+    data.push_back(point_bearing(p->second, frame.features->keypoints()[i]));
     distances.push_back((*frame.cam_from_world * p->second).norm());
   }
   if (data.size() < 3) return std::numeric_limits<double>::infinity();
@@ -93,13 +97,7 @@ bool Relocalizer::try_candidate(Frame& frame, const FeatureVector& frame_words,
   for (const auto& [i, j] : matches) {
     const auto p = positions.find(kf->points[i]);
     if (p == positions.end()) continue;
-    const FaceKeypoint& k = frame.features->keypoints()[j];
-    cubemap::PointBearing d;
-    d.point = p->second;
-    d.measurement.bearing = k.bearing;
-    d.measurement.face = k.face;
-    d.measurement.level = k.level;
-    data.push_back(d);
+    data.push_back(point_bearing(p->second, frame.features->keypoints()[j]));
     used.emplace_back(j, kf->points[i]);
   }
   cubemap::AbsolutePoseOptions ransac = options_.ransac;

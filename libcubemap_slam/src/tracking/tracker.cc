@@ -289,8 +289,7 @@ TrackedFrame Tracker::track(const Frame& input) {
   result.timestamp = input.timestamp;
   const size_t keypoints = input.features ? input.features->size() : 0;
   if (keypoints < options_.min_informative_keypoints) {
-    // Nothing to track on: a covered lens, a blank or black frame. Reported, not tracked;
-    // the motion model is dropped since the time without measurements is unknown.
+    // Nothing to track on: a covered lens, a blank or black frame. Reported, not tracked.
     result.event = TrackingEvent::kUninformative;
     result.note = "uninformative frame (" + std::to_string(keypoints) + " keypoints)";
     // The motion model is kept: once the view comes back, it predicts across the blackout.
@@ -395,6 +394,20 @@ TrackedFrame Tracker::track(const Frame& input) {
   return reported;
 }
 
+namespace {
+
+/// What is reported of a frame whose recovery is not confirmed yet: no pose.
+TrackedFrame held_back(const TrackedFrame& frame) {
+  TrackedFrame held;
+  held.index = frame.index;
+  held.timestamp = frame.timestamp;
+  held.state = TrackingState::kLost;
+  held.note = "recovery to be confirmed";
+  return held;
+}
+
+}  // namespace
+
 TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
   const size_t confirmation = pending_ && pending_->event == TrackingEvent::kRecovered
                                   ? options_.blackout_confirmation_frames
@@ -406,12 +419,7 @@ TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
     // Held back until the next frames track too: repeated structure can verify a wrong
     // place on one frame, but the wrong place does not hold as the camera moves on.
     pending_ = PendingRecovery{result.event, result.relocalization, {result}};
-    TrackedFrame held;
-    held.index = result.index;
-    held.timestamp = result.timestamp;
-    held.state = TrackingState::kLost;
-    held.note = "recovery to be confirmed";
-    return held;
+    return held_back(result);
   }
   const auto remember = [this](const TrackedFrame& f) {
     recent_centres_.emplace_back(f.timestamp, f.cam_from_world->inverse().translation);
@@ -422,14 +430,7 @@ TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
     return result;
   }
   pending_->frames.push_back(result);
-  if (pending_->frames.size() <= confirmation) {
-    TrackedFrame held;
-    held.index = result.index;
-    held.timestamp = result.timestamp;
-    held.state = TrackingState::kLost;
-    held.note = "recovery to be confirmed";
-    return held;
-  }
+  if (pending_->frames.size() <= confirmation) return held_back(result);
   // Confirmed: this frame reports the recovery and the frames held back since.
   result.event = pending_->event;
   result.relocalization = pending_->relocalization;
