@@ -61,6 +61,7 @@ room_unmapped=$(dataset room_unmapped --scenario room --frames 300 --drop 150:27
 street_plain=$(dataset street_plain --scenario straight --frames 300)
 street_short=$(dataset street_short --scenario straight --frames 300 --cover 150:162)
 street_cover=$(dataset street_cover --scenario straight --frames 300 --cover 150:210)
+street_gap=$(dataset street_gap --scenario straight --frames 300 --drop 150:180 --teleport 180:1.0)
 
 {
   echo "Produced by \`scripts/relocalization_table.sh\` on $(date -u +%Y-%m-%d), $(nproc) cores"
@@ -83,6 +84,8 @@ street_cover=$(dataset street_cover --scenario straight --frames 300 --cover 150
   row "street, uninterrupted" "$street_plain" -1
   row "street, 0.4 s covered (3.2 m)" "$street_short" 162
   row "same, --no-relocalization" "$street_short" 162 --no-relocalization
+  row "street, 1 s gap, back 32 m behind" "$street_gap" 150
+  row "same, --no-relocalization" "$street_gap" 150 --no-relocalization
   row "street, 2 s covered (16 m)" "$street_cover" 210
   row "same, --no-relocalization" "$street_cover" 210 --no-relocalization
 } > "$work/relocalization.md"

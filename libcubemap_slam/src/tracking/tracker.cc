@@ -221,20 +221,25 @@ bool Tracker::track_local_map(Frame& frame, size_t min_inliers) {
 
 bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
   clear_matches(frame);
-  if (!relocalizer_) {
-    // Without a vocabulary: the reference keyframe from the last pose, under the same check.
-    if (!last_frame_ || !track_reference_keyframe(frame, *last_frame_->cam_from_world)) {
-      result.note = "reference keyframe matching failed";
-      return false;
-    }
-  } else {
+  bool found = false;
+  if (relocalizer_) {
     const RelocalizationResult r = relocalizer_->relocalize(frame, frame.index);
     result.relocalization = r;
-    if (!r.success) {
-      result.note = "relocalization: " + r.reason;
+    found = r.success;
+    if (found) reference_ = r.keyframe;
+    if (!found) result.note = "relocalization: " + r.reason;
+  }
+  if (!found) {
+    // Near where track was lost: the reference keyframe from the last pose, under the same
+    // checks (the only way without a vocabulary).
+    clear_matches(frame);
+    found = last_frame_ && track_reference_keyframe(frame, *last_frame_->cam_from_world);
+    if (found) {
+      result.relocalization.reset();
+    } else {
+      if (!relocalizer_) result.note = "reference keyframe matching failed";
       return false;
     }
-    reference_ = r.keyframe;
   }
   if (!track_local_map(frame, options_.min_recovery_inliers)) {
     result.note = "relocalized pose not confirmed by the local map";
