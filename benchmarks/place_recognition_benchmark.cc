@@ -128,8 +128,8 @@ void BM_RelocalizationAttempt(benchmark::State& state) {
         images);
     features = std::make_shared<const FrameFeatures>(OrbExtractor(system->rig()).extract(images));
   }
-  const Relocalizer relocalizer(system->map(), *system->database(), vocabulary(), system->rig(),
-                                FeatureNoise{}, PoseOptimizationOptions{});
+  const Relocalizer relocalizer(system->map(), *system->database(), system->rig(), FeatureNoise{},
+                                PoseOptimizationOptions{});
   RelocalizationResult r;
   for (auto _ : state) {
     Frame frame(0, 0.0, features);

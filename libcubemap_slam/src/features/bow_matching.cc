@@ -16,31 +16,21 @@ std::vector<std::pair<size_t, size_t>> match_by_words(
   };
   std::vector<int> best_for_b(b.size(), BestMatch::kNone);
   std::vector<long> match_of_b(b.size(), -1);
-  auto ia = words_a.nodes.begin();
-  auto ib = words_b.nodes.begin();
-  while (ia != words_a.nodes.end() && ib != words_b.nodes.end()) {
-    if (ia->first < ib->first) {
-      ++ia;
-      continue;
-    }
-    if (ib->first < ia->first) {
-      ++ib;
-      continue;
-    }
-    for (uint32_t i : ia->second) {
-      if (i >= a.size() || !usable(use_a, i)) continue;
-      BestMatch m;
-      for (uint32_t j : ib->second)
-        if (j < b.size() && usable(use_b, j))
-          m.offer(hamming_distance(a.descriptor(i), b.descriptor(j)), j);
-      if (!m.accepted(options.max_descriptor_distance, options.ratio, true)) continue;
-      if (m.best >= best_for_b[m.index]) continue;
-      best_for_b[m.index] = m.best;
-      match_of_b[m.index] = static_cast<long>(i);
-    }
-    ++ia;
-    ++ib;
-  }
+  for_each_shared_node(words_a, words_b,
+                       [&](const std::vector<uint32_t>& in_a, const std::vector<uint32_t>& in_b) {
+                         for (uint32_t i : in_a) {
+                           if (i >= a.size() || !usable(use_a, i)) continue;
+                           BestMatch m;
+                           for (uint32_t j : in_b)
+                             if (j < b.size() && usable(use_b, j))
+                               m.offer(hamming_distance(a.descriptor(i), b.descriptor(j)), j);
+                           if (!m.accepted(options.max_descriptor_distance, options.ratio, true))
+                             continue;
+                           if (m.best >= best_for_b[m.index]) continue;
+                           best_for_b[m.index] = m.best;
+                           match_of_b[m.index] = static_cast<long>(i);
+                         }
+                       });
   // Rotation consistency within each pair of faces (the in-plane rotation between two
   // views differs from one pair of faces to another).
   std::map<std::pair<int, int>, std::vector<size_t>> by_faces;

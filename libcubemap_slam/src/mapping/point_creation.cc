@@ -49,22 +49,18 @@ std::vector<TwoViewMatch> match_for_triangulation(const KeyFrame& kf1, const Key
   // Candidate pairs: the free keypoints of kf1 with those of kf2, all of them or per node.
   std::vector<std::pair<std::vector<size_t>, std::vector<size_t>>> groups;
   if (words1 && words2) {
-    auto a = words1->nodes.begin();
-    auto b = words2->nodes.begin();
-    while (a != words1->nodes.end() && b != words2->nodes.end()) {
-      if (a->first != b->first) {
-        a->first < b->first ? ++a : ++b;
-        continue;
-      }
-      std::pair<std::vector<size_t>, std::vector<size_t>> g;
-      for (uint32_t i : a->second)
-        if (i < kf1.points.size() && kf1.points[i] == kNoMapPoint) g.first.push_back(i);
-      for (uint32_t j : b->second)
-        if (j < kf2.points.size() && kf2.points[j] == kNoMapPoint) g.second.push_back(j);
-      if (!g.first.empty() && !g.second.empty()) groups.push_back(std::move(g));
-      ++a;
-      ++b;
-    }
+    for_each_shared_node(*words1, *words2,
+                         [&](const std::vector<uint32_t>& in1, const std::vector<uint32_t>& in2) {
+                           std::pair<std::vector<size_t>, std::vector<size_t>> g;
+                           for (uint32_t i : in1)
+                             if (i < kf1.points.size() && kf1.points[i] == kNoMapPoint)
+                               g.first.push_back(i);
+                           for (uint32_t j : in2)
+                             if (j < kf2.points.size() && kf2.points[j] == kNoMapPoint)
+                               g.second.push_back(j);
+                           if (!g.first.empty() && !g.second.empty())
+                             groups.push_back(std::move(g));
+                         });
   } else {
     groups.push_back({free_keypoints(kf1), free_keypoints(kf2)});
   }

@@ -27,16 +27,19 @@ void KeyframeDatabase::add_keyframe(KeyFrameId kf, const FrameFeatures& features
 KeyframeDatabase::KeyframeDatabase(const Vocabulary& vocabulary)
     : vocabulary_(vocabulary), inverted_(vocabulary.num_words()) {}
 
+void KeyframeDatabase::unlink_locked(const KeyframeWords& entry) {
+  for (const auto& [w, weight] : entry.bow.entries) {
+    if (w >= inverted_.size()) continue;
+    auto& list = inverted_[w];
+    list.erase(std::remove(list.begin(), list.end(), entry.id), list.end());
+  }
+}
+
 void KeyframeDatabase::add(KeyframeWords words) {
   const KeyFrameId id = words.id;
   auto entry = std::make_shared<const KeyframeWords>(std::move(words));
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (const auto old = entries_.find(id); old != entries_.end()) {
-    for (const auto& [w, weight] : old->second->bow.entries) {
-      auto& list = inverted_[w];
-      list.erase(std::remove(list.begin(), list.end(), id), list.end());
-    }
-  }
+  if (const auto old = entries_.find(id); old != entries_.end()) unlink_locked(*old->second);
   for (const auto& [w, weight] : entry->bow.entries)
     if (w < inverted_.size()) inverted_[w].push_back(id);
   entries_[id] = std::move(entry);
@@ -46,11 +49,7 @@ void KeyframeDatabase::erase(KeyFrameId kf) {
   const std::lock_guard<std::mutex> lock(mutex_);
   const auto it = entries_.find(kf);
   if (it == entries_.end()) return;
-  for (const auto& [w, weight] : it->second->bow.entries) {
-    if (w >= inverted_.size()) continue;
-    auto& list = inverted_[w];
-    list.erase(std::remove(list.begin(), list.end(), kf), list.end());
-  }
+  unlink_locked(*it->second);
   entries_.erase(it);
 }
 

@@ -51,26 +51,13 @@ double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& r
                     : std::numeric_limits<double>::infinity();
 }
 
-Relocalizer::Relocalizer(const Map& map, const KeyframeDatabase& database,
-                         const Vocabulary& vocabulary, const Rig& rig, const FeatureNoise& noise,
-                         const PoseOptimizationOptions& pose, const RelocalizationOptions& options)
-    : map_(map),
-      database_(database),
-      vocabulary_(vocabulary),
-      rig_(rig),
-      noise_(noise),
-      pose_(pose),
-      options_(options) {
+Relocalizer::Relocalizer(const Map& map, const KeyframeDatabase& database, const Rig& rig,
+                         const FeatureNoise& noise, const PoseOptimizationOptions& pose,
+                         const RelocalizationOptions& options)
+    : map_(map), database_(database), rig_(rig), noise_(noise), pose_(pose), options_(options) {
   options_.ransac.level_scale_factor = noise.level_scale_factor;
   options_.ransac.sigma_px = noise.sigma_px;
   options_.ransac.validate();
-}
-
-void Relocalizer::words_of(const FrameFeatures& features, BowVector* bow,
-                           FeatureVector* direct) const {
-  KeyframeWords w = cubemap_slam::words_of(vocabulary_, features);
-  *bow = std::move(w.bow);
-  *direct = std::move(w.features);
 }
 
 bool Relocalizer::try_candidate(Frame& frame, const FeatureVector& frame_words,
@@ -139,11 +126,9 @@ RelocalizationResult Relocalizer::relocalize(Frame& frame, uint64_t seed) const 
     result.reason = "no features";
     return result;
   }
-  BowVector bow;
-  FeatureVector frame_words;
-  words_of(*frame.features, &bow, &frame_words);
+  const KeyframeWords words = words_of(database_.vocabulary(), *frame.features);
   const std::vector<PlaceCandidate> candidates =
-      database_.relocalization_candidates(bow, map_, options_.query);
+      database_.relocalization_candidates(words.bow, map_, options_.query);
   result.candidates = candidates.size();
   if (candidates.empty()) {
     result.reason = "no candidate keyframe";
@@ -156,7 +141,7 @@ RelocalizationResult Relocalizer::relocalize(Frame& frame, uint64_t seed) const 
     ++result.tried;
     size_t inliers = 0;
     double ratio = 0.0;
-    const bool verified = try_candidate(frame, frame_words, c.keyframe, seed, &inliers, &ratio);
+    const bool verified = try_candidate(frame, words.features, c.keyframe, seed, &inliers, &ratio);
     if (!verified && inliers >= options_.min_inliers) ++ill_determined;
     if (verified && inliers > result.inliers) {
       result.success = true;

@@ -60,9 +60,8 @@ Tracker::Tracker(Map& map, const Rig& rig, LocalMapper& mapper, const TrackingOp
       database_(database) {
   options_.pose.validate();
   if (database_) {
-    relocalizer_ =
-        std::make_unique<Relocalizer>(map_, *database_, database_->vocabulary(), rig_,
-                                      options_.noise, options_.pose, options_.relocalization);
+    relocalizer_ = std::make_unique<Relocalizer>(map_, *database_, rig_, options_.noise,
+                                                 options_.pose, options_.relocalization);
   }
 }
 
@@ -198,7 +197,7 @@ bool Tracker::track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& gue
   return r.success && r.num_inliers >= options_.min_pose_inliers;
 }
 
-bool Tracker::track_local_map(Frame& frame, size_t min_inliers) {
+bool Tracker::track_local_map(Frame& frame, bool recovery) {
   const LocalMap local = build_local_map(map_, frame, reference_, options_.local_map);
   if (local.reference) reference_ = local.reference;
   std::vector<MapPointId> visible = linked_points(frame.points);
@@ -207,11 +206,11 @@ bool Tracker::track_local_map(Frame& frame, size_t min_inliers) {
   const PoseOptimizationResult r =
       optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose);
   // A pose not yet confirmed leaves the points' statistics alone.
-  if (!pending_ && min_inliers < options_.min_recovery_inliers)
-    map_.add_tracking_counts(visible, linked_points(frame.points));
-  const double ratio = min_inliers >= options_.min_recovery_inliers
-                           ? options_.min_recovery_inlier_ratio
-                           : options_.min_local_map_inlier_ratio;
+  if (!pending_ && !recovery) map_.add_tracking_counts(visible, linked_points(frame.points));
+  const size_t min_inliers =
+      recovery ? options_.min_recovery_inliers : options_.min_local_map_inliers;
+  const double ratio =
+      recovery ? options_.min_recovery_inlier_ratio : options_.min_local_map_inlier_ratio;
   last_local_map_ratio_ =
       visible.empty() ? 0.0
                       : static_cast<double>(r.num_inliers) / static_cast<double>(visible.size());
@@ -241,7 +240,7 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
       return false;
     }
   }
-  if (!track_local_map(frame, options_.min_recovery_inliers)) {
+  if (!track_local_map(frame, true)) {
     result.note = "relocalized pose not confirmed by the local map";
     if (result.relocalization) result.relocalization->success = false;
     clear_matches(frame);
@@ -279,13 +278,18 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
   s.reference_points = map_.num_points_with_observations(*reference_, min_observations);
   s.frames_since_keyframe = frame.index - last_keyframe_index_;
   s.mapping_idle = mapper_.idle();
-  if (!should_insert_keyframe(s, options_.keyframes)) return;
+  if (should_insert_keyframe(s, options_.keyframes)) insert_keyframe(frame, result);
+}
+
+void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result) {
   const KeyFrameId kf = map_.add_keyframe_with_points(
       frame.index, frame.timestamp, *frame.cam_from_world, frame.features, frame.points);
   mapper_.enqueue(kf);
   reference_ = kf;
   last_keyframe_index_ = frame.index;
   result.new_keyframe = kf;
+  result.reference = kf;
+  result.cam_from_reference = cubemap::Rigid3d();  // the keyframe's pose is the frame's
 }
 
 TrackedFrame Tracker::track(const Frame& input) {
@@ -330,9 +334,7 @@ TrackedFrame Tracker::track(const Frame& input) {
       if (!ok) result.note = "reference keyframe matching failed";
     }
     if (ok) {
-      const size_t needed = recovery || recent_relocalization ? options_.min_recovery_inliers
-                                                              : options_.min_local_map_inliers;
-      ok = track_local_map(frame, needed);
+      ok = track_local_map(frame, recovery || recent_relocalization);
       if (!ok) result.note = "too few inliers in the local map";
     }
     // Lost on this frame: it may already see a mapped place again (after a gap in the stream).
@@ -345,10 +347,8 @@ TrackedFrame Tracker::track(const Frame& input) {
     // the camera went; its pose must pass the recovery check like any other.
     if (motion_.has_velocity() && last_frame_ &&
         frame.timestamp - last_frame_->timestamp <= options_.max_blackout_prediction_s) {
-      ok = track_with_motion_model(frame, true) &&
-           track_local_map(frame, options_.min_recovery_inliers);
+      ok = track_with_motion_model(frame, true) && track_local_map(frame, true);
       if (ok) result.event = TrackingEvent::kRecovered;
-      if (!ok) motion_.update(std::nullopt);  // one chance: after it, relocalization only
     }
     if (!ok) {
       ok = relocalize(frame, result);
@@ -381,21 +381,9 @@ TrackedFrame Tracker::track(const Frame& input) {
   }
   last_frame_ = std::move(frame);
   TrackedFrame reported = confirm_recovery(std::move(result), recovered);
-  if (!reported.earlier.empty() && !reported.new_keyframe) {
-    // A confirmed recovery becomes a keyframe at once: the map grows again from the place
-    // found, while the old points are still matched.
-    const KeyFrameId kf = map_.add_keyframe_with_points(last_frame_->index, last_frame_->timestamp,
-                                                        *last_frame_->cam_from_world,
-                                                        last_frame_->features, last_frame_->points);
-    mapper_.enqueue(kf);
-    reference_ = kf;
-    last_keyframe_index_ = last_frame_->index;
-    reported.new_keyframe = kf;
-    if (const auto ref_pose = map_.keyframe_pose(kf)) {
-      reported.reference = kf;
-      reported.cam_from_reference = *reported.cam_from_world * ref_pose->inverse();
-    }
-  }
+  // A confirmed recovery becomes a keyframe at once: the map grows again from the place
+  // found, while the old points are still matched.
+  if (!reported.earlier.empty() && !reported.new_keyframe) insert_keyframe(*last_frame_, reported);
   return reported;
 }
 
@@ -414,13 +402,12 @@ TrackedFrame held_back(const TrackedFrame& frame) {
 }  // namespace
 
 TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
-  const size_t confirmation = pending_ && pending_->event == TrackingEvent::kRecovered
-                                  ? options_.blackout_confirmation_frames
-                                  : options_.recovery_confirmation_frames;
-  const size_t first_confirmation = result.event == TrackingEvent::kRecovered
-                                        ? options_.blackout_confirmation_frames
-                                        : options_.recovery_confirmation_frames;
-  if (recovered && first_confirmation > 0) {
+  // Frames that must track after a recovery of this kind before it is reported.
+  const auto confirmation = [this](TrackingEvent event) {
+    return event == TrackingEvent::kRecovered ? options_.blackout_confirmation_frames
+                                              : options_.recovery_confirmation_frames;
+  };
+  if (recovered && confirmation(result.event) > 0) {
     // Held back until the next frames track too: repeated structure can verify a wrong
     // place on one frame, but the wrong place does not hold as the camera moves on.
     pending_ = PendingRecovery{result.event, result.relocalization, {result}};
@@ -435,7 +422,7 @@ TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
     return result;
   }
   pending_->frames.push_back(result);
-  if (pending_->frames.size() <= confirmation) return held_back(result);
+  if (pending_->frames.size() <= confirmation(pending_->event)) return held_back(result);
   // Confirmed: this frame reports the recovery and the frames held back since.
   result.event = pending_->event;
   result.relocalization = pending_->relocalization;

@@ -31,6 +31,32 @@ struct FeatureVector {
   bool empty() const { return nodes.empty(); }
 };
 
+/// Calls f(value in a, value in b) for every key both lists hold (both sorted by key): the
+/// merge walk of bags of words and direct indices.
+template <typename K, typename A, typename B, typename F>
+void for_each_shared_key(const std::vector<std::pair<K, A>>& a,
+                         const std::vector<std::pair<K, B>>& b, F f) {
+  auto i = a.begin();
+  auto j = b.begin();
+  while (i != a.end() && j != b.end()) {
+    if (i->first < j->first) {
+      ++i;
+    } else if (j->first < i->first) {
+      ++j;
+    } else {
+      f(i->second, j->second);
+      ++i;
+      ++j;
+    }
+  }
+}
+
+/// Calls f(features of a, features of b) for every node both direct indices hold.
+template <typename F>
+void for_each_shared_node(const FeatureVector& a, const FeatureVector& b, F f) {
+  for_each_shared_key(a.nodes, b.nodes, f);
+}
+
 /// DBoW2's L1 score of two L1-normalised bags: 1 - |a - b|_1 / 2, in [0, 1] (1: the same
 /// words in the same proportions).
 double l1_score(const BowVector& a, const BowVector& b);

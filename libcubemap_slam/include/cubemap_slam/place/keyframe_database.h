@@ -70,6 +70,9 @@ class KeyframeDatabase {
       const BowVector& query, const Map& map, const RelocalizationQueryOptions& options = {}) const;
 
  private:
+  /// Takes an entry's keyframe out of the inverted lists of its words (mutex held).
+  void unlink_locked(const KeyframeWords& entry);
+
   const Vocabulary& vocabulary_;
   mutable std::mutex mutex_;
   std::vector<std::vector<KeyFrameId>> inverted_;  ///< per word

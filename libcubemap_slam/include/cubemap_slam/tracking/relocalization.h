@@ -70,16 +70,14 @@ double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& r
 class Relocalizer {
  public:
   /// Keeps references, which must outlive it.
-  Relocalizer(const Map& map, const KeyframeDatabase& database, const Vocabulary& vocabulary,
-              const Rig& rig, const FeatureNoise& noise, const PoseOptimizationOptions& pose,
+  /// The frame's words come from the database's vocabulary.
+  Relocalizer(const Map& map, const KeyframeDatabase& database, const Rig& rig,
+              const FeatureNoise& noise, const PoseOptimizationOptions& pose,
               const RelocalizationOptions& options = {});
 
   /// On success frame.cam_from_world and frame.points hold the pose and its inlier matches;
   /// on failure the frame is left without pose and matches.
   RelocalizationResult relocalize(Frame& frame, uint64_t seed = 0) const;
-
-  /// The frame's words (BoW and direct index), as the database computes a keyframe's.
-  void words_of(const FrameFeatures& features, BowVector* bow, FeatureVector* direct) const;
 
  private:
   bool try_candidate(Frame& frame, const FeatureVector& frame_words, KeyFrameId candidate,
@@ -87,7 +85,6 @@ class Relocalizer {
 
   const Map& map_;
   const KeyframeDatabase& database_;
-  const Vocabulary& vocabulary_;
   const Rig& rig_;
   FeatureNoise noise_;
   PoseOptimizationOptions pose_;

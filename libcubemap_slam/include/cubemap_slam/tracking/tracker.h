@@ -139,10 +139,14 @@ class Tracker {
   /// keyframe's neighbourhood is searched besides the last frame's points.
   bool track_with_motion_model(Frame& frame, bool across_blackout = false);
   bool track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& guess);
-  bool track_local_map(Frame& frame, size_t min_inliers);
+  /// `recovery`: the pose comes from a recovery (or follows a relocalization closely) and
+  /// must pass min_recovery_inliers / min_recovery_inlier_ratio, not the everyday bounds.
+  bool track_local_map(Frame& frame, bool recovery);
   /// Relocalization and the local map's confirmation; on success the frame has its pose.
   bool relocalize(Frame& frame, TrackedFrame& result);
   void decide_keyframe(const Frame& frame, TrackedFrame& result);
+  /// Makes the tracked frame a keyframe, hands it to the mapper and reports it in `result`.
+  void insert_keyframe(const Frame& frame, TrackedFrame& result);
   /// Clears the map, the database and the mapper's state; the stream initializes again.
   void reset();
   /// Holds a recovered frame back, or releases the held frames once confirmed.
