@@ -77,7 +77,9 @@ struct EventLog {
   std::vector<std::pair<uint64_t, std::string>> events;  // frame, event (uninformative runs once)
   bool in_uninformative_run = false;
 
-  void add(uint64_t frame, const TrackedFrame& t) {
+  /// Counts the frame's event; true when it is listed (every event, but only the first of
+  /// a run of uninformative frames), which is also when it deserves a line of its own.
+  bool add(uint64_t frame, const TrackedFrame& t) {
     const bool uninformative = t.event == TrackingEvent::kUninformative;
     if (uninformative) ++uninformative_frames;
     // Every loss counts, also the one on a frame without information.
@@ -86,9 +88,10 @@ struct EventLog {
     if (t.event == TrackingEvent::kRelocalized) ++relocalized;
     if (t.event == TrackingEvent::kRecovered) ++recovered;
     if (t.event == TrackingEvent::kReset) ++resets;
-    if (t.event != TrackingEvent::kNone && !(uninformative && in_uninformative_run))
-      events.emplace_back(frame, std::string(event_name(t.event)));
+    const bool listed = t.event != TrackingEvent::kNone && !(uninformative && in_uninformative_run);
+    if (listed) events.emplace_back(frame, std::string(event_name(t.event)));
     in_uninformative_run = uninformative;
+    return listed;
   }
   std::string json() const {
     std::ostringstream j;
@@ -102,6 +105,27 @@ struct EventLog {
     return j.str();
   }
 };
+
+/// The line a tracking event gets on the terminal.
+std::string event_line(const TrackedFrame& t) {
+  const std::string since =
+      t.earlier.empty() ? "" : " at frame " + std::to_string(t.earlier.front().index);
+  switch (t.event) {
+    case TrackingEvent::kLost:
+      return "tracking lost (" + t.note + ")";
+    case TrackingEvent::kRelocalized:
+      return "relocalized" + since +
+             (t.relocalization ? " against keyframe " + std::to_string(t.relocalization->keyframe) +
+                                     " (" + std::to_string(t.relocalization->inliers) + " inliers)"
+                               : std::string());
+    case TrackingEvent::kRecovered:
+      return "tracking recovered by the motion model" + since;
+    case TrackingEvent::kReset:
+      return "lost with a young map: map reset, initializing again";
+    default:
+      return t.note + ": not tracked";
+  }
+}
 
 /// "A:B" (half open; either side may be empty) within [0, size).
 std::pair<size_t, size_t> frame_range(const std::string& text, size_t size) {
@@ -210,46 +234,17 @@ void run_slam(const RunOptions& o) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - decode_start).count();
       const FrameReport report = system.process(image, i, record.timestamp);
       record.state = std::string(state_name(report.tracked.state));
-      const bool new_uninformative_run =
-          report.tracked.event == TrackingEvent::kUninformative && !events.in_uninformative_run;
-      events.add(i, report.tracked);
+      const bool worth_a_line = events.add(i, report.tracked);
       if (report.tracked.event == TrackingEvent::kReset) {
         // Their map is gone: the frames tracked before the reset have no pose any more.
         for (FrameRecord& r : records)
           if (r.state == "ok") r.state = "discarded";
       }
       record.event = std::string(event_name(report.tracked.event));
-      if ((report.tracked.event != TrackingEvent::kNone &&
-           report.tracked.event != TrackingEvent::kUninformative) ||
-          new_uninformative_run) {
+      if (worth_a_line) {
         // Losing, regaining and resetting are worth a line of their own.
         progress.finish();
-        std::string line;
-        switch (report.tracked.event) {
-          case TrackingEvent::kLost:
-            line = "tracking lost (" + report.tracked.note + ")";
-            break;
-          case TrackingEvent::kRelocalized:
-            line = "relocalized";
-            if (!report.tracked.earlier.empty())
-              line += " at frame " + std::to_string(report.tracked.earlier.front().index);
-            if (report.tracked.relocalization)
-              line += " against keyframe " +
-                      std::to_string(report.tracked.relocalization->keyframe) + " (" +
-                      std::to_string(report.tracked.relocalization->inliers) + " inliers)";
-            break;
-          case TrackingEvent::kRecovered:
-            line = "tracking recovered by the motion model";
-            if (!report.tracked.earlier.empty())
-              line += " at frame " + std::to_string(report.tracked.earlier.front().index);
-            break;
-          case TrackingEvent::kReset:
-            line = "lost with a young map: map reset, initializing again";
-            break;
-          default:
-            line = report.tracked.note + ": not tracked";
-        }
-        std::cerr << "run: frame " << i << ": " << line << std::endl;
+        std::cerr << "run: frame " << i << ": " << event_line(report.tracked) << std::endl;
       }
       record.tracked_points = report.tracked.tracked_points;
       record.keypoints = report.keypoints;

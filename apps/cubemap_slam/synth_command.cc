@@ -67,18 +67,6 @@ bool in_any(const std::vector<FrameRange>& ranges, int i) {
   return false;
 }
 
-/// A covered lens: a uniform dark frame with sensor noise.
-cv::Mat covered_frame(const cubemap::OcamModel& camera, double noise_sigma, uint64_t seed) {
-  cv::Mat frame(camera.height(), camera.width(), CV_8UC1, cv::Scalar(6));
-  cv::Mat noise(frame.size(), CV_16SC1);
-  cv::RNG rng(seed);
-  rng.fill(noise, cv::RNG::NORMAL, 0.0, noise_sigma);
-  cv::Mat sum;
-  cv::add(frame, noise, sum, cv::noArray(), CV_16SC1);
-  sum.convertTo(frame, CV_8UC1);
-  return frame;
-}
-
 cubemap::OcamModel synth_camera(const SynthOptions& o) {
   cubemap::OcamModel camera =
       o.calib.empty() ? cubemap::lafida_cam0_camera() : cubemap::read_ocam_model(o.calib);
@@ -161,7 +149,7 @@ void run_synth(const SynthOptions& o) {
     const uint64_t noise_seed = o.seed * 100000ull + i;
     cv::Mat frame;
     if (in_any(cover, i)) {
-      frame = covered_frame(camera, std::max(o.render.noise_sigma, 1.0), noise_seed);
+      frame = synth::covered_lens_frame(camera, std::max(o.render.noise_sigma, 1.0), noise_seed);
     } else if (in_any(kidnap, i)) {
       const auto other_path = elsewhere->path;
       const double u = std::fmod(t, elsewhere->duration_s);
@@ -181,7 +169,7 @@ void run_synth(const SynthOptions& o) {
     // Frames of another scene have no pose in this one.
     if (!in_any(kidnap, i)) groundtruth.push_back({t, pose_at(path_time(i))});
     // Keep the folder a valid (shorter) dataset should the run stop here.
-    if ((i + 1) % kListRewriteEvery == 0 || i + 1 == frames) {
+    if ((i + 1) % kListRewriteEvery == 0) {
       write_dataset_files(out.string(), camera, listed, &groundtruth);
     }
     progress.update(static_cast<size_t>(i + 1));

@@ -44,10 +44,7 @@ Sequence render(const std::vector<std::pair<uint64_t, Shot>>& shots) {
     const double t = index / kFps;
     cv::Mat image;
     if (shot.kind == Shot::kCovered) {
-      image = cv::Mat(camera.height(), camera.width(), CV_8UC1, cv::Scalar(6));
-      cv::Mat noise(image.size(), CV_8SC1);
-      cv::randn(noise, 0, 2);
-      cv::add(image, noise, image, cv::noArray(), CV_8UC1);
+      image = synth::covered_lens_frame(camera, 2.0, 2000 + index);
     } else {
       const synth::Scenario& scene = shot.kind == Shot::kScene ? room : other;
       const double shift = t - shot.path_time;

@@ -94,4 +94,15 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
   return frame;
 }
 
+cv::Mat covered_lens_frame(const cubemap::OcamModel& camera, double noise_sigma, uint64_t seed) {
+  cv::Mat frame(camera.height(), camera.width(), CV_8UC1, cv::Scalar(6));
+  cv::Mat noise(frame.size(), CV_16SC1);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, noise_sigma);
+  cv::Mat sum;
+  cv::add(frame, noise, sum, cv::noArray(), CV_16SC1);
+  sum.convertTo(frame, CV_8UC1);
+  return frame;
+}
+
 }  // namespace cubemap_slam::synth

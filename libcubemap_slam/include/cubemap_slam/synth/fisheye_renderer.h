@@ -42,4 +42,8 @@ class FisheyeRenderer {
   std::vector<float> vignette_;        ///< per pixel, brightness factor; 0 outside the FoV
 };
 
+/// A frame of a covered lens: uniform dark (gray level 6) with Gaussian sensor noise of
+/// `noise_sigma` gray levels, the camera's size; the same seed gives the same frame.
+cv::Mat covered_lens_frame(const cubemap::OcamModel& camera, double noise_sigma, uint64_t seed);
+
 }  // namespace cubemap_slam::synth
