@@ -17,6 +17,8 @@ add_library(cubemap
   src/pixel_warp.cc
   src/pixel_warp_kernels.cc
   src/pose_recovery.cc
+  src/similarity3.cc
+  src/similarity_estimation.cc
   src/triangulation.cc
   src/version.cc
 )

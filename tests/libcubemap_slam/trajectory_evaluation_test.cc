@@ -46,7 +46,7 @@ TEST(TrajectoryEvaluation, RecoversAKnownSim3AndTheNoiseRmse) {
   const TrajectoryEvaluation ev = evaluate_trajectory(est, gt);
   EXPECT_EQ(ev.matched, 400u);
   EXPECT_NEAR(ev.alignment.scale, scale, 1e-3);
-  EXPECT_LT((ev.alignment.rotation - r).norm(), 1e-3);
+  EXPECT_LT((ev.alignment.rotation_matrix() - r).norm(), 1e-3);
   EXPECT_LT((ev.alignment.translation - t).norm(), 5e-3);
   EXPECT_NEAR(ev.ate_rmse, std::sqrt(noise_sq / gt.size()), 1e-3);
   EXPECT_GT(ev.path_length, 15.0);

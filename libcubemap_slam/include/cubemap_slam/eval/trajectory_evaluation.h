@@ -4,25 +4,14 @@
 #include <string>
 #include <vector>
 
+#include "cubemap/similarity3.h"
 #include "cubemap_slam/io/tum_trajectory.h"
 
 namespace cubemap_slam {
 
-/// A similarity transform b_from_a: x_b = scale * rotation * x_a + translation.
-struct Sim3 {
-  double scale = 1.0;
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  Eigen::Vector3d operator*(const Eigen::Vector3d& x) const {
-    return scale * (rotation * x) + translation;
-  }
-};
-
-/// Umeyama's closed-form alignment (Umeyama 1991): the Sim3 (or SE3 when with_scale is
-/// false) minimising sum |to_i - T * from_i|^2. Needs at least 3 non-collinear pairs; throws
-/// std::invalid_argument otherwise.
-Sim3 umeyama_alignment(const std::vector<Eigen::Vector3d>& from,
-                       const std::vector<Eigen::Vector3d>& to, bool with_scale);
+/// The alignment between trajectories (groundtruth_from_estimate).
+using Sim3 = cubemap::Similarity3d;
+using cubemap::umeyama_alignment;
 
 /// Index pairs (estimate, ground truth) whose timestamps differ by at most max_difference,
 /// each pose used once, nearest first (as evo and the TUM tools associate).
