@@ -22,6 +22,10 @@ add_library(cubemap_slam
   src/io/tum_trajectory.cc
   src/map/map.cc
   src/mapping/local_mapper.cc
+  src/loop/loop_closer.cc
+  src/loop/loop_correction.cc
+  src/loop/loop_detector.cc
+  src/loop/loop_matching.cc
   src/mapping/map_culling.cc
   src/mapping/point_creation.cc
   src/mapping/point_fusion.cc
@@ -33,8 +37,10 @@ add_library(cubemap_slam
   src/optim/bundle_adjustment.cc
   src/optim/face_cost_functions.cc
   src/optim/map_optimization.cc
+  src/optim/pose_graph.cc
   src/optim/pose_manifold.cc
   src/optim/pose_optimization.cc
+  src/optim/similarity_refinement.cc
   src/synth/fisheye_renderer.cc
   src/synth/scenarios.cc
   src/synth/scene.cc

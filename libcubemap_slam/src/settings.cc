@@ -62,6 +62,18 @@ Key choice(const std::string& name, const std::string& meaning, const std::strin
           }};
 }
 
+Key boolean(const std::string& name, const std::string& meaning,
+            std::function<void(Settings&, bool)> store) {
+  return choice<bool>(
+      name, meaning, "true or false",
+      [](const std::string& v) -> std::optional<bool> {
+        if (v == "true" || v == "1") return true;
+        if (v == "false" || v == "0") return false;
+        return std::nullopt;
+      },
+      std::move(store));
+}
+
 const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
       {"Camera.file", "camera file (calib_results.txt or CubemapSLAM YAML); default: the dataset's",
@@ -123,6 +135,31 @@ const std::vector<Key>& keys() {
       number<int>(
           "Initializer.seed", "seed of the initializer's RANSAC (0)", 0, 2147483647,
           [](Settings& s, int v) { s.initializer.ransac.ransac.seed = static_cast<uint64_t>(v); }),
+      boolean("LoopClosing.enabled", "loop closing, with a vocabulary (true)",
+              [](Settings& s, bool v) { s.loop_closing.enabled = v; }),
+      number<int>("LoopClosing.minConsistency",
+                  "consecutive keyframes whose candidate groups must overlap (3)", 1, 100,
+                  [](Settings& s, int v) { s.loop_closing.min_consistency = v; }),
+      number<double>("LoopClosing.minSharedWordRatio",
+                     "words a candidate shares, as a share of the best candidate's (0.8)", 0.0,
+                     1.0, [](Settings& s, double v) { s.loop_closing.min_shared_words = v; }),
+      number<int>("LoopClosing.keyframesAfterLoop",
+                  "keyframes after a closed loop before the next is sought (10)", 0, 100000,
+                  [](Settings& s, int v) { s.loop_closing.keyframes_after_loop = v; }),
+      number<int>("LoopClosing.minWordMatches", "map-point matches by words to try a candidate (20)",
+                  3, 100000, [](Settings& s, int v) { s.loop_closing.min_word_matches = v; }),
+      number<int>("LoopClosing.minSim3Inliers",
+                  "inliers of the Sim(3) RANSAC and of its refinement (20)", 3, 100000,
+                  [](Settings& s, int v) { s.loop_closing.min_sim3_inliers = v; }),
+      number<int>("LoopClosing.minInliers", "matched loop points to accept a loop (40)", 3, 100000,
+                  [](Settings& s, int v) { s.loop_closing.min_inliers = v; }),
+      number<int>("LoopClosing.essentialMinWeight",
+                  "shared points of a covisibility edge in the essential graph (100)", 1, 100000,
+                  [](Settings& s, int v) { s.loop_closing.min_essential_weight = v; }),
+      boolean("LoopClosing.globalBA", "global BA after each closed loop (true)",
+              [](Settings& s, bool v) { s.loop_closing.global_ba = v; }),
+      number<int>("LoopClosing.globalBAIterations", "iterations of the global BA (10)", 1, 1000,
+                  [](Settings& s, int v) { s.loop_closing.global_ba_iterations = v; }),
   };
   return k;
 }

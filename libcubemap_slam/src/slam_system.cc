@@ -37,6 +37,22 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
     search->level_scale_factor = settings.orb.scale_factor;
     search->num_levels = settings.orb.num_levels;
   }
+  const LoopClosingSettings& loop = settings.loop_closing;
+  o.loop_closing.enabled = loop.enabled;
+  o.loop_closing.detection.min_consistency = static_cast<size_t>(loop.min_consistency);
+  o.loop_closing.detection.query.min_shared_ratio = loop.min_shared_words;
+  o.loop_closing.detection.keyframes_after_loop = static_cast<size_t>(loop.keyframes_after_loop);
+  o.loop_closing.matching.min_bow_matches = static_cast<size_t>(loop.min_word_matches);
+  o.loop_closing.matching.min_ransac_inliers = static_cast<size_t>(loop.min_sim3_inliers);
+  o.loop_closing.matching.min_refined_inliers = static_cast<size_t>(loop.min_sim3_inliers);
+  o.loop_closing.matching.min_inliers = static_cast<size_t>(loop.min_inliers);
+  o.loop_closing.matching.search.level_scale_factor = settings.orb.scale_factor;
+  o.loop_closing.matching.search.num_levels = settings.orb.num_levels;
+  o.loop_closing.correction.fusion.num_levels = settings.orb.num_levels;
+  o.loop_closing.correction.min_essential_weight = loop.min_essential_weight;
+  o.loop_closing.global_bundle_adjustment = loop.global_ba;
+  o.loop_closing.global_bundle.max_iterations = loop.global_ba_iterations;
+  o.loop_closing.global_bundle.metric = settings.metric;
   return o;
 }
 
@@ -49,13 +65,22 @@ SlamSystem::SlamSystem(const cubemap::OcamModel& camera, const Settings& setting
   if (vocabulary_ && !vocabulary_->empty())
     database_ = std::make_unique<KeyframeDatabase>(*vocabulary_);
   mapper_ = std::make_unique<LocalMapper>(map_, *rig_, options.mapping, database_.get());
+  if (database_ && options.loop_closing.enabled) {
+    LoopClosingOptions loop = options.loop_closing;
+    loop.correction.noise = options.mapping.noise;
+    loop_closer_ = std::make_unique<LoopCloser>(map_, *rig_, *database_, *mapper_, loop);
+    mapper_->set_keyframe_listener([this](KeyFrameId kf) { loop_closer_->enqueue(kf); });
+  }
   tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, options.tracking, database_.get());
-  if (options.mapping_thread) mapper_->start();
+  if (options.mapping_thread) {
+    if (loop_closer_) loop_closer_->start();
+    mapper_->start();
+  }
 }
 
 SlamSystem::~SlamSystem() {
   try {
-    mapper_->finish();
+    finish();
   } catch (...) {
     // finish() was not called and mapping failed: nothing left to report it to.
   }
@@ -85,6 +110,15 @@ FrameReport SlamSystem::process(const cv::Mat& fisheye_gray, uint64_t index, dou
   return report;
 }
 
-void SlamSystem::finish() { mapper_->finish(); }
+void SlamSystem::finish() {
+  std::exception_ptr mapping_error;
+  try {
+    mapper_->finish();  // its last keyframes still go to loop closing
+  } catch (...) {
+    mapping_error = std::current_exception();
+  }
+  if (loop_closer_) loop_closer_->finish();
+  if (mapping_error) std::rethrow_exception(mapping_error);
+}
 
 }  // namespace cubemap_slam

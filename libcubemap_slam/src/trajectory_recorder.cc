@@ -20,15 +20,19 @@ void TrajectoryRecorder::record(const TrackedFrame& frame) {
   entries_.push_back(e);
 }
 
-Trajectory TrajectoryRecorder::frames(const Map& map) const {
+Trajectory TrajectoryRecorder::frames(const Map& map) const { return trajectory(&map); }
+
+Trajectory TrajectoryRecorder::online_frames() const { return trajectory(nullptr); }
+
+Trajectory TrajectoryRecorder::trajectory(const Map* map) const {
   std::vector<Entry> sorted = entries_;
   std::stable_sort(sorted.begin(), sorted.end(),
                    [](const Entry& a, const Entry& b) { return a.index < b.index; });
   Trajectory trajectory;
   for (const Entry& e : sorted) {
     cubemap::Rigid3d cam_from_world = e.cam_from_world;
-    if (e.reference != kNoKeyframe) {
-      if (const auto ref = map.keyframe_pose(e.reference))
+    if (map && e.reference != kNoKeyframe) {
+      if (const auto ref = map->keyframe_pose(e.reference))
         cam_from_world = e.cam_from_reference * *ref;
     }
     trajectory.push_back({e.timestamp, cam_from_world.inverse()});

@@ -52,3 +52,5 @@ target_compile_definitions(test_libcubemap_slam_relocalization PRIVATE
 cubemap_enable_warnings(test_libcubemap_slam_relocalization)
 gtest_discover_tests(test_libcubemap_slam_relocalization TEST_PREFIX "end_to_end/"
                      DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 900)
+
+cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)

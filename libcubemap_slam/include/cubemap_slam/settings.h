@@ -13,6 +13,20 @@ namespace cubemap_slam {
 
 enum class RigKind { kCube, kRectified };
 
+/// The LoopClosing.* keys (defaults are ORB-SLAM's).
+struct LoopClosingSettings {
+  bool enabled = true;             ///< LoopClosing.enabled
+  int min_consistency = 3;         ///< LoopClosing.minConsistency
+  double min_shared_words = 0.8;   ///< LoopClosing.minSharedWordRatio
+  int keyframes_after_loop = 10;   ///< LoopClosing.keyframesAfterLoop
+  int min_word_matches = 20;       ///< LoopClosing.minWordMatches
+  int min_sim3_inliers = 20;       ///< LoopClosing.minSim3Inliers
+  int min_inliers = 40;            ///< LoopClosing.minInliers
+  int min_essential_weight = 100;  ///< LoopClosing.essentialMinWeight
+  bool global_ba = true;           ///< LoopClosing.globalBA
+  int global_ba_iterations = 10;   ///< LoopClosing.globalBAIterations
+};
+
 /// Everything a run can be configured with; docs/settings.md describes every key.
 struct Settings {
   std::string camera_file;        ///< Camera.file: empty = the dataset's calib_results.txt
@@ -25,6 +39,7 @@ struct Settings {
   ResidualMetric metric = ResidualMetric::kReprojection;  ///< Optimization.metric
   cubemap::InlierMetricKind inlier_metric = cubemap::InlierMetricKind::kSinTheta;
   InitializerOptions initializer;
+  LoopClosingSettings loop_closing;
 };
 
 /// Reads a settings file ("%YAML:1.0", "Key.name: value" lines). Unknown keys and bad values

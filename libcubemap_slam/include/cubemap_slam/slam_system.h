@@ -6,6 +6,7 @@
 
 #include "cubemap/ocam_model.h"
 #include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/loop/loop_closer.h"
 #include "cubemap_slam/map/map.h"
 #include "cubemap_slam/mapping/local_mapper.h"
 #include "cubemap_slam/place/keyframe_database.h"
@@ -39,14 +40,17 @@ struct SystemOptions {
   /// Place recognition: with a vocabulary, keyframes go into a keyframe database and a lost
   /// track relocalizes; without one, it recovers only through the reference keyframe.
   std::shared_ptr<const Vocabulary> vocabulary;
+  /// Loop closing (needs the vocabulary): its own thread with the mapping thread, inside
+  /// process() without.
+  LoopClosingOptions loop_closing;
 };
 
 /// The options a Settings file asks for (metrics, ORB, initializer) on top of the defaults.
 SystemOptions system_options(const Settings& settings, bool mapping_thread);
 
 /// The monocular cubemap SLAM pipeline for one camera: rig rendering, ORB on the faces, the
-/// tracker, and the local mapper (its own thread unless disabled), around one Map. Loop
-/// closing will be a third unit fed with the mapper's keyframes.
+/// tracker, the local mapper and loop closing (threads of their own unless disabled), around
+/// one Map. Loop closing gets each keyframe local mapping has processed.
 class SlamSystem {
  public:
   SlamSystem(const cubemap::OcamModel& camera, const Settings& settings,
@@ -55,14 +59,22 @@ class SlamSystem {
 
   /// Tracks the next 8-bit gray fisheye frame (the camera's size).
   FrameReport process(const cv::Mat& fisheye_gray, uint64_t index, double timestamp);
-  /// Lets local mapping finish its queue and stops its thread; rethrows its error.
+  /// Lets local mapping and loop closing finish their queues (and a running global BA) and
+  /// stops their threads; rethrows an error of theirs.
   void finish();
 
   const Map& map() const { return map_; }
   const Rig& rig() const { return *rig_; }
   Trajectory trajectory() const { return recorder_.frames(map_); }
+  /// Every tracked frame as tracking estimated it then (before later corrections).
+  Trajectory online_trajectory() const { return recorder_.online_frames(); }
   Trajectory keyframe_trajectory() const { return TrajectoryRecorder::keyframes(map_); }
   LocalMappingStats mapping_stats() const { return mapper_->stats(); }
+  /// Empty stats without loop closing.
+  LoopClosingStats loop_closing_stats() const {
+    return loop_closer_ ? loop_closer_->stats() : LoopClosingStats{};
+  }
+  bool loop_closing() const { return loop_closer_ != nullptr; }
   /// The keyframe database; null without a vocabulary.
   const KeyframeDatabase* database() const { return database_.get(); }
 
@@ -74,6 +86,7 @@ class SlamSystem {
   std::shared_ptr<const Vocabulary> vocabulary_;
   std::unique_ptr<KeyframeDatabase> database_;  ///< outlives the mapper and the tracker
   std::unique_ptr<LocalMapper> mapper_;
+  std::unique_ptr<LoopCloser> loop_closer_;  ///< fed by the mapper; stopped after it
   std::unique_ptr<Tracker> tracker_;
   TrajectoryRecorder recorder_;
   RigImages images_;

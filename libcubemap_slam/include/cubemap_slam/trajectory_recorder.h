@@ -21,12 +21,17 @@ class TrajectoryRecorder {
   /// Forgets every frame recorded so far (after a map reset their map is gone).
   void clear() { entries_.clear(); }
 
-  /// The trajectory of every tracked frame, T_wc, in frame order.
+  /// The trajectory of every tracked frame, T_wc, in frame order: each frame where its
+  /// reference keyframe is now (after local BA, loop closing and global BA).
   Trajectory frames(const Map& map) const;
+  /// The same as tracking estimated it on each frame, never corrected afterwards.
+  Trajectory online_frames() const;
   /// The keyframes still in the map, T_wc, by time.
   static Trajectory keyframes(const Map& map);
 
  private:
+  /// Frames on their reference keyframes in `map`, or as tracked without one.
+  Trajectory trajectory(const Map* map) const;
   struct Entry {
     uint64_t index = 0;
     double timestamp = 0.0;

@@ -122,6 +122,7 @@ void Map::remove_keyframe(KeyFrameId id) {
   }
   for (const auto& [neighbour, weight] : kf.covisibility)
     keyframe_locked(neighbour).covisibility.erase(id);
+  for (KeyFrameId other : kf.loop_edges) keyframe_locked(other).loop_edges.erase(id);
   // Spanning tree: children go to this keyframe's parent (or become roots).
   for (KeyFrameId child : kf.children) {
     KeyFrame& c = keyframe_locked(child);
@@ -208,6 +209,102 @@ void Map::clear() {
   keyframes_.clear();
   points_.clear();
   retired_.clear();
+  ++epoch_;
+}
+
+uint64_t Map::epoch() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return epoch_;
+}
+
+uint64_t Map::corrections() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return corrections_;
+}
+
+void Map::add_loop_edge(KeyFrameId a, KeyFrameId b) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (a == b) return;
+  keyframe_locked(a).loop_edges.insert(b);
+  keyframe_locked(b).loop_edges.insert(a);
+}
+
+bool Map::has_loop_edges(KeyFrameId kf) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = keyframes_.find(kf);
+  return it != keyframes_.end() && !it->second.loop_edges.empty();
+}
+
+std::vector<KeyframeNode> Map::pose_graph() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<KeyframeNode> nodes;
+  nodes.reserve(keyframes_.size());
+  for (const auto& [id, kf] : keyframes_)
+    nodes.push_back({id, kf.cam_from_world, kf.parent, kf.covisibility, kf.loop_edges});
+  std::sort(nodes.begin(), nodes.end(),
+            [](const KeyframeNode& a, const KeyframeNode& b) { return a.id < b.id; });
+  return nodes;
+}
+
+size_t Map::apply_correction(const MapCorrection& c) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  // 1. Every keyframe's move, from the poses as they are now.
+  std::unordered_map<KeyFrameId, KeyframeMove> moves;
+  for (const auto& [id, move] : c.keyframes)
+    if (keyframes_.count(id)) moves.emplace(id, move);
+  const auto follow = [&](const KeyFrame& kf, const KeyframeMove& anchor,
+                          const cubemap::Rigid3d& anchor_before) {
+    // Keep the pose relative to the anchor, its translation scaled as the anchor's frame.
+    cubemap::Rigid3d relative = kf.cam_from_world * anchor_before.inverse();
+    relative.translation /= anchor.scale;
+    return KeyframeMove{kf.cam_from_world, relative * anchor.after, anchor.scale};
+  };
+  if (c.snapshot_newest != kNoKeyframe) {
+    std::vector<KeyFrameId> newer;
+    for (const auto& [id, kf] : keyframes_)
+      if (id > c.snapshot_newest && !moves.count(id)) newer.push_back(id);
+    std::sort(newer.begin(), newer.end());  // parents are older: they resolve first
+    for (KeyFrameId id : newer) {
+      const KeyFrame& kf = keyframes_.at(id);
+      std::optional<KeyFrameId> anchor = kf.parent;
+      for (size_t hops = 0; anchor && !moves.count(*anchor) && hops < keyframes_.size(); ++hops)
+        anchor = keyframes_.count(*anchor) ? keyframes_.at(*anchor).parent : std::nullopt;
+      if (!anchor || !moves.count(*anchor)) {
+        std::map<KeyFrameId, int> shared;
+        for (MapPointId p : kf.points) {
+          if (p == kNoMapPoint) continue;
+          for (const auto& [other, keypoint] : points_.at(p).observations)
+            if (other != id && moves.count(other)) ++shared[other];
+        }
+        anchor.reset();
+        int best = 0;
+        for (const auto& [other, n] : shared)
+          if (n > best) best = n, anchor = other;
+      }
+      if (!anchor) continue;
+      // Poses are still as they are now (they are set in step 3).
+      moves.emplace(id, follow(kf, moves.at(*anchor), keyframes_.at(*anchor).cam_from_world));
+    }
+  }
+  // 2. Points.
+  for (auto& [pid, point] : points_) {
+    if (const auto it = c.points.find(pid); it != c.points.end()) {
+      point.position = it->second;
+      continue;
+    }
+    if (!c.move_other_points) continue;
+    auto move = moves.find(point.reference);
+    for (auto o = point.observations.begin(); move == moves.end() && o != point.observations.end();
+         ++o)
+      move = moves.find(o->first);
+    if (move == moves.end()) continue;
+    const KeyframeMove& m = move->second;
+    point.position = m.after.inverse() * (Eigen::Vector3d(m.before * point.position) / m.scale);
+  }
+  // 3. Keyframes.
+  for (const auto& [id, move] : moves) keyframes_.at(id).cam_from_world = move.after;
+  ++corrections_;
+  return moves.size();
 }
 
 std::optional<MapPoint> Map::map_point(MapPointId id) const {

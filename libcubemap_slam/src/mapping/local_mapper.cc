@@ -44,8 +44,11 @@ void LocalMapper::enqueue(KeyFrameId kf) {
       processing_ = true;
     }
     process(kf);
-    const std::lock_guard<std::mutex> lock(mutex_);
-    processing_ = false;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      processing_ = false;
+    }
+    notify_listener(kf);
     return;
   }
   std::unique_lock<std::mutex> lock(mutex_);
@@ -83,6 +86,30 @@ void LocalMapper::reset() {
   recent_points_.clear();
 }
 
+void LocalMapper::pause() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  paused_ = true;
+  stop_bundle_ = true;
+  changed_.wait(lock, [&] { return !processing_ || error_; });
+}
+
+void LocalMapper::resume() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  paused_ = false;
+  stop_bundle_ = false;
+  changed_.notify_all();
+}
+
+bool LocalMapper::paused() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return paused_;
+}
+
+void LocalMapper::set_keyframe_listener(std::function<void(KeyFrameId)> listener) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  listener_ = std::move(listener);
+}
+
 LocalMappingStats LocalMapper::stats() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   return stats_;
@@ -93,7 +120,7 @@ void LocalMapper::run() {
     KeyFrameId kf;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [&] { return !queue_.empty() || stopping_; });
+      changed_.wait(lock, [&] { return (!queue_.empty() && !paused_) || (stopping_ && queue_.empty()); });
       if (queue_.empty()) return;  // stopping, and everything is processed
       kf = queue_.front();
       queue_.pop_front();
@@ -111,10 +138,22 @@ void LocalMapper::run() {
       changed_.notify_all();
       return;
     }
-    const std::lock_guard<std::mutex> lock(mutex_);
-    processing_ = false;
-    changed_.notify_all();
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      processing_ = false;
+      changed_.notify_all();
+    }
+    notify_listener(kf);
   }
+}
+
+void LocalMapper::notify_listener(KeyFrameId kf) {
+  std::function<void(KeyFrameId)> listener;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    listener = listener_;
+  }
+  if (listener && map_.has_keyframe(kf)) listener(kf);
 }
 
 void LocalMapper::process(KeyFrameId kf) {

@@ -55,7 +55,7 @@ std::vector<KeyFrameId> cull_redundant_keyframes(Map& map,
                                                  const KeyframeCullingOptions& options) {
   std::vector<KeyFrameId> removed;
   for (KeyFrameId id : candidates) {
-    if (id == 0) continue;
+    if (id == 0 || map.has_loop_edges(id)) continue;  // the gauge and loop ends stay
     if (map.share_observed_elsewhere(id, options.min_observers) < options.redundancy) continue;
     map.remove_keyframe(id);
     removed.push_back(id);

@@ -51,28 +51,26 @@ PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const R
   return result;
 }
 
-BundleResult bundle_adjust_map(Map& map, const Rig& rig, const std::vector<KeyFrameId>& free,
-                               const std::vector<KeyFrameId>& fixed, const FeatureNoise& noise,
-                               const BundleOptions& options) {
-  BundleProblem problem;
-  std::vector<KeyFrameId> pose_ids;
+MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyFrameId>& free,
+                          const std::vector<KeyFrameId>& fixed, const FeatureNoise& noise) {
+  MapBundle bundle;
+  BundleProblem& problem = bundle.problem;
   std::unordered_map<KeyFrameId, int> pose_index;
   std::vector<KeyFrame> frames;
   auto add_pose = [&](KeyFrameId id, bool is_fixed) {
     if (pose_index.count(id)) return;
-    const auto kf = map.keyframe(id);
+    auto kf = map.keyframe(id);
     if (!kf) return;
     pose_index[id] = static_cast<int>(problem.poses.size());
     problem.poses.push_back(kf->cam_from_world);
     problem.pose_fixed.push_back(is_fixed);
-    pose_ids.push_back(id);
-    frames.push_back(*kf);
+    bundle.keyframes.push_back(id);
+    frames.push_back(std::move(*kf));
   };
   for (KeyFrameId id : fixed) add_pose(id, true);
   for (KeyFrameId id : free) add_pose(id, false);
   // Points seen by a free keyframe, with their observations in any keyframe of the problem.
   std::unordered_map<MapPointId, int> point_index;
-  std::vector<MapPointId> point_ids;
   for (const KeyFrame& kf : frames) {
     if (problem.pose_fixed[pose_index[kf.id]]) continue;
     for (MapPointId p : kf.points) {
@@ -81,7 +79,7 @@ BundleResult bundle_adjust_map(Map& map, const Rig& rig, const std::vector<KeyFr
       if (!point) continue;
       point_index[p] = static_cast<int>(problem.points.size());
       problem.points.push_back(point->position);
-      point_ids.push_back(p);
+      bundle.points.push_back(p);
       for (const auto& [kf_id, keypoint] : point->observations) {
         const auto it = pose_index.find(kf_id);
         if (it == pose_index.end()) continue;
@@ -92,13 +90,22 @@ BundleResult bundle_adjust_map(Map& map, const Rig& rig, const std::vector<KeyFr
       }
     }
   }
-  const BundleResult result = bundle_adjust(problem, options);
+  return bundle;
+}
+
+BundleResult bundle_adjust_map(Map& map, const Rig& rig, const std::vector<KeyFrameId>& free,
+                               const std::vector<KeyFrameId>& fixed, const FeatureNoise& noise,
+                               const BundleOptions& options) {
+  MapBundle bundle = read_map_bundle(map, rig, free, fixed, noise);
+  const BundleResult result = bundle_adjust(bundle.problem, options);
   if (!result.success) return result;
-  for (size_t i = 0; i < pose_ids.size(); ++i) {
-    if (!problem.pose_fixed[i]) map.set_keyframe_pose(pose_ids[i], problem.poses[i]);
+  const BundleProblem& problem = bundle.problem;
+  for (size_t i = 0; i < bundle.keyframes.size(); ++i) {
+    if (!problem.pose_fixed[i]) map.set_keyframe_pose(bundle.keyframes[i], problem.poses[i]);
   }
-  for (size_t j = 0; j < point_ids.size(); ++j) {
-    if (map.map_point(point_ids[j])) map.set_map_point_position(point_ids[j], problem.points[j]);
+  for (size_t j = 0; j < bundle.points.size(); ++j) {
+    if (map.map_point(bundle.points[j]))
+      map.set_map_point_position(bundle.points[j], problem.points[j]);
   }
   return result;
 }

@@ -72,6 +72,23 @@ std::shared_ptr<const KeyframeWords> KeyframeDatabase::words(KeyFrameId kf) cons
 
 std::vector<PlaceCandidate> KeyframeDatabase::relocalization_candidates(
     const BowVector& query, const Map& map, const RelocalizationQueryOptions& options) const {
+  return candidates(query, {}, 0.0, map, options);
+}
+
+std::vector<PlaceCandidate> KeyframeDatabase::loop_candidates(
+    KeyFrameId kf, const std::set<KeyFrameId>& excluded, double min_score, const Map& map,
+    const RelocalizationQueryOptions& options) const {
+  const auto entry = words(kf);
+  if (!entry) return {};
+  std::set<KeyFrameId> skip = excluded;
+  skip.insert(kf);
+  return candidates(entry->bow, skip, min_score, map, options);
+}
+
+std::vector<PlaceCandidate> KeyframeDatabase::candidates(const BowVector& query,
+                                                         const std::set<KeyFrameId>& excluded,
+                                                         double min_score, const Map& map,
+                                                         const RelocalizationQueryOptions& options) const {
   // 1. Shared words per keyframe, and the entries of those that share enough.
   std::map<KeyFrameId, PlaceCandidate> scored;
   {
@@ -79,7 +96,8 @@ std::vector<PlaceCandidate> KeyframeDatabase::relocalization_candidates(
     std::unordered_map<KeyFrameId, size_t> shared;
     for (const auto& [w, weight] : query.entries)
       if (w < inverted_.size())
-        for (KeyFrameId kf : inverted_[w]) ++shared[kf];
+        for (KeyFrameId kf : inverted_[w])
+          if (!excluded.count(kf)) ++shared[kf];
     size_t most = 0;
     for (const auto& [kf, n] : shared) most = std::max(most, n);
     const double min_shared = options.min_shared_ratio * static_cast<double>(most);
@@ -89,6 +107,7 @@ std::vector<PlaceCandidate> KeyframeDatabase::relocalization_candidates(
       c.keyframe = kf;
       c.shared_words = n;
       c.score = vocabulary_.score(query, entries_.at(kf)->bow);
+      if (c.score < min_score) continue;
       scored[kf] = c;
     }
   }

@@ -65,6 +65,19 @@ Tracker::Tracker(Map& map, const Rig& rig, LocalMapper& mapper, const TrackingOp
   }
 }
 
+void Tracker::follow_map_corrections() {
+  const uint64_t corrections = map_.corrections();
+  if (corrections == seen_corrections_) return;
+  seen_corrections_ = corrections;
+  recent_centres_.clear();  // their world moved
+  if (!last_frame_ || !last_frame_->cam_from_world || !last_anchor_) return;
+  const auto reference_pose = map_.keyframe_pose(last_anchor_->first);
+  if (!reference_pose) return;
+  const cubemap::Rigid3d moved = last_anchor_->second * *reference_pose;
+  last_frame_->cam_from_world = moved;
+  motion_.move_last(moved);
+}
+
 void Tracker::reset() {
   mapper_.reset();  // waits until mapping is idle: nothing touches the map meanwhile
   map_.clear();
@@ -76,6 +89,7 @@ void Tracker::reset() {
   last_relocalization_index_.reset();
   pending_.reset();
   recent_centres_.clear();
+  last_anchor_.reset();
   state_ = TrackingState::kNotInitialized;
 }
 
@@ -271,7 +285,8 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
 }
 
 void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
-  if (!reference_) return;
+  // While loop closing holds mapping, no keyframe (ORB-SLAM: none while mapping is stopped).
+  if (!reference_ || mapper_.paused()) return;
   KeyframeSituation s;
   s.tracked_points = frame.num_matched();
   const size_t min_observations = map_.num_keyframes() <= 2 ? 2 : 3;
@@ -293,6 +308,7 @@ void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result) {
 }
 
 TrackedFrame Tracker::track(const Frame& input) {
+  follow_map_corrections();
   TrackedFrame result;
   result.index = input.index;
   result.timestamp = input.timestamp;
@@ -373,10 +389,12 @@ TrackedFrame Tracker::track(const Frame& input) {
   if (!pending_ && !recovered) decide_keyframe(frame, result);
   result.cam_from_world = frame.cam_from_world;
   result.tracked_points = frame.num_matched();
+  last_anchor_.reset();
   if (reference_) {
     if (const auto ref_pose = map_.keyframe_pose(*reference_)) {
       result.reference = reference_;
       result.cam_from_reference = *frame.cam_from_world * ref_pose->inverse();
+      last_anchor_ = std::make_pair(*reference_, result.cam_from_reference);
     }
   }
   last_frame_ = std::move(frame);

@@ -35,6 +35,7 @@ struct KeyFrame {
   std::map<KeyFrameId, int> covisibility;  ///< neighbour -> shared points
   std::optional<KeyFrameId> parent;
   std::set<KeyFrameId> children;
+  std::set<KeyFrameId> loop_edges;  ///< keyframes a closed loop linked this one to
 };
 
 /// A map point: its world position and the keyframes (keypoint index) that observe it.
@@ -66,11 +67,44 @@ struct TrackingPointView {
   int predicted_level(double distance, double scale_factor, int num_levels) const;
 };
 
+/// A keyframe's node in the pose graph: its pose and its edges, without features or points.
+struct KeyframeNode {
+  KeyFrameId id = 0;
+  cubemap::Rigid3d cam_from_world;
+  std::optional<KeyFrameId> parent;
+  std::map<KeyFrameId, int> covisibility;
+  std::set<KeyFrameId> loop_edges;
+};
+
+/// How a keyframe moves in a correction of the map (loop closing, global BA): from `before`
+/// to `after` (both cam_from_world), with distances in its camera frame shrinking by
+/// 1 / scale (a similarity correction of a monocular map). A world point that moves with the
+/// keyframe goes to p' = after^-1((before * p) / scale).
+struct KeyframeMove {
+  cubemap::Rigid3d before;
+  cubemap::Rigid3d after;
+  double scale = 1.0;
+};
+
+/// A correction computed on a snapshot of the map, applied in one step by
+/// Map::apply_correction while the other threads went on.
+struct MapCorrection {
+  std::unordered_map<KeyFrameId, KeyframeMove> keyframes;  ///< moved to `after`
+  std::unordered_map<MapPointId, Eigen::Vector3d> points;  ///< set to these positions
+  /// Keyframes with a larger id were added after the snapshot: each follows the nearest of
+  /// its ancestors in `keyframes` (its parent's parent...), or without one the listed
+  /// keyframe it shares most points with, keeping its pose relative to it.
+  KeyFrameId snapshot_newest = kNoKeyframe;
+  /// Points not in `points` move with their reference keyframe (or, when it did not move,
+  /// with the first observer that did).
+  bool move_other_points = true;
+};
+
 /// The map points named in a per-keypoint list (a keyframe's or frame's `points`), in
 /// keypoint order, without the kNoMapPoint entries.
 std::vector<MapPointId> linked_points(const std::vector<MapPointId>& per_keypoint);
 
-/// The map shared by tracking, local mapping and (later) loop closing: it owns every keyframe
+/// The map shared by tracking, local mapping and loop closing: it owns every keyframe
 /// and map point, as tables indexed by ids that are never reused.
 ///
 /// Locking: one mutex guards everything; every public member holds it for its whole call
@@ -99,6 +133,21 @@ class Map {
   void remove_keyframe(KeyFrameId kf);
   /// Removes everything, retired keyframes' poses included (a reset); ids are not reused.
   void clear();
+  /// How many times clear() ran: work computed on an older map must not be applied.
+  uint64_t epoch() const;
+
+  /// Applies a correction in one locked step (see MapCorrection); ids no longer in the map
+  /// are skipped. Returns the number of keyframes moved.
+  size_t apply_correction(const MapCorrection& correction);
+  /// How many corrections were applied: a frame tracked against poses older than this
+  /// re-anchors on its reference keyframe.
+  uint64_t corrections() const;
+  /// Links two keyframes by a loop edge (both ways; kept by the pose graph, and keyframes
+  /// with one are not culled).
+  void add_loop_edge(KeyFrameId a, KeyFrameId b);
+  bool has_loop_edges(KeyFrameId kf) const;
+  /// The pose graph of every keyframe, ascending ids.
+  std::vector<KeyframeNode> pose_graph() const;
 
   /// Adds a keyframe and links keypoint i with points[i] wherever it names a point that still
   /// exists and is not yet observed by the keyframe (one lock). Returns the keyframe's id.
@@ -176,6 +225,8 @@ class Map {
   std::unordered_map<KeyFrameId, RetiredKeyFrame> retired_;
   KeyFrameId next_keyframe_id_ = 0;
   MapPointId next_point_id_ = 0;
+  uint64_t epoch_ = 0;
+  uint64_t corrections_ = 0;
 };
 
 }  // namespace cubemap_slam

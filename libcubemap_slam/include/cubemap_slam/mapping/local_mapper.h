@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -76,6 +77,17 @@ class LocalMapper {
   bool idle() const;
   /// Processes what is queued, then stops the thread. Rethrows an error the thread met.
   void finish();
+  /// Loop closing's hold on mapping (ORB-SLAM's RequestStop): asks a running local BA to stop,
+  /// waits until the keyframe in hand is done, and keeps queued keyframes waiting until
+  /// resume(). Without the thread it returns at once. Called by one thread at a time.
+  void pause();
+  void resume();
+  /// True between pause() and resume(): tracking makes no keyframe meanwhile.
+  bool paused() const;
+  /// Called with each keyframe once it is processed (on the mapping thread, no lock held):
+  /// how loop closing gets its keyframes. Set before start().
+  void set_keyframe_listener(std::function<void(KeyFrameId)> listener);
+
   /// Waits until mapping is idle and forgets its own state (the recent points): for a reset
   /// of the map by the tracker, which is the only thread that hands keyframes over.
   void reset();
@@ -85,6 +97,7 @@ class LocalMapper {
  private:
   void process(KeyFrameId kf);
   void run();
+  void notify_listener(KeyFrameId kf);
 
   Map& map_;
   const Rig& rig_;
@@ -98,6 +111,8 @@ class LocalMapper {
   std::deque<KeyFrameId> queue_;
   bool processing_ = false;
   bool stopping_ = false;
+  bool paused_ = false;
+  std::function<void(KeyFrameId)> listener_;
   std::exception_ptr error_;
   LocalMappingStats stats_;
   std::atomic<bool> stop_bundle_{false};

@@ -107,6 +107,31 @@ struct FaceReprojectionSim3Functor {
   Eigen::Vector3d point;
 };
 
+/// The other direction of the same similarity: a point of keyframe 2 (in its camera frame)
+/// mapped back into keyframe 1, x1 = R^T (x2 - t) / s, and reprojected on keyframe 1's face.
+/// Same parameters as FaceReprojectionSim3Functor. Autodiff.
+struct FaceReprojectionInverseSim3Functor {
+  FaceReprojectionInverseSim3Functor(const FaceObservation& o, const Eigen::Vector3d& point_in_cam2)
+      : observation(o), point(point_in_cam2) {}
+  template <typename T>
+  bool operator()(const T* sim3, const T* log_scale, T* residual) const {
+    using std::exp;
+    const Eigen::Quaternion<T> q(sim3[3], sim3[0], sim3[1], sim3[2]);
+    const Eigen::Matrix<T, 3, 1> in_cam1 =
+        (q.conjugate() * (point.cast<T>() - Eigen::Matrix<T, 3, 1>(sim3[4], sim3[5], sim3[6]))) *
+        exp(-log_scale[0]);
+    const T identity[7] = {T(0), T(0), T(0), T(1), T(0), T(0), T(0)};
+    return FaceReprojectionFunctor(observation)(identity, in_cam1.data(), residual);
+  }
+  static ceres::CostFunction* Create(const FaceObservation& o,
+                                     const Eigen::Vector3d& point_in_cam2) {
+    return new ceres::AutoDiffCostFunction<FaceReprojectionInverseSim3Functor, 2, 7, 1>(
+        new FaceReprojectionInverseSim3Functor(o, point_in_cam2));
+  }
+  FaceObservation observation;
+  Eigen::Vector3d point;
+};
+
 /// The bearing metrics r_a1, r_a2, r_t, r_f (residuals over bearings, scaled by focal /
 /// sigma of the measurement's face so that 1 is about one pixel of noise at the face centre).
 template <ResidualMetric kMetric>

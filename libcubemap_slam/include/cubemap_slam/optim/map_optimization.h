@@ -28,6 +28,19 @@ PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const R
                                            const FeatureNoise& noise,
                                            const PoseOptimizationOptions& options = {});
 
+/// A bundle problem read from the map, with the ids of its poses and points.
+struct MapBundle {
+  BundleProblem problem;
+  std::vector<KeyFrameId> keyframes;  ///< per pose
+  std::vector<MapPointId> points;     ///< per point
+};
+
+/// The keyframes in `fixed` and `free` (those still in the map), every point a free keyframe
+/// observes, and their observations in any of these keyframes: a snapshot, read under the
+/// map's lock call by call.
+MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyFrameId>& free,
+                          const std::vector<KeyFrameId>& fixed, const FeatureNoise& noise);
+
 /// Bundle adjustment over the map: the keyframes in `free` move, those in `fixed` hold, every
 /// point observed by a free keyframe moves (observations in other keyframes are left out).
 /// Reads a snapshot, runs without holding the map's lock, writes poses and points back.

@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <mutex>
+#include <set>
 #include <unordered_map>
 #include <vector>
 
@@ -69,7 +70,19 @@ class KeyframeDatabase {
   std::vector<PlaceCandidate> relocalization_candidates(
       const BowVector& query, const Map& map, const RelocalizationQueryOptions& options = {}) const;
 
+  /// Loop candidates for keyframe `kf` (ORB-SLAM's DetectLoopCandidates): as
+  /// relocalization_candidates, over the keyframes other than kf and those in `excluded` (its
+  /// covisible neighbours), and only those scoring at least `min_score` against kf's words
+  /// (the lowest score of its neighbours). Empty when kf has no entry.
+  std::vector<PlaceCandidate> loop_candidates(KeyFrameId kf, const std::set<KeyFrameId>& excluded,
+                                              double min_score, const Map& map,
+                                              const RelocalizationQueryOptions& options = {}) const;
+
  private:
+  /// Keyframes sharing words with the query (not in `excluded`), scored, then grouped.
+  std::vector<PlaceCandidate> candidates(const BowVector& query, const std::set<KeyFrameId>& excluded,
+                                         double min_score, const Map& map,
+                                         const RelocalizationQueryOptions& options) const;
   /// Takes an entry's keyframe out of the inverted lists of its words (mutex held).
   void unlink_locked(const KeyframeWords& entry);
 

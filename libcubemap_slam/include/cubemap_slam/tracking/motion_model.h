@@ -21,6 +21,11 @@ class MotionModel {
   std::optional<cubemap::Rigid3d> predict() const;
   /// The predicted pose at `timestamp` (as predict() when the poses had no timestamps).
   std::optional<cubemap::Rigid3d> predict(double timestamp) const;
+  /// The last pose moved (the map under it was corrected); the velocity, relative to the
+  /// camera, stays.
+  void move_last(const cubemap::Rigid3d& cam_from_world) {
+    if (last_) last_ = cam_from_world;
+  }
   bool has_velocity() const { return velocity_.has_value(); }
   /// Time from the last pose to `timestamp` over the velocity's interval (1 without times).
   double intervals_until(double timestamp) const;

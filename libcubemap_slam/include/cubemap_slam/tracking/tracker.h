@@ -147,6 +147,9 @@ class Tracker {
   void decide_keyframe(const Frame& frame, TrackedFrame& result);
   /// Makes the tracked frame a keyframe, hands it to the mapper and reports it in `result`.
   void insert_keyframe(const Frame& frame, TrackedFrame& result);
+  /// After loop closing corrected the map: the last frame's pose re-anchored on its
+  /// reference keyframe as it is now, so that the motion model predicts in the new frame.
+  void follow_map_corrections();
   /// Clears the map, the database and the mapper's state; the stream initializes again.
   void reset();
   /// Holds a recovered frame back, or releases the held frames once confirmed.
@@ -174,6 +177,9 @@ class Tracker {
   /// Camera centres of the last tracked frames with their times (for the top speed).
   std::deque<std::pair<double, Eigen::Vector3d>> recent_centres_;
   double last_local_map_ratio_ = 0.0;  ///< inliers / points in view of the last local map
+  /// The last tracked frame's reference keyframe and its pose relative to it.
+  std::optional<std::pair<KeyFrameId, cubemap::Rigid3d>> last_anchor_;
+  uint64_t seen_corrections_ = 0;  ///< Map::corrections() when last looked at
 };
 
 }  // namespace cubemap_slam

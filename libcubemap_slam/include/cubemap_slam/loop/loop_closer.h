@@ -1,0 +1,111 @@
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cubemap_slam/loop/loop_correction.h"
+#include "cubemap_slam/loop/loop_detector.h"
+#include "cubemap_slam/loop/loop_matching.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/mapping/local_mapper.h"
+#include "cubemap_slam/place/keyframe_database.h"
+#include "cubemap_slam/rig.h"
+
+namespace cubemap_slam {
+
+struct LoopClosingOptions {
+  bool enabled = true;  ///< LoopClosing.enabled
+  LoopDetectionOptions detection;
+  LoopMatchOptions matching;
+  LoopCorrectionOptions correction;
+  /// After each closed loop, a global BA in a thread of its own (stopped when another loop
+  /// closes first), merged into the map with what mapping added meanwhile.
+  bool global_bundle_adjustment = true;
+  BundleOptions global_bundle;
+  LoopClosingOptions() { global_bundle.max_iterations = 10; }  // ORB-SLAM: 10
+};
+
+/// A loop that closed.
+struct ClosedLoop {
+  KeyFrameId keyframe = 0, loop_keyframe = 0;
+  uint64_t frame_index = 0, loop_frame_index = 0;
+  size_t inliers = 0;
+  double scale = 1.0;  ///< of the Sim(3) correction: the scale drift it removed
+};
+
+struct LoopClosingStats {
+  size_t keyframes = 0;   ///< examined
+  size_t detected = 0;    ///< keyframes with a consistent candidate
+  size_t accepted = 0;    ///< loops closed
+  size_t rejected = 0;    ///< detections whose every candidate failed verification
+  std::map<std::string, size_t> rejections;  ///< per candidate, why (see LoopMatchAttempt)
+  size_t global_bundle_adjustments = 0;      ///< merged into the map
+  size_t global_bundle_adjustments_stopped = 0;
+  std::vector<ClosedLoop> loops;
+  double detection_seconds = 0.0, sim3_seconds = 0.0, correction_seconds = 0.0,
+         essential_graph_seconds = 0.0, global_bundle_seconds = 0.0;
+  double longest_mapping_pause_seconds = 0.0;
+};
+
+/// Loop closing (the paper's and ORB-SLAM's third thread): each keyframe local mapping has
+/// processed is checked for a loop (LoopDetector), verified by a Sim(3) (match_loop), and a
+/// loop closes with local mapping paused (correct_loop); then a global BA runs in its own
+/// thread and is merged into the map (Map::apply_correction) with mapping paused again.
+///
+/// Threading: synchronous (enqueue processes at once, global BA included) or start()ed, with
+/// an unbounded queue. Its own mutex guards the queue and the stats; the map and database
+/// are reached through their locked members only, never under this mutex.
+class LoopCloser {
+ public:
+  /// Keeps references, which must outlive it.
+  LoopCloser(Map& map, const Rig& rig, const KeyframeDatabase& database, LocalMapper& mapper,
+             const LoopClosingOptions& options = {});
+  ~LoopCloser();
+  LoopCloser(const LoopCloser&) = delete;
+  LoopCloser& operator=(const LoopCloser&) = delete;
+
+  void start();
+  void enqueue(KeyFrameId kf);
+  /// Processes what is queued, waits for a running global BA to be merged, stops the
+  /// threads. Rethrows an error one of them met.
+  void finish();
+  LoopClosingStats stats() const;
+
+ private:
+  void run();
+  void process(KeyFrameId kf);
+  void close_loop(const LoopMatch& loop, uint64_t epoch);
+  void stop_global_bundle();
+  void run_global_bundle(uint64_t epoch);
+
+  Map& map_;
+  const Rig& rig_;
+  const KeyframeDatabase& database_;
+  LocalMapper& mapper_;
+  LoopClosingOptions options_;
+  LoopDetector detector_;
+  std::optional<KeyFrameId> last_loop_;
+  uint64_t epoch_ = 0;
+
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<KeyFrameId> queue_;
+  bool stopping_ = false;
+  std::exception_ptr error_;
+  LoopClosingStats stats_;
+  std::thread thread_;
+
+  std::thread global_bundle_;
+  std::atomic<bool> stop_global_bundle_{false};
+};
+
+}  // namespace cubemap_slam

@@ -1,0 +1,76 @@
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "cubemap/similarity3.h"
+#include "cubemap_slam/loop/loop_matching.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/mapping/point_fusion.h"
+#include "cubemap_slam/optim/bundle_adjustment.h"
+#include "cubemap_slam/optim/pose_graph.h"
+#include "cubemap_slam/rig.h"
+
+namespace cubemap_slam {
+
+struct LoopCorrectionOptions {
+  FeatureNoise noise;
+  FusionOptions fusion;  ///< the loop side's points into the corrected keyframes
+  /// Covisibility edges of the essential graph: at least this many shared points
+  /// (ORB-SLAM: 100); the spanning tree and the loop edges are always in.
+  int min_essential_weight = 100;
+  PoseGraphOptions graph;
+  LoopCorrectionOptions() { fusion.radius_px = 4.0; }
+};
+
+struct LoopCorrectionStats {
+  size_t corrected_keyframes = 0;  ///< the keyframe's covisible group, moved by the Sim(3)
+  size_t fused = 0;                ///< observations added or points merged
+  size_t new_links = 0;            ///< covisibility edges the fusion made across the loop
+  size_t graph_keyframes = 0, graph_edges = 0;
+  bool graph_success = false;
+  double correction_seconds = 0.0;  ///< Sim(3) propagation, fusion and connections
+  double graph_seconds = 0.0;       ///< essential-graph optimisation and its application
+};
+
+/// The essential graph over the map's keyframes (ORB-SLAM's OptimizeEssentialGraph): its
+/// poses start at `start` (the corrected similarities where given, the keyframes' poses
+/// elsewhere); its edges are the spanning tree, the loop edges, covisibility edges of at
+/// least min_weight shared points (measured from `measured`, the poses before the correction,
+/// where given), and the `new_links` across the loop (measured from the start poses). The
+/// keyframe `fixed` holds.
+struct EssentialGraph {
+  PoseGraph graph;
+  std::vector<KeyFrameId> keyframes;  ///< per pose
+};
+EssentialGraph build_essential_graph(const std::vector<KeyframeNode>& nodes,
+                                     const std::map<KeyFrameId, cubemap::Similarity3d>& start,
+                                     const std::map<KeyFrameId, cubemap::Rigid3d>& measured,
+                                     const std::set<std::pair<KeyFrameId, KeyFrameId>>& new_links,
+                                     KeyFrameId fixed, int min_weight);
+
+/// The map correction that moves every keyframe of the graph from its start similarity to
+/// its optimised one (points move with their reference keyframes).
+MapCorrection essential_graph_correction(const EssentialGraph& optimised,
+                                         const std::vector<KeyframeNode>& nodes,
+                                         const std::map<KeyFrameId, cubemap::Similarity3d>& start);
+
+/// Closes a verified loop (ORB-SLAM's CorrectLoop): the keyframe's covisible group moves by
+/// the loop's Sim(3) with its points, the keyframe's matched loop points replace its own and
+/// the loop side's points are fused into the group, connections are updated and a loop edge
+/// links the two keyframes, then the essential graph spreads the correction over the map.
+/// Local mapping must be paused by the caller; tracking may go on.
+LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop,
+                                 const LoopCorrectionOptions& options = {});
+
+/// Global bundle adjustment of a snapshot of the map (every keyframe free but the oldest, every
+/// point), returned as a correction to apply: keyframes and points added meanwhile follow
+/// through the spanning tree and their reference keyframes (ORB-SLAM's merge after its
+/// global BA). `result` receives the solver's outcome; an empty correction when it failed.
+MapCorrection global_bundle_adjustment(const Map& map, const Rig& rig, const FeatureNoise& noise,
+                                       const BundleOptions& options, BundleResult* result);
+
+}  // namespace cubemap_slam

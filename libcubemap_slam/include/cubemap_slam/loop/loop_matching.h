@@ -1,0 +1,89 @@
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cubemap/similarity3.h"
+#include "cubemap/similarity_estimation.h"
+#include "cubemap_slam/features/bow_matching.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/optim/map_optimization.h"
+#include "cubemap_slam/optim/similarity_refinement.h"
+#include "cubemap_slam/place/keyframe_database.h"
+#include "cubemap_slam/rig.h"
+#include "cubemap_slam/tracking/projection_search.h"
+
+namespace cubemap_slam {
+
+struct LoopMatchOptions {
+  BowMatchOptions bow_match;
+  size_t min_bow_matches = 20;  ///< matched map points to try a candidate (ORB-SLAM: 20)
+  cubemap::SimilarityOptions ransac;
+  size_t min_ransac_inliers = 20;   ///< of the 3-point Sim(3) RANSAC (ORB-SLAM: 20)
+  SimilarityRefinementOptions refinement;
+  size_t min_refined_inliers = 20;  ///< after the Sim(3) refinement (ORB-SLAM: 20)
+  /// The loop side's points (the candidate's and its covisible keyframes') searched in the
+  /// keyframe from the corrected pose.
+  ProjectionSearchOptions search;
+  size_t min_inliers = 40;  ///< matched loop points to accept the loop (ORB-SLAM: 40)
+  /// The correction a loop implies must be one drift could explain: the keyframe's centre
+  /// moves by at most this share of the shortest way from the loop keyframe through the
+  /// pose graph (keyframe_graph_distance; after a loop closed, through its loop edge).
+  /// Repeated structure elsewhere can pass every other test, with a correction that is a
+  /// large part of that way; real drift is a few percent of it.
+  double max_correction_ratio = 0.1;
+  LoopMatchOptions() {
+    ransac.ransac.max_iterations = 300;
+    ransac.ransac.min_iterations = 5;
+    ransac.ransac.confidence = 0.99;
+    search.radius_px = 10.0;
+    search.max_descriptor_distance = 50;
+  }
+};
+
+/// A loop verified between a keyframe and an older one.
+/// The length of the shortest way between two keyframes through the pose graph (spanning
+/// tree, covisibility and loop edges, each as long as the distance between the keyframes'
+/// centres), map units; infinity when they are not connected.
+double keyframe_graph_distance(const std::vector<KeyframeNode>& nodes, KeyFrameId from,
+                               KeyFrameId to);
+
+struct LoopMatch {
+  KeyFrameId keyframe = kNoKeyframe;
+  KeyFrameId loop_keyframe = kNoKeyframe;
+  /// The keyframe's pose in the loop keyframe's world (cam_from_world as a similarity): where
+  /// the keyframe is according to the older part of the map.
+  cubemap::Similarity3d corrected_cam_from_world;
+  cubemap::Similarity3d keyframe_from_loop_keyframe;  ///< between the two cameras
+  /// Per keypoint of the keyframe: the loop side's map point it matched, or kNoMapPoint.
+  std::vector<MapPointId> loop_points;
+  /// Every map point of the loop side (the loop keyframe and its covisible keyframes).
+  std::vector<MapPointId> loop_side_points;
+  size_t bow_matches = 0, ransac_inliers = 0, refined_inliers = 0, inliers = 0;
+  double correction_ratio = 0.0;  ///< the centre's move over the graph distance
+};
+
+/// The outcome of trying a keyframe's loop candidates.
+struct LoopMatchAttempt {
+  std::optional<LoopMatch> match;
+  size_t tried = 0;
+  /// Why candidates were rejected: "few word matches", "no Sim(3)", "Sim(3) refinement",
+  /// "beyond drift", "few loop points", "gone", with counts.
+  std::map<std::string, size_t> rejections;
+};
+
+/// Loop verification on bearings (ORB-SLAM's ComputeSim3): for each candidate in turn, its
+/// map points matched to the keyframe's by words, a 3-point Sim(3) in our RANSAC with inliers
+/// in pixels on the faces of both keyframes, a per-face r_u Sim(3) refinement, then the
+/// loop side's points searched in the keyframe from the corrected pose; the first candidate
+/// with min_inliers loop points and a correction within max_correction_ratio of the path is
+/// the loop. Reads the map and database only.
+LoopMatchAttempt match_loop(const Map& map, const KeyframeDatabase& database, const Rig& rig,
+                            KeyFrameId keyframe, const std::vector<KeyFrameId>& candidates,
+                            const FeatureNoise& noise, const LoopMatchOptions& options = {},
+                            uint64_t seed = 0);
+
+}  // namespace cubemap_slam

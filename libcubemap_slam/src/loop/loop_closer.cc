@@ -1,0 +1,216 @@
+#include "cubemap_slam/loop/loop_closer.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace cubemap_slam {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point& mark) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - mark).count();
+  mark = now;
+  return s;
+}
+
+/// Pauses local mapping for its lifetime.
+class MappingPause {
+ public:
+  explicit MappingPause(LocalMapper& mapper) : mapper_(mapper), start_(std::chrono::steady_clock::now()) {
+    mapper_.pause();
+  }
+  ~MappingPause() { mapper_.resume(); }
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  LocalMapper& mapper_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+LoopCloser::LoopCloser(Map& map, const Rig& rig, const KeyframeDatabase& database,
+                       LocalMapper& mapper, const LoopClosingOptions& options)
+    : map_(map),
+      rig_(rig),
+      database_(database),
+      mapper_(mapper),
+      options_(options),
+      detector_(map, database, options.detection),
+      epoch_(map.epoch()) {
+  options_.global_bundle.stop = &stop_global_bundle_;
+  options_.global_bundle.validate();
+}
+
+LoopCloser::~LoopCloser() {
+  try {
+    finish();
+  } catch (...) {
+    // An error of the threads was not collected by finish(); nothing to report it to here.
+  }
+}
+
+void LoopCloser::start() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (thread_.joinable()) return;
+  stopping_ = false;
+  thread_ = std::thread([this] { run(); });
+}
+
+void LoopCloser::enqueue(KeyFrameId kf) {
+  if (!options_.enabled) return;
+  if (!thread_.joinable()) {
+    process(kf);
+    return;
+  }
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (error_) return;  // reported by finish()
+  queue_.push_back(kf);
+  changed_.notify_all();
+}
+
+void LoopCloser::finish() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+    changed_.notify_all();
+  }
+  if (thread_.joinable()) thread_.join();
+  if (global_bundle_.joinable()) global_bundle_.join();
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (error_) {
+    const std::exception_ptr error = error_;
+    error_ = nullptr;
+    std::rethrow_exception(error);
+  }
+}
+
+LoopClosingStats LoopCloser::stats() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+void LoopCloser::run() {
+  for (;;) {
+    KeyFrameId kf;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [&] { return !queue_.empty() || stopping_; });
+      if (queue_.empty()) return;
+      kf = queue_.front();
+      queue_.pop_front();
+    }
+    try {
+      process(kf);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      error_ = std::current_exception();
+      queue_.clear();
+      return;
+    }
+  }
+}
+
+void LoopCloser::process(KeyFrameId kf) {
+  const uint64_t epoch = map_.epoch();
+  if (epoch != epoch_) {  // the map was reset: its loops are gone
+    epoch_ = epoch;
+    detector_.reset();
+    last_loop_.reset();
+  }
+  auto mark = std::chrono::steady_clock::now();
+  const LoopDetection detection = detector_.detect(kf, last_loop_);
+  const double detection_s = seconds_since(mark);
+  LoopMatchAttempt attempt;
+  if (!detection.candidates.empty()) {
+    attempt = match_loop(map_, database_, rig_, kf, detection.candidates,
+                         options_.correction.noise, options_.matching, kf);
+  }
+  const double sim3_s = seconds_since(mark);
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.keyframes;
+    stats_.detection_seconds += detection_s;
+    stats_.sim3_seconds += sim3_s;
+    if (!detection.candidates.empty()) {
+      ++stats_.detected;
+      if (!attempt.match) ++stats_.rejected;
+      for (const auto& [reason, n] : attempt.rejections) stats_.rejections[reason] += n;
+    }
+  }
+  if (attempt.match) close_loop(*attempt.match, epoch);
+}
+
+void LoopCloser::close_loop(const LoopMatch& loop, uint64_t epoch) {
+  stop_global_bundle();  // its snapshot predates this loop
+  LoopCorrectionStats correction;
+  double pause_s = 0.0;
+  {
+    MappingPause pause(mapper_);
+    if (map_.epoch() != epoch) return;
+    correction = correct_loop(map_, rig_, loop, options_.correction);
+    pause_s = pause.seconds();
+  }
+  detector_.reset();
+  last_loop_ = loop.keyframe;
+  ClosedLoop closed;
+  closed.keyframe = loop.keyframe;
+  closed.loop_keyframe = loop.loop_keyframe;
+  closed.inliers = loop.inliers;
+  closed.scale = loop.corrected_cam_from_world.scale;
+  if (const auto kf = map_.keyframe(loop.keyframe)) closed.frame_index = kf->frame_index;
+  if (const auto kf = map_.keyframe(loop.loop_keyframe)) closed.loop_frame_index = kf->frame_index;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.accepted;
+    stats_.loops.push_back(closed);
+    stats_.correction_seconds += correction.correction_seconds;
+    stats_.essential_graph_seconds += correction.graph_seconds;
+    stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);
+  }
+  if (!options_.global_bundle_adjustment) return;
+  stop_global_bundle_ = false;
+  if (thread_.joinable())
+    global_bundle_ = std::thread([this, epoch] { run_global_bundle(epoch); });
+  else
+    run_global_bundle(epoch);
+}
+
+void LoopCloser::stop_global_bundle() {
+  if (!global_bundle_.joinable()) return;
+  stop_global_bundle_ = true;
+  global_bundle_.join();
+  stop_global_bundle_ = false;
+}
+
+void LoopCloser::run_global_bundle(uint64_t epoch) {
+  try {
+    auto mark = std::chrono::steady_clock::now();
+    BundleResult result;
+    const MapCorrection correction = global_bundle_adjustment(
+        map_, rig_, options_.correction.noise, options_.global_bundle, &result);
+    const bool stopped = stop_global_bundle_;
+    bool merged = false;
+    double pause_s = 0.0;
+    if (result.success && !stopped) {
+      MappingPause pause(mapper_);
+      if (map_.epoch() == epoch) {
+        map_.apply_correction(correction);
+        merged = true;
+      }
+      pause_s = pause.seconds();
+    }
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stats_.global_bundle_seconds += seconds_since(mark);
+    stats_.global_bundle_adjustments += merged;
+    stats_.global_bundle_adjustments_stopped += stopped;
+    stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);
+  } catch (...) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_) error_ = std::current_exception();
+  }
+}
+
+}  // namespace cubemap_slam

@@ -1,0 +1,65 @@
+#include "cubemap_slam/loop/loop_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cubemap_slam {
+
+LoopDetector::LoopDetector(const Map& map, const KeyframeDatabase& database,
+                           const LoopDetectionOptions& options)
+    : map_(map), database_(database), options_(options) {}
+
+LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last_loop) {
+  LoopDetection detection;
+  if (map_.num_keyframes() < options_.min_map_keyframes ||
+      (last_loop && kf < *last_loop + options_.keyframes_after_loop)) {
+    groups_.clear();
+    return detection;
+  }
+  const auto words = database_.words(kf);
+  if (!words) return detection;
+  const std::vector<KeyFrameId> neighbours = map_.best_covisible(kf, 1000);
+  // The lowest similarity of the keyframe to its neighbours: a loop must score at least that.
+  double min_score = std::numeric_limits<double>::infinity();
+  for (KeyFrameId n : neighbours) {
+    if (const auto other = database_.words(n))
+      min_score = std::min(min_score, Vocabulary::score(words->bow, other->bow));
+  }
+  if (!std::isfinite(min_score)) min_score = 0.0;
+  detection.min_score = min_score;
+  const std::set<KeyFrameId> excluded(neighbours.begin(), neighbours.end());
+  const std::vector<PlaceCandidate> candidates =
+      database_.loop_candidates(kf, excluded, min_score, map_, options_.query);
+  detection.database_candidates = candidates.size();
+
+  // Consistency: a candidate's group must overlap a group of the previous keyframes.
+  std::vector<ConsistentGroup> current;
+  std::vector<char> previous_extended(groups_.size(), 0);
+  for (const PlaceCandidate& c : candidates) {
+    ConsistentGroup group;
+    group.members.insert(c.keyframe);
+    for (KeyFrameId n : map_.best_covisible(c.keyframe, 1000)) group.members.insert(n);
+    bool enough = false, consistent_with_any = false;
+    for (size_t g = 0; g < groups_.size(); ++g) {
+      const bool overlap = std::any_of(group.members.begin(), group.members.end(),
+                                       [&](KeyFrameId m) { return groups_[g].members.count(m); });
+      if (!overlap) continue;
+      consistent_with_any = true;
+      const size_t consistency = groups_[g].consistency + 1;
+      if (!previous_extended[g]) {
+        current.push_back({group.members, consistency});
+        previous_extended[g] = 1;
+      }
+      if (consistency >= options_.min_consistency && !enough) {
+        detection.candidates.push_back(c.keyframe);
+        enough = true;
+      }
+    }
+    if (!consistent_with_any) current.push_back({group.members, 0});
+  }
+  groups_ = std::move(current);
+  return detection;
+}
+
+}  // namespace cubemap_slam

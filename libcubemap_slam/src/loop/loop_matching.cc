@@ -1,0 +1,178 @@
+#include "cubemap_slam/loop/loop_matching.h"
+
+#include <algorithm>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <unordered_map>
+
+#include "cubemap_slam/map/frame.h"
+
+namespace cubemap_slam {
+namespace {
+
+cubemap::BearingMeasurement measurement_of(const FaceKeypoint& k) {
+  cubemap::BearingMeasurement m;
+  m.bearing = k.bearing;
+  m.face = k.face;
+  m.level = k.level;
+  return m;
+}
+
+std::vector<char> keypoints_with_points(const KeyFrame& kf) {
+  std::vector<char> use(kf.points.size(), 0);
+  for (size_t i = 0; i < kf.points.size(); ++i) use[i] = kf.points[i] != kNoMapPoint;
+  return use;
+}
+
+// Tries one candidate; returns the rejection reason, or empty with `match` filled.
+std::string try_candidate(const Map& map, const KeyframeDatabase& database, const Rig& rig,
+                          const KeyFrame& kf, const KeyframeWords& kf_words, KeyFrameId candidate,
+                          const FeatureNoise& noise, const LoopMatchOptions& options,
+                          uint64_t seed, LoopMatch* match) {
+  const auto loop_kf = map.keyframe(candidate);
+  const auto loop_words = database.words(candidate);
+  if (!loop_kf || !loop_kf->features || !loop_words) return "gone";
+  const auto pairs =
+      match_by_words(*kf.features, kf_words.features, keypoints_with_points(kf), *loop_kf->features,
+                     loop_words->features, keypoints_with_points(*loop_kf), options.bow_match);
+  std::vector<MapPointId> ids;
+  for (const auto& [i, j] : pairs) ids.push_back(kf.points[i]), ids.push_back(loop_kf->points[j]);
+  const auto positions = map.positions(ids);
+  // Camera 1: the loop keyframe; camera 2: the keyframe.
+  std::vector<cubemap::PointPair> data;
+  std::vector<SimilarityMatch> refine_data;
+  std::vector<std::pair<size_t, size_t>> kept;
+  for (const auto& [i, j] : pairs) {
+    const auto p2 = positions.find(kf.points[i]);
+    const auto p1 = positions.find(loop_kf->points[j]);
+    if (p1 == positions.end() || p2 == positions.end() || kf.points[i] == loop_kf->points[j])
+      continue;
+    cubemap::PointPair d;
+    d.point1 = loop_kf->cam_from_world * p1->second;
+    d.point2 = kf.cam_from_world * p2->second;
+    d.measurement1 = measurement_of(loop_kf->features->keypoints()[j]);
+    d.measurement2 = measurement_of(kf.features->keypoints()[i]);
+    data.push_back(d);
+    refine_data.push_back({d.point1, d.point2, face_observation(rig, *loop_kf->features, j, noise),
+                           face_observation(rig, *kf.features, i, noise)});
+    kept.emplace_back(i, j);
+  }
+  match->bow_matches = data.size();
+  if (data.size() < options.min_bow_matches) return "few word matches";
+  cubemap::SimilarityOptions ransac = options.ransac;
+  ransac.ransac.seed = seed ^ (candidate * 0x9E3779B97F4A7C15ull);
+  ransac.sigma_px = noise.sigma_px;
+  ransac.level_scale_factor = noise.level_scale_factor;
+  const cubemap::SimilarityResult sim =
+      cubemap::estimate_similarity(data, rig.faces(), rig.faces(), ransac, options.min_ransac_inliers);
+  match->ransac_inliers = sim.num_inliers;
+  if (!sim.success) return "no Sim(3)";
+  std::vector<SimilarityMatch> inlier_data;
+  std::vector<std::pair<size_t, size_t>> inlier_pairs;
+  for (size_t n = 0; n < data.size(); ++n) {
+    if (!sim.inliers[n]) continue;
+    inlier_data.push_back(refine_data[n]);
+    inlier_pairs.push_back(kept[n]);
+  }
+  const SimilarityRefinementResult refined =
+      refine_similarity(sim.cam2_from_cam1, inlier_data, options.refinement);
+  match->refined_inliers = refined.num_inliers;
+  if (!refined.success || refined.num_inliers < options.min_refined_inliers)
+    return "Sim(3) refinement";
+
+  // The loop side's points, searched in the keyframe from the corrected pose.
+  match->keyframe_from_loop_keyframe = refined.cam2_from_cam1;
+  match->corrected_cam_from_world =
+      refined.cam2_from_cam1 * cubemap::Similarity3d(loop_kf->cam_from_world);
+  const Eigen::Vector3d centre = kf.cam_from_world.inverse().translation;
+  const Eigen::Vector3d corrected_centre = match->corrected_cam_from_world.inverse().translation;
+  const double way = keyframe_graph_distance(map.pose_graph(), candidate, kf.id);
+  match->correction_ratio =
+      way > 0 ? (corrected_centre - centre).norm() / way : std::numeric_limits<double>::infinity();
+  if (match->correction_ratio > options.max_correction_ratio) return "beyond drift";
+  std::vector<KeyFrameId> loop_side = map.best_covisible(candidate, 1000);
+  loop_side.push_back(candidate);
+  match->loop_side_points = map.points_of(loop_side);
+  Frame frame(kf.frame_index, kf.timestamp, kf.features);
+  for (size_t n = 0; n < inlier_pairs.size(); ++n)
+    if (refined.inliers[n]) frame.points[inlier_pairs[n].first] = loop_kf->points[inlier_pairs[n].second];
+  const cubemap::Rigid3d pose = match->corrected_cam_from_world.rigid_pose();
+  search_by_projection(frame, pose, map, match->loop_side_points, rig, options.search);
+  match->inliers = frame.num_matched();
+  if (match->inliers < options.min_inliers) return "few loop points";
+  match->keyframe = kf.id;
+  match->loop_keyframe = candidate;
+  match->loop_points = std::move(frame.points);
+  return "";
+}
+
+}  // namespace
+
+double keyframe_graph_distance(const std::vector<KeyframeNode>& nodes, KeyFrameId from,
+                               KeyFrameId to) {
+  std::unordered_map<KeyFrameId, size_t> index;
+  std::vector<Eigen::Vector3d> centres;
+  for (const KeyframeNode& n : nodes) {
+    index[n.id] = centres.size();
+    centres.push_back(n.cam_from_world.inverse().translation);
+  }
+  const auto start = index.find(from), goal = index.find(to);
+  if (start == index.end() || goal == index.end()) return std::numeric_limits<double>::infinity();
+  std::vector<std::vector<size_t>> adjacent(nodes.size());
+  const auto link = [&](size_t a, KeyFrameId other) {
+    const auto b = index.find(other);
+    if (b == index.end()) return;
+    adjacent[a].push_back(b->second);
+    adjacent[b->second].push_back(a);
+  };
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].parent) link(i, *nodes[i].parent);
+    for (KeyFrameId other : nodes[i].loop_edges) link(i, other);
+    for (const auto& [other, weight] : nodes[i].covisibility) link(i, other);
+  }
+  // Dijkstra.
+  std::vector<double> distance(nodes.size(), std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, size_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  distance[start->second] = 0.0;
+  queue.emplace(0.0, start->second);
+  while (!queue.empty()) {
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > distance[i]) continue;
+    if (i == goal->second) return d;
+    for (size_t j : adjacent[i]) {
+      const double via = d + (centres[j] - centres[i]).norm();
+      if (via < distance[j]) distance[j] = via, queue.emplace(via, j);
+    }
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+LoopMatchAttempt match_loop(const Map& map, const KeyframeDatabase& database, const Rig& rig,
+                            KeyFrameId keyframe, const std::vector<KeyFrameId>& candidates,
+                            const FeatureNoise& noise, const LoopMatchOptions& options,
+                            uint64_t seed) {
+  LoopMatchAttempt attempt;
+  const auto kf = map.keyframe(keyframe);
+  const auto words = database.words(keyframe);
+  if (!kf || !kf->features || !words) {
+    if (!candidates.empty()) attempt.rejections["gone"] += candidates.size();
+    return attempt;
+  }
+  for (KeyFrameId c : candidates) {
+    ++attempt.tried;
+    LoopMatch match;
+    const std::string reason =
+        try_candidate(map, database, rig, *kf, *words, c, noise, options, seed, &match);
+    if (reason.empty()) {
+      attempt.match = std::move(match);
+      return attempt;
+    }
+    ++attempt.rejections[reason];
+  }
+  return attempt;
+}
+
+}  // namespace cubemap_slam
