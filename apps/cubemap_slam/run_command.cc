@@ -38,6 +38,7 @@ struct RunOptions {
   int write_every = 100;
   std::string vocab;
   bool no_relocalization = false;
+  bool no_loop_closing = false;
 };
 
 /// The vocabulary `run` uses without --vocab: $CUBEMAP_VOCABULARY, the one installed beside
@@ -179,13 +180,14 @@ std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s)
 }
 
 std::string progress_detail(const FrameRecord& f, const SlamSystem& system,
-                            const EventLog& events) {
+                            const EventLog& events, size_t loops) {
   char text[200];
   std::snprintf(text, sizeof(text),
-                "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms  lost %zu reloc %zu reset %zu",
+                "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms  lost %zu reloc %zu reset %zu "
+                "loops %zu",
                 f.state.c_str(), f.tracked_points, system.map().num_keyframes(),
                 system.map().num_map_points(), 1e3 * (f.decode_s + f.timing.total()), events.lost,
-                events.relocalized, events.resets);
+                events.relocalized, events.resets, loops);
   return text;
 }
 
@@ -200,13 +202,15 @@ void run_slam(const RunOptions& o) {
   ensure_directory(o.out);
   SystemOptions system_opts = system_options(settings, !o.no_mapping_thread);
   system_opts.vocabulary = load_vocabulary(o);
+  if (o.no_loop_closing) system_opts.loop_closing.enabled = false;
   SlamSystem system(camera, settings, system_opts);
   std::cout << "run: frames " << first << ":" << last << ", camera " << camera.width() << "x"
             << camera.height() << ", rig " << (settings.rig == RigKind::kCube ? "cube" : "rect100")
             << " (" << system.rig().active_faces().size() << " faces of "
             << system.rig().faces().front().width << " px), metric "
             << residual_metric_name(settings.metric) << ", mapping "
-            << (o.no_mapping_thread ? "in the tracking thread" : "thread") << std::endl;
+            << (o.no_mapping_thread ? "in the tracking thread" : "thread") << ", loop closing "
+            << (system.loop_closing() ? "on" : "off") << std::endl;
 
   g_interrupted = 0;
   const auto previous_handler = std::signal(SIGINT, on_interrupt);
@@ -214,6 +218,18 @@ void run_slam(const RunOptions& o) {
   Progress progress("run", last - first);
   std::string failure;
   EventLog events;
+  size_t loops_reported = 0;
+  // A loop that closed since the last frame gets a line of its own.
+  const auto report_loops = [&]() {
+    const LoopClosingStats l = system.loop_closing_stats();
+    for (; loops_reported < l.loops.size(); ++loops_reported) {
+      const ClosedLoop& c = l.loops[loops_reported];
+      progress.finish();
+      std::cerr << "run: loop closed: keyframe " << c.keyframe << " (frame " << c.frame_index
+                << ") with keyframe " << c.loop_keyframe << " (frame " << c.loop_frame_index
+                << "), " << c.inliers << " points, scale " << c.scale << std::endl;
+    }
+  };
   try {
     for (size_t i = first; i < last && !g_interrupted; ++i) {
       FrameRecord record;
@@ -260,11 +276,13 @@ void run_slam(const RunOptions& o) {
           r.keyframe = earlier.new_keyframe.has_value();
         }
       }
-      progress.update(i + 1 - first, progress_detail(record, system, events));
+      report_loops();
+      progress.update(i + 1 - first, progress_detail(record, system, events, loops_reported));
       if (o.write_every > 0 && records.size() % o.write_every == 0)
         write_run_outputs(o.out, system, records, events.json());
     }
     system.finish();
+    report_loops();
   } catch (const std::exception& e) {
     failure = e.what();
   }
@@ -310,7 +328,14 @@ void run_slam(const RunOptions& o) {
                 evaluation->ate_rmse, evaluation->ate_rmse_percent_of_path, evaluation->path_length,
                 evaluation->matched);
   }
-  std::printf("run: wrote trajectory.txt, keyframes.txt, map.ply, stats.json%s to %s\n",
+  if (system.loop_closing()) {
+    const LoopClosingStats l = system.loop_closing_stats();
+    std::printf("run: loops detected %zu, closed %zu, rejected %zu; global BAs %zu\n", l.detected,
+                l.accepted, l.rejected, l.global_bundle_adjustments);
+  }
+  std::printf(
+      "run: wrote trajectory.txt, trajectory_online.txt, keyframes.txt, map.ply, stats.json%s to "
+      "%s\n",
               evaluation ? ", evaluation.json, trajectory.png" : "", o.out.c_str());
 }
 
@@ -340,12 +365,15 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--no-relocalization", o->no_relocalization,
                 "No vocabulary, no keyframe database: a lost track recovers only through the "
                 "reference keyframe");
+  cmd->add_flag("--no-loop-closing", o->no_loop_closing,
+                "No loop closing thread (LoopClosing.enabled: false)");
   cmd->add_option("--write-every", o->write_every,
                   "Rewrite the outputs every N frames (0: only at the end)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   cmd->footer(
-      "Writes trajectory.txt (TUM, every tracked frame), keyframes.txt, map.ply, stats.json, "
+      "Writes trajectory.txt (TUM, every tracked frame, after the last loop correction and "
+      "global BA), trajectory_online.txt (as tracked), keyframes.txt, map.ply, stats.json, "
       "and with a ground truth evaluation.json and trajectory.png. Ctrl-C stops and writes "
       "what was done.");
   cmd->callback([o]() { run_slam(*o); });

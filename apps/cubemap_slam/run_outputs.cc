@@ -50,9 +50,46 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+std::string loop_closing_json(const SlamSystem& system) {
+  std::ostringstream j;
+  j << "\"loop_closing\": {\"enabled\": " << (system.loop_closing() ? "true" : "false");
+  if (system.loop_closing()) {
+    const LoopClosingStats l = system.loop_closing_stats();
+    char text[600];
+    std::snprintf(text, sizeof(text),
+                  ", \"keyframes_checked\": %zu, \"detected\": %zu, \"accepted\": %zu, "
+                  "\"rejected\": %zu, \"global_bundle_adjustments\": %zu, "
+                  "\"global_bundle_adjustments_stopped\": %zu, \"detection_ms_per_keyframe\": %.3f, "
+                  "\"sim3_ms_per_keyframe\": %.3f, \"correction_ms\": %.3f, "
+                  "\"essential_graph_ms\": %.3f, \"global_bundle_ms\": %.3f, "
+                  "\"longest_mapping_pause_ms\": %.3f",
+                  l.keyframes, l.detected, l.accepted, l.rejected, l.global_bundle_adjustments,
+                  l.global_bundle_adjustments_stopped,
+                  l.keyframes ? 1e3 * l.detection_seconds / l.keyframes : 0.0,
+                  l.keyframes ? 1e3 * l.sim3_seconds / l.keyframes : 0.0,
+                  1e3 * l.correction_seconds, 1e3 * l.essential_graph_seconds,
+                  1e3 * l.global_bundle_seconds, 1e3 * l.longest_mapping_pause_seconds);
+    j << text << ", \"rejections\": {";
+    size_t k = 0;
+    for (const auto& [reason, n] : l.rejections)
+      j << (k++ ? ", " : "") << "\"" << reason << "\": " << n;
+    j << "}, \"loops\": [";
+    for (size_t i = 0; i < l.loops.size(); ++i) {
+      const ClosedLoop& c = l.loops[i];
+      j << (i ? ", " : "") << "{\"keyframe\": " << c.keyframe << ", \"frame\": " << c.frame_index
+        << ", \"loop_keyframe\": " << c.loop_keyframe << ", \"loop_frame\": " << c.loop_frame_index
+        << ", \"inliers\": " << c.inliers << ", \"scale\": " << c.scale << "}";
+    }
+    j << "]";
+  }
+  j << "}";
+  return j.str();
+}
+
 std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRecord>& frames) {
   size_t tracked = 0, tracked_points = 0, keyframes_inserted = 0;
   std::vector<double> totals, remap, features, tracking;
+  double longest_tracking = 0.0;
   for (const FrameRecord& f : frames) {
     if (f.state == "ok") {
       ++tracked;
@@ -63,6 +100,7 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
     remap.push_back(f.timing.remap);
     features.push_back(f.timing.features);
     tracking.push_back(f.timing.tracking);
+    longest_tracking = std::max(longest_tracking, f.timing.tracking);
   }
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
@@ -80,6 +118,7 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       "\"mean_tracked_points\": %.1f, \"keyframes\": %zu, \"keyframes_inserted\": %zu, "
       "\"map_points\": %zu, \"median_frame_ms\": %.3f, \"mean_frame_ms\": %.3f, "
       "\"median_remap_ms\": %.3f, \"median_features_ms\": %.3f, \"median_tracking_ms\": %.3f, "
+      "\"max_tracking_ms\": %.3f, "
       "\"mapping\": {\"keyframes\": %zu, \"points_created\": %zu, \"points_culled\": %zu, "
       "\"fused\": %zu, \"outlier_observations\": %zu, \"keyframes_culled\": %zu, "
       "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f, \"creation_ms\": %.3f, "
@@ -88,7 +127,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       frames.size(), tracked, frames.empty() ? 0.0 : 100.0 * tracked / frames.size(),
       tracked ? static_cast<double>(tracked_points) / tracked : 0.0, system.map().num_keyframes(),
       keyframes_inserted, system.map().num_map_points(), 1e3 * median(totals), 1e3 * mean(totals),
-      1e3 * median(remap), 1e3 * median(features), 1e3 * median(tracking), m.keyframes,
+      1e3 * median(remap), 1e3 * median(features), 1e3 * median(tracking),
+      1e3 * longest_tracking, m.keyframes,
       m.points_created, m.points_culled, m.fused, m.outlier_observations, m.keyframes_culled,
       m.bundle_adjustments, per_keyframe(m.seconds), per_keyframe(m.creation_seconds),
       per_keyframe(m.fusion_seconds), per_keyframe(m.bundle_seconds),
@@ -101,10 +141,12 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
                        const std::vector<FrameRecord>& frames, const std::string& extra_json) {
   const std::filesystem::path out(folder);
   write_tum_trajectory((out / "trajectory.txt").string(), system.trajectory());
+  write_tum_trajectory((out / "trajectory_online.txt").string(), system.online_trajectory());
   write_tum_trajectory((out / "keyframes.txt").string(), system.keyframe_trajectory());
   write_file_atomically((out / "map.ply").string(), map_ply(system.map()));
   std::ostringstream json;
-  json << "{\n  \"totals\": {" << run_totals_json(system, frames) << "}";
+  json << "{\n  \"totals\": {" << run_totals_json(system, frames) << "},\n  "
+       << loop_closing_json(system);
   if (!extra_json.empty()) json << ",\n  " << extra_json;
   json << ",\n  \"per_frame\": [";
   for (size_t i = 0; i < frames.size(); ++i) {

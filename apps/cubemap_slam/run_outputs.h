@@ -21,10 +21,14 @@ struct FrameRecord {
 };
 
 /// What a run writes into its output folder, each file atomically: trajectory.txt (TUM, every
-/// tracked frame), keyframes.txt (TUM), map.ply (points coloured by the face they were
+/// tracked frame, as the final map places it), trajectory_online.txt (the same as tracking
+/// estimated it then), keyframes.txt (TUM), map.ply (points coloured by the face they were
 /// first seen on) and stats.json (per frame and totals).
 void write_run_outputs(const std::string& folder, const cubemap_slam::SlamSystem& system,
                        const std::vector<FrameRecord>& frames, const std::string& extra_json);
+
+/// stats.json's "loop_closing" member: counts, rejections by reason, time per stage, loops.
+std::string loop_closing_json(const cubemap_slam::SlamSystem& system);
 
 /// The totals of stats.json: tracked frames, mean tracked points, keyframes, map points,
 /// median and mean time per frame, as one JSON object body.
