@@ -39,3 +39,14 @@ if(CUBEMAP_BUILD_TESTS)
   add_test(NAME benchmarks/render_smoke
            COMMAND render_benchmark --benchmark_min_time=0.001 --benchmark_filter=BM_RenderFrame/0)
 endif()
+
+add_executable(loop_closing_benchmark loop_closing_benchmark.cc)
+target_link_libraries(loop_closing_benchmark PRIVATE cubemap::slam benchmark::benchmark)
+target_compile_definitions(loop_closing_benchmark PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+cubemap_enable_warnings(loop_closing_benchmark)
+if(CUBEMAP_BUILD_TESTS)
+  add_test(NAME benchmarks/loop_closing_smoke
+           COMMAND loop_closing_benchmark --benchmark_min_time=0.001
+                   --benchmark_filter=BM_Sim3Solve|BM_EssentialGraph/100)
+endif()

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Builds with ThreadSanitizer and runs the end-to-end tests (label end_to_end), where the
-# tracker and the local mapping thread share the map. About 10 minutes on two cores.
+# tracker, the local mapping thread, the loop closing thread and its global BA share the map.
+# About 20 minutes on two cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_SANITIZE=thread \
   -DCUBEMAP_BUILD_BENCHMARKS=OFF
 cmake --build build-tsan -j"$(nproc)" --target test_libcubemap_slam_slam_system test_libcubemap_slam_local_mapping \
-  test_libcubemap_slam_relocalization
+  test_libcubemap_slam_relocalization test_libcubemap_slam_loop_closing_end_to_end
 # halt_on_error: a reported race fails the test. Under TSan the tests run OpenCV on the
 # calling thread (its TBB pool is not instrumented); tests/tsan.supp lists what libraries
 # built without TSan report.

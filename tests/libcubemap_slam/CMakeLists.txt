@@ -54,3 +54,12 @@ gtest_discover_tests(test_libcubemap_slam_relocalization TEST_PREFIX "end_to_end
                      DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 900)
 
 cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
+
+# Loop closing end to end (a rendered block loop and a straight street, about 3 minutes).
+add_executable(test_libcubemap_slam_loop_closing_end_to_end loop_closing_end_to_end_test.cc)
+target_link_libraries(test_libcubemap_slam_loop_closing_end_to_end PRIVATE cubemap::slam GTest::gtest_main)
+target_compile_definitions(test_libcubemap_slam_loop_closing_end_to_end PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+cubemap_enable_warnings(test_libcubemap_slam_loop_closing_end_to_end)
+gtest_discover_tests(test_libcubemap_slam_loop_closing_end_to_end TEST_PREFIX "end_to_end/"
+                     DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 1200)

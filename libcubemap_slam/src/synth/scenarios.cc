@@ -170,7 +170,8 @@ Scenario block_scenario(ScenarioKind kind, unsigned seed, bool photos) {
   Scenario s{kind, std::make_shared<Scene>(), nullptr, 0.0, true};
   s.scene->textures = load_scene_textures(10, seed, photos);
   std::mt19937 rng(seed);
-  const double hx = 40.0, hy = 25.0;
+  const bool small = kind == ScenarioKind::kSmallBlock;
+  const double hx = small ? 20.0 : 40.0, hy = small ? 12.0 : 25.0;
   add_ground(*s.scene, hx + 40, hy + 40, texture_count(*s.scene) - 1);
   const std::vector<Vector3d> corners = {Vector3d(-hx, -hy, 0), Vector3d(hx, -hy, 0),
                                          Vector3d(hx, hy, 0), Vector3d(-hx, hy, 0)};
@@ -226,13 +227,16 @@ std::string_view scenario_name(ScenarioKind kind) {
       return "block_left";
     case ScenarioKind::kStraight:
       return "straight";
+    case ScenarioKind::kSmallBlock:
+      return "small_block";
   }
   return "";
 }
 
 std::vector<ScenarioKind> all_scenarios() {
   return {ScenarioKind::kRoom,         ScenarioKind::kDynamicRoom, ScenarioKind::kRotation,
-          ScenarioKind::kBlockForward, ScenarioKind::kBlockLeft,   ScenarioKind::kStraight};
+          ScenarioKind::kBlockForward, ScenarioKind::kBlockLeft,   ScenarioKind::kStraight,
+          ScenarioKind::kSmallBlock};
 }
 
 std::optional<ScenarioKind> scenario_from_name(std::string_view name) {
@@ -251,6 +255,7 @@ Scenario make_scenario(ScenarioKind kind, unsigned seed, bool use_photographs) {
       return rotation_scenario(seed, use_photographs);
     case ScenarioKind::kBlockForward:
     case ScenarioKind::kBlockLeft:
+    case ScenarioKind::kSmallBlock:
       return block_scenario(kind, seed, use_photographs);
     case ScenarioKind::kStraight:
       return straight_scenario(seed, use_photographs);

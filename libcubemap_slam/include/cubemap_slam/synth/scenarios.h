@@ -19,6 +19,7 @@ enum class ScenarioKind {
   kBlockForward,  ///< a city block driven around, camera facing forward, with a revisit (Cube-F)
   kBlockLeft,     ///< the same, camera facing left (Cube-L)
   kStraight,      ///< a straight street (the metric comparison)
+  kSmallBlock,    ///< a 40 x 24 m block once around and past the start (a quick loop)
 };
 
 std::string_view scenario_name(ScenarioKind kind);

@@ -1,0 +1,143 @@
+// Loop closing end to end: a rendered city block driven once around and past its start, and a
+// straight street without a revisit, through the whole system with the default vocabulary.
+#include <glog/logging.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <opencv2/core.hpp>
+
+#include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/eval/trajectory_evaluation.h"
+#include "cubemap_slam/place/vocabulary_io.h"
+#include "cubemap_slam/slam_system.h"
+#include "cubemap_slam/synth/fisheye_renderer.h"
+#include "cubemap_slam/synth/scenarios.h"
+
+namespace cubemap_slam {
+namespace {
+
+constexpr double kFps = 15.0;  // 0.33 m between frames at the blocks' 5 m/s
+
+// Ceres warns of every rejected step (a point behind a face on a trial step): not news here.
+const bool kQuietSolver = [] {
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  return true;
+}();
+
+struct Sequence {
+  std::vector<cv::Mat> images;
+  Trajectory groundtruth;
+  double revisit_s = 0.0;  ///< when the camera is back at its start
+};
+
+Sequence render(synth::ScenarioKind kind, size_t max_frames) {
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  const synth::Scenario scenario = synth::make_scenario(kind, 1);
+  const synth::FisheyeRenderer renderer(camera);
+  Sequence s;
+  s.revisit_s = scenario.loops ? scenario.duration_s / 1.15 : 1e9;
+  const size_t n = std::min(max_frames, static_cast<size_t>(scenario.duration_s * kFps));
+  for (size_t i = 0; i < n; ++i) {
+    const double t = i / kFps;
+    const auto path = scenario.path;
+    s.images.push_back(renderer.render(
+        *scenario.scene, [&](double x) { return path->world_from_cam(x); }, t, 1.0f, 100 + i));
+    s.groundtruth.push_back({t, path->world_from_cam(t)});
+  }
+  return s;
+}
+
+const Sequence& small_block() {
+  static const Sequence s = render(synth::ScenarioKind::kSmallBlock, 100000);
+  return s;
+}
+
+struct RunResult {
+  TrajectoryEvaluation final_evaluation, online_evaluation;
+  size_t tracked = 0;
+  LoopClosingStats loops;
+  double longest_tracking_s = 0.0;
+};
+
+RunResult run(const Sequence& s, bool loop_closing, bool threads) {
+  static const auto vocabulary =
+      std::make_shared<const Vocabulary>(read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY));
+  Settings settings;
+  SystemOptions options = system_options(settings, threads);
+  options.vocabulary = vocabulary;
+  options.loop_closing.enabled = loop_closing;
+  SlamSystem system(cubemap::lafida_cam0_camera(), settings, options);
+  RunResult r;
+  for (size_t i = 0; i < s.images.size(); ++i) {
+    const FrameReport report = system.process(s.images[i], i, s.groundtruth[i].timestamp);
+    r.longest_tracking_s = std::max(r.longest_tracking_s, report.timing.tracking);
+  }
+  system.finish();
+  r.loops = system.loop_closing_stats();
+  const Trajectory estimate = system.trajectory();
+  r.tracked = estimate.size();
+  r.final_evaluation = evaluate_trajectory(estimate, s.groundtruth);
+  r.online_evaluation = evaluate_trajectory(system.online_trajectory(), s.groundtruth);
+  std::cout << (loop_closing ? "with" : "without") << " loop closing"
+            << (threads ? " (threads)" : "") << ": tracked " << r.tracked << " of "
+            << s.images.size() << ", ATE " << r.final_evaluation.ate_rmse_percent_of_path
+            << " % (online " << r.online_evaluation.ate_rmse_percent_of_path << " %), loops "
+            << r.loops.accepted << " of " << r.loops.detected << " detected, longest tracking "
+            << 1e3 * r.longest_tracking_s << " ms\n";
+  return r;
+}
+
+/// Every closed loop joins two keyframes at the same place (ground truth within 3 m).
+void expect_true_loops(const RunResult& r, const Sequence& s) {
+  for (const ClosedLoop& loop : r.loops.loops) {
+    const Eigen::Vector3d a = s.groundtruth.at(loop.frame_index).world_from_cam.translation;
+    const Eigen::Vector3d b = s.groundtruth.at(loop.loop_frame_index).world_from_cam.translation;
+    EXPECT_LT((a - b).norm(), 3.0) << "frames " << loop.frame_index << " and "
+                                   << loop.loop_frame_index;
+  }
+}
+
+#if !defined(__SANITIZE_THREAD__)
+TEST(LoopClosingEndToEnd, ClosesTheBlockLoopAndHalvesTheError) {
+  const Sequence& s = small_block();
+  const RunResult without = run(s, false, false);
+  const RunResult with = run(s, true, false);
+  EXPECT_EQ(with.tracked, s.images.size());
+  ASSERT_GE(with.loops.accepted, 1u);
+  expect_true_loops(with, s);
+  // Found within the first 2 s of the revisit.
+  EXPECT_LE(with.loops.loops.front().frame_index, (s.revisit_s + 2.0) * kFps);
+  EXPECT_GE(with.loops.global_bundle_adjustments, 1u);
+  EXPECT_LE(with.final_evaluation.ate_rmse, 0.5 * without.final_evaluation.ate_rmse);
+  // What tracking estimated on the way is kept apart, uncorrected: no better than the final.
+  EXPECT_EQ(with.online_evaluation.matched, with.final_evaluation.matched);
+  EXPECT_GT(with.online_evaluation.ate_rmse, with.final_evaluation.ate_rmse);
+}
+
+TEST(LoopClosingEndToEnd, NoLoopOnAStreetWithoutRevisit) {
+  const Sequence s = render(synth::ScenarioKind::kStraight, 300);  // 20 s, 160 m
+  const RunResult r = run(s, true, false);
+  EXPECT_EQ(r.tracked, s.images.size());
+  EXPECT_GT(r.loops.keyframes, 50u);  // detection looked at every keyframe
+  EXPECT_EQ(r.loops.accepted, 0u);
+}
+#endif
+
+// Three threads (tracking, mapping, loop closing) and the global BA's: run by the
+// ThreadSanitizer build too (scripts/tsan.sh).
+TEST(LoopClosingEndToEnd, ClosesTheLoopInItsOwnThreadWhileTrackingGoesOn) {
+  const Sequence& s = small_block();
+  const RunResult r = run(s, true, true);
+  EXPECT_EQ(r.tracked, s.images.size());
+  ASSERT_GE(r.loops.accepted, 1u);
+  expect_true_loops(r, s);
+  EXPECT_LT(r.final_evaluation.ate_rmse_percent_of_path, 0.1);
+  // Longest tracking step (a time: reported, not asserted; docs/results.md has the figures).
+  RecordProperty("longest_tracking_ms", std::to_string(1e3 * r.longest_tracking_s));
+}
+
+}  // namespace
+}  // namespace cubemap_slam
