@@ -158,7 +158,7 @@ const std::vector<Key>& keys() {
                   [](Settings& s, int v) { s.loop_closing.min_essential_weight = v; }),
       boolean("LoopClosing.globalBA", "global BA after each closed loop (true)",
               [](Settings& s, bool v) { s.loop_closing.global_ba = v; }),
-      number<int>("LoopClosing.globalBAIterations", "iterations of the global BA (10)", 1, 1000,
+      number<int>("LoopClosing.globalBAIterations", "iterations of the global BA (30)", 1, 1000,
                   [](Settings& s, int v) { s.loop_closing.global_ba_iterations = v; }),
   };
   return k;

@@ -14,7 +14,7 @@ check "synth for run" test -s "$work/room/images.txt"
 
 check "run on the dataset" "$cli" run --dataset "$work/room" --out "$work/out" --no-mapping-thread \
   >"$work/run.txt" 2>"$work/run_err.txt"
-for f in trajectory.txt keyframes.txt map.ply stats.json evaluation.json trajectory.png; do
+for f in trajectory.txt trajectory_online.txt keyframes.txt map.ply stats.json evaluation.json trajectory.png; do
   check "writes $f" test -s "$work/out/$f"
 done
 check "prints the ATE" grep -q "ATE RMSE" "$work/run.txt"
@@ -26,11 +26,26 @@ check "stats: one record per frame" test "$(grep -c '"state"' "$work/out/stats.j
 check "ATE within 1 % of the path" at_most "$(json_number "$work/out/evaluation.json" ate_rmse_percent_of_path)" 1.0
 check "map.ply header matches its points" test "$(sed -n 's/^element vertex //p' "$work/out/map.ply")" \
   -eq "$(awk 'f {n++} /^end_header/ {f=1} END {print n}' "$work/out/map.ply")"
+check "online trajectory: a pose per tracked frame" test "$(poses "$work/out/trajectory_online.txt")" -eq "$(poses "$work/out/trajectory.txt")"
+check "stats: loop closing on by default" grep -q '"loop_closing": {"enabled": true' "$work/out/stats.json"
+check "stats: loop counts" test -n "$(json_number "$work/out/stats.json" keyframes_checked)"
+check "stats: longest tracking step" test -n "$(json_number "$work/out/stats.json" max_tracking_ms)"
 check "keyframes are a subset in time" at_most "$(poses "$work/out/keyframes.txt")" "$(poses "$work/out/trajectory.txt")"
 check "eval reads the trajectory" "$cli" eval --est "$work/out/trajectory.txt" --gt "$work/room/groundtruth.txt" >/dev/null
 
 check "frame range and rect100" "$cli" run --dataset "$work/room" --out "$work/rect" --rig rect100 \
   --frames 10:40 --metric rt --no-mapping-thread >/dev/null 2>&1
+check "run without loop closing" "$cli" run --dataset "$work/room" --out "$work/noloop" --frames 0:30 \
+  --no-loop-closing --no-mapping-thread >"$work/noloop.txt" 2>&1
+check "no loop closing: said and in stats" grep -q "loop closing off" "$work/noloop.txt"
+check "no loop closing: stats" grep -q '"loop_closing": {"enabled": false}' "$work/noloop/stats.json"
+printf '%%YAML:1.0\nLoopClosing.enabled: false\n' > "$work/noloop.yaml"
+check "LoopClosing.enabled: false" "$cli" run --dataset "$work/room" --out "$work/noloop2" --frames 0:20 \
+  --settings "$work/noloop.yaml" --no-mapping-thread >/dev/null 2>&1
+check "LoopClosing.enabled: stats" grep -q '"loop_closing": {"enabled": false}' "$work/noloop2/stats.json"
+printf '%%YAML:1.0\nLoopClosing.minInliers: lots\n' > "$work/badloop.yaml"
+expect_error "bad loop setting" "badloop.yaml:2: key 'LoopClosing.minInliers'" run --dataset "$work/room" \
+  --out "$work/x" --settings "$work/badloop.yaml"
 check "range: 30 frames in stats" test "$(json_number "$work/rect/stats.json" frames)" -eq 30
 
 # A frame that cannot be read is skipped with a warning.

@@ -24,7 +24,7 @@ struct LoopClosingSettings {
   int min_inliers = 40;            ///< LoopClosing.minInliers
   int min_essential_weight = 100;  ///< LoopClosing.essentialMinWeight
   bool global_ba = true;           ///< LoopClosing.globalBA
-  int global_ba_iterations = 10;   ///< LoopClosing.globalBAIterations
+  int global_ba_iterations = 30;   ///< LoopClosing.globalBAIterations
 };
 
 /// Everything a run can be configured with; docs/settings.md describes every key.

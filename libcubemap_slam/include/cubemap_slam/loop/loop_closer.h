@@ -31,7 +31,9 @@ struct LoopClosingOptions {
   /// closes first), merged into the map with what mapping added meanwhile.
   bool global_bundle_adjustment = true;
   BundleOptions global_bundle;
-  LoopClosingOptions() { global_bundle.max_iterations = 10; }  // ORB-SLAM: 10
+  // ORB-SLAM runs 10 g2o iterations; Ceres stops at convergence, which on the block loops
+  // takes more than 10 (docs/results.md).
+  LoopClosingOptions() { global_bundle.max_iterations = 30; }
 };
 
 /// A loop that closed.
