@@ -38,8 +38,9 @@ std::shared_ptr<const FrameFeatures> block_features(double t) {
   static const Rig rig = make_rig(settings, cubemap::lafida_cam0_camera());
   static const OrbExtractor extractor(rig, settings.orb);
   RigImages images;
-  rig.render(renderer.render(*s.scene, [&](double x) { return s.path->world_from_cam(x); }, t,
-                             1.0f, static_cast<uint64_t>(t * 1000)),
+  rig.render(renderer.render(
+                 *s.scene, [&](double x) { return s.path->world_from_cam(x); }, t, 1.0f,
+                 static_cast<uint64_t>(t * 1000)),
              images);
   return std::make_shared<const FrameFeatures>(extractor.extract(images));
 }
@@ -81,7 +82,8 @@ void BM_LoopDetection500(benchmark::State& state) {
     ++runs;
     kf = kf + 1 < 500 ? kf + 1 : 400;
   }
-  state.counters["database_candidates"] = static_cast<double>(candidates) / std::max<size_t>(runs, 1);
+  state.counters["database_candidates"] =
+      static_cast<double>(candidates) / std::max<size_t>(runs, 1);
 }
 BENCHMARK(BM_LoopDetection500)->Unit(benchmark::kMillisecond);
 
@@ -90,8 +92,9 @@ void BM_Sim3Solve(benchmark::State& state) {
   std::mt19937 rng(3);
   std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<double> depth(2.0, 12.0), unit(0.0, 1.0);
-  const cubemap::Similarity3d truth(1.3, Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())),
-                                    Eigen::Vector3d(1.0, 0.1, -0.5));
+  const cubemap::Similarity3d truth(
+      1.3, Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())),
+      Eigen::Vector3d(1.0, 0.1, -0.5));
   const auto observe = [&](const Eigen::Vector3d& x, cubemap::BearingMeasurement* m,
                            FaceObservation* o) {
     *m = cubemap::measure_on_cube(x.normalized());
@@ -120,7 +123,8 @@ void BM_Sim3Solve(benchmark::State& state) {
   options.ransac.confidence = 0.99;
   size_t inliers = 0;
   for (auto _ : state) {
-    const cubemap::SimilarityResult r = cubemap::estimate_similarity(pairs, faces, faces, options, 20);
+    const cubemap::SimilarityResult r =
+        cubemap::estimate_similarity(pairs, faces, faces, options, 20);
     std::vector<SimilarityMatch> kept;
     for (size_t i = 0; i < pairs.size(); ++i)
       if (r.inliers[i]) kept.push_back(matches[i]);
@@ -138,9 +142,9 @@ void BM_EssentialGraph(benchmark::State& state) {
   for (int i = 0; i < n; ++i) {
     const double a = 2 * M_PI * i / n;
     nodes[i].id = i;
-    nodes[i].cam_from_world =
-        cubemap::Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY())),
-                         Eigen::Vector3d(20 * std::cos(a), 0, 20 * std::sin(a)) * (1 + 0.1 * i / n));
+    nodes[i].cam_from_world = cubemap::Rigid3d(
+        Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY())),
+        Eigen::Vector3d(20 * std::cos(a), 0, 20 * std::sin(a)) * (1 + 0.1 * i / n));
     if (i > 0) nodes[i].parent = i - 1;
     for (int j = 1; j <= 4 && j <= i; ++j) {
       nodes[i].covisibility[i - j] = 150;
@@ -153,7 +157,8 @@ void BM_EssentialGraph(benchmark::State& state) {
       {n - 1, cubemap::Similarity3d(1.1, nodes[0].cam_from_world.rotation,
                                     nodes[0].cam_from_world.translation)}};
   for (auto _ : state) {
-    EssentialGraph eg = build_essential_graph(nodes, start, measured, {{0, KeyFrameId(n - 1)}}, 0, 100);
+    EssentialGraph eg =
+        build_essential_graph(nodes, start, measured, {{0, KeyFrameId(n - 1)}}, 0, 100);
     const PoseGraphResult r = optimize_pose_graph(eg.graph);
     benchmark::DoNotOptimize(r.final_cost);
     state.counters["edges"] = static_cast<double>(eg.graph.edges.size());

@@ -66,8 +66,7 @@ revisit() {  # revisit SCENARIO FRAMES: the frame where a loop scenario is back 
     without=$(run "$s" "$s-noloop" --no-loop-closing)
     data="$work/data/$s"
     frames=$(json_number "$with/stats.json" frames)
-    online=$("$cli" eval --est "$with/trajectory_online.txt" --gt "$data/groundtruth.txt" \
-             --json "$with/evaluation_online.json" >/dev/null && json_number "$with/evaluation_online.json" ate_rmse_percent_of_path)
+    online=$(sed -n 's/.*"evaluation_online": {[^}]*"ate_rmse_percent_of_path": *\([-0-9.eE+]*\).*/\1/p' "$with/stats.json")
     read -r closed bad first < <(loops "$with" "$data/groundtruth.txt")
     printf '| %s | %s | %.3f | %.3f | %.3f | %s | %s | %s / %s | %s | %.0f / %.0f |\n' "$s" "$frames" \
       "$(json_number "$without/evaluation.json" ate_rmse_percent_of_path)" \

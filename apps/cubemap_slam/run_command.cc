@@ -179,8 +179,8 @@ std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s)
   return open_video_source(o.video, o.fps, camera);
 }
 
-std::string progress_detail(const FrameRecord& f, const SlamSystem& system,
-                            const EventLog& events, size_t loops) {
+std::string progress_detail(const FrameRecord& f, const SlamSystem& system, const EventLog& events,
+                            size_t loops) {
   char text[200];
   std::snprintf(text, sizeof(text),
                 "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms  lost %zu reloc %zu reset %zu "
@@ -305,6 +305,10 @@ void run_slam(const RunOptions& o) {
         << ", \"ate_rmse_percent_of_path\": " << evaluation->ate_rmse_percent_of_path
         << ", \"path_length_m\": " << evaluation->path_length
         << ", \"matched_poses\": " << evaluation->matched << "}";
+      // What tracking estimated on the way, before loop closing corrected it.
+      const TrajectoryEvaluation online = evaluate_trajectory(system.online_trajectory(), *gt);
+      e << ", \"evaluation_online\": {\"ate_rmse_m\": " << online.ate_rmse
+        << ", \"ate_rmse_percent_of_path\": " << online.ate_rmse_percent_of_path << "}";
       extra += ", " + e.str();
     } catch (const std::invalid_argument& e) {
       std::cerr << "run: warning: no evaluation: " << e.what() << std::endl;
@@ -336,7 +340,7 @@ void run_slam(const RunOptions& o) {
   std::printf(
       "run: wrote trajectory.txt, trajectory_online.txt, keyframes.txt, map.ply, stats.json%s to "
       "%s\n",
-              evaluation ? ", evaluation.json, trajectory.png" : "", o.out.c_str());
+      evaluation ? ", evaluation.json, trajectory.png" : "", o.out.c_str());
 }
 
 }  // namespace

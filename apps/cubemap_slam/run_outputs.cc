@@ -56,19 +56,20 @@ std::string loop_closing_json(const SlamSystem& system) {
   if (system.loop_closing()) {
     const LoopClosingStats l = system.loop_closing_stats();
     char text[600];
-    std::snprintf(text, sizeof(text),
-                  ", \"keyframes_checked\": %zu, \"detected\": %zu, \"accepted\": %zu, "
-                  "\"rejected\": %zu, \"global_bundle_adjustments\": %zu, "
-                  "\"global_bundle_adjustments_stopped\": %zu, \"detection_ms_per_keyframe\": %.3f, "
-                  "\"sim3_ms_per_keyframe\": %.3f, \"correction_ms\": %.3f, "
-                  "\"essential_graph_ms\": %.3f, \"global_bundle_ms\": %.3f, "
-                  "\"longest_mapping_pause_ms\": %.3f",
-                  l.keyframes, l.detected, l.accepted, l.rejected, l.global_bundle_adjustments,
-                  l.global_bundle_adjustments_stopped,
-                  l.keyframes ? 1e3 * l.detection_seconds / l.keyframes : 0.0,
-                  l.keyframes ? 1e3 * l.sim3_seconds / l.keyframes : 0.0,
-                  1e3 * l.correction_seconds, 1e3 * l.essential_graph_seconds,
-                  1e3 * l.global_bundle_seconds, 1e3 * l.longest_mapping_pause_seconds);
+    std::snprintf(
+        text, sizeof(text),
+        ", \"keyframes_checked\": %zu, \"detected\": %zu, \"accepted\": %zu, "
+        "\"rejected\": %zu, \"global_bundle_adjustments\": %zu, "
+        "\"global_bundle_adjustments_stopped\": %zu, \"detection_ms_per_keyframe\": %.3f, "
+        "\"sim3_ms_per_keyframe\": %.3f, \"correction_ms\": %.3f, "
+        "\"essential_graph_ms\": %.3f, \"global_bundle_ms\": %.3f, "
+        "\"longest_mapping_pause_ms\": %.3f",
+        l.keyframes, l.detected, l.accepted, l.rejected, l.global_bundle_adjustments,
+        l.global_bundle_adjustments_stopped,
+        l.keyframes ? 1e3 * l.detection_seconds / l.keyframes : 0.0,
+        l.keyframes ? 1e3 * l.sim3_seconds / l.keyframes : 0.0, 1e3 * l.correction_seconds,
+        1e3 * l.essential_graph_seconds, 1e3 * l.global_bundle_seconds,
+        1e3 * l.longest_mapping_pause_seconds);
     j << text << ", \"rejections\": {";
     size_t k = 0;
     for (const auto& [reason, n] : l.rejections)
@@ -127,13 +128,12 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       frames.size(), tracked, frames.empty() ? 0.0 : 100.0 * tracked / frames.size(),
       tracked ? static_cast<double>(tracked_points) / tracked : 0.0, system.map().num_keyframes(),
       keyframes_inserted, system.map().num_map_points(), 1e3 * median(totals), 1e3 * mean(totals),
-      1e3 * median(remap), 1e3 * median(features), 1e3 * median(tracking),
-      1e3 * longest_tracking, m.keyframes,
-      m.points_created, m.points_culled, m.fused, m.outlier_observations, m.keyframes_culled,
-      m.bundle_adjustments, per_keyframe(m.seconds), per_keyframe(m.creation_seconds),
-      per_keyframe(m.fusion_seconds), per_keyframe(m.bundle_seconds),
-      per_keyframe(m.culling_seconds), per_keyframe(m.database_seconds),
-      system.database() ? system.database()->size() : size_t{0});
+      1e3 * median(remap), 1e3 * median(features), 1e3 * median(tracking), 1e3 * longest_tracking,
+      m.keyframes, m.points_created, m.points_culled, m.fused, m.outlier_observations,
+      m.keyframes_culled, m.bundle_adjustments, per_keyframe(m.seconds),
+      per_keyframe(m.creation_seconds), per_keyframe(m.fusion_seconds),
+      per_keyframe(m.bundle_seconds), per_keyframe(m.culling_seconds),
+      per_keyframe(m.database_seconds), system.database() ? system.database()->size() : size_t{0});
   return text;
 }
 

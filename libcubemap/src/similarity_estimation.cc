@@ -26,8 +26,10 @@ class SimilarityEstimator {
                       const FaceViews& faces2, const SimilarityOptions& options)
       : pairs_(pairs), faces1_(faces1), faces2_(faces2) {
     for (const PointPair& p : pairs) {
-      const double s1 = options.sigma_px * std::pow(options.level_scale_factor, p.measurement1.level);
-      const double s2 = options.sigma_px * std::pow(options.level_scale_factor, p.measurement2.level);
+      const double s1 =
+          options.sigma_px * std::pow(options.level_scale_factor, p.measurement1.level);
+      const double s2 =
+          options.sigma_px * std::pow(options.level_scale_factor, p.measurement2.level);
       thresholds_.emplace_back(options.chi2 * s1 * s1, options.chi2 * s2 * s2);
     }
   }

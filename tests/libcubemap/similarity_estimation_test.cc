@@ -16,8 +16,10 @@ Similarity3d similarity(double scale, const Eigen::Vector3d& axis_angle, const E
 }
 
 TEST(Similarity3d, ComposesInvertsAndGivesTheRigidPoseOfTheSameBearings) {
-  const Similarity3d a = similarity(2.5, Eigen::Vector3d(0.3, -0.2, 0.9), Eigen::Vector3d(1, 2, -3));
-  const Similarity3d b = similarity(0.3, Eigen::Vector3d(-1.2, 0.4, 0.1), Eigen::Vector3d(-2, 0, 5));
+  const Similarity3d a =
+      similarity(2.5, Eigen::Vector3d(0.3, -0.2, 0.9), Eigen::Vector3d(1, 2, -3));
+  const Similarity3d b =
+      similarity(0.3, Eigen::Vector3d(-1.2, 0.4, 0.1), Eigen::Vector3d(-2, 0, 5));
   const Eigen::Vector3d x(0.7, -1.1, 4.0);
   EXPECT_LT(((a * b) * x - a * (b * x)).norm(), 1e-12);
   EXPECT_LT((a.inverse() * (a * x) - x).norm(), 1e-12);
@@ -34,7 +36,8 @@ TEST(Similarity3d, UmeyamaRecoversAKnownSimilarityAtEveryScale) {
   std::mt19937 rng(1);
   std::normal_distribution<double> g(0.0, 3.0);
   for (double scale : {0.2, 0.5, 1.0, 2.0, 5.0}) {
-    const Similarity3d truth = similarity(scale, Eigen::Vector3d(0.4, 1.0, -0.3), Eigen::Vector3d(3, -1, 2));
+    const Similarity3d truth =
+        similarity(scale, Eigen::Vector3d(0.4, 1.0, -0.3), Eigen::Vector3d(3, -1, 2));
     std::vector<Eigen::Vector3d> from, to;
     for (int i = 0; i < 20; ++i) {
       from.emplace_back(g(rng), g(rng), g(rng));
@@ -67,7 +70,8 @@ std::vector<PointPair> pairs(const Similarity3d& cam2_from_cam1, const FaceViews
     return m;
   };
   while (data.size() < n) {
-    const Eigen::Vector3d p1 = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized() * depth(rng);
+    const Eigen::Vector3d p1 =
+        Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized() * depth(rng);
     const Eigen::Vector3d p2 = cam2_from_cam1 * p1;
     PointPair d;
     d.measurement1 = measure(p1);
@@ -117,7 +121,8 @@ TEST(SimilarityEstimation, TooFewOrOnlyWrongPairsGiveNoSimilarity) {
   const FaceViews faces = cube_face_views(CubeGeometry(418));
   std::mt19937 rng(2);
   std::vector<char> outlier;
-  const Similarity3d truth = similarity(1.0, Eigen::Vector3d(0.0, 0.5, 0.0), Eigen::Vector3d(1, 0, 0));
+  const Similarity3d truth =
+      similarity(1.0, Eigen::Vector3d(0.0, 0.5, 0.0), Eigen::Vector3d(1, 0, 0));
   const std::vector<PointPair> few = pairs(truth, faces, 2, 0.0, rng, &outlier);
   EXPECT_FALSE(estimate_similarity(few, faces, faces).success);
   const std::vector<PointPair> wrong = pairs(truth, faces, 100, 1.0, rng, &outlier);

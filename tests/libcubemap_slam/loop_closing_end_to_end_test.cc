@@ -21,6 +21,11 @@ namespace {
 
 constexpr double kFps = 15.0;  // 0.33 m between frames at the blocks' 5 m/s
 
+#if defined(__SANITIZE_THREAD__)
+// OpenCV on the calling thread: its TBB pool is not instrumented (its hand-offs look like races).
+const bool kOpenCvOnCallingThread = (cv::setNumThreads(0), true);
+#endif
+
 // Ceres warns of every rejected step (a point behind a face on a trial step): not news here.
 const bool kQuietSolver = [] {
   FLAGS_minloglevel = google::GLOG_ERROR;
@@ -36,7 +41,11 @@ struct Sequence {
 Sequence render(synth::ScenarioKind kind, size_t max_frames) {
   const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
   const synth::Scenario scenario = synth::make_scenario(kind, 1);
-  const synth::FisheyeRenderer renderer(camera);
+  synth::RenderOptions options;
+#if defined(__SANITIZE_THREAD__)
+  options.supersampling = 1;  // ThreadSanitizer makes everything about ten times slower
+#endif
+  const synth::FisheyeRenderer renderer(camera, options);
   Sequence s;
   s.revisit_s = scenario.loops ? scenario.duration_s / 1.15 : 1e9;
   const size_t n = std::min(max_frames, static_cast<size_t>(scenario.duration_s * kFps));
@@ -95,8 +104,8 @@ void expect_true_loops(const RunResult& r, const Sequence& s) {
   for (const ClosedLoop& loop : r.loops.loops) {
     const Eigen::Vector3d a = s.groundtruth.at(loop.frame_index).world_from_cam.translation;
     const Eigen::Vector3d b = s.groundtruth.at(loop.loop_frame_index).world_from_cam.translation;
-    EXPECT_LT((a - b).norm(), 3.0) << "frames " << loop.frame_index << " and "
-                                   << loop.loop_frame_index;
+    EXPECT_LT((a - b).norm(), 3.0)
+        << "frames " << loop.frame_index << " and " << loop.loop_frame_index;
   }
 }
 

@@ -52,13 +52,14 @@ TEST(SimilarityRefinement, ConvergesFromAPerturbedStartAndFlagsOutliers) {
       m.point2 = truth * m.point1;
       const bool bad = unit(rng) < 0.2;
       m.observation1 = observe(m.point1, faces, rng, 0.5);
-      m.observation2 = observe(bad ? Eigen::Vector3d(g(rng), g(rng), g(rng)) : m.point2, faces,
-                               rng, 0.5);
+      m.observation2 =
+          observe(bad ? Eigen::Vector3d(g(rng), g(rng), g(rng)) : m.point2, faces, rng, 0.5);
       matches.push_back(m);
       outlier.push_back(bad);
     }
     // Start 5 degrees, 10 % of scale and 0.3 units of translation off.
-    const Similarity3d start(scale * 1.1, rotation(Eigen::Vector3d(0.05, 0.05, 0.03)) * truth.rotation,
+    const Similarity3d start(scale * 1.1,
+                             rotation(Eigen::Vector3d(0.05, 0.05, 0.03)) * truth.rotation,
                              truth.translation + Eigen::Vector3d(0.3, -0.2, 0.1));
     const SimilarityRefinementResult at_truth = refine_similarity(truth, matches);
     EXPECT_GT(at_truth.num_inliers, 80u);
@@ -93,8 +94,8 @@ TEST(PoseGraph, SimilarityChainWithDriftIsPulledBackByOneLoopEdge) {
   for (int i = 0; i < n; ++i) {
     const double a = 2 * M_PI * i / n;
     const Eigen::Vector3d centre(radius * std::cos(a), radius * std::sin(a), 0.0);
-    const Eigen::Quaterniond world_from_cam = rotation(Eigen::Vector3d(0, 0, a + M_PI / 2)) *
-                                              rotation(Eigen::Vector3d(-M_PI / 2, 0, 0));
+    const Eigen::Quaterniond world_from_cam =
+        rotation(Eigen::Vector3d(0, 0, a + M_PI / 2)) * rotation(Eigen::Vector3d(-M_PI / 2, 0, 0));
     truth.push_back(Rigid3d(world_from_cam, centre).inverse());
   }
   // Drifting estimate: each step's motion with its translation scaled by the map's local
@@ -171,7 +172,8 @@ TEST(MapCorrection, MovesKeyframesPointsAndWhatWasAddedMeanwhile) {
   map.add_observation(pc, c, 0);
 
   // b moves by a similarity of scale 2 (distances in its frame halve); a holds.
-  const Similarity3d s(2.0, rotation(Eigen::Vector3d(0.05, 0.2, 0)), Eigen::Vector3d(0.3, -0.4, 0.2));
+  const Similarity3d s(2.0, rotation(Eigen::Vector3d(0.05, 0.2, 0)),
+                       Eigen::Vector3d(0.3, -0.4, 0.2));
   MapCorrection correction;
   correction.keyframes[b] = {pose_b, s.rigid_pose(), s.scale};
   correction.snapshot_newest = b;
@@ -205,7 +207,8 @@ TEST(EssentialGraph, HoldsTheLoopKeyframeAndMeasuresOldEdgesFromUncorrectedPoses
   std::vector<KeyframeNode> nodes(4);
   for (KeyFrameId i = 0; i < 4; ++i) {
     nodes[i].id = i;
-    nodes[i].cam_from_world = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-1.0 * i, 0, 0));
+    nodes[i].cam_from_world =
+        Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-1.0 * i, 0, 0));
     if (i > 0) nodes[i].parent = i - 1;
   }
   nodes[0].covisibility[3] = 150;  // strong enough

@@ -45,7 +45,8 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
       error_of("ORBextractor.minThFAST: 30\n"),
       "settings.yaml:1: key 'ORBextractor.minThFAST': must not exceed ORBextractor.iniThFAST");
   const Settings loop = parse_settings(
-      "LoopClosing.enabled: false\nLoopClosing.minInliers: 60\nLoopClosing.globalBA: 0\n", "l.yaml");
+      "LoopClosing.enabled: false\nLoopClosing.minInliers: 60\nLoopClosing.globalBA: 0\n",
+      "l.yaml");
   EXPECT_FALSE(loop.loop_closing.enabled);
   EXPECT_EQ(loop.loop_closing.min_inliers, 60);
   EXPECT_FALSE(loop.loop_closing.global_ba);

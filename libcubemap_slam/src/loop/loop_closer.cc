@@ -3,20 +3,16 @@
 #include <algorithm>
 #include <chrono>
 
+#include "cubemap_slam/lap_timer.h"
+
 namespace cubemap_slam {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point& mark) {
-  const auto now = std::chrono::steady_clock::now();
-  const double s = std::chrono::duration<double>(now - mark).count();
-  mark = now;
-  return s;
-}
 
 /// Pauses local mapping for its lifetime.
 class MappingPause {
  public:
-  explicit MappingPause(LocalMapper& mapper) : mapper_(mapper), start_(std::chrono::steady_clock::now()) {
+  explicit MappingPause(LocalMapper& mapper)
+      : mapper_(mapper), start_(std::chrono::steady_clock::now()) {
     mapper_.pause();
   }
   ~MappingPause() { mapper_.resume(); }
@@ -121,14 +117,15 @@ void LoopCloser::process(KeyFrameId kf) {
     last_loop_.reset();
   }
   auto mark = std::chrono::steady_clock::now();
+  const uint64_t corrections = map_.corrections();
   const LoopDetection detection = detector_.detect(kf, last_loop_);
-  const double detection_s = seconds_since(mark);
+  const double detection_s = lap_seconds(mark);
   LoopMatchAttempt attempt;
   if (!detection.candidates.empty()) {
-    attempt = match_loop(map_, database_, rig_, kf, detection.candidates,
-                         options_.correction.noise, options_.matching, kf);
+    attempt = match_loop(map_, database_, rig_, kf, detection.candidates, options_.correction.noise,
+                         options_.matching, kf);
   }
-  const double sim3_s = seconds_since(mark);
+  const double sim3_s = lap_seconds(mark);
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.keyframes;
@@ -140,16 +137,29 @@ void LoopCloser::process(KeyFrameId kf) {
       for (const auto& [reason, n] : attempt.rejections) stats_.rejections[reason] += n;
     }
   }
-  if (attempt.match) close_loop(*attempt.match, epoch);
+  if (attempt.match) close_loop(*attempt.match, epoch, corrections);
 }
 
-void LoopCloser::close_loop(const LoopMatch& loop, uint64_t epoch) {
+void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections) {
   stop_global_bundle();  // its snapshot predates this loop
   LoopCorrectionStats correction;
   double pause_s = 0.0;
   {
     MappingPause pause(mapper_);
     if (map_.epoch() != epoch) return;
+    if (map_.corrections() != corrections) {
+      // A global BA was merged since the loop was verified: its Sim(3) is stale.
+      LoopMatchAttempt again =
+          match_loop(map_, database_, rig_, loop.keyframe, {loop.loop_keyframe},
+                     options_.correction.noise, options_.matching, loop.keyframe);
+      if (!again.match) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        ++stats_.rejected;
+        ++stats_.rejections["stale after global BA"];
+        return;
+      }
+      loop = std::move(*again.match);
+    }
     correction = correct_loop(map_, rig_, loop, options_.correction);
     pause_s = pause.seconds();
   }
@@ -189,8 +199,8 @@ void LoopCloser::run_global_bundle(uint64_t epoch) {
   try {
     auto mark = std::chrono::steady_clock::now();
     BundleResult result;
-    const MapCorrection correction = global_bundle_adjustment(
-        map_, rig_, options_.correction.noise, options_.global_bundle, &result);
+    const MapCorrection correction = global_bundle_adjustment(map_, rig_, options_.correction.noise,
+                                                              options_.global_bundle, &result);
     const bool stopped = stop_global_bundle_;
     bool merged = false;
     double pause_s = 0.0;
@@ -203,7 +213,7 @@ void LoopCloser::run_global_bundle(uint64_t epoch) {
       pause_s = pause.seconds();
     }
     const std::lock_guard<std::mutex> lock(mutex_);
-    stats_.global_bundle_seconds += seconds_since(mark);
+    stats_.global_bundle_seconds += lap_seconds(mark);
     stats_.global_bundle_adjustments += merged;
     stats_.global_bundle_adjustments_stopped += stopped;
     stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);

@@ -6,15 +6,10 @@
 
 #include "cubemap_slam/optim/map_optimization.h"
 
+#include "cubemap_slam/lap_timer.h"
+
 namespace cubemap_slam {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point& mark) {
-  const auto now = std::chrono::steady_clock::now();
-  const double s = std::chrono::duration<double>(now - mark).count();
-  mark = now;
-  return s;
-}
 
 std::pair<KeyFrameId, KeyFrameId> ordered(KeyFrameId a, KeyFrameId b) {
   return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
@@ -38,7 +33,8 @@ EssentialGraph build_essential_graph(const std::vector<KeyframeNode>& nodes,
     index[n.id] = static_cast<int>(eg.keyframes.size());
     eg.keyframes.push_back(n.id);
     const auto s = start.find(n.id);
-    eg.graph.poses.push_back(s != start.end() ? s->second : cubemap::Similarity3d(n.cam_from_world));
+    eg.graph.poses.push_back(s != start.end() ? s->second
+                                              : cubemap::Similarity3d(n.cam_from_world));
     eg.graph.fixed.push_back(n.id == fixed);
     const auto m = measured.find(n.id);
     measured_pose.push_back(m != measured.end() ? cubemap::Similarity3d(m->second)
@@ -121,7 +117,8 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
     if (loop.loop_points[i] != kNoMapPoint)
       stats.fused += map.fuse_observation(loop.loop_points[i], loop.keyframe, i);
   for (KeyFrameId g : group)
-    stats.fused += fuse_points_into(map, rig, g, loop.loop_side_points, options.noise, options.fusion);
+    stats.fused +=
+        fuse_points_into(map, rig, g, loop.loop_side_points, options.noise, options.fusion);
 
   // 3. Connections; the links the fusion made across the loop.
   std::set<std::pair<KeyFrameId, KeyFrameId>> new_links;
@@ -139,7 +136,7 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
   new_links.insert(ordered(loop.keyframe, loop.loop_keyframe));
   stats.new_links = new_links.size();
   map.add_loop_edge(loop.keyframe, loop.loop_keyframe);
-  stats.correction_seconds = seconds_since(mark);
+  stats.correction_seconds = lap_seconds(mark);
 
   // 4. The essential graph spreads the correction over the map.
   const std::vector<KeyframeNode> nodes = map.pose_graph();
@@ -151,7 +148,7 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
   const PoseGraphResult result = optimize_pose_graph(eg.graph, options.graph);
   stats.graph_success = result.success;
   if (result.success) map.apply_correction(essential_graph_correction(eg, nodes, corrected));
-  stats.graph_seconds = seconds_since(mark);
+  stats.graph_seconds = lap_seconds(mark);
   return stats;
 }
 

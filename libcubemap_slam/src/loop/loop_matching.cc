@@ -28,8 +28,8 @@ std::vector<char> keypoints_with_points(const KeyFrame& kf) {
 // Tries one candidate; returns the rejection reason, or empty with `match` filled.
 std::string try_candidate(const Map& map, const KeyframeDatabase& database, const Rig& rig,
                           const KeyFrame& kf, const KeyframeWords& kf_words, KeyFrameId candidate,
-                          const FeatureNoise& noise, const LoopMatchOptions& options,
-                          uint64_t seed, LoopMatch* match) {
+                          const FeatureNoise& noise, const LoopMatchOptions& options, uint64_t seed,
+                          LoopMatch* match) {
   const auto loop_kf = map.keyframe(candidate);
   const auto loop_words = database.words(candidate);
   if (!loop_kf || !loop_kf->features || !loop_words) return "gone";
@@ -64,8 +64,8 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
   ransac.ransac.seed = seed ^ (candidate * 0x9E3779B97F4A7C15ull);
   ransac.sigma_px = noise.sigma_px;
   ransac.level_scale_factor = noise.level_scale_factor;
-  const cubemap::SimilarityResult sim =
-      cubemap::estimate_similarity(data, rig.faces(), rig.faces(), ransac, options.min_ransac_inliers);
+  const cubemap::SimilarityResult sim = cubemap::estimate_similarity(
+      data, rig.faces(), rig.faces(), ransac, options.min_ransac_inliers);
   match->ransac_inliers = sim.num_inliers;
   if (!sim.success) return "no Sim(3)";
   std::vector<SimilarityMatch> inlier_data;
@@ -96,7 +96,8 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
   match->loop_side_points = map.points_of(loop_side);
   Frame frame(kf.frame_index, kf.timestamp, kf.features);
   for (size_t n = 0; n < inlier_pairs.size(); ++n)
-    if (refined.inliers[n]) frame.points[inlier_pairs[n].first] = loop_kf->points[inlier_pairs[n].second];
+    if (refined.inliers[n])
+      frame.points[inlier_pairs[n].first] = loop_kf->points[inlier_pairs[n].second];
   const cubemap::Rigid3d pose = match->corrected_cam_from_world.rigid_pose();
   search_by_projection(frame, pose, map, match->loop_side_points, rig, options.search);
   match->inliers = frame.num_matched();

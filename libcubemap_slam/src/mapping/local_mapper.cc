@@ -4,17 +4,9 @@
 #include <chrono>
 #include <set>
 
+#include "cubemap_slam/lap_timer.h"
+
 namespace cubemap_slam {
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point& mark) {
-  const auto now = std::chrono::steady_clock::now();
-  const double s = std::chrono::duration<double>(now - mark).count();
-  mark = now;
-  return s;
-}
-
-}  // namespace
 
 LocalMapper::LocalMapper(Map& map, const Rig& rig, const LocalMappingOptions& options,
                          KeyframeDatabase* database)
@@ -120,7 +112,8 @@ void LocalMapper::run() {
     KeyFrameId kf;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [&] { return (!queue_.empty() && !paused_) || (stopping_ && queue_.empty()); });
+      changed_.wait(lock,
+                    [&] { return (!queue_.empty() && !paused_) || (stopping_ && queue_.empty()); });
       if (queue_.empty()) return;  // stopping, and everything is processed
       kf = queue_.front();
       queue_.pop_front();
@@ -165,10 +158,10 @@ void LocalMapper::process(KeyFrameId kf) {
     if (!keyframe) return;  // removed before its turn
     if (database_ && keyframe->features) database_->add_keyframe(kf, *keyframe->features);
   }
-  done.database_seconds = seconds_since(mark);
+  done.database_seconds = lap_seconds(mark);
   map_.update_connections(kf);
   done.points_culled = cull_recent_points(map_, recent_points_, processed_, options_.point_culling);
-  done.culling_seconds += seconds_since(mark);
+  done.culling_seconds += lap_seconds(mark);
 
   // New points with the best covisible keyframes.
   const std::vector<KeyFrameId> neighbours =
@@ -178,7 +171,7 @@ void LocalMapper::process(KeyFrameId kf) {
     recent_points_.push_back({p, processed_});
     ++done.points_created;
   }
-  done.creation_seconds = seconds_since(mark);
+  done.creation_seconds = lap_seconds(mark);
 
   // Fusion with the neighbours and their best neighbours.
   std::set<KeyFrameId> targets;
@@ -193,7 +186,7 @@ void LocalMapper::process(KeyFrameId kf) {
   map_.update_connections(kf);
   for (KeyFrameId n : fusion_targets)
     if (map_.keyframe(n)) map_.update_connections(n);
-  done.fusion_seconds = seconds_since(mark);
+  done.fusion_seconds = lap_seconds(mark);
 
   // Local BA: the keyframe and its best covisible ones move; the other observers of their
   // points hold, and so does the first keyframe (the gauge).
@@ -218,7 +211,7 @@ void LocalMapper::process(KeyFrameId kf) {
     done.outlier_observations = remove_outlier_observations(
         map_, rig_, involved, options_.bundle.metric, options_.noise, options_.bundle.huber_chi2);
   }
-  done.bundle_seconds = seconds_since(mark);
+  done.bundle_seconds = lap_seconds(mark);
 
   if (options_.cull_keyframes) {
     // Older keyframes only: newer ones may still wait in the queue.
@@ -231,7 +224,7 @@ void LocalMapper::process(KeyFrameId kf) {
     if (database_)
       for (KeyFrameId c : culled) database_->erase(c);
   }
-  done.culling_seconds += seconds_since(mark);
+  done.culling_seconds += lap_seconds(mark);
   ++processed_;
   done.keyframes = 1;
   done.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

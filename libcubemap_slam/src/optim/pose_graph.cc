@@ -53,7 +53,8 @@ Vertex vertex_of(const cubemap::Similarity3d& s) {
 }
 
 cubemap::Similarity3d similarity_of(const Vertex& v) {
-  return cubemap::Similarity3d(std::exp(v.log_s[0]), Eigen::Quaterniond(v.q[3], v.q[0], v.q[1], v.q[2]),
+  return cubemap::Similarity3d(std::exp(v.log_s[0]),
+                               Eigen::Quaterniond(v.q[3], v.q[0], v.q[1], v.q[2]),
                                Eigen::Vector3d(v.t[0], v.t[1], v.t[2]));
 }
 

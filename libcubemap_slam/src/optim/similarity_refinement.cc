@@ -8,8 +8,8 @@ namespace cubemap_slam {
 namespace {
 
 // Whitened squared errors of a match under (q, t, log s) in both keyframes; false behind a face.
-bool match_errors(const double* sim3, const double* log_scale, const SimilarityMatch& m,
-                  double* e1, double* e2) {
+bool match_errors(const double* sim3, const double* log_scale, const SimilarityMatch& m, double* e1,
+                  double* e2) {
   double r[2];
   if (!FaceReprojectionInverseSim3Functor(m.observation1, m.point2)(sim3, log_scale, r))
     return false;
@@ -29,15 +29,20 @@ SimilarityRefinementResult refine_similarity(const cubemap::Similarity3d& initia
   result.inliers.assign(matches.size(), 1);
   if (matches.size() < 3 || !(initial.scale > 0.0)) return result;
   const Eigen::Quaterniond q0 = initial.rotation.normalized();
-  double sim3[7] = {q0.x(), q0.y(), q0.z(), q0.w(), initial.translation.x(),
-                    initial.translation.y(), initial.translation.z()};
+  double sim3[7] = {q0.x(),
+                    q0.y(),
+                    q0.z(),
+                    q0.w(),
+                    initial.translation.x(),
+                    initial.translation.y(),
+                    initial.translation.z()};
   double log_scale[1] = {std::log(initial.scale)};
   const auto classify = [&]() {
     result.num_inliers = 0;
     for (size_t i = 0; i < matches.size(); ++i) {
       double e1 = 0, e2 = 0;
-      result.inliers[i] =
-          match_errors(sim3, log_scale, matches[i], &e1, &e2) && e1 < options.chi2 && e2 < options.chi2;
+      result.inliers[i] = match_errors(sim3, log_scale, matches[i], &e1, &e2) &&
+                          e1 < options.chi2 && e2 < options.chi2;
       result.num_inliers += result.inliers[i];
     }
   };

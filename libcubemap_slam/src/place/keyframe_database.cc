@@ -85,10 +85,9 @@ std::vector<PlaceCandidate> KeyframeDatabase::loop_candidates(
   return candidates(entry->bow, skip, min_score, map, options);
 }
 
-std::vector<PlaceCandidate> KeyframeDatabase::candidates(const BowVector& query,
-                                                         const std::set<KeyFrameId>& excluded,
-                                                         double min_score, const Map& map,
-                                                         const RelocalizationQueryOptions& options) const {
+std::vector<PlaceCandidate> KeyframeDatabase::candidates(
+    const BowVector& query, const std::set<KeyFrameId>& excluded, double min_score, const Map& map,
+    const RelocalizationQueryOptions& options) const {
   // 1. Shared words per keyframe, and the entries of those that share enough.
   std::map<KeyFrameId, PlaceCandidate> scored;
   {

@@ -45,10 +45,10 @@ struct ClosedLoop {
 };
 
 struct LoopClosingStats {
-  size_t keyframes = 0;   ///< examined
-  size_t detected = 0;    ///< keyframes with a consistent candidate
-  size_t accepted = 0;    ///< loops closed
-  size_t rejected = 0;    ///< detections whose every candidate failed verification
+  size_t keyframes = 0;  ///< examined
+  size_t detected = 0;   ///< keyframes with a consistent candidate
+  size_t accepted = 0;   ///< loops closed
+  size_t rejected = 0;   ///< detections whose every candidate failed verification
   std::map<std::string, size_t> rejections;  ///< per candidate, why (see LoopMatchAttempt)
   size_t global_bundle_adjustments = 0;      ///< merged into the map
   size_t global_bundle_adjustments_stopped = 0;
@@ -85,7 +85,8 @@ class LoopCloser {
  private:
   void run();
   void process(KeyFrameId kf);
-  void close_loop(const LoopMatch& loop, uint64_t epoch);
+  /// `corrections`: Map::corrections() when the loop was verified.
+  void close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections);
   void stop_global_bundle();
   void run_global_bundle(uint64_t epoch);
 

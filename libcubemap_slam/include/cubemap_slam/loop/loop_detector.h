@@ -13,7 +13,7 @@ struct LoopDetectionOptions {
   /// Consecutive keyframes whose candidate groups overlap before a candidate counts
   /// (ORB-SLAM: 3).
   size_t min_consistency = 3;
-  size_t min_map_keyframes = 10;    ///< no loop is sought in a smaller map (ORB-SLAM: 10)
+  size_t min_map_keyframes = 10;     ///< no loop is sought in a smaller map (ORB-SLAM: 10)
   size_t keyframes_after_loop = 10;  ///< nor this few keyframes after the last loop closed
   RelocalizationQueryOptions query;  ///< shared-word ratio, group size and group ratio
 };

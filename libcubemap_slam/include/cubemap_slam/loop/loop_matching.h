@@ -22,7 +22,7 @@ struct LoopMatchOptions {
   BowMatchOptions bow_match;
   size_t min_bow_matches = 20;  ///< matched map points to try a candidate (ORB-SLAM: 20)
   cubemap::SimilarityOptions ransac;
-  size_t min_ransac_inliers = 20;   ///< of the 3-point Sim(3) RANSAC (ORB-SLAM: 20)
+  size_t min_ransac_inliers = 20;  ///< of the 3-point Sim(3) RANSAC (ORB-SLAM: 20)
   SimilarityRefinementOptions refinement;
   size_t min_refined_inliers = 20;  ///< after the Sim(3) refinement (ORB-SLAM: 20)
   /// The loop side's points (the candidate's and its covisible keyframes') searched in the

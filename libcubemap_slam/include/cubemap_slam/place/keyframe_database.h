@@ -80,8 +80,9 @@ class KeyframeDatabase {
 
  private:
   /// Keyframes sharing words with the query (not in `excluded`), scored, then grouped.
-  std::vector<PlaceCandidate> candidates(const BowVector& query, const std::set<KeyFrameId>& excluded,
-                                         double min_score, const Map& map,
+  std::vector<PlaceCandidate> candidates(const BowVector& query,
+                                         const std::set<KeyFrameId>& excluded, double min_score,
+                                         const Map& map,
                                          const RelocalizationQueryOptions& options) const;
   /// Takes an entry's keyframe out of the inverted lists of its words (mutex held).
   void unlink_locked(const KeyframeWords& entry);
