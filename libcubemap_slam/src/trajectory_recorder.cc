@@ -14,6 +14,7 @@ void TrajectoryRecorder::record(const TrackedFrame& frame) {
   if (frame.reference) {
     e.reference = *frame.reference;
     e.cam_from_reference = frame.cam_from_reference;
+    e.reference_scale = frame.reference_scale;
   } else {
     e.reference = kNoKeyframe;
   }
@@ -32,8 +33,11 @@ Trajectory TrajectoryRecorder::trajectory(const Map* map) const {
   for (const Entry& e : sorted) {
     cubemap::Rigid3d cam_from_world = e.cam_from_world;
     if (map && e.reference != kNoKeyframe) {
-      if (const auto ref = map->keyframe_pose(e.reference))
-        cam_from_world = e.cam_from_reference * *ref;
+      if (const auto ref = map->keyframe_placement(e.reference)) {
+        cubemap::Rigid3d relative = e.cam_from_reference;
+        relative.translation /= ref->scale / e.reference_scale;
+        cam_from_world = relative * ref->cam_from_world;
+      }
     }
     trajectory.push_back({e.timestamp, cam_from_world.inverse()});
   }

@@ -192,6 +192,25 @@ TEST(MapCorrection, MovesKeyframesPointsAndWhatWasAddedMeanwhile) {
   EXPECT_LT(relative_before.rotation.angularDistance(relative_after.rotation), 1e-9);
   EXPECT_LT((relative_before.translation / 2.0 - relative_after.translation).norm(), 1e-9);
   EXPECT_LT((c_now * map.map_point(pc)->position - pc_in_c / 2.0).norm(), 1e-9);
+  EXPECT_DOUBLE_EQ(map.keyframe(b)->scale, 2.0);
+  EXPECT_DOUBLE_EQ(map.keyframe(c)->scale, 2.0);
+  EXPECT_DOUBLE_EQ(map.keyframe(a)->scale, 1.0);
+
+  // A removed keyframe follows its parent through later corrections, scale included.
+  const Rigid3d c_relative =
+      map.keyframe(c)->cam_from_world * map.keyframe(b)->cam_from_world.inverse();
+  map.remove_keyframe(c);
+  MapCorrection again;
+  const Rigid3d b_now = map.keyframe(b)->cam_from_world;
+  again.keyframes[b] = {b_now,
+                        Rigid3d(b_now.rotation, b_now.translation + Eigen::Vector3d(1, 0, 0)), 3.0};
+  map.apply_correction(again);
+  const auto placed = map.keyframe_placement(c);
+  ASSERT_TRUE(placed);
+  EXPECT_DOUBLE_EQ(placed->scale, 6.0);
+  const Rigid3d c_relative_now = placed->cam_from_world * map.keyframe(b)->cam_from_world.inverse();
+  EXPECT_LT((c_relative_now.translation - c_relative.translation / 3.0).norm(), 1e-9);
+  EXPECT_LT(c_relative_now.rotation.angularDistance(c_relative.rotation), 1e-9);
   // a's own point did not move.
   EXPECT_LT((map.map_point(pa)->position - Eigen::Vector3d(0.5, 0.2, 4.0)).norm(), 1e-12);
 

@@ -11,8 +11,9 @@
 namespace cubemap_slam {
 
 /// Every frame's pose kept relative to its reference keyframe, so that the final trajectory
-/// follows what local BA did to the keyframes afterwards (and survives keyframe culling
-/// through Map::keyframe_pose).
+/// follows what local BA and loop closing did to the keyframes afterwards (the offset from
+/// the reference shrinking with it where a correction rescaled its part of the map), and
+/// survives keyframe culling through Map::keyframe_placement.
 class TrajectoryRecorder {
  public:
   /// Records a tracked frame (and the earlier frames it carries, see TrackedFrame::earlier).
@@ -37,6 +38,7 @@ class TrajectoryRecorder {
     double timestamp = 0.0;
     KeyFrameId reference = 0;
     cubemap::Rigid3d cam_from_reference;
+    double reference_scale = 1.0;     ///< the reference's KeyFrame::scale when tracked
     cubemap::Rigid3d cam_from_world;  ///< as tracked, used if the reference cannot be resolved
   };
   std::vector<Entry> entries_;

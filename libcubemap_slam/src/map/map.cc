@@ -135,6 +135,8 @@ void Map::remove_keyframe(KeyFrameId id) {
   retired.cam_from_parent =
       kf.parent ? kf.cam_from_world * keyframe_locked(*kf.parent).cam_from_world.inverse()
                 : kf.cam_from_world;
+  retired.scale = kf.scale;
+  retired.parent_scale = kf.parent ? keyframe_locked(*kf.parent).scale : 1.0;
   retired_[id] = retired;
   // Points whose reference was this keyframe take one of their remaining observers.
   for (auto& [pid, p] : points_) {
@@ -302,7 +304,11 @@ size_t Map::apply_correction(const MapCorrection& c) {
     point.position = m.after.inverse() * (Eigen::Vector3d(m.before * point.position) / m.scale);
   }
   // 3. Keyframes.
-  for (const auto& [id, move] : moves) keyframes_.at(id).cam_from_world = move.after;
+  for (const auto& [id, move] : moves) {
+    KeyFrame& kf = keyframes_.at(id);
+    kf.cam_from_world = move.after;
+    kf.scale *= move.scale;
+  }
   ++corrections_;
   return moves.size();
 }
@@ -314,23 +320,51 @@ std::optional<MapPoint> Map::map_point(MapPointId id) const {
   return it->second;
 }
 
-std::optional<cubemap::Rigid3d> Map::keyframe_pose_locked(KeyFrameId id) const {
-  cubemap::Rigid3d relative;  // cam_from_(the keyframe reached so far)
+std::optional<KeyframePlacement> Map::keyframe_placement_locked(KeyFrameId id) const {
+  // The chain of removed keyframes up to a live one (or a removed root).
+  std::vector<const RetiredKeyFrame*> chain;
   for (size_t hops = 0; hops <= retired_.size(); ++hops) {
     const auto live = keyframes_.find(id);
-    if (live != keyframes_.end()) return relative * live->second.cam_from_world;
+    if (live != keyframes_.end()) {
+      KeyframePlacement p{live->second.cam_from_world, live->second.scale};
+      return resolve_chain(chain, p);
+    }
     const auto gone = retired_.find(id);
     if (gone == retired_.end()) return std::nullopt;
-    relative = relative * gone->second.cam_from_parent;
-    if (!gone->second.parent) return relative;
+    chain.push_back(&gone->second);
+    if (!gone->second.parent) {
+      chain.pop_back();
+      KeyframePlacement p{gone->second.cam_from_parent, gone->second.scale};
+      return resolve_chain(chain, p);
+    }
     id = *gone->second.parent;
   }
   return std::nullopt;  // unreachable: parents are older, the chain ends
 }
 
+KeyframePlacement Map::resolve_chain(const std::vector<const RetiredKeyFrame*>& chain,
+                                     KeyframePlacement placement) {
+  // From the end that is placed back to the keyframe asked for: each removed keyframe keeps
+  // its pose relative to its parent, the translation shrunk as the parent's frame since.
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    const double change = placement.scale / (*it)->parent_scale;
+    cubemap::Rigid3d relative = (*it)->cam_from_parent;
+    relative.translation /= change;
+    placement.cam_from_world = relative * placement.cam_from_world;
+    placement.scale = (*it)->scale * change;
+  }
+  return placement;
+}
+
 std::optional<cubemap::Rigid3d> Map::keyframe_pose(KeyFrameId id) const {
+  const auto placement = keyframe_placement(id);
+  if (!placement) return std::nullopt;
+  return placement->cam_from_world;
+}
+
+std::optional<KeyframePlacement> Map::keyframe_placement(KeyFrameId id) const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  return keyframe_pose_locked(id);
+  return keyframe_placement_locked(id);
 }
 
 KeyFrameId Map::add_keyframe_with_points(uint64_t frame_index, double timestamp,

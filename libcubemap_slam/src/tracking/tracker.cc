@@ -71,9 +71,11 @@ void Tracker::follow_map_corrections() {
   seen_corrections_ = corrections;
   recent_centres_.clear();  // their world moved
   if (!last_frame_ || !last_frame_->cam_from_world || !last_anchor_) return;
-  const auto reference_pose = map_.keyframe_pose(last_anchor_->first);
-  if (!reference_pose) return;
-  const cubemap::Rigid3d moved = last_anchor_->second * *reference_pose;
+  const auto reference = map_.keyframe_placement(last_anchor_->reference);
+  if (!reference) return;
+  cubemap::Rigid3d relative = last_anchor_->cam_from_reference;
+  relative.translation /= reference->scale / last_anchor_->scale;
+  const cubemap::Rigid3d moved = relative * reference->cam_from_world;
   last_frame_->cam_from_world = moved;
   motion_.move_last(moved);
 }
@@ -305,6 +307,7 @@ void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result) {
   result.new_keyframe = kf;
   result.reference = kf;
   result.cam_from_reference = cubemap::Rigid3d();  // the keyframe's pose is the frame's
+  result.reference_scale = 1.0;
 }
 
 TrackedFrame Tracker::track(const Frame& input) {
@@ -391,10 +394,11 @@ TrackedFrame Tracker::track(const Frame& input) {
   result.tracked_points = frame.num_matched();
   last_anchor_.reset();
   if (reference_) {
-    if (const auto ref_pose = map_.keyframe_pose(*reference_)) {
+    if (const auto ref = map_.keyframe_placement(*reference_)) {
       result.reference = reference_;
-      result.cam_from_reference = *frame.cam_from_world * ref_pose->inverse();
-      last_anchor_ = std::make_pair(*reference_, result.cam_from_reference);
+      result.cam_from_reference = *frame.cam_from_world * ref->cam_from_world.inverse();
+      result.reference_scale = ref->scale;
+      last_anchor_ = Anchor{*reference_, result.cam_from_reference, ref->scale};
     }
   }
   last_frame_ = std::move(frame);

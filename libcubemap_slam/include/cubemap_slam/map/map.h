@@ -36,6 +36,16 @@ struct KeyFrame {
   std::optional<KeyFrameId> parent;
   std::set<KeyFrameId> children;
   std::set<KeyFrameId> loop_edges;  ///< keyframes a closed loop linked this one to
+  /// How much distances in this keyframe's frame shrank through corrections since it was
+  /// made (the product of the KeyframeMove scales it took): a pose recorded relative to it
+  /// has its translation divided by the change of this factor.
+  double scale = 1.0;
+};
+
+/// Where a keyframe is now: its pose, and its correction scale (KeyFrame::scale).
+struct KeyframePlacement {
+  cubemap::Rigid3d cam_from_world;
+  double scale = 1.0;
 };
 
 /// A map point: its world position and the keyframes (keypoint index) that observe it.
@@ -181,6 +191,8 @@ class Map {
   /// had when removed, composed with that parent's current pose (ORB-SLAM's way of keeping
   /// culled keyframes' frames on the trajectory). Empty for ids never used.
   std::optional<cubemap::Rigid3d> keyframe_pose(KeyFrameId kf) const;
+  /// The same with the keyframe's correction scale (a removed keyframe's follows its parent's).
+  std::optional<KeyframePlacement> keyframe_placement(KeyFrameId kf) const;
   /// The views of the listed points that still exist, in the order given.
   std::vector<TrackingPointView> tracking_views(const std::vector<MapPointId>& points) const;
   /// The positions of the listed points that still exist.
@@ -213,7 +225,7 @@ class Map {
   void remove_map_point_locked(MapPointId point);
   void add_observation_locked(MapPointId point, KeyFrameId kf, size_t keypoint);
   void merge_map_points_locked(MapPointId keep, MapPointId drop);
-  std::optional<cubemap::Rigid3d> keyframe_pose_locked(KeyFrameId kf) const;
+  std::optional<KeyframePlacement> keyframe_placement_locked(KeyFrameId kf) const;
 
   mutable std::mutex mutex_;
   std::unordered_map<KeyFrameId, KeyFrame> keyframes_;
@@ -221,8 +233,13 @@ class Map {
   struct RetiredKeyFrame {
     std::optional<KeyFrameId> parent;
     cubemap::Rigid3d cam_from_parent;  ///< or cam_from_world without a parent
+    double scale = 1.0;                ///< its KeyFrame::scale when removed
+    double parent_scale = 1.0;         ///< the parent's then
   };
   std::unordered_map<KeyFrameId, RetiredKeyFrame> retired_;
+  /// Places the removed keyframes of `chain` (child first) from where its last one's parent is.
+  static KeyframePlacement resolve_chain(const std::vector<const RetiredKeyFrame*>& chain,
+                                         KeyframePlacement placement);
   KeyFrameId next_keyframe_id_ = 0;
   MapPointId next_point_id_ = 0;
   uint64_t epoch_ = 0;

@@ -97,6 +97,7 @@ struct TrackedFrame {
   /// The reference keyframe and the pose relative to it (for the final trajectory).
   std::optional<KeyFrameId> reference;
   cubemap::Rigid3d cam_from_reference;
+  double reference_scale = 1.0;            ///< the reference's KeyFrame::scale then
   std::optional<KeyFrameId> new_keyframe;  ///< set when this frame became a keyframe
   /// On the frame that completed the initialization: the earlier frames that got their
   /// pose only now, in order: the first frame of the pair (the world origin, the first
@@ -177,8 +178,14 @@ class Tracker {
   /// Camera centres of the last tracked frames with their times (for the top speed).
   std::deque<std::pair<double, Eigen::Vector3d>> recent_centres_;
   double last_local_map_ratio_ = 0.0;  ///< inliers / points in view of the last local map
-  /// The last tracked frame's reference keyframe and its pose relative to it.
-  std::optional<std::pair<KeyFrameId, cubemap::Rigid3d>> last_anchor_;
+  /// The last tracked frame's reference keyframe, its pose relative to it and the
+  /// reference's correction scale then.
+  struct Anchor {
+    KeyFrameId reference = 0;
+    cubemap::Rigid3d cam_from_reference;
+    double scale = 1.0;
+  };
+  std::optional<Anchor> last_anchor_;
   uint64_t seen_corrections_ = 0;  ///< Map::corrections() when last looked at
 };
 
