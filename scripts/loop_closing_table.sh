@@ -37,7 +37,7 @@ run() {  # run SCENARIO NAME ARGS...
 
 # loops RUN_DIR GROUNDTRUTH: "closed false first_frame" from stats.json's loops list
 loops() {
-  awk 'NR == FNR { if ($0 !~ /^#/ && NF >= 4) { x[n] = $2; y[n] = $3; z[n] = $4; n++ } next }
+  awk 'BEGIN { n = 0 } NR == FNR { if ($0 !~ /^#/ && NF >= 4) { x[n] = $2; y[n] = $3; z[n] = $4; n++ } next }
     /"loop_closing"/ {
       line = $0; closed = 0; bad = 0; first = "-"
       while (match(line, /"frame": [0-9]+, "loop_keyframe": [0-9]+, "loop_frame": [0-9]+/)) {

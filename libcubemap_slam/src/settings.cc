@@ -156,7 +156,7 @@ const std::vector<Key>& keys() {
                   [](Settings& s, int v) { s.loop_closing.min_inliers = v; }),
       number<double>("LoopClosing.maxCorrectionRatio",
                      "largest move of the keyframe a loop may imply, as a share of the way "
-                     "through the pose graph (0.1)",
+                     "through the pose graph (0.05)",
                      0.0, 1000.0, [](Settings& s, double v) { s.loop_closing.max_correction = v; }),
       number<int>("LoopClosing.essentialMinWeight",
                   "shared points of a covisibility edge in the essential graph (100)", 1, 100000,

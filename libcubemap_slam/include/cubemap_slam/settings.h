@@ -22,7 +22,7 @@ struct LoopClosingSettings {
   int min_word_matches = 20;       ///< LoopClosing.minWordMatches
   int min_sim3_inliers = 20;       ///< LoopClosing.minSim3Inliers
   int min_inliers = 40;            ///< LoopClosing.minInliers
-  double max_correction = 0.1;     ///< LoopClosing.maxCorrectionRatio
+  double max_correction = 0.05;    ///< LoopClosing.maxCorrectionRatio
   int min_essential_weight = 100;  ///< LoopClosing.essentialMinWeight
   bool global_ba = true;           ///< LoopClosing.globalBA
   int global_ba_iterations = 30;   ///< LoopClosing.globalBAIterations

@@ -34,7 +34,7 @@ struct LoopMatchOptions {
   /// pose graph (keyframe_graph_distance; after a loop closed, through its loop edge).
   /// Repeated structure elsewhere can pass every other test, with a correction that is a
   /// large part of that way; real drift is a few percent of it.
-  double max_correction_ratio = 0.1;
+  double max_correction_ratio = 0.05;
   LoopMatchOptions() {
     ransac.ransac.max_iterations = 300;
     ransac.ransac.min_iterations = 5;
