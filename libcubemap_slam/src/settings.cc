@@ -154,6 +154,9 @@ const std::vector<Key>& keys() {
                   [](Settings& s, int v) { s.loop_closing.min_sim3_inliers = v; }),
       number<int>("LoopClosing.minInliers", "matched loop points to accept a loop (40)", 3, 100000,
                   [](Settings& s, int v) { s.loop_closing.min_inliers = v; }),
+      number<double>("LoopClosing.minInlierShare",
+                     "matched loop points as a share of the keyframe's own map points (0.3)", 0.0,
+                     1.0, [](Settings& s, double v) { s.loop_closing.min_inlier_share = v; }),
       number<double>("LoopClosing.maxCorrectionRatio",
                      "largest move of the keyframe a loop may imply, as a share of the way "
                      "through the pose graph (0.05)",

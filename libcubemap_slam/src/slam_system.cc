@@ -47,6 +47,7 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   o.loop_closing.matching.min_refined_inliers = static_cast<size_t>(loop.min_sim3_inliers);
   o.loop_closing.matching.min_inliers = static_cast<size_t>(loop.min_inliers);
   o.loop_closing.matching.max_correction_ratio = loop.max_correction;
+  o.loop_closing.matching.min_inlier_share = loop.min_inlier_share;
   o.loop_closing.matching.search.level_scale_factor = settings.orb.scale_factor;
   o.loop_closing.matching.search.num_levels = settings.orb.num_levels;
   o.loop_closing.correction.fusion.num_levels = settings.orb.num_levels;

@@ -52,7 +52,7 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
   EXPECT_FALSE(loop.loop_closing.global_ba);
   EXPECT_EQ(error_of("LoopClosing.enabled: maybe\n"),
             "settings.yaml:1: key 'LoopClosing.enabled': expected true or false, got 'maybe'");
-  EXPECT_EQ(settings_reference().size(), 28u);
+  EXPECT_EQ(settings_reference().size(), 29u);
 }
 
 TEST(Settings, MakesTheRigItNames) {

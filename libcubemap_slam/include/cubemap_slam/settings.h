@@ -23,6 +23,7 @@ struct LoopClosingSettings {
   int min_sim3_inliers = 20;       ///< LoopClosing.minSim3Inliers
   int min_inliers = 40;            ///< LoopClosing.minInliers
   double max_correction = 0.05;    ///< LoopClosing.maxCorrectionRatio
+  double min_inlier_share = 0.3;   ///< LoopClosing.minInlierShare
   int min_essential_weight = 100;  ///< LoopClosing.essentialMinWeight
   bool global_ba = true;           ///< LoopClosing.globalBA
   int global_ba_iterations = 30;   ///< LoopClosing.globalBAIterations

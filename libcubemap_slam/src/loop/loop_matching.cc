@@ -101,7 +101,10 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
   const cubemap::Rigid3d pose = match->corrected_cam_from_world.rigid_pose();
   search_by_projection(frame, pose, map, match->loop_side_points, rig, options.search);
   match->inliers = frame.num_matched();
-  if (match->inliers < options.min_inliers) return "few loop points";
+  const size_t own = linked_points(kf.points).size();
+  if (match->inliers < options.min_inliers ||
+      static_cast<double>(match->inliers) < options.min_inlier_share * static_cast<double>(own))
+    return "few loop points";
   match->keyframe = kf.id;
   match->loop_keyframe = candidate;
   match->loop_points = std::move(frame.points);

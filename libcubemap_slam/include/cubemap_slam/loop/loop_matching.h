@@ -29,6 +29,10 @@ struct LoopMatchOptions {
   /// keyframe from the corrected pose.
   ProjectionSearchOptions search;
   size_t min_inliers = 40;  ///< matched loop points to accept the loop (ORB-SLAM: 40)
+  /// ... and at least this share of the keyframe's own map points. A revisit finds most of
+  /// what the keyframe sees again (here 39-58 %); a facade that repeats elsewhere only its
+  /// own part of the view (false loops here: 52 and 91 points of about 500).
+  double min_inlier_share = 0.3;
   /// The correction a loop implies must be one drift could explain: the keyframe's centre
   /// moves by at most this share of the shortest way from the loop keyframe through the
   /// pose graph (keyframe_graph_distance; after a loop closed, through its loop edge).
