@@ -33,11 +33,8 @@ Trajectory TrajectoryRecorder::trajectory(const Map* map) const {
   for (const Entry& e : sorted) {
     cubemap::Rigid3d cam_from_world = e.cam_from_world;
     if (map && e.reference != kNoKeyframe) {
-      if (const auto ref = map->keyframe_placement(e.reference)) {
-        cubemap::Rigid3d relative = e.cam_from_reference;
-        relative.translation /= ref->scale / e.reference_scale;
-        cam_from_world = relative * ref->cam_from_world;
-      }
+      if (const auto ref = map->keyframe_placement(e.reference))
+        cam_from_world = ref->place(e.cam_from_reference, e.reference_scale);
     }
     trajectory.push_back({e.timestamp, cam_from_world.inverse()});
   }

@@ -9,14 +9,6 @@
 #include "cubemap_slam/optim/map_optimization.h"
 
 namespace cubemap_slam {
-namespace {
-
-cubemap::BearingMeasurement measurement(const FaceKeypoint& k) {
-  return cubemap::BearingMeasurement{k.bearing, k.face, k.level};
-}
-
-}  // namespace
-
 void InitializerOptions::validate() const {
   if (!(search_radius_fraction > 0.0) || max_descriptor_distance < 0 ||
       !(ratio > 0.0 && ratio <= 1.0) || min_matches < 8 || min_points < 5 || !(sigma_px > 0.0) ||
@@ -84,7 +76,7 @@ TwoViewInitialization initialize_two_view(const Rig& rig, const FrameFeatures& f
   std::vector<cubemap::BearingCorrespondence> correspondences;
   for (const TwoViewMatch& m : matches) {
     correspondences.push_back(
-        {measurement(frame1.keypoints()[m.index1]), measurement(frame2.keypoints()[m.index2])});
+        {frame1.keypoints()[m.index1].measurement(), frame2.keypoints()[m.index2].measurement()});
   }
   cubemap::InlierThreshold threshold;
   threshold.sigma_px = options.sigma_px;

@@ -181,7 +181,6 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
     stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);
   }
   if (!options_.global_bundle_adjustment) return;
-  stop_global_bundle_ = false;
   if (thread_.joinable())
     global_bundle_ = std::thread([this, epoch] { run_global_bundle(epoch); });
   else

@@ -138,13 +138,13 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
   map.add_loop_edge(loop.keyframe, loop.loop_keyframe);
   stats.correction_seconds = lap_seconds(mark);
 
-  // 4. The essential graph spreads the correction over the map.
+  // 4. The essential graph spreads the correction over the map; its poses start at the
+  //    group's corrected similarities and at the other keyframes' poses.
   const std::vector<KeyframeNode> nodes = map.pose_graph();
   EssentialGraph eg = build_essential_graph(nodes, corrected, uncorrected, new_links,
                                             loop.loop_keyframe, options.min_essential_weight);
   stats.graph_keyframes = eg.keyframes.size();
   stats.graph_edges = eg.graph.edges.size();
-  // Start poses: the corrected similarities of the group, the keyframes' poses elsewhere.
   const PoseGraphResult result = optimize_pose_graph(eg.graph, options.graph);
   stats.graph_success = result.success;
   if (result.success) map.apply_correction(essential_graph_correction(eg, nodes, corrected));

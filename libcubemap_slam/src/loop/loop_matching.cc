@@ -11,20 +11,6 @@
 namespace cubemap_slam {
 namespace {
 
-cubemap::BearingMeasurement measurement_of(const FaceKeypoint& k) {
-  cubemap::BearingMeasurement m;
-  m.bearing = k.bearing;
-  m.face = k.face;
-  m.level = k.level;
-  return m;
-}
-
-std::vector<char> keypoints_with_points(const KeyFrame& kf) {
-  std::vector<char> use(kf.points.size(), 0);
-  for (size_t i = 0; i < kf.points.size(); ++i) use[i] = kf.points[i] != kNoMapPoint;
-  return use;
-}
-
 // Tries one candidate; returns the rejection reason, or empty with `match` filled.
 std::string try_candidate(const Map& map, const KeyframeDatabase& database, const Rig& rig,
                           const KeyFrame& kf, const KeyframeWords& kf_words, KeyFrameId candidate,
@@ -34,8 +20,8 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
   const auto loop_words = database.words(candidate);
   if (!loop_kf || !loop_kf->features || !loop_words) return "gone";
   const auto pairs =
-      match_by_words(*kf.features, kf_words.features, keypoints_with_points(kf), *loop_kf->features,
-                     loop_words->features, keypoints_with_points(*loop_kf), options.bow_match);
+      match_by_words(*kf.features, kf_words.features, linked_mask(kf.points), *loop_kf->features,
+                     loop_words->features, linked_mask(loop_kf->points), options.bow_match);
   std::vector<MapPointId> ids;
   for (const auto& [i, j] : pairs) ids.push_back(kf.points[i]), ids.push_back(loop_kf->points[j]);
   const auto positions = map.positions(ids);
@@ -51,8 +37,8 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
     cubemap::PointPair d;
     d.point1 = loop_kf->cam_from_world * p1->second;
     d.point2 = kf.cam_from_world * p2->second;
-    d.measurement1 = measurement_of(loop_kf->features->keypoints()[j]);
-    d.measurement2 = measurement_of(kf.features->keypoints()[i]);
+    d.measurement1 = loop_kf->features->keypoints()[j].measurement();
+    d.measurement2 = kf.features->keypoints()[i].measurement();
     data.push_back(d);
     refine_data.push_back({d.point1, d.point2, face_observation(rig, *loop_kf->features, j, noise),
                            face_observation(rig, *kf.features, i, noise)});

@@ -257,9 +257,9 @@ size_t Map::apply_correction(const MapCorrection& c) {
   const auto follow = [&](const KeyFrame& kf, const KeyframeMove& anchor,
                           const cubemap::Rigid3d& anchor_before) {
     // Keep the pose relative to the anchor, its translation scaled as the anchor's frame.
-    cubemap::Rigid3d relative = kf.cam_from_world * anchor_before.inverse();
-    relative.translation /= anchor.scale;
-    return KeyframeMove{kf.cam_from_world, relative * anchor.after, anchor.scale};
+    const cubemap::Rigid3d relative = kf.cam_from_world * anchor_before.inverse();
+    return KeyframeMove{kf.cam_from_world, place_relative(relative, anchor.scale, anchor.after),
+                        anchor.scale};
   };
   if (c.snapshot_newest != kNoKeyframe) {
     std::vector<KeyFrameId> newer;
@@ -325,18 +325,13 @@ std::optional<KeyframePlacement> Map::keyframe_placement_locked(KeyFrameId id) c
   std::vector<const RetiredKeyFrame*> chain;
   for (size_t hops = 0; hops <= retired_.size(); ++hops) {
     const auto live = keyframes_.find(id);
-    if (live != keyframes_.end()) {
-      KeyframePlacement p{live->second.cam_from_world, live->second.scale};
-      return resolve_chain(chain, p);
-    }
+    if (live != keyframes_.end())
+      return resolve_chain(chain, {live->second.cam_from_world, live->second.scale});
     const auto gone = retired_.find(id);
     if (gone == retired_.end()) return std::nullopt;
+    if (!gone->second.parent)  // a removed root: its cam_from_parent is cam_from_world
+      return resolve_chain(chain, {gone->second.cam_from_parent, gone->second.scale});
     chain.push_back(&gone->second);
-    if (!gone->second.parent) {
-      chain.pop_back();
-      KeyframePlacement p{gone->second.cam_from_parent, gone->second.scale};
-      return resolve_chain(chain, p);
-    }
     id = *gone->second.parent;
   }
   return std::nullopt;  // unreachable: parents are older, the chain ends
@@ -348,9 +343,8 @@ KeyframePlacement Map::resolve_chain(const std::vector<const RetiredKeyFrame*>& 
   // its pose relative to its parent, the translation shrunk as the parent's frame since.
   for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
     const double change = placement.scale / (*it)->parent_scale;
-    cubemap::Rigid3d relative = (*it)->cam_from_parent;
-    relative.translation /= change;
-    placement.cam_from_world = relative * placement.cam_from_world;
+    placement.cam_from_world =
+        place_relative((*it)->cam_from_parent, change, placement.cam_from_world);
     placement.scale = (*it)->scale * change;
   }
   return placement;
@@ -444,6 +438,23 @@ std::vector<TrackingPointView> Map::tracking_views(const std::vector<MapPointId>
                      it->second.level_distance});
   }
   return views;
+}
+
+std::vector<char> linked_mask(const std::vector<MapPointId>& per_keypoint) {
+  std::vector<char> mask(per_keypoint.size(), 0);
+  for (size_t i = 0; i < per_keypoint.size(); ++i) mask[i] = per_keypoint[i] != kNoMapPoint;
+  return mask;
+}
+
+cubemap::Rigid3d place_relative(cubemap::Rigid3d cam_from_keyframe, double shrink,
+                                const cubemap::Rigid3d& keyframe_cam_from_world) {
+  cam_from_keyframe.translation /= shrink;
+  return cam_from_keyframe * keyframe_cam_from_world;
+}
+
+cubemap::Rigid3d KeyframePlacement::place(const cubemap::Rigid3d& cam_from_keyframe,
+                                          double scale_then) const {
+  return place_relative(cam_from_keyframe, scale / scale_then, cam_from_world);
 }
 
 std::vector<MapPointId> linked_points(const std::vector<MapPointId>& per_keypoint) {

@@ -11,10 +11,6 @@
 namespace cubemap_slam {
 namespace {
 
-cubemap::BearingMeasurement measurement(const FaceKeypoint& k) {
-  return cubemap::BearingMeasurement{k.bearing, k.face, k.level};
-}
-
 std::vector<size_t> free_keypoints(const KeyFrame& kf) {
   std::vector<size_t> free;
   for (size_t i = 0; i < kf.points.size(); ++i)
@@ -75,7 +71,7 @@ std::vector<TwoViewMatch> match_for_triangulation(const KeyFrame& kf1, const Key
         const int d = hamming_distance(d1, f2.descriptor(j));
         // The epipolar test (the costly part) only for candidates that could still count.
         if (d > options.max_descriptor_distance || d >= m.second) continue;
-        if (metric.is_inlier(model, {measurement(k1), measurement(k2)})) m.offer(d, j);
+        if (metric.is_inlier(model, {k1.measurement(), k2.measurement()})) m.offer(d, j);
       }
       if (!m.accepted(options.max_descriptor_distance, options.ratio)) continue;
       if (m.best >= best_for_2[m.index]) continue;
@@ -118,7 +114,7 @@ std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId k
       const FaceKeypoint& k1 = kf->features->keypoints()[m.index1];
       const FaceKeypoint& k2 = other->features->keypoints()[m.index2];
       const cubemap::TwoViewTriangulation t = cubemap::triangulate_two_view(
-          other_from_kf, {measurement(k1), measurement(k2)}, rig.faces());
+          other_from_kf, {k1.measurement(), k2.measurement()}, rig.faces());
       if (!t.in_front() || t.parallax < min_parallax) continue;
       const double bound1 = std::sqrt(options.reprojection_chi2) * noise.sigma(k1.level);
       const double bound2 = std::sqrt(options.reprojection_chi2) * noise.sigma(k2.level);

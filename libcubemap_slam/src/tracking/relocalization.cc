@@ -14,16 +14,6 @@ void clear_matches(Frame& frame) {
   frame.cam_from_world.reset();
 }
 
-/// A map point and the bearing of the keypoint that observes it.
-cubemap::PointBearing point_bearing(const Eigen::Vector3d& point, const FaceKeypoint& k) {
-  cubemap::PointBearing d;
-  d.point = point;
-  d.measurement.bearing = k.bearing;
-  d.measurement.face = k.face;
-  d.measurement.level = k.level;
-  return d;
-}
-
 }  // namespace
 
 double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& rig,
@@ -35,7 +25,7 @@ double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& r
   for (size_t i = 0; i < frame.points.size(); ++i) {
     const auto p = positions.find(frame.points[i]);
     if (frame.points[i] == kNoMapPoint || p == positions.end()) continue;
-    data.push_back(point_bearing(p->second, frame.features->keypoints()[i]));
+    data.push_back({p->second, frame.features->keypoints()[i].measurement()});
     distances.push_back((*frame.cam_from_world * p->second).norm());
   }
   if (data.size() < 3) return std::numeric_limits<double>::infinity();
@@ -69,9 +59,7 @@ bool Relocalizer::try_candidate(Frame& frame, const FeatureVector& frame_words,
   const auto kf = map_.keyframe(candidate);
   const auto kf_words = database_.words(candidate);
   if (!kf || !kf_words || !kf->features) return false;
-  std::vector<char> with_point(kf->points.size(), 0);
-  for (size_t i = 0; i < kf->points.size(); ++i) with_point[i] = kf->points[i] != kNoMapPoint;
-  const auto matches = match_by_words(*kf->features, kf_words->features, with_point,
+  const auto matches = match_by_words(*kf->features, kf_words->features, linked_mask(kf->points),
                                       *frame.features, frame_words, {}, options_.bow_match);
   if (matches.size() < options_.min_bow_matches) return false;
 
@@ -84,7 +72,7 @@ bool Relocalizer::try_candidate(Frame& frame, const FeatureVector& frame_words,
   for (const auto& [i, j] : matches) {
     const auto p = positions.find(kf->points[i]);
     if (p == positions.end()) continue;
-    data.push_back(point_bearing(p->second, frame.features->keypoints()[j]));
+    data.push_back({p->second, frame.features->keypoints()[j].measurement()});
     used.emplace_back(j, kf->points[i]);
   }
   cubemap::AbsolutePoseOptions ransac = options_.ransac;

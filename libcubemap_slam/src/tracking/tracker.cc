@@ -73,9 +73,8 @@ void Tracker::follow_map_corrections() {
   if (!last_frame_ || !last_frame_->cam_from_world || !last_anchor_) return;
   const auto reference = map_.keyframe_placement(last_anchor_->reference);
   if (!reference) return;
-  cubemap::Rigid3d relative = last_anchor_->cam_from_reference;
-  relative.translation /= reference->scale / last_anchor_->scale;
-  const cubemap::Rigid3d moved = relative * reference->cam_from_world;
+  const cubemap::Rigid3d moved =
+      reference->place(last_anchor_->cam_from_reference, last_anchor_->scale);
   last_frame_->cam_from_world = moved;
   motion_.move_last(moved);
 }

@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "cubemap/bearing_correspondence.h"
 #include "cubemap_slam/rig.h"
 
 namespace cubemap_slam {
@@ -27,6 +28,9 @@ struct FaceKeypoint {
   float angle = 0.0f;
   float response = 0.0f;
   Eigen::Vector3d bearing = Eigen::Vector3d::UnitZ();
+
+  /// The keypoint as libcubemap's geometry takes a measurement (bearing, face, level).
+  cubemap::BearingMeasurement measurement() const { return {bearing, face, level}; }
 };
 
 /// The features of one frame: keypoints, their ORB descriptors (row i, 32 bytes), and a grid

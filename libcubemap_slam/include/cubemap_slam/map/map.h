@@ -46,7 +46,16 @@ struct KeyFrame {
 struct KeyframePlacement {
   cubemap::Rigid3d cam_from_world;
   double scale = 1.0;
+  /// The pose of a camera recorded relative to this keyframe (cam_from_keyframe) when the
+  /// keyframe's scale was `scale_then`, placed where the keyframe is now.
+  cubemap::Rigid3d place(const cubemap::Rigid3d& cam_from_keyframe, double scale_then) const;
 };
+
+/// A pose held relative to a keyframe (cam_from_keyframe), placed where the keyframe is now
+/// (keyframe_cam_from_world) after the keyframe's frame shrank by `shrink` (distances in it
+/// divided by it): the offset's translation shrinks with it. Returns cam_from_world.
+cubemap::Rigid3d place_relative(cubemap::Rigid3d cam_from_keyframe, double shrink,
+                                const cubemap::Rigid3d& keyframe_cam_from_world);
 
 /// A map point: its world position and the keyframes (keypoint index) that observe it.
 struct MapPoint {
@@ -113,6 +122,9 @@ struct MapCorrection {
 /// The map points named in a per-keypoint list (a keyframe's or frame's `points`), in
 /// keypoint order, without the kNoMapPoint entries.
 std::vector<MapPointId> linked_points(const std::vector<MapPointId>& per_keypoint);
+/// Per keypoint of such a list, whether it names a map point (for matching that only uses
+/// keypoints with points).
+std::vector<char> linked_mask(const std::vector<MapPointId>& per_keypoint);
 
 /// The map shared by tracking, local mapping and loop closing: it owns every keyframe
 /// and map point, as tables indexed by ids that are never reused.
