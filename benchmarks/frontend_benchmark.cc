@@ -1,9 +1,12 @@
 // Per-frame front end at 754 x 480 (built-in Lafida cam0): remap into the cube faces and ORB on
-// them (2000 features), for the lens-matched face size (418) and the paper's 650, one thread.
+// them (2000 features), for the lens-matched face size (418) and the paper's 650; and the peer
+// proxy, OpenCV's ORB with 2000 features on the raw fisheye frame (what ORB-SLAM and
+// stella_vslam extract on). "threads:1" runs on one thread, "threads:2" on OpenCV's two.
 //   build/benchmarks/frontend_benchmark
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/features/orb_extractor.h"
@@ -45,7 +48,8 @@ void BM_RemapToRig(benchmark::State& state) {
 BENCHMARK(BM_RemapToRig)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_OrbOnFaces(benchmark::State& state) {
-  cv::setNumThreads(1);
+  const int threads = static_cast<int>(state.range(1));
+  cv::setNumThreads(threads);
   const Rig rig =
       Rig::cube(cubemap::lafida_cam0_camera(), face_size(static_cast<int>(state.range(0))), 32);
   const OrbExtractor extractor(rig);
@@ -59,9 +63,35 @@ void BM_OrbOnFaces(benchmark::State& state) {
   }
   state.counters["features"] = static_cast<double>(count);
   state.SetLabel("faces " + std::to_string(face_size(static_cast<int>(state.range(0)))) +
-                 " px, 2000 requested");
+                 " px, 2000 requested, threads " + std::to_string(threads));
 }
-BENCHMARK(BM_OrbOnFaces)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OrbOnFaces)
+    ->ArgNames({"face", "threads"})
+    ->Args({0, 1})
+    ->Args({0, 2})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond);
+
+// The peer proxy: OpenCV's ORB, 2000 features, 8 levels, on the whole fisheye frame.
+void BM_PeerProxyOrbOnFisheye(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  cv::setNumThreads(threads);
+  const cv::Ptr<cv::ORB> orb = cv::ORB::create(2000, 1.2f, 8);
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  for (auto _ : state) {
+    orb->detectAndCompute(frame(), cv::noArray(), keypoints, descriptors);
+    benchmark::DoNotOptimize(descriptors.data);
+  }
+  state.counters["features"] = static_cast<double>(keypoints.size());
+  state.SetLabel("754 x 480 fisheye, threads " + std::to_string(threads));
+}
+BENCHMARK(BM_PeerProxyOrbOnFisheye)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -11,7 +11,11 @@ add_library(cubemap_slam
   src/system_info.cc
   src/eval/trajectory_evaluation.cc
   src/features/bow_matching.cc
+  src/features/face_pyramid.cc
+  src/features/orb_descriptor.cc
   src/features/orb_extractor.cc
+  src/features/orb_pattern.cc
+  src/features/quadtree_spread.cc
   src/eval/trajectory_plot.cc
   src/init/initial_map.cc
   src/init/stream_initializer.cc

@@ -10,6 +10,7 @@ cubemap_slam_add_test(libcubemap_slam/fisheye_renderer fisheye_renderer_test.cc)
 cubemap_slam_add_test(libcubemap_slam/face_cost_functions face_cost_functions_test.cc)
 cubemap_slam_add_test(libcubemap_slam/optimization optimization_test.cc)
 cubemap_slam_add_test(libcubemap_slam/orb_extractor orb_extractor_test.cc)
+cubemap_slam_add_test(libcubemap_slam/orb_features orb_features_test.cc)
 cubemap_slam_add_test(libcubemap_slam/two_view_initializer two_view_initializer_test.cc)
 cubemap_slam_add_test(libcubemap_slam/map map_test.cc)
 cubemap_slam_add_test(libcubemap_slam/settings settings_test.cc)
@@ -19,7 +20,10 @@ cubemap_slam_add_test(libcubemap_slam/settings settings_test.cc)
 # (A whole sanitized build: -DCUBEMAP_SANITIZE=address,undefined.)
 set(slam_src ${PROJECT_SOURCE_DIR}/libcubemap_slam/src)
 add_executable(test_libcubemap_slam_map_asan map_test.cc
-  ${slam_src}/map/map.cc ${slam_src}/features/orb_extractor.cc ${slam_src}/rig.cc)
+  ${slam_src}/map/map.cc ${slam_src}/rig.cc
+  ${slam_src}/features/face_pyramid.cc ${slam_src}/features/orb_descriptor.cc
+  ${slam_src}/features/orb_extractor.cc ${slam_src}/features/orb_pattern.cc
+  ${slam_src}/features/quadtree_spread.cc)
 target_include_directories(test_libcubemap_slam_map_asan PRIVATE ${PROJECT_SOURCE_DIR}/libcubemap_slam/include)
 target_link_libraries(test_libcubemap_slam_map_asan PRIVATE cubemap::cubemap opencv_features2d opencv_imgproc
                                                             GTest::gtest_main Threads::Threads)

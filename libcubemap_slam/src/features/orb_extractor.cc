@@ -1,10 +1,13 @@
 #include "cubemap_slam/features/orb_extractor.h"
 
+#include "cubemap_slam/features/orb_descriptor.h"
+#include "cubemap_slam/features/quadtree_spread.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <map>
 #include <numeric>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -14,7 +17,6 @@ namespace {
 
 constexpr int kDescriptorBytes = 32;
 constexpr double kPatchRadius = 16.0;  // ORB's 31 x 31 patch, at level 0
-constexpr int kEdgeThreshold = 19;
 
 }  // namespace
 
@@ -64,103 +66,139 @@ std::vector<size_t> FrameFeatures::in_radius(int face, const Eigen::Vector2d& pi
 }
 
 OrbExtractor::OrbExtractor(const Rig& rig, const OrbOptions& options)
-    : rig_(&rig), options_(options) {
+    : rig_(&rig),
+      options_(options),
+      rotated_pattern_(std::make_shared<const RotatedOrbPattern>(orb_pattern())) {
   options_.validate();
   face_size_ = rig.faces().front().width;
-  distance_to_invalid_.resize(rig.faces().size());
+  layouts_.resize(rig.faces().size());
   valid_share_.assign(rig.faces().size(), 0.0);
-  // The masks are fixed per camera: how far each pixel is from an invalid one (how large a
-  // patch may be there), and each face's share of the budget by valid area.
+  // The masks are fixed per camera: where each level's keypoints may lie (how far each pixel
+  // is from an invalid one bounds the patch there), and each face's share of the budget by
+  // valid area.
   double total = 0.0;
+  const cv::Rect own(rig.margin(), rig.margin(), face_size_, face_size_);
   for (int f : rig.active_faces()) {
     const cv::Mat mask = rig.mask(f);
-    cv::distanceTransform(mask, distance_to_invalid_[f], cv::DIST_L2, 3);
-    valid_share_[f] =
-        cv::countNonZero(mask(cv::Rect(rig.margin(), rig.margin(), face_size_, face_size_)));
+    cv::Mat distance;
+    cv::distanceTransform(mask, distance, cv::DIST_L2, 3);
+    layouts_[f] = face_pyramid_layout(distance, own, options_.num_levels, options_.scale_factor,
+                                      kPatchRadius, options_.cell_size_px, kDescriptorReach);
+    valid_share_[f] = cv::countNonZero(mask(own));
     total += valid_share_[f];
   }
   for (double& share : valid_share_) share = total > 0 ? share / total : 0.0;
+  // ORB-SLAM's split of a budget over the levels: geometric, by the inverse scale factor.
+  const double factor = 1.0 / options_.scale_factor;
+  const double first = (1.0 - factor) / (1.0 - std::pow(factor, options_.num_levels));
+  for (int l = 0; l < options_.num_levels; ++l) level_share_.push_back(first * std::pow(factor, l));
 }
 
 double OrbExtractor::level_sigma(int level) const { return std::pow(options_.scale_factor, level); }
 
+std::vector<Corner> OrbExtractor::detect_corners(const cv::Mat& level_image,
+                                                 const PyramidLevelLayout& level) const {
+  // ORB-SLAM's rule per cell: the FAST corners at the initial threshold, or at the lower one
+  // in a cell that has none. FAST runs once at the initial threshold over the keypoints' area
+  // (with FAST's 3-pixel ring), then at the lower threshold only on the cells left empty.
+  const cv::Rect image_rect(cv::Point(), level_image.size());
+  const cv::Rect& area = level.keypoint_area;
+  const int cell = options_.cell_size_px;
+  const int columns = (area.width + cell - 1) / cell;
+  const int rows = (area.height + cell - 1) / cell;
+  std::vector<char> strong_cell(static_cast<size_t>(columns) * rows, 0);
+  std::vector<Corner> corners;
+  std::vector<cv::KeyPoint> found;
+  auto collect = [&](const cv::Rect& where, int threshold, bool mark) {
+    const cv::Rect window =
+        cv::Rect(where.x - 3, where.y - 3, where.width + 6, where.height + 6) & image_rect;
+    cv::FAST(level_image(window), found, threshold, true);
+    for (const cv::KeyPoint& k : found) {
+      const int x = static_cast<int>(k.pt.x) + window.x;
+      const int y = static_cast<int>(k.pt.y) + window.y;
+      if (!where.contains(cv::Point(x, y)) || !level.keypoint_mask.at<uint8_t>(y, x)) continue;
+      corners.push_back({x, y, k.response});
+      if (mark) strong_cell[(y - area.y) / cell * columns + (x - area.x) / cell] = 1;
+    }
+  };
+  collect(area, options_.initial_fast_threshold, true);
+  for (const cv::Rect& c : level.cells) {
+    if (!strong_cell[(c.y - area.y) / cell * columns + (c.x - area.x) / cell])
+      collect(c, options_.min_fast_threshold, false);
+  }
+  return corners;
+}
+
 OrbExtractor::FaceFeatures OrbExtractor::detect_face(int face, const cv::Mat& image,
                                                      int budget) const {
-  const int m = rig_->margin();
-  const cv::Mat& distance = distance_to_invalid_[face];
-  // Corners only in the face's own region, on pixels whose level-0 patch is valid.
-  cv::Mat mask = distance >= kPatchRadius;
-  cv::Mat own = cv::Mat::zeros(mask.size(), CV_8UC1);
-  own(cv::Rect(m, m, face_size_, face_size_)).setTo(255);
-  mask &= own;
-  // One ORB pass detects and describes (one pyramid); a second, with the lower FAST
-  // threshold, only where the first found too few corners.
-  std::vector<cv::KeyPoint> corners;
-  cv::Mat descriptors;
-  for (int threshold : {options_.initial_fast_threshold, options_.min_fast_threshold}) {
-    const cv::Ptr<cv::ORB> orb =
-        cv::ORB::create(3 * budget, static_cast<float>(options_.scale_factor), options_.num_levels,
-                        kEdgeThreshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, threshold);
-    orb->detectAndCompute(image, mask, corners, descriptors);
-    if (static_cast<int>(corners.size()) >= budget || threshold == options_.min_fast_threshold)
-      break;
-  }
-  // The patch at the keypoint's level must stay on valid pixels; then an even spread: the
-  // best corner of every cell first, then the second best, ...
-  std::map<int, std::vector<int>> cells;
-  for (int i = 0; i < static_cast<int>(corners.size()); ++i) {
-    const cv::KeyPoint& k = corners[i];
-    const int x = std::clamp(static_cast<int>(std::lround(k.pt.x)), 0, distance.cols - 1);
-    const int y = std::clamp(static_cast<int>(std::lround(k.pt.y)), 0, distance.rows - 1);
-    if (distance.at<float>(y, x) < kPatchRadius * level_sigma(k.octave)) continue;
-    const int key = static_cast<int>(k.pt.y) / options_.cell_size_px * 10000 +
-                    static_cast<int>(k.pt.x) / options_.cell_size_px;
-    cells[key].push_back(i);
-  }
-  for (auto& [key, list] : cells) {
-    std::stable_sort(list.begin(), list.end(),
-                     [&](int a, int b) { return corners[a].response > corners[b].response; });
-  }
-  std::vector<int> kept;
-  for (size_t rank = 0; static_cast<int>(kept.size()) < budget; ++rank) {
-    bool any = false;
-    for (auto& [key, list] : cells) {
-      if (rank < list.size()) {
-        kept.push_back(list[rank]);
-        any = true;
-        if (static_cast<int>(kept.size()) >= budget) break;
-      }
-    }
-    if (!any) break;
-  }
+  const FacePyramidLayout& layout = layouts_[face];
+  std::vector<cv::Mat> levels;
+  build_face_pyramid(image, layout, levels);
   FaceFeatures out;
-  out.descriptors.create(static_cast<int>(kept.size()), kDescriptorBytes, CV_8UC1);
-  for (size_t n = 0; n < kept.size(); ++n) {
-    out.keypoints.push_back(corners[kept[n]]);
-    descriptors.row(kept[n]).copyTo(out.descriptors.row(static_cast<int>(n)));
+  std::vector<uint8_t> descriptors;
+  // Coarse to fine: what a level cannot fill passes to the next finer one.
+  double carry = 0.0;
+  cv::Mat smoothed;
+  for (int l = options_.num_levels - 1; l >= 0; --l) {
+    const PyramidLevelLayout& level = layout.levels[l];
+    const double wanted = budget * level_share_[l] + carry;
+    const int target = static_cast<int>(std::lround(wanted));
+    if (levels[l].empty() || target <= 0) {
+      carry = wanted;
+      continue;
+    }
+    const std::vector<Corner> corners = detect_corners(levels[l], level);
+    const std::vector<int> picked = quadtree_spread(corners, level.keypoint_area, target);
+    carry = wanted - static_cast<double>(picked.size());
+    if (picked.empty()) continue;
+    // Smoothed only where the tests of this level's keypoints read (ORB's reach), with the
+    // smoothing's own three pixels on top so that those pixels see no border.
+    const cv::Rect window =
+        cv::Rect(level.keypoint_area.x - kDescriptorReach, level.keypoint_area.y - kDescriptorReach,
+                 level.keypoint_area.width + 2 * kDescriptorReach,
+                 level.keypoint_area.height + 2 * kDescriptorReach) &
+        cv::Rect(cv::Point(), levels[l].size());
+    smooth_for_descriptors(levels[l](window), smoothed);
+    for (int i : picked) {
+      const Corner& c = corners[i];
+      FaceKeypoint k;
+      k.face = face;
+      const Eigen::Vector2d face_pixel = level.to_face_image(c.x, c.y);
+      k.pixel = face_pixel - Eigen::Vector2d(rig_->margin(), rig_->margin());
+      k.level = l;
+      k.angle = intensity_centroid_angle(levels[l], c.x, c.y);
+      k.response = c.response;
+      out.keypoints.push_back(k);
+      const size_t at = descriptors.size();
+      descriptors.resize(at + kDescriptorBytes);
+      rotated_pattern_->describe(smoothed, c.x - window.x, c.y - window.y, k.angle,
+                                 descriptors.data() + at);
+    }
   }
+  out.descriptors = cv::Mat(static_cast<int>(out.keypoints.size()), kDescriptorBytes, CV_8UC1);
+  if (!descriptors.empty())
+    std::memcpy(out.descriptors.data, descriptors.data(), descriptors.size());
   return out;
 }
 
 FrameFeatures OrbExtractor::extract(const RigImages& images) const {
+  const std::vector<int>& active = rig_->active_faces();
+  std::vector<FaceFeatures> per_face(active.size());
+  // Faces are independent: spread over OpenCV's threads, gathered in face order.
+  cv::parallel_for_(cv::Range(0, static_cast<int>(active.size())), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      const int f = active[i];
+      const int budget = static_cast<int>(std::lround(options_.num_features * valid_share_[f]));
+      if (budget > 0) per_face[i] = detect_face(f, images.faces[f], budget);
+    }
+  });
   std::vector<FaceKeypoint> keypoints;
   std::vector<cv::Mat> descriptor_blocks;
-  const int m = rig_->margin();
-  // One face at a time: OpenCV's ORB already spreads its pyramid work over the cores.
-  for (int f : rig_->active_faces()) {
-    const int budget = static_cast<int>(std::lround(options_.num_features * valid_share_[f]));
-    if (budget <= 0) continue;
-    const FaceFeatures found = detect_face(f, images.faces[f], budget);
+  for (FaceFeatures& found : per_face) {
     if (found.keypoints.empty()) continue;
-    for (const cv::KeyPoint& k : found.keypoints) {
-      FaceKeypoint fk;
-      fk.face = f;
-      fk.pixel = Eigen::Vector2d(k.pt.x - m, k.pt.y - m);
-      fk.level = k.octave;
-      fk.angle = k.angle;
-      fk.response = k.response;
-      fk.bearing = rig_->faces()[f].unproject(fk.pixel);
-      keypoints.push_back(fk);
+    for (FaceKeypoint& k : found.keypoints) {
+      k.bearing = rig_->faces()[k.face].unproject(k.pixel);
+      keypoints.push_back(k);
     }
     descriptor_blocks.push_back(found.descriptors);
   }

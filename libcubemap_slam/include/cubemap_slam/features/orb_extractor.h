@@ -1,10 +1,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
 
 #include "cubemap/bearing_correspondence.h"
+#include "cubemap_slam/features/face_pyramid.h"
+#include "cubemap_slam/features/orb_descriptor.h"
+#include "cubemap_slam/features/quadtree_spread.h"
 #include "cubemap_slam/rig.h"
 
 namespace cubemap_slam {
@@ -15,7 +19,7 @@ struct OrbOptions {
   int num_levels = 8;
   int initial_fast_threshold = 20;
   int min_fast_threshold = 7;  ///< used where the initial one finds too few corners
-  int cell_size_px = 32;       ///< spatial distribution: corners are spread over cells
+  int cell_size_px = 32;       ///< cells of the per-cell FAST threshold, level pixels
   void validate() const;
 };
 
@@ -62,10 +66,13 @@ class FrameFeatures {
   std::vector<std::vector<std::vector<size_t>>> grid_;  ///< [face][cell] -> keypoint indices
 };
 
-/// ORB on rig faces. OpenCV's ORB detects (FAST, Harris response, pyramid, orientation) and
-/// describes; this class decides where: only inside each face's own region, on valid pixels
-/// whose descriptor patch at the keypoint's level stays on valid pixels, spread evenly, with
-/// the frame's budget shared by valid area and a lower FAST threshold where too few corners.
+/// ORB on rig faces (Rublee et al. 2011, with ORB-SLAM's spreading; OpenCV's descriptor, so
+/// vocabularies trained on OpenCV's ORB stay valid). Per face, a pyramid computed only over the
+/// window each level's keypoints need; FAST once per level on the keypoint-valid area (inside
+/// the face's own region, on pixels whose patch at that level lies on valid pixels) with
+/// ORB-SLAM's per-cell thresholds; a quadtree spread per level; intensity-centroid orientation;
+/// rotated BRIEF on the level smoothed once. The frame's budget is shared by valid area over
+/// the faces and geometrically over the levels; faces run in parallel on OpenCV's threads.
 class OrbExtractor {
  public:
   /// Keeps a reference to `rig`, which must outlive the extractor.
@@ -74,18 +81,24 @@ class OrbExtractor {
   const OrbOptions& options() const { return options_; }
   /// Pixel sigma of a level: scale_factor^level.
   double level_sigma(int level) const;
+  /// The pyramid layout of an active face (fixed per camera).
+  const FacePyramidLayout& layout(int face) const { return layouts_[face]; }
 
  private:
   struct FaceFeatures {
-    std::vector<cv::KeyPoint> keypoints;
+    std::vector<FaceKeypoint> keypoints;
     cv::Mat descriptors;
   };
   FaceFeatures detect_face(int face, const cv::Mat& image, int budget) const;
+  std::vector<Corner> detect_corners(const cv::Mat& level_image,
+                                     const PyramidLevelLayout& level) const;
 
   const Rig* rig_;
   OrbOptions options_;
-  std::vector<cv::Mat> distance_to_invalid_;  ///< per active face (padded image), pixels
-  std::vector<double> valid_share_;           ///< per face: share of the frame's budget
+  std::shared_ptr<const RotatedOrbPattern> rotated_pattern_;
+  std::vector<FacePyramidLayout> layouts_;  ///< per face (empty for inactive ones)
+  std::vector<double> valid_share_;         ///< per face: share of the frame's budget
+  std::vector<double> level_share_;         ///< per level: share of a face's budget
   int face_size_ = 0;
 };
 
