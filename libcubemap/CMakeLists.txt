@@ -12,6 +12,7 @@ add_library(cubemap
   src/essential_estimation.cc
   src/inlier_metrics.cc
   src/key_value_file.cc
+  src/lens_field_of_view.cc
   src/ocam_io.cc
   src/ocam_model.cc
   src/pixel_warp.cc

@@ -85,6 +85,7 @@ void OcamModel::derive_max_angle() {
   }
   if (params_.max_angle == 0.0) {
     params_.max_angle = angle_at_radius(std::min(extent, monotonic_radius));
+    fov_from_image_extent_ = true;
   } else if (params_.max_angle > monotonic_angle + 1e-9) {
     throw std::invalid_argument("field of view half angle " + degrees_text(params_.max_angle) +
                                 " exceeds the calibrated range (" + degrees_text(monotonic_angle) +

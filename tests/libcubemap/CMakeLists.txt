@@ -1,5 +1,7 @@
 cubemap_add_test(libcubemap/ocam_model ocam_model_test.cc)
 cubemap_add_test(libcubemap/ocam_io ocam_io_test.cc)
+cubemap_add_test(libcubemap/lens_field_of_view lens_field_of_view_test.cc)
+target_link_libraries(test_libcubemap_lens_field_of_view PRIVATE opencv_imgcodecs)
 cubemap_add_test(libcubemap/cube_face cube_face_test.cc)
 cubemap_add_test(libcubemap/cubemap_remapper cubemap_remapper_test.cc)
 cubemap_add_test(libcubemap/ladybug_corners ladybug_corners_test.cc)

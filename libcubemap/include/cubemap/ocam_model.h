@@ -55,6 +55,10 @@ class OcamModel {
   double max_angle() const { return params_.max_angle; }
   /// Full field of view in degrees (2 * max_angle).
   double fov_degrees() const;
+  /// True when the parameters gave no field of view and it was derived from where the
+  /// polynomial reaches in the image corners (a bound, not the lens': OCamCalib never writes
+  /// one; detect_lens_field_of_view reads the lens' own off its frames).
+  bool fov_from_image_extent() const { return fov_from_image_extent_; }
   /// True when project_poly was fitted here rather than read from the file.
   bool inverse_poly_was_fitted() const { return inverse_poly_fitted_; }
   /// Largest distance in pixels between the inverse-polynomial projection and the exact one
@@ -173,6 +177,7 @@ class OcamModel {
   double cos_max_angle_ = -1.0;
   double max_radius_ = 0.0;        ///< sensor radius at the edge of the field of view
   double monotonic_radius_ = 0.0;  ///< radius up to which the angle grows with the radius
+  bool fov_from_image_extent_ = false;
   bool inverse_poly_fitted_ = false;
   double inverse_poly_max_error_px_ = 0.0;
 };
