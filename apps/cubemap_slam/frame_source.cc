@@ -78,6 +78,12 @@ class VideoSource final : public FrameSource {
   double timestamp(size_t i) const override { return i / fps_; }
   cv::Mat load(size_t i) override {
     cv::Mat frame;
+    if (i + 1 < next_) {  // back to an earlier frame: read again from the start
+      capture_.release();
+      if (!capture_.open(path_)) throw std::runtime_error(path_ + ": cannot open the video");
+      next_ = 0;
+    }
+    if (i + 1 == next_ && !last_.empty()) return last_.clone();
     while (next_ <= i) {
       if (!capture_.read(frame))
         throw std::runtime_error(path_ + ": cannot decode frame " + std::to_string(next_));
@@ -85,7 +91,8 @@ class VideoSource final : public FrameSource {
     }
     const cv::Mat gray = to_gray(frame);
     check_size(gray, camera_, path_ + " frame " + std::to_string(i));
-    return gray.clone();
+    last_ = gray.clone();
+    return last_.clone();
   }
   const cubemap::OcamModel& camera() const override { return camera_; }
 
@@ -96,6 +103,7 @@ class VideoSource final : public FrameSource {
   double fps_ = 0;
   size_t frames_ = 0;
   size_t next_ = 0;
+  cv::Mat last_;  ///< frame next_ - 1
 };
 
 std::vector<double> read_timestamps(const std::string& path) {

@@ -7,12 +7,16 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <tuple>
 
+#include "cubemap/lens_field_of_view.h"
 #include "cubemap/ocam_io.h"
 #include "cubemap_slam/eval/trajectory_evaluation.h"
 #include "cubemap_slam/eval/trajectory_plot.h"
 #include "cubemap_slam/io/atomic_file.h"
+#include "cubemap_slam/ordered_prefetcher.h"
 #include "cubemap_slam/place/vocabulary_io.h"
 #include "cubemap_slam/settings.h"
 #include "cubemap_slam/slam_system.h"
@@ -33,6 +37,7 @@ void on_interrupt(int) { g_interrupted = 1; }
 struct RunOptions {
   std::string dataset, images, timestamps, video, calib, settings, out;
   double fps = 0.0;
+  double fov = 0.0;  ///< degrees; 0: Camera.fov, the camera file, or the lens circle
   std::string metric, rig, frames;
   bool no_mapping_thread = false;
   int write_every = 100;
@@ -179,6 +184,67 @@ std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s)
   return open_video_source(o.video, o.fps, camera);
 }
 
+// Frames decoded and prepared ahead of tracking.
+constexpr size_t kFramesAhead = 2;
+
+struct LoadedFrame {
+  double timestamp = 0.0;
+  double decode_s = 0.0;
+  std::optional<PreparedFrame> prepared;  ///< empty: the frame is skipped, `error` says why
+  std::string error;
+};
+
+LoadedFrame load_and_prepare(FrameSource& source, const SlamSystem& system, size_t index) {
+  LoadedFrame frame;
+  frame.timestamp = source.timestamp(index);
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const cv::Mat image = source.load(index);
+    frame.decode_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    frame.prepared = system.prepare(image);
+  } catch (const std::exception& e) {
+    frame.prepared.reset();
+    frame.error = e.what();
+  }
+  return frame;
+}
+
+// Frames looked at to find the lens circle.
+constexpr size_t kFieldOfViewFrames = 10;
+
+/// The camera with the lens' field of view: --fov, else Camera.fov, else the camera file's,
+/// else the lens circle detected on the first frames (a file from the toolbox has no field of
+/// view: where the polynomial reaches in the image corners is no lens' edge). Returns the
+/// camera and how its field of view was chosen, for the run's first line.
+std::pair<cubemap::OcamModel, std::string> camera_with_lens_fov(cubemap::OcamModel camera,
+                                                                double requested,
+                                                                const std::string& flag,
+                                                                FrameSource& source, size_t first,
+                                                                size_t last) {
+  if (requested > 0.0) {
+    try {
+      return {cubemap::with_field_of_view(camera, requested), flag};
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("field of view " + flag.substr(5) + ": " + e.what());
+    }
+  }
+  if (!camera.fov_from_image_extent()) return {camera, "from the camera file"};
+  std::vector<cv::Mat> frames;
+  for (size_t i = first; i < last && frames.size() < kFieldOfViewFrames; ++i) {
+    try {
+      frames.push_back(source.load(i));
+    } catch (const std::exception&) {
+      // An unreadable frame is reported when the run reaches it.
+    }
+  }
+  if (const auto fov = cubemap::detect_lens_field_of_view(camera, frames)) {
+    return {cubemap::with_field_of_view(camera, *fov),
+            "detected from the lens circle in " + std::to_string(frames.size()) + " frames"};
+  }
+  return {camera, "from the image corners: no lens circle in the first frames"};
+}
+
 std::string progress_detail(const FrameRecord& f, const SlamSystem& system, const EventLog& events,
                             size_t loops) {
   char text[200];
@@ -199,14 +265,21 @@ void run_slam(const RunOptions& o) {
     camera = cubemap::read_ocam_model(settings.camera_file, settings.camera_fov_degrees);
   if (source->size() == 0) throw std::runtime_error("the sequence holds no frames");
   const auto [first, last] = frame_range(o.frames, source->size());
+  std::string fov_source;
+  std::tie(camera, fov_source) =
+      camera_with_lens_fov(camera, o.fov > 0.0 ? o.fov : settings.camera_fov_degrees,
+                           o.fov > 0.0 ? "from --fov" : "from Camera.fov", *source, first, last);
   ensure_directory(o.out);
   SystemOptions system_opts = system_options(settings, !o.no_mapping_thread);
   system_opts.vocabulary = load_vocabulary(o);
   if (o.no_loop_closing) system_opts.loop_closing.enabled = false;
   SlamSystem system(camera, settings, system_opts);
+  char fov_text[32];
+  std::snprintf(fov_text, sizeof(fov_text), "%.1f", camera.fov_degrees());
   std::cout << "run: frames " << first << ":" << last << ", camera " << camera.width() << "x"
-            << camera.height() << ", rig " << (settings.rig == RigKind::kCube ? "cube" : "rect100")
-            << " (" << system.rig().active_faces().size() << " faces of "
+            << camera.height() << ", field of view " << fov_text << " deg (" << fov_source
+            << "), rig " << (settings.rig == RigKind::kCube ? "cube" : "rect100") << " ("
+            << system.rig().active_faces().size() << " faces of "
             << system.rig().faces().front().width << " px), metric "
             << residual_metric_name(settings.metric) << ", mapping "
             << (o.no_mapping_thread ? "in the tracking thread" : "thread") << ", loop closing "
@@ -231,24 +304,27 @@ void run_slam(const RunOptions& o) {
     }
   };
   try {
+    // Decoding and the front end (remap, features) of the next frames run on a worker while
+    // this thread tracks: frames arrive in order, what each holds does not depend on timing.
+    OrderedPrefetcher<LoadedFrame> frames(
+        last - first, [&](size_t n) { return load_and_prepare(*source, system, first + n); },
+        kFramesAhead);
+    auto previous_done = std::chrono::steady_clock::now();
+    double previous_cpu = process_cpu_seconds();
     for (size_t i = first; i < last && !g_interrupted; ++i) {
+      LoadedFrame loaded = *frames.next();
       FrameRecord record;
       record.index = i;
-      record.timestamp = source->timestamp(i);
-      const auto decode_start = std::chrono::steady_clock::now();
-      cv::Mat image;
-      try {
-        image = source->load(i);
-      } catch (const std::exception& e) {
+      record.timestamp = loaded.timestamp;
+      record.decode_s = loaded.decode_s;
+      if (!loaded.prepared) {
         progress.finish();
-        std::cerr << "run: warning: skipping frame " << i << ": " << e.what() << std::endl;
+        std::cerr << "run: warning: skipping frame " << i << ": " << loaded.error << std::endl;
         record.state = "skipped";
         records.push_back(record);
         continue;
       }
-      record.decode_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - decode_start).count();
-      const FrameReport report = system.process(image, i, record.timestamp);
+      const FrameReport report = system.track(std::move(*loaded.prepared), i, record.timestamp);
       record.state = std::string(state_name(report.tracked.state));
       const bool worth_a_line = events.add(i, report.tracked);
       if (report.tracked.event == TrackingEvent::kReset) {
@@ -266,6 +342,12 @@ void run_slam(const RunOptions& o) {
       record.keypoints = report.keypoints;
       record.keyframe = report.tracked.new_keyframe.has_value();
       record.timing = report.timing;
+      const auto done = std::chrono::steady_clock::now();
+      record.wall_s = std::chrono::duration<double>(done - previous_done).count();
+      previous_done = done;
+      const double cpu = process_cpu_seconds();
+      record.cpu_s = cpu - previous_cpu;
+      previous_cpu = cpu;
       records.push_back(record);
       for (const TrackedFrame& earlier : report.tracked.earlier) {
         // Frames that got their pose when the initialization succeeded.
@@ -360,6 +442,10 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--metric", o->metric, "Optimisation error: ru (default), ra1, ra2, rt, rf");
   cmd->add_option("--rig", o->rig, "cube (default) or rect100 (one 100-degree pinhole view)");
+  cmd->add_option("--fov", o->fov,
+                  "The lens' full field of view in degrees (default: Camera.fov, the camera "
+                  "file's, or the lens circle detected on the first frames)")
+      ->check(CLI::Range(1.0, 360.0));
   cmd->add_option("--frames", o->frames, "Frame range A:B (half open, either side optional)");
   cmd->add_flag("--no-mapping-thread", o->no_mapping_thread,
                 "Run local mapping inside the tracking loop (deterministic results)");

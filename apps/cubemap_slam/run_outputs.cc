@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <sstream>
 
@@ -87,9 +88,16 @@ std::string loop_closing_json(const SlamSystem& system) {
   return j.str();
 }
 
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRecord>& frames) {
   size_t tracked = 0, tracked_points = 0, keyframes_inserted = 0;
-  std::vector<double> totals, remap, features, tracking;
+  std::vector<double> totals, remap, features, tracking, wall;
+  double cpu = 0.0;
   double longest_tracking = 0.0;
   for (const FrameRecord& f : frames) {
     if (f.state == "ok") {
@@ -101,6 +109,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
     remap.push_back(f.timing.remap);
     features.push_back(f.timing.features);
     tracking.push_back(f.timing.tracking);
+    if (f.wall_s > 0.0) wall.push_back(f.wall_s);
+    cpu += f.cpu_s;
     longest_tracking = std::max(longest_tracking, f.timing.tracking);
   }
   auto mean = [](const std::vector<double>& v) {
@@ -112,15 +122,23 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
   auto per_keyframe = [&](double seconds) {
     return m.keyframes ? 1e3 * seconds / m.keyframes : 0.0;
   };
-  char text[1400];
+  std::vector<double> sorted_wall = wall;
+  std::sort(sorted_wall.begin(), sorted_wall.end());
+  const double p95_wall =
+      sorted_wall.empty() ? 0.0 : sorted_wall[(sorted_wall.size() - 1) * 95 / 100];
+  std::vector<double> keyframe_ms = m.keyframe_seconds;
+  for (double& k : keyframe_ms) k *= 1e3;
+  char text[1800];
   std::snprintf(
       text, sizeof(text),
       "\"frames\": %zu, \"tracked_frames\": %zu, \"tracked_percent\": %.3f, "
       "\"mean_tracked_points\": %.1f, \"keyframes\": %zu, \"keyframes_inserted\": %zu, "
       "\"map_points\": %zu, \"median_frame_ms\": %.3f, \"mean_frame_ms\": %.3f, "
       "\"median_remap_ms\": %.3f, \"median_features_ms\": %.3f, \"median_tracking_ms\": %.3f, "
-      "\"max_tracking_ms\": %.3f, "
-      "\"mapping\": {\"keyframes\": %zu, \"points_created\": %zu, \"points_culled\": %zu, "
+      "\"max_tracking_ms\": %.3f, \"median_wall_ms\": %.3f, \"p95_wall_ms\": %.3f, "
+      "\"mean_wall_ms\": %.3f, \"cpu_ms_per_frame\": %.3f, "
+      "\"mapping\": {\"keyframes\": %zu, \"median_keyframe_ms\": %.3f, \"points_created\": %zu, "
+      "\"points_culled\": %zu, "
       "\"fused\": %zu, \"outlier_observations\": %zu, \"keyframes_culled\": %zu, "
       "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f, \"creation_ms\": %.3f, "
       "\"fusion_ms\": %.3f, \"bundle_ms\": %.3f, \"culling_ms\": %.3f, \"database_ms\": %.3f}, "
@@ -129,11 +147,13 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       tracked ? static_cast<double>(tracked_points) / tracked : 0.0, system.map().num_keyframes(),
       keyframes_inserted, system.map().num_map_points(), 1e3 * median(totals), 1e3 * mean(totals),
       1e3 * median(remap), 1e3 * median(features), 1e3 * median(tracking), 1e3 * longest_tracking,
-      m.keyframes, m.points_created, m.points_culled, m.fused, m.outlier_observations,
-      m.keyframes_culled, m.bundle_adjustments, per_keyframe(m.seconds),
-      per_keyframe(m.creation_seconds), per_keyframe(m.fusion_seconds),
-      per_keyframe(m.bundle_seconds), per_keyframe(m.culling_seconds),
-      per_keyframe(m.database_seconds), system.database() ? system.database()->size() : size_t{0});
+      1e3 * median(wall), 1e3 * p95_wall, 1e3 * mean(wall),
+      frames.empty() ? 0.0 : 1e3 * cpu / frames.size(), m.keyframes, median(keyframe_ms),
+      m.points_created, m.points_culled, m.fused, m.outlier_observations, m.keyframes_culled,
+      m.bundle_adjustments, per_keyframe(m.seconds), per_keyframe(m.creation_seconds),
+      per_keyframe(m.fusion_seconds), per_keyframe(m.bundle_seconds),
+      per_keyframe(m.culling_seconds), per_keyframe(m.database_seconds),
+      system.database() ? system.database()->size() : size_t{0});
   return text;
 }
 
@@ -156,11 +176,12 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
                   "%s\n    {\"index\": %llu, \"t\": %.6f, \"state\": \"%s\", \"event\": \"%s\", "
                   "\"tracked_points\": "
                   "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"decode_ms\": %.3f, "
-                  "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f}",
+                  "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f, "
+                  "\"wall_ms\": %.3f, \"cpu_ms\": %.3f}",
                   i ? "," : "", static_cast<unsigned long long>(f.index), f.timestamp,
                   f.state.c_str(), f.event.c_str(), f.tracked_points, f.keypoints,
                   f.keyframe ? "true" : "false", 1e3 * f.decode_s, 1e3 * f.timing.remap,
-                  1e3 * f.timing.features, 1e3 * f.timing.tracking);
+                  1e3 * f.timing.features, 1e3 * f.timing.tracking, 1e3 * f.wall_s, 1e3 * f.cpu_s);
     json << line;
   }
   json << "\n  ]\n}\n";

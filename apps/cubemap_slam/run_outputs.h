@@ -18,7 +18,15 @@ struct FrameRecord {
   bool keyframe = false;
   double decode_s = 0.0;
   cubemap_slam::FrameTiming timing;
+  /// Wall time from the previous frame's end to this one's (decoding and the front end run
+  /// ahead on a worker, so this is the longer of the stages, not their sum).
+  double wall_s = 0.0;
+  /// CPU time of the whole process (every thread) over that same interval.
+  double cpu_s = 0.0;
 };
+
+/// CPU time the process has used so far, all threads, seconds.
+double process_cpu_seconds();
 
 /// What a run writes into its output folder, each file atomically: trajectory.txt (TUM, every
 /// tracked frame, as the final map places it), trajectory_online.txt (the same as tracking

@@ -89,22 +89,36 @@ SlamSystem::~SlamSystem() {
 }
 
 FrameReport SlamSystem::process(const cv::Mat& fisheye_gray, uint64_t index, double timestamp) {
+  return track(prepare(fisheye_gray), index, timestamp);
+}
+
+PreparedFrame SlamSystem::prepare(const cv::Mat& fisheye_gray) const {
   if (fisheye_gray.type() != CV_8UC1 || fisheye_gray.cols != camera_.width() ||
       fisheye_gray.rows != camera_.height()) {
-    throw std::invalid_argument("SlamSystem::process: expected an 8-bit gray image of " +
-                                std::to_string(camera_.width()) + "x" +
-                                std::to_string(camera_.height()));
+    throw std::invalid_argument(
+        "expected an 8-bit gray image of " + std::to_string(camera_.width()) + "x" +
+        std::to_string(camera_.height()) + ", got " + std::to_string(fisheye_gray.cols) + "x" +
+        std::to_string(fisheye_gray.rows) + " with " + std::to_string(fisheye_gray.channels()) +
+        " channel(s)");
   }
-  FrameReport report;
+  PreparedFrame frame;
   auto start = std::chrono::steady_clock::now();
-  rig_->render(fisheye_gray, images_);
-  report.timing.remap = seconds_since(start);
+  RigImages images;
+  rig_->render(fisheye_gray, images);
+  frame.remap = seconds_since(start);
   start = std::chrono::steady_clock::now();
-  auto features = std::make_shared<const FrameFeatures>(extractor_->extract(images_));
-  report.timing.features = seconds_since(start);
-  report.keypoints = features->size();
-  start = std::chrono::steady_clock::now();
-  report.tracked = tracker_->track(Frame(index, timestamp, std::move(features)));
+  frame.features = std::make_shared<const FrameFeatures>(extractor_->extract(images));
+  frame.features_s = seconds_since(start);
+  return frame;
+}
+
+FrameReport SlamSystem::track(PreparedFrame frame, uint64_t index, double timestamp) {
+  FrameReport report;
+  report.timing.remap = frame.remap;
+  report.timing.features = frame.features_s;
+  report.keypoints = frame.features ? frame.features->size() : 0;
+  const auto start = std::chrono::steady_clock::now();
+  report.tracked = tracker_->track(Frame(index, timestamp, std::move(frame.features)));
   report.timing.tracking = seconds_since(start);
   // A reset dropped the map the earlier frames were tracked in: their poses go with it.
   if (report.tracked.event == TrackingEvent::kReset) recorder_.clear();

@@ -85,4 +85,24 @@ expect_error "empty sequence" "no images listed" run --dataset "$work/empty" --o
 check "image folder with --fps runs" "$cli" run --images "$work/room/images" --fps 30 \
   --calib "$work/room/calib_results.txt" --frames 0:20 --out "$work/folder" --no-mapping-thread >/dev/null 2>&1
 check "image folder: trajectory written" test -s "$work/folder/trajectory.txt"
+
+# The lens' field of view: a calib_results.txt without the line (as the toolbox writes it)
+# gets it from the lens circle, not from the image corners (which would add the back face).
+cp -r "$work/room" "$work/nofov"
+sed -i '/field of view/d' "$work/nofov/calib_results.txt"
+check "no field-of-view line runs" "$cli" run --dataset "$work/nofov" --out "$work/nofov_out" --frames 0:15 \
+  --no-mapping-thread >"$work/nofov.txt" 2>&1
+check "field of view detected and said" grep -q "field of view 190.0 deg (detected from the lens circle" "$work/nofov.txt"
+check "five faces, not six" grep -q "rig cube (5 faces" "$work/nofov.txt"
+check "--fov is honoured" "$cli" run --dataset "$work/nofov" --out "$work/fov_flag" --frames 0:10 --fov 186 \
+  --no-mapping-thread >"$work/fov_flag.txt" 2>&1
+check "--fov said" grep -q "field of view 186.0 deg (from --fov)" "$work/fov_flag.txt"
+printf '%%YAML:1.0\nCamera.fov: 188\n' > "$work/fov.yaml"
+check "Camera.fov with --dataset" "$cli" run --dataset "$work/nofov" --out "$work/fov_set" --frames 0:10 \
+  --settings "$work/fov.yaml" --no-mapping-thread >"$work/fov_set.txt" 2>&1
+check "Camera.fov said" grep -q "field of view 188.0 deg (from Camera.fov)" "$work/fov_set.txt"
+check "the file's own line is used" grep -q "field of view 190.0 deg (from the camera file)" "$work/run.txt"
+expect_error "field of view out of range" "\-\-fov" run --dataset "$work/nofov" --out "$work/x" --fov 0.5
+check "stats: wall and CPU time per frame" test -n "$(json_number "$work/out/stats.json" cpu_ms_per_frame)"
+check "stats: median time per keyframe" test -n "$(json_number "$work/out/stats.json" median_keyframe_ms)"
 finish_checks

@@ -26,6 +26,13 @@ struct FrameTiming {
   double total() const { return remap + features + tracking; }
 };
 
+/// A frame rendered into the rig and described, ready for tracking (SlamSystem::prepare).
+struct PreparedFrame {
+  std::shared_ptr<const FrameFeatures> features;
+  double remap = 0.0;       ///< seconds
+  double features_s = 0.0;  ///< seconds
+};
+
 struct FrameReport {
   TrackedFrame tracked;
   FrameTiming timing;
@@ -57,8 +64,14 @@ class SlamSystem {
              const SystemOptions& options);
   ~SlamSystem();
 
-  /// Tracks the next 8-bit gray fisheye frame (the camera's size).
+  /// Tracks the next 8-bit gray fisheye frame (the camera's size): prepare() then track().
   FrameReport process(const cv::Mat& fisheye_gray, uint64_t index, double timestamp);
+  /// The front end of a frame: the rig's faces and their features. Touches no SLAM state, so
+  /// it may run on another thread while track() handles the frame before (a pipeline);
+  /// throws std::invalid_argument for an image that is not 8-bit gray of the camera's size.
+  PreparedFrame prepare(const cv::Mat& fisheye_gray) const;
+  /// Tracks a prepared frame; frames must come in order.
+  FrameReport track(PreparedFrame frame, uint64_t index, double timestamp);
   /// Lets local mapping and loop closing finish their queues (and a running global BA) and
   /// stops their threads; rethrows an error of theirs.
   void finish();
@@ -89,7 +102,6 @@ class SlamSystem {
   std::unique_ptr<LoopCloser> loop_closer_;  ///< fed by the mapper; stopped after it
   std::unique_ptr<Tracker> tracker_;
   TrajectoryRecorder recorder_;
-  RigImages images_;
 };
 
 }  // namespace cubemap_slam

@@ -238,6 +238,7 @@ void LocalMapper::process(KeyFrameId kf) {
   stats_.keyframes_culled += done.keyframes_culled;
   stats_.bundle_adjustments += done.bundle_adjustments;
   stats_.seconds += done.seconds;
+  stats_.keyframe_seconds.push_back(done.seconds);
   stats_.creation_seconds += done.creation_seconds;
   stats_.fusion_seconds += done.fusion_seconds;
   stats_.bundle_seconds += done.bundle_seconds;

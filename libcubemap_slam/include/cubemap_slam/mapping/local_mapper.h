@@ -47,7 +47,8 @@ struct LocalMappingStats {
   size_t bundle_adjustments = 0;
   double seconds = 0.0;  ///< time spent processing keyframes, of which:
   double creation_seconds = 0.0, fusion_seconds = 0.0, bundle_seconds = 0.0, culling_seconds = 0.0;
-  double database_seconds = 0.0;  ///< words of the keyframes, into the keyframe database
+  double database_seconds = 0.0;         ///< words of the keyframes, into the keyframe database
+  std::vector<double> keyframe_seconds;  ///< each keyframe's time, in order
 };
 
 /// Local mapping (the paper's and ORB-SLAM's second thread): for each new keyframe, in
