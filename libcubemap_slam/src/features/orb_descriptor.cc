@@ -24,56 +24,81 @@ const std::array<int, kOrientationRadius + 1>& disc_half_widths() {
   return widths;
 }
 
+constexpr int kSmoothRadius = 3;
+// OpenCV's 7-tap Gaussian of sigma 2 in 8-bit fixed point (sum 256).
+constexpr int kSmoothWeights[2 * kSmoothRadius + 1] = {18, 34, 49, 54, 49, 34, 18};
+
+// One row of the horizontal pass: exact 16-bit sums of a row padded by 3 on either side.
+// Compiled for AVX2 too (the build targets plain x86-64), chosen at run time.
+__attribute__((target_clones("avx2", "default"))) void smooth_row(const uint8_t* __restrict p,
+                                                                  uint16_t* __restrict out,
+                                                                  int width) {
+  constexpr const int* w = kSmoothWeights;
+  for (int x = 0; x < width; ++x) {
+    out[x] = static_cast<uint16_t>(w[0] * (p[x] + p[x + 6]) + w[1] * (p[x + 1] + p[x + 5]) +
+                                   w[2] * (p[x + 2] + p[x + 4]) + w[3] * p[x + 3]);
+  }
+}
+
+// One row of the vertical pass over seven rows of horizontal sums: each term scaled by
+// weight / 256 with a 16-bit high multiply, the sum rounded once (off from the exact sum by
+// less than 7 / 256 of a level).
+__attribute__((target_clones("avx2", "default"))) void smooth_column(const uint16_t* const* rows,
+                                                                     uint8_t* __restrict out,
+                                                                     int width) {
+  const uint16_t* __restrict r0 = rows[0];
+  const uint16_t* __restrict r1 = rows[1];
+  const uint16_t* __restrict r2 = rows[2];
+  const uint16_t* __restrict r3 = rows[3];
+  const uint16_t* __restrict r4 = rows[4];
+  const uint16_t* __restrict r5 = rows[5];
+  const uint16_t* __restrict r6 = rows[6];
+  constexpr uint32_t w0 = kSmoothWeights[0] << 8, w1 = kSmoothWeights[1] << 8,
+                     w2 = kSmoothWeights[2] << 8, w3 = kSmoothWeights[3] << 8;
+  auto term = [](uint16_t value, uint32_t weight) {
+    return static_cast<uint16_t>((static_cast<uint32_t>(value) * weight) >> 16);
+  };
+  for (int x = 0; x < width; ++x) {
+    const uint16_t sum = static_cast<uint16_t>(term(r0[x], w0) + term(r1[x], w1) + term(r2[x], w2) +
+                                               term(r3[x], w3) + term(r4[x], w2) + term(r5[x], w1) +
+                                               term(r6[x], w0));
+    out[x] = static_cast<uint8_t>((sum + 128u) >> 8);
+  }
+}
+
 }  // namespace
 
 void smooth_for_descriptors(const cv::Mat& image, cv::Mat& smoothed) {
   CV_Assert(image.type() == CV_8UC1);
-  // OpenCV's 7-tap Gaussian of sigma 2 in 8-bit fixed point, separable: rows first into exact
-  // 16-bit sums, then columns with one rounding at the end. Borders reflect (101).
-  constexpr int kRadius = 3;
-  static constexpr int kWeights[2 * kRadius + 1] = {18, 34, 49, 54, 49, 34, 18};  // sum 256
+  // Separable: rows into exact 16-bit sums, then columns. Borders reflect (101).
+  constexpr int r = kSmoothRadius;
   const int width = image.cols, height = image.rows;
   cv::Mat output(height, width, CV_8UC1);
-  if (width <= kRadius || height <= kRadius) {
+  if (width <= r || height <= r) {
     cv::GaussianBlur(image, output, cv::Size(7, 7), 2.0, 2.0, cv::BORDER_REFLECT_101);
     smoothed = output;
     return;
   }
-  std::vector<uint8_t> padded(static_cast<size_t>(width) + 2 * kRadius);
-  cv::Mat rows(height, width, CV_16UC1);
+  std::vector<uint8_t> padded(static_cast<size_t>(width) + 2 * r);
+  cv::Mat sums(height, width, CV_16UC1);
   for (int y = 0; y < height; ++y) {
     const uint8_t* in = image.ptr<uint8_t>(y);
-    std::copy(in, in + width, padded.begin() + kRadius);
-    for (int i = 1; i <= kRadius; ++i) {
-      padded[kRadius - i] = in[i];
-      padded[kRadius + width - 1 + i] = in[width - 1 - i];
+    std::copy(in, in + width, padded.begin() + r);
+    for (int i = 1; i <= r; ++i) {
+      padded[r - i] = in[i];
+      padded[r + width - 1 + i] = in[width - 1 - i];
     }
-    uint16_t* out = rows.ptr<uint16_t>(y);
-    const uint8_t* p = padded.data();
-    for (int x = 0; x < width; ++x) {
-      out[x] = static_cast<uint16_t>(kWeights[0] * (p[x] + p[x + 6]) +
-                                     kWeights[1] * (p[x + 1] + p[x + 5]) +
-                                     kWeights[2] * (p[x + 2] + p[x + 4]) + kWeights[3] * p[x + 3]);
-    }
+    smooth_row(padded.data(), sums.ptr<uint16_t>(y), width);
   }
-  const uint16_t* source[2 * kRadius + 1];
+  const uint16_t* rows[2 * r + 1];
   for (int y = 0; y < height; ++y) {
-    for (int k = -kRadius; k <= kRadius; ++k) {
-      int r = y + k;
-      if (r < 0) r = -r;
-      if (r >= height) r = 2 * (height - 1) - r;
-      source[k + kRadius] = rows.ptr<uint16_t>(r);
+    for (int k = -r; k <= r; ++k) {
+      int row = y + k;
+      if (row < 0) row = -row;
+      if (row >= height) row = 2 * (height - 1) - row;
+      rows[k + r] = sums.ptr<uint16_t>(row);
     }
-    uint8_t* out = output.ptr<uint8_t>(y);
-    // Each row term scaled by weight / 256 with a 16-bit high multiply (what SSE2 has), the
-    // sum rounded once: off from the exact sum by less than 7 / 256 of a level.
-    for (int x = 0; x < width; ++x) {
-      uint16_t sum = 0;
-      for (int k = 0; k < 2 * kRadius + 1; ++k)
-        sum = static_cast<uint16_t>(
-            sum + ((static_cast<uint32_t>(source[k][x]) * (kWeights[k] << 8)) >> 16));
-      out[x] = static_cast<uint8_t>((sum + 128u) >> 8);
-    }
+    smooth_column(rows, output.ptr<uint8_t>(y), width);
   }
   smoothed = output;
 }
