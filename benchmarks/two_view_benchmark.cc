@@ -34,8 +34,16 @@ const FaceViews& faces() {
   return views;
 }
 
-void BM_MetricErrors(benchmark::State& state) {
-  const auto metric = make_inlier_metric(kMetrics[state.range(0)], faces());
+// Benchmark names: the metric (sin_theta, ...) and sizes in words, not argument indices.
+std::string case_name(InlierMetricKind kind) {
+  std::string name(metric_name(kind));
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name;
+}
+
+void BM_MetricErrors(benchmark::State& state, InlierMetricKind kind) {
+  const auto metric = make_inlier_metric(kind, faces());
   const Scene scene = make_scene(2000, 0.3, 1);
   const EpipolarModel model = epipolar_model_from_pose(scene.cam2_from_cam1);
   for (auto _ : state) {
@@ -47,17 +55,16 @@ void BM_MetricErrors(benchmark::State& state) {
     benchmark::DoNotOptimize(sum);
   }
   state.SetItemsProcessed(state.iterations() * scene.correspondences.size());
-  state.SetLabel(std::string(metric->name()) + " (items/s = correspondences/s)");
+  state.SetLabel("2000 correspondences, 30 % outliers (items/s = correspondences/s)");
 }
-BENCHMARK(BM_MetricErrors)->DenseRange(0, 4);
 
-// Args: {metric, correspondences, outlier percent, refine}.
-void BM_EssentialRansac(benchmark::State& state) {
-  const auto metric = make_inlier_metric(kMetrics[state.range(0)], faces());
-  const Scene scene = make_scene(static_cast<int>(state.range(1)), state.range(2) / 100.0, 2);
+void BM_EssentialRansac(benchmark::State& state, InlierMetricKind kind, int size, int outliers,
+                        bool refine) {
+  const auto metric = make_inlier_metric(kind, faces());
+  const Scene scene = make_scene(size, outliers / 100.0, 2);
   EssentialRansacOptions options;
   options.ransac.confidence = kRansacConfidence;
-  options.refine = state.range(3) != 0;
+  options.refine = refine;
   int iterations = 0;
   for (auto _ : state) {
     const EssentialResult result = estimate_essential(scene.correspondences, *metric, options);
@@ -65,14 +72,13 @@ void BM_EssentialRansac(benchmark::State& state) {
     benchmark::DoNotOptimize(result.model.essential.data());
   }
   state.counters["ransac_iterations"] = iterations;
-  state.SetLabel(std::string(metric->name()) + (options.refine ? ", refined" : ", not refined"));
 }
 
 // OpenGV's own pipeline on the same data: Nister five-point, its 1 - cos threshold with the
 // same angle (th / f at a face centre), same confidence.
-void BM_OpenGvSacProblem(benchmark::State& state) {
+void BM_OpenGvSacProblem(benchmark::State& state, int size, int outliers) {
   using opengv::sac_problems::relative_pose::CentralRelativePoseSacProblem;
-  const Scene scene = make_scene(static_cast<int>(state.range(1)), state.range(2) / 100.0, 2);
+  const Scene scene = make_scene(size, outliers / 100.0, 2);
   opengv::bearingVectors_t first, second;
   for (const auto& c : scene.correspondences) {
     first.push_back(c.view1.bearing);
@@ -94,24 +100,34 @@ void BM_OpenGvSacProblem(benchmark::State& state) {
     benchmark::DoNotOptimize(ransac.model_coefficients_.data());
   }
   state.counters["ransac_iterations"] = iterations;
-  state.SetLabel("OpenGV CentralRelativePoseSacProblem (Nister)");
+  state.SetLabel("Nister five-point, no refinement");
 }
 
-void ransac_args(benchmark::internal::Benchmark* b, bool all_metrics) {
+// BM_MetricErrors/<metric>; BM_EssentialRansac/<metric>/n:<correspondences>/outliers:<%>/
+// refined|unrefined; BM_OpenGvSacProblem/n:<correspondences>/outliers:<%>.
+void register_benchmarks() {
+  for (InlierMetricKind kind : kMetrics)
+    benchmark::RegisterBenchmark(("BM_MetricErrors/" + case_name(kind)).c_str(), BM_MetricErrors,
+                                 kind);
   for (int n : {500, 2000}) {
     for (int outliers : {10, 50}) {
-      if (all_metrics) {
-        for (int m = 0; m < 5; ++m) b->Args({m, n, outliers, 1});
-        b->Args({0, n, outliers, 0});
-      } else {
-        b->Args({0, n, outliers});
+      const std::string sizes = "/n:" + std::to_string(n) + "/outliers:" + std::to_string(outliers);
+      for (InlierMetricKind kind : kMetrics) {
+        for (bool refine : {true, false}) {
+          if (!refine && kind != InlierMetricKind::kSinTheta) continue;
+          benchmark::RegisterBenchmark(("BM_EssentialRansac/" + case_name(kind) + sizes +
+                                        (refine ? "/refined" : "/unrefined"))
+                                           .c_str(),
+                                       BM_EssentialRansac, kind, n, outliers, refine)
+              ->Unit(benchmark::kMillisecond);
+        }
       }
+      benchmark::RegisterBenchmark(("BM_OpenGvSacProblem" + sizes).c_str(), BM_OpenGvSacProblem, n,
+                                   outliers)
+          ->Unit(benchmark::kMillisecond);
     }
   }
-  b->Unit(benchmark::kMillisecond);
 }
-BENCHMARK(BM_EssentialRansac)->Apply([](auto* b) { ransac_args(b, true); });
-BENCHMARK(BM_OpenGvSacProblem)->Apply([](auto* b) { ransac_args(b, false); });
 
 // --report: per metric and outlier rate, over random motions: precision and recall of the
 // inlier decision of the final model, and the recovered pose's errors.
@@ -173,6 +189,7 @@ int main(int argc, char** argv) {
       return run_report(trials);
     }
   }
+  register_benchmarks();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -84,18 +84,41 @@ class EssentialEstimator {
         break;
     }
     // Keep the solution that fits the preview subset best: one model per sample, as
-    // OpenGV's SacProblem does, instead of scoring up to ten on all data.
+    // OpenGV's SacProblem does, instead of scoring up to ten on all data. The inlier test
+    // needs only E; the pose is decomposed for the chosen one alone.
     double best_preview = std::numeric_limits<double>::infinity();
+    const Eigen::Matrix3d* chosen = nullptr;
+    EpipolarModel candidate;
     for (const Eigen::Matrix3d& e : essentials) {
       if (!e.allFinite() || e.norm() == 0.0) continue;
-      EpipolarModel model = model_by_cheirality(e, data_, sample, metric_.faces());
+      candidate.essential = normalized_essential(e);
       double cost = 0.0;
-      for (size_t i : preview_) cost += metric_.truncated_cost(model, data_[i]);
+      for (size_t i : preview_) cost += metric_.truncated_cost(candidate, data_[i]);
       if (cost < best_preview) {
         best_preview = cost;
-        models->assign(1, model);
+        chosen = &e;
       }
     }
+    if (chosen) models->assign(1, model_by_cheirality(*chosen, data_, sample, metric_.faces()));
+  }
+
+  // LO-RANSAC's step: the linear eight-point fit on up to kLocalSize of the best model's
+  // inliers, spread over the data (a minimal sample's noise leaves its inlier count low).
+  bool local_optimize(const Model& best, Model* improved) const {
+    std::vector<int> inliers;
+    for (size_t i = 0; i < data_.size(); ++i)
+      if (metric_.is_inlier(best, data_[i])) inliers.push_back(static_cast<int>(i));
+    if (inliers.size() < 16) return false;
+    std::vector<int> subset;
+    const double step = std::max(1.0, static_cast<double>(inliers.size()) / kLocalSize);
+    for (double at = 0.0; at < inliers.size() && subset.size() < kLocalSize; at += step)
+      subset.push_back(inliers[static_cast<size_t>(at)]);
+    opengv::relative_pose::CentralRelativeAdapter adapter(opengv_first_, opengv_second_);
+    const Eigen::Matrix3d e = opengv::relative_pose::eightpt(adapter, subset);
+    if (!e.allFinite() || e.norm() == 0.0) return false;
+    const std::vector<size_t> chosen(subset.begin(), subset.end());
+    *improved = model_by_cheirality(e, data_, chosen, metric_.faces());
+    return true;
   }
 
   double score_model(const Model& model, double bail_out, size_t* num_inliers) const {
@@ -126,6 +149,7 @@ class EssentialEstimator {
   const EpipolarInlierMetric& metric_;
   const EssentialRansacOptions& options_;
   static constexpr size_t kPreviewSize = 32;
+  static constexpr size_t kLocalSize = 128;
   std::vector<size_t> preview_;
   opengv::bearingVectors_t opengv_first_;
   opengv::bearingVectors_t opengv_second_;
@@ -202,7 +226,7 @@ EpipolarModel refine_relative_pose(const EpipolarModel& model,
   problem.SetManifold(t.data(), new ceres::SphereManifold<3>);
   ceres::Solver::Options options;
   options.max_num_iterations = max_iterations;
-  options.linear_solver_type = ceres::DENSE_QR;
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);

@@ -49,12 +49,9 @@ EpipolarInlierMetric::EpipolarInlierMetric(FaceViews faces, InlierThreshold thre
   if (faces_.empty()) throw std::invalid_argument("an inlier metric needs at least one face");
 }
 
-const VirtualPinhole& EpipolarInlierMetric::face_of(const BearingMeasurement& m) const {
-  if (m.face < 0 || m.face >= static_cast<int>(faces_.size())) {
-    throw std::out_of_range("measurement on face " + std::to_string(m.face) + " of " +
-                            std::to_string(faces_.size()));
-  }
-  return faces_[m.face];
+void EpipolarInlierMetric::throw_bad_face(int face) const {
+  throw std::out_of_range("measurement on face " + std::to_string(face) + " of " +
+                          std::to_string(faces_.size()));
 }
 
 double sin_theta_bound(const VirtualPinhole& face, const Eigen::Vector3d& bearing,
@@ -77,18 +74,71 @@ double sin_theta_bound(const VirtualPinhole& face, const Eigen::Vector3d& bearin
   return tan_theta / std::sqrt(tan_theta * tan_theta + 1.0);
 }
 
-double SinThetaMetric::direction_error(const BearingMeasurement& m,
-                                       const Eigen::Vector3d& normal) const {
+SinThetaMetric::SinThetaMetric(FaceViews faces, InlierThreshold threshold)
+    : EpipolarInlierMetric(std::move(faces), threshold) {
+  bounds_.resize(faces_.size() * kTabulatedLevels);
+  for (const VirtualPinhole& face : faces_)
+    face_axes_.push_back(face.face_from_cam.row(2).transpose());
+  for (size_t f = 0; f < faces_.size(); ++f)
+    for (int level = 0; level < kTabulatedLevels; ++level)
+      bounds_[f * kTabulatedLevels + level] = level_bounds(faces_[f], level);
+}
+
+SinThetaMetric::LevelBounds SinThetaMetric::level_bounds(const VirtualPinhole& face,
+                                                         int level) const {
+  LevelBounds b;
+  b.th = threshold_.threshold_px(level);
+  b.th2 = b.th * b.th;
+  // The bound is largest at the face centre: sin^2(atan(th / f)) (atan(a + b) - atan(a) <=
+  // atan(b)).
+  b.largest2 = b.th2 / (face.focal * face.focal + b.th2);
+  return b;
+}
+
+inline double SinThetaMetric::direction_error(const BearingMeasurement& m,
+                                              const Eigen::Vector3d& normal) const {
   const VirtualPinhole& face = face_of(m);
-  const double th = threshold_.threshold_px(m.level);
-  const double s = sin_angle_to_plane(m.bearing, normal);
-  // The bound is largest at the face centre, sin(atan(th / f)) (atan(a + b) - atan(a) <=
-  // atan(b)): past it the measurement is an outlier, and that bound's ratio (a lower bound of
+  // sin^2 of the angle between the bearing and the plane is bn^2 / (|r|^2 |n|^2); the
+  // comparisons below are on that fraction's numerator, one division at the end.
+  const double bn = m.bearing.dot(normal);
+  const double nn = normal.squaredNorm(), bb = m.bearing.squaredNorm();
+  const double denominator = bb * nn;
+  if (!(denominator > kTiny * kTiny)) return kInfinity;
+  const LevelBounds b = m.level >= 0 && m.level < kTabulatedLevels
+                            ? bounds_[static_cast<size_t>(m.face) * kTabulatedLevels + m.level]
+                            : level_bounds(face, m.level);
+  const double chi2 = threshold_.chi2;
+  // Past the largest bound the measurement is an outlier; that bound's ratio (a lower bound of
   // the exact error, above chi2) saves computing theta.
-  const double x = th / face.focal;
-  const double largest_bound = x / std::sqrt(1.0 + x * x);  // sin(atan(x))
-  if (s > largest_bound) return ratio_squared(s, largest_bound, threshold_.chi2);
-  return ratio_squared(s, sin_theta_bound(face, m.bearing, normal, th), threshold_.chi2);
+  if (bn * bn > b.largest2 * denominator) return chi2 * bn * bn / (b.largest2 * denominator);
+  // sin_theta_bound in squares with one square root, from the face's axis z alone: with OP
+  // the measurement on the face plane in pixels and bz = z . r, |OP|^2 = f^2 (|r|^2 - bz^2) /
+  // bz^2; the line's direction e = n' x z has |e|^2 = |n|^2 - (z . n)^2 and e . OP =
+  // f z . (r x n) / bz, so |OO'|^2 = (e . OP)^2 / |e|^2; |PO'| = sqrt(|OP|^2 - |OO'|^2),
+  // |CO'|^2 = f^2 + |OO'|^2, tan(theta) = th |CO'| / A with A = |CO'|^2 + (th + |PO'|) |PO'|,
+  // so sin^2(theta) = th^2 |CO'|^2 / (A^2 + th^2 |CO'|^2).
+  const Eigen::Vector3d& axis = face_axes_[m.face];
+  const double f2 = face.focal * face.focal;
+  const double bz = axis.dot(m.bearing);
+  double op2 = 0.0, oo2 = 0.0;
+  if (bz > kTiny) {
+    const double nz = axis.dot(normal);
+    const double ee = nn - nz * nz;
+    const double bz2 = bz * bz;
+    if (ee > kTiny * kTiny) {
+      const double c = axis.dot(m.bearing.cross(normal));
+      const double k = f2 / (bz2 * ee);
+      op2 = k * (bb - bz2) * ee;
+      oo2 = k * c * c;
+    } else {
+      op2 = f2 * (bb - bz2) / bz2;
+    }
+  }
+  const double po = std::sqrt(std::max(0.0, op2 - oo2));
+  const double co2 = f2 + oo2;
+  const double a = co2 + (b.th + po) * po;
+  const double t2c2 = b.th2 * co2;
+  return chi2 * bn * bn * (a * a + t2c2) / (denominator * t2c2);
 }
 
 EpipolarErrors SinThetaMetric::errors(const EpipolarModel& model,

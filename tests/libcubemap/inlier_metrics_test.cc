@@ -169,6 +169,45 @@ INSTANTIATE_TEST_SUITE_P(Metrics, AllMetrics,
                            return name;
                          });
 
+// The metric's squared, division-light form of the bound against sin_theta_bound itself:
+// chi2 (sin / bound)^2 wherever the measurement is within the largest bound.
+TEST(SinThetaMetric, ErrorIsTheRatioToSinThetaBound) {
+  const FaceViews faces = cube_face_views(CubeGeometry(static_cast<int>(kFaceSize)));
+  const InlierThreshold threshold;
+  SinThetaMetric metric(faces, threshold);
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> pixel(5.0, kFaceSize - 5.0), offset(-3.0, 3.0),
+      direction(0.0, 2.0 * M_PI);
+  int compared = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int face = static_cast<int>(random() % 6);
+    const int level = static_cast<int>(random() % 8);
+    const VirtualPinhole& view = faces[face];
+    const Eigen::Vector2d p(pixel(random), pixel(random));
+    const double a = direction(random);
+    const Eigen::Vector3d n =
+        plane_at_distance(view, p, {std::cos(a), std::sin(a)}, offset(random));
+    // A model whose plane in view 1 is n for this bearing: E^T r2 = n with r2 = z, E = z n^T.
+    EpipolarModel model;
+    model.essential = Eigen::Vector3d::UnitZ() * n.transpose();
+    BearingCorrespondence c;
+    c.view1 = {view.unproject(p), face, level};
+    c.view2 = {Eigen::Vector3d::UnitZ(), 0, 0};
+    const double error = metric.errors(model, c).view1;
+    const double s = std::abs(c.view1.bearing.dot(n)) / (c.view1.bearing.norm() * n.norm());
+    const double th = threshold.threshold_px(level);
+    const double largest = std::sin(std::atan(th / view.focal));
+    if (s > largest) {
+      EXPECT_NEAR(error, threshold.chi2 * (s / largest) * (s / largest), 1e-9 * error);
+      continue;
+    }
+    const double bound = sin_theta_bound(view, c.view1.bearing, n, th);
+    EXPECT_NEAR(error, threshold.chi2 * (s / bound) * (s / bound), 1e-9 * (1.0 + error));
+    ++compared;
+  }
+  EXPECT_GT(compared, 500);
+}
+
 TEST(InlierMetrics, NamesRoundTripAndThresholdScalesWithLevel) {
   EXPECT_EQ(metric_from_name("sin-theta"), InlierMetricKind::kSinTheta);
   EXPECT_FALSE(metric_from_name("cosine"));

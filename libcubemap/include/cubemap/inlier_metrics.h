@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string_view>
+#include <vector>
 
 #include "cubemap/bearing_correspondence.h"
 #include "cubemap/epipolar.h"
@@ -64,7 +65,11 @@ class EpipolarInlierMetric {
 
  protected:
   /// The face a measurement refers to; throws std::out_of_range for a bad index.
-  const VirtualPinhole& face_of(const BearingMeasurement& m) const;
+  const VirtualPinhole& face_of(const BearingMeasurement& m) const {
+    if (m.face < 0 || m.face >= static_cast<int>(faces_.size())) throw_bad_face(m.face);
+    return faces_[m.face];
+  }
+  [[noreturn]] void throw_bad_face(int face) const;
 
   FaceViews faces_;
   InlierThreshold threshold_;
@@ -81,13 +86,23 @@ double sin_theta_bound(const VirtualPinhole& face, const Eigen::Vector3d& bearin
 /// The paper's metric: |r^T n| / (|r| |n|) <= |sin(theta)|, in both directions.
 class SinThetaMetric final : public EpipolarInlierMetric {
  public:
-  using EpipolarInlierMetric::EpipolarInlierMetric;
+  SinThetaMetric(FaceViews faces, InlierThreshold threshold);
   std::string_view name() const override { return "sin-theta"; }
   EpipolarErrors errors(const EpipolarModel& model, const BearingCorrespondence& c) const override;
   double truncated_cost(const EpipolarModel& model, const BearingCorrespondence& c) const override;
 
  private:
+  /// What the bound needs of a face and a level, computed once: th, th^2 and the largest
+  /// sin^2(theta) (at the face centre).
+  struct LevelBounds {
+    double th = 0.0, th2 = 0.0, largest2 = 0.0;
+  };
+  static constexpr int kTabulatedLevels = 16;
+  LevelBounds level_bounds(const VirtualPinhole& face, int level) const;
+  /// sin_theta_bound's ratio in squares (one square root, no trigonometry).
   double direction_error(const BearingMeasurement& m, const Eigen::Vector3d& normal) const;
+  std::vector<LevelBounds> bounds_;         ///< [face * kTabulatedLevels + level]
+  std::vector<Eigen::Vector3d> face_axes_;  ///< each face's optical axis in the camera frame
 };
 
 /// A constant angle to the epipolar plane (stella_vslam uses 1 degree), both directions.

@@ -7,6 +7,8 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace cubemap {
@@ -15,7 +17,7 @@ namespace cubemap {
 struct RansacOptions {
   uint64_t seed = 0;  ///< the same seed gives the same result
   int max_iterations = 10000;
-  int min_iterations = 20;
+  int min_iterations = 0;      ///< a floor under the adaptive stop (0: the stop alone decides)
   double confidence = 0.9999;  ///< stop once an all-inlier sample was drawn this surely
 
   void validate() const {
@@ -47,6 +49,17 @@ inline int ransac_iterations_needed(double inlier_ratio, size_t sample_size, dou
   return n > 1e9 ? std::numeric_limits<int>::max() : static_cast<int>(std::ceil(n));
 }
 
+/// Whether an estimator offers local optimization (LO-RANSAC, Chum et al. 2003):
+///   bool local_optimize(const Model& best, Model* improved) const;  // a better fit on its inliers
+template <typename Estimator, typename = void>
+struct has_local_optimization : std::false_type {};
+template <typename Estimator>
+struct has_local_optimization<Estimator,
+                              std::void_t<decltype(std::declval<const Estimator&>().local_optimize(
+                                  std::declval<const typename Estimator::Model&>(),
+                                  std::declval<typename Estimator::Model*>()))>> : std::true_type {
+};
+
 /// RANSAC with MSAC scoring over an estimator (PoseLib's shape):
 ///   using Model;  size_t sample_size() const;  size_t num_data() const;
 ///   void generate_models(const std::vector<size_t>& sample, std::vector<Model>* models) const;
@@ -54,6 +67,8 @@ inline int ransac_iterations_needed(double inlier_ratio, size_t sample_size, dou
 ///       // lower is better; may stop early and return a value above `bail_out` once the
 ///       // score is sure to exceed it
 ///   void refine_model(Model*) const;                                 // on its inliers
+/// and optionally local_optimize (above): run on each new best model, it lifts the inlier count
+/// a minimal sample's noise leaves low, so that the adaptive stop comes sooner.
 /// Returns the stats; `best` is left untouched when no model was generated.
 template <typename Estimator>
 RansacStats ransac(const Estimator& estimator, const RansacOptions& options,
@@ -96,7 +111,21 @@ RansacStats ransac(const Estimator& estimator, const RansacOptions& options,
         stats.num_inliers = inliers;
         *best = model;
         have_model = true;
-        needed = ransac_iterations_needed(static_cast<double>(inliers) / n, k, options.confidence);
+        if constexpr (has_local_optimization<Estimator>::value) {
+          typename Estimator::Model improved;
+          if (estimator.local_optimize(*best, &improved)) {
+            size_t improved_inliers = 0;
+            const double improved_score =
+                estimator.score_model(improved, stats.score, &improved_inliers);
+            if (improved_score < stats.score) {
+              stats.score = improved_score;
+              stats.num_inliers = improved_inliers;
+              *best = improved;
+            }
+          }
+        }
+        needed = ransac_iterations_needed(static_cast<double>(stats.num_inliers) / n, k,
+                                          options.confidence);
       }
     }
   }
