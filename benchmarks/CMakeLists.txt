@@ -29,16 +29,23 @@ if(CUBEMAP_BUILD_TESTS)
            COMMAND remap_benchmark --benchmark_min_time=0.001 --benchmark_repetitions=1)
   add_test(NAME benchmarks/two_view_smoke
            COMMAND two_view_benchmark --benchmark_min_time=0.001
-                   --benchmark_filter=BM_MetricErrors|BM_EssentialRansac/0/500/10/1|BM_OpenGv.*/500/10)
+                   --benchmark_filter=BM_MetricErrors|BM_EssentialRansac/sin_theta/n:500/outliers:10/refined|BM_OpenGvSacProblem/n:500/outliers:10)
   add_test(NAME benchmarks/two_view_report_smoke COMMAND two_view_benchmark --report 1)
   add_test(NAME benchmarks/frontend_smoke
-           COMMAND frontend_benchmark --benchmark_min_time=0.001 --benchmark_filter=/0)
+           COMMAND frontend_benchmark --benchmark_min_time=0.001
+                   --benchmark_filter=BM_RemapToRig/0|face:0/threads:1|BM_PeerProxyOrbOnFisheye/threads:1)
   add_test(NAME benchmarks/place_recognition_smoke
            COMMAND place_recognition_benchmark --benchmark_min_time=0.001
                    --benchmark_filter=BM_BowTransform|BM_DatabaseQuery)
   add_test(NAME benchmarks/render_smoke
            COMMAND render_benchmark --benchmark_min_time=0.001 --benchmark_filter=BM_RenderFrame/0)
 endif()
+
+add_executable(end_to_end_benchmark end_to_end_benchmark.cc)
+target_link_libraries(end_to_end_benchmark PRIVATE cubemap::slam benchmark::benchmark opencv_features2d)
+target_compile_definitions(end_to_end_benchmark PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+cubemap_enable_warnings(end_to_end_benchmark)
 
 add_executable(loop_closing_benchmark loop_closing_benchmark.cc)
 target_link_libraries(loop_closing_benchmark PRIVATE cubemap::slam benchmark::benchmark)

@@ -126,8 +126,9 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
   std::sort(sorted_wall.begin(), sorted_wall.end());
   const double p95_wall =
       sorted_wall.empty() ? 0.0 : sorted_wall[(sorted_wall.size() - 1) * 95 / 100];
-  std::vector<double> keyframe_ms = m.keyframe_seconds;
+  std::vector<double> keyframe_ms = m.keyframe_seconds, keyframe_cpu_ms = m.keyframe_cpu_seconds;
   for (double& k : keyframe_ms) k *= 1e3;
+  for (double& k : keyframe_cpu_ms) k *= 1e3;
   char text[1800];
   std::snprintf(
       text, sizeof(text),
@@ -137,7 +138,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       "\"median_remap_ms\": %.3f, \"median_features_ms\": %.3f, \"median_tracking_ms\": %.3f, "
       "\"max_tracking_ms\": %.3f, \"median_wall_ms\": %.3f, \"p95_wall_ms\": %.3f, "
       "\"mean_wall_ms\": %.3f, \"cpu_ms_per_frame\": %.3f, "
-      "\"mapping\": {\"keyframes\": %zu, \"median_keyframe_ms\": %.3f, \"points_created\": %zu, "
+      "\"mapping\": {\"keyframes\": %zu, \"median_keyframe_ms\": %.3f, "
+      "\"median_keyframe_cpu_ms\": %.3f, \"points_created\": %zu, "
       "\"points_culled\": %zu, "
       "\"fused\": %zu, \"outlier_observations\": %zu, \"keyframes_culled\": %zu, "
       "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f, \"creation_ms\": %.3f, "
@@ -149,11 +151,11 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       1e3 * median(remap), 1e3 * median(features), 1e3 * median(tracking), 1e3 * longest_tracking,
       1e3 * median(wall), 1e3 * p95_wall, 1e3 * mean(wall),
       frames.empty() ? 0.0 : 1e3 * cpu / frames.size(), m.keyframes, median(keyframe_ms),
-      m.points_created, m.points_culled, m.fused, m.outlier_observations, m.keyframes_culled,
-      m.bundle_adjustments, per_keyframe(m.seconds), per_keyframe(m.creation_seconds),
-      per_keyframe(m.fusion_seconds), per_keyframe(m.bundle_seconds),
-      per_keyframe(m.culling_seconds), per_keyframe(m.database_seconds),
-      system.database() ? system.database()->size() : size_t{0});
+      median(keyframe_cpu_ms), m.points_created, m.points_culled, m.fused, m.outlier_observations,
+      m.keyframes_culled, m.bundle_adjustments, per_keyframe(m.seconds),
+      per_keyframe(m.creation_seconds), per_keyframe(m.fusion_seconds),
+      per_keyframe(m.bundle_seconds), per_keyframe(m.culling_seconds),
+      per_keyframe(m.database_seconds), system.database() ? system.database()->size() : size_t{0});
   return text;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <chrono>
+#include <ctime>
 
 namespace cubemap_slam {
 
@@ -11,6 +12,14 @@ inline double lap_seconds(std::chrono::steady_clock::time_point& mark) {
   const double seconds = std::chrono::duration<double>(now - mark).count();
   mark = now;
   return seconds;
+}
+
+/// CPU time the calling thread has used, seconds (what a thread costs, whether or not it was
+/// waiting for a core).
+inline double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 }  // namespace cubemap_slam

@@ -151,6 +151,7 @@ void LocalMapper::notify_listener(KeyFrameId kf) {
 
 void LocalMapper::process(KeyFrameId kf) {
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = thread_cpu_seconds();
   auto mark = start;
   LocalMappingStats done;
   {
@@ -228,6 +229,7 @@ void LocalMapper::process(KeyFrameId kf) {
   ++processed_;
   done.keyframes = 1;
   done.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = thread_cpu_seconds() - cpu_start;
 
   const std::lock_guard<std::mutex> lock(mutex_);
   stats_.keyframes += done.keyframes;
@@ -239,6 +241,7 @@ void LocalMapper::process(KeyFrameId kf) {
   stats_.bundle_adjustments += done.bundle_adjustments;
   stats_.seconds += done.seconds;
   stats_.keyframe_seconds.push_back(done.seconds);
+  stats_.keyframe_cpu_seconds.push_back(cpu);
   stats_.creation_seconds += done.creation_seconds;
   stats_.fusion_seconds += done.fusion_seconds;
   stats_.bundle_seconds += done.bundle_seconds;

@@ -23,8 +23,9 @@ class StopFlagCallback final : public ceres::IterationCallback {
 }  // namespace
 
 void BundleOptions::validate() const {
-  if (max_iterations < 1 || !(huber_chi2 > 0.0)) {
-    throw std::invalid_argument("BundleOptions: max_iterations and huber_chi2 must be positive");
+  if (max_iterations < 1 || !(huber_chi2 > 0.0) || !(function_tolerance > 0.0)) {
+    throw std::invalid_argument(
+        "BundleOptions: max_iterations, huber_chi2 and function_tolerance must be positive");
   }
 }
 
@@ -80,6 +81,7 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
   }
   ceres::Solver::Options solver;
   solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
   // The reduced camera system of a local BA is small: dense Cholesky beats sparse there.
   constexpr size_t kDenseSchurMaxPoses = 60;
   solver.linear_solver_type =

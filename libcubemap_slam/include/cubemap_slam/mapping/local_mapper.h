@@ -33,7 +33,10 @@ struct LocalMappingOptions {
   PointCullingOptions point_culling;
   KeyframeCullingOptions keyframe_culling;
   BundleOptions bundle;  ///< its metric is the one of every local BA
-  LocalMappingOptions() { bundle.max_iterations = 10; }  // ORB-SLAM: 5 + 10
+  LocalMappingOptions() {
+    bundle.max_iterations = 10;  // ORB-SLAM: 5 + 10
+    bundle.function_tolerance = 1e-4;
+  }
 };
 
 /// What local mapping did so far.
@@ -47,8 +50,9 @@ struct LocalMappingStats {
   size_t bundle_adjustments = 0;
   double seconds = 0.0;  ///< time spent processing keyframes, of which:
   double creation_seconds = 0.0, fusion_seconds = 0.0, bundle_seconds = 0.0, culling_seconds = 0.0;
-  double database_seconds = 0.0;         ///< words of the keyframes, into the keyframe database
-  std::vector<double> keyframe_seconds;  ///< each keyframe's time, in order
+  double database_seconds = 0.0;             ///< words of the keyframes, into the keyframe database
+  std::vector<double> keyframe_seconds;      ///< each keyframe's time, in order
+  std::vector<double> keyframe_cpu_seconds;  ///< ... and the mapping thread's CPU time on it
 };
 
 /// Local mapping (the paper's and ORB-SLAM's second thread): for each new keyframe, in

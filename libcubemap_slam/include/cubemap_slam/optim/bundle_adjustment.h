@@ -27,6 +27,8 @@ struct BundleProblem {
 struct BundleOptions {
   ResidualMetric metric = ResidualMetric::kReprojection;
   int max_iterations = 20;
+  /// Stop when an iteration lowers the cost by less than this share (Ceres' default 1e-6).
+  double function_tolerance = 1e-6;
   double huber_chi2 = 5.991;  ///< Huber threshold on the whitened squared error
   /// When set and true, the solver stops after the current iteration (the result so far is
   /// kept): tracking interrupts local BA this way when it has a keyframe waiting.
