@@ -11,12 +11,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/eval/trajectory_evaluation.h"
+#include "cubemap_slam/lap_timer.h"
 #include "cubemap_slam/ordered_prefetcher.h"
 #include "cubemap_slam/place/vocabulary_io.h"
 #include "cubemap_slam/settings.h"
@@ -53,12 +53,6 @@ Trajectory groundtruth() {
   return poses;
 }
 
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -85,7 +79,7 @@ void BM_EndToEnd(benchmark::State& state) {
     SlamSystem system(camera, settings, options);
     OrderedPrefetcher<PreparedFrame> prepared(
         images.size(), [&](size_t i) { return system.prepare(images[i]); }, 2);
-    const double cpu_start = cpu_seconds();
+    const double cpu_start = process_cpu_seconds();
     auto previous = std::chrono::steady_clock::now();
     for (size_t i = 0; i < images.size(); ++i) {
       const FrameReport report = system.track(*prepared.next(), i, i / kFps);
@@ -100,7 +94,7 @@ void BM_EndToEnd(benchmark::State& state) {
       for (const TrackedFrame& earlier : report.tracked.earlier)
         tracked += earlier.state == TrackingState::kOk;  // frames placed by the initialization
     }
-    cpu = cpu_seconds() - cpu_start;
+    cpu = process_cpu_seconds() - cpu_start;
     system.finish();
     std::vector<double> per_keyframe = system.mapping_stats().keyframe_seconds;
     for (double& k : per_keyframe) k *= 1e3;

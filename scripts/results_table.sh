@@ -29,8 +29,8 @@ row() {  # row LABEL RUN_DIR: one table line from stats.json and evaluation.json
   frames=$(json_number "$out/stats.json" frames)
   tracked=$(json_number "$out/stats.json" tracked_percent)
   pts=$(json_number "$out/stats.json" mean_tracked_points)
-  median=$(json_number "$out/stats.json" median_frame_ms)
-  mean=$(json_number "$out/stats.json" mean_frame_ms)
+  median=$(json_number "$out/stats.json" median_wall_ms)
+  mean=$(json_number "$out/stats.json" cpu_ms_per_frame)
   ate=$(json_number "$out/evaluation.json" rmse)
   pct=$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)
   printf '| %s | %s | %.1f | %.4f | %.3f | %.0f | %.1f | %.1f |\n' \
@@ -43,13 +43,13 @@ run() {  # run SCENARIO NAME ARGS...: runs SLAM unless its results are there
   data=$(dataset "$scenario")
   if [ ! -s "$out/evaluation.json" ]; then
     echo "results: $name" >&2
-    "$cli" run --dataset "$data" --out "$out" "$@" >"$work/runs/$name.log" 2>&1
+    "$cli" run --dataset "$data" --out "$out" --no-loop-closing "$@" >"$work/runs/$name.log" 2>&1
   fi
   echo "$out"
 }
 
 mkdir -p "$work/runs"
-header='| run | frames | tracked % | ATE RMSE m | ATE % of path | tracked points | median ms/frame | mean ms/frame |
+header='| run | frames | tracked % | ATE RMSE m | ATE % of path | tracked points | median ms/frame | CPU ms/frame |
 |---|---|---|---|---|---|---|---|'
 {
   echo "# Results"
@@ -57,7 +57,9 @@ header='| run | frames | tracked % | ATE RMSE m | ATE % of path | tracked points
   echo "Produced by \`scripts/results_table.sh\` on $(date -u +%Y-%m-%d), $(nproc) cores"
   echo "($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')), Release build,"
   echo "mapping thread on, 2000 ORB features, default settings. ATE after 7-DoF alignment, no loop"
-  echo "closing. Time per frame: decode + remap + features + tracking (mapping runs beside it)."
+  echo "closing. Time per frame: wall time from one tracked frame to the next (decode, remap and"
+  echo "features of the next frames run on a worker beside tracking, mapping beside both); CPU"
+  echo "per frame: all threads of the process."
   echo
   echo "## Cube vs rectified pinhole (the paper's Cube vs ORB-Rect)"
   echo

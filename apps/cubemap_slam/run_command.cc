@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <thread>
 #include <tuple>
 
 #include "cubemap/lens_field_of_view.h"
@@ -16,6 +17,7 @@
 #include "cubemap_slam/eval/trajectory_evaluation.h"
 #include "cubemap_slam/eval/trajectory_plot.h"
 #include "cubemap_slam/io/atomic_file.h"
+#include "cubemap_slam/lap_timer.h"
 #include "cubemap_slam/ordered_prefetcher.h"
 #include "cubemap_slam/place/vocabulary_io.h"
 #include "cubemap_slam/settings.h"
@@ -44,6 +46,7 @@ struct RunOptions {
   std::string vocab;
   bool no_relocalization = false;
   bool no_loop_closing = false;
+  bool realtime = false;  ///< track each frame no sooner than its timestamp after the first
 };
 
 /// The vocabulary `run` uses without --vocab: $CUBEMAP_VOCABULARY, the one installed beside
@@ -310,9 +313,18 @@ void run_slam(const RunOptions& o) {
         last - first, [&](size_t n) { return load_and_prepare(*source, system, first + n); },
         kFramesAhead);
     auto previous_done = std::chrono::steady_clock::now();
+    auto paced_start = previous_done;
+    const double first_timestamp = source->timestamp(first);
     double previous_cpu = process_cpu_seconds();
     for (size_t i = first; i < last && !g_interrupted; ++i) {
       LoadedFrame loaded = *frames.next();
+      if (o.realtime) {
+        // A live camera: frame i arrives (t_i - t_first) after the first one.
+        if (i == first) paced_start = std::chrono::steady_clock::now();
+        std::this_thread::sleep_until(
+            paced_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>(loaded.timestamp - first_timestamp)));
+      }
       FrameRecord record;
       record.index = i;
       record.timestamp = loaded.timestamp;
@@ -455,6 +467,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--no-relocalization", o->no_relocalization,
                 "No vocabulary, no keyframe database: a lost track recovers only through the "
                 "reference keyframe");
+  cmd->add_flag("--realtime", o->realtime,
+                "Track frames at the pace of their timestamps, as a live camera delivers them "
+                "(default: as fast as the system goes)");
   cmd->add_flag("--no-loop-closing", o->no_loop_closing,
                 "No loop closing thread (LoopClosing.enabled: false)");
   cmd->add_option("--write-every", o->write_every,

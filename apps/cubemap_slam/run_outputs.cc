@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <sstream>
 
@@ -86,12 +85,6 @@ std::string loop_closing_json(const SlamSystem& system) {
   }
   j << "}";
   return j.str();
-}
-
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRecord>& frames) {

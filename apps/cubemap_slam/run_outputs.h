@@ -25,8 +25,6 @@ struct FrameRecord {
   double cpu_s = 0.0;
 };
 
-/// CPU time the process has used so far, all threads, seconds.
-double process_cpu_seconds();
 
 /// What a run writes into its output folder, each file atomically: trajectory.txt (TUM, every
 /// tracked frame, as the final map places it), trajectory_online.txt (the same as tracking

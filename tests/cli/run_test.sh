@@ -103,6 +103,9 @@ check "Camera.fov with --dataset" "$cli" run --dataset "$work/nofov" --out "$wor
 check "Camera.fov said" grep -q "field of view 188.0 deg (from Camera.fov)" "$work/fov_set.txt"
 check "the file's own line is used" grep -q "field of view 190.0 deg (from the camera file)" "$work/run.txt"
 expect_error "field of view out of range" "\-\-fov" run --dataset "$work/nofov" --out "$work/x" --fov 0.5
+check "--realtime runs" "$cli" run --dataset "$work/room" --out "$work/realtime" --frames 0:8 --realtime \
+  --no-mapping-thread >/dev/null 2>&1
+check "--realtime: every frame" test "$(json_number "$work/realtime/stats.json" frames)" -eq 8
 check "stats: wall and CPU time per frame" test -n "$(json_number "$work/out/stats.json" cpu_ms_per_frame)"
 check "stats: median time per keyframe" test -n "$(json_number "$work/out/stats.json" median_keyframe_ms)"
 finish_checks

@@ -14,12 +14,14 @@ inline double lap_seconds(std::chrono::steady_clock::time_point& mark) {
   return seconds;
 }
 
-/// CPU time the calling thread has used, seconds (what a thread costs, whether or not it was
-/// waiting for a core).
-inline double thread_cpu_seconds() {
+/// CPU time used so far, seconds, by the calling thread (CLOCK_THREAD_CPUTIME_ID: what a
+/// thread costs, whether or not it was waiting for a core) or by the whole process.
+inline double cpu_seconds(clockid_t clock) {
   timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  clock_gettime(clock, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
+inline double thread_cpu_seconds() { return cpu_seconds(CLOCK_THREAD_CPUTIME_ID); }
+inline double process_cpu_seconds() { return cpu_seconds(CLOCK_PROCESS_CPUTIME_ID); }
 
 }  // namespace cubemap_slam

@@ -33,10 +33,9 @@ struct LocalMappingOptions {
   PointCullingOptions point_culling;
   KeyframeCullingOptions keyframe_culling;
   BundleOptions bundle;  ///< its metric is the one of every local BA
-  LocalMappingOptions() {
-    bundle.max_iterations = 10;  // ORB-SLAM: 5 + 10
-    bundle.function_tolerance = 1e-4;
-  }
+  // ORB-SLAM: 5 + 10. Stopping at a 1e-4 cost change instead of Ceres' 1e-6 saved 10 % of
+  // mapping's time and lost block_left's track in a corner: kept at 1e-6.
+  LocalMappingOptions() { bundle.max_iterations = 10; }
 };
 
 /// What local mapping did so far.
