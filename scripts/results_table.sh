@@ -6,7 +6,7 @@
 #   scripts/results_table.sh [WORK_DIR] [CLI]
 #
 # Renders each sequence once into WORK_DIR (default: results_work/; kept for re-runs), runs
-# SLAM with the mapping thread (as deployed), and writes WORK_DIR/results.md. About 30
+# SLAM with the mapping thread (as deployed), and writes WORK_DIR/results.md. About 15
 # minutes on two cores, most of it SLAM on the 1800-frame city-block loops.
 set -euo pipefail
 work="${1:-results_work}"
