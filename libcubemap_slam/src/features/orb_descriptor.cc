@@ -28,11 +28,13 @@ constexpr int kSmoothRadius = 3;
 // OpenCV's 7-tap Gaussian of sigma 2 in 8-bit fixed point (sum 256).
 constexpr int kSmoothWeights[2 * kSmoothRadius + 1] = {18, 34, 49, 54, 49, 34, 18};
 
+// The kernels are compiled twice, for plain x86-64 (the build's target) and for AVX2, and
+// chosen at run time by the CPU (a function pointer, not an ifunc: ifunc resolvers run before
+// ThreadSanitizer's runtime is up).
+
 // One row of the horizontal pass: exact 16-bit sums of a row padded by 3 on either side.
-// Compiled for AVX2 too (the build targets plain x86-64), chosen at run time.
-__attribute__((target_clones("avx2", "default"))) void smooth_row(const uint8_t* __restrict p,
-                                                                  uint16_t* __restrict out,
-                                                                  int width) {
+__attribute__((always_inline)) inline void smooth_row_body(const uint8_t* __restrict p,
+                                                           uint16_t* __restrict out, int width) {
   constexpr const int* w = kSmoothWeights;
   for (int x = 0; x < width; ++x) {
     out[x] = static_cast<uint16_t>(w[0] * (p[x] + p[x + 6]) + w[1] * (p[x + 1] + p[x + 5]) +
@@ -43,9 +45,8 @@ __attribute__((target_clones("avx2", "default"))) void smooth_row(const uint8_t*
 // One row of the vertical pass over seven rows of horizontal sums: each term scaled by
 // weight / 256 with a 16-bit high multiply, the sum rounded once (off from the exact sum by
 // less than 7 / 256 of a level).
-__attribute__((target_clones("avx2", "default"))) void smooth_column(const uint16_t* const* rows,
-                                                                     uint8_t* __restrict out,
-                                                                     int width) {
+__attribute__((always_inline)) inline void smooth_column_body(const uint16_t* const* rows,
+                                                              uint8_t* __restrict out, int width) {
   const uint16_t* __restrict r0 = rows[0];
   const uint16_t* __restrict r1 = rows[1];
   const uint16_t* __restrict r2 = rows[2];
@@ -66,6 +67,31 @@ __attribute__((target_clones("avx2", "default"))) void smooth_column(const uint1
   }
 }
 
+void smooth_row_plain(const uint8_t* p, uint16_t* out, int width) {
+  smooth_row_body(p, out, width);
+}
+__attribute__((target("avx2"))) void smooth_row_avx2(const uint8_t* p, uint16_t* out, int width) {
+  smooth_row_body(p, out, width);
+}
+void smooth_column_plain(const uint16_t* const* rows, uint8_t* out, int width) {
+  smooth_column_body(rows, out, width);
+}
+__attribute__((target("avx2"))) void smooth_column_avx2(const uint16_t* const* rows, uint8_t* out,
+                                                        int width) {
+  smooth_column_body(rows, out, width);
+}
+
+struct SmoothKernels {
+  void (*row)(const uint8_t*, uint16_t*, int);
+  void (*column)(const uint16_t* const*, uint8_t*, int);
+};
+const SmoothKernels& smooth_kernels() {
+  static const SmoothKernels kernels = __builtin_cpu_supports("avx2")
+                                           ? SmoothKernels{&smooth_row_avx2, &smooth_column_avx2}
+                                           : SmoothKernels{&smooth_row_plain, &smooth_column_plain};
+  return kernels;
+}
+
 }  // namespace
 
 void smooth_for_descriptors(const cv::Mat& image, cv::Mat& smoothed) {
@@ -79,6 +105,7 @@ void smooth_for_descriptors(const cv::Mat& image, cv::Mat& smoothed) {
     smoothed = output;
     return;
   }
+  const SmoothKernels& kernels = smooth_kernels();
   std::vector<uint8_t> padded(static_cast<size_t>(width) + 2 * r);
   cv::Mat sums(height, width, CV_16UC1);
   for (int y = 0; y < height; ++y) {
@@ -88,7 +115,7 @@ void smooth_for_descriptors(const cv::Mat& image, cv::Mat& smoothed) {
       padded[r - i] = in[i];
       padded[r + width - 1 + i] = in[width - 1 - i];
     }
-    smooth_row(padded.data(), sums.ptr<uint16_t>(y), width);
+    kernels.row(padded.data(), sums.ptr<uint16_t>(y), width);
   }
   const uint16_t* rows[2 * r + 1];
   for (int y = 0; y < height; ++y) {
@@ -98,7 +125,7 @@ void smooth_for_descriptors(const cv::Mat& image, cv::Mat& smoothed) {
       if (row >= height) row = 2 * (height - 1) - row;
       rows[k + r] = sums.ptr<uint16_t>(row);
     }
-    smooth_column(rows, output.ptr<uint8_t>(y), width);
+    kernels.column(rows, output.ptr<uint8_t>(y), width);
   }
   smoothed = output;
 }
