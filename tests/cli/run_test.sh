@@ -103,6 +103,13 @@ check "Camera.fov with --dataset" "$cli" run --dataset "$work/nofov" --out "$wor
 check "Camera.fov said" grep -q "field of view 188.0 deg (from Camera.fov)" "$work/fov_set.txt"
 check "the file's own line is used" grep -q "field of view 190.0 deg (from the camera file)" "$work/run.txt"
 expect_error "field of view out of range" "\-\-fov" run --dataset "$work/nofov" --out "$work/x" --fov 0.5
+# Determinism: without the mapping thread two runs give the same bytes (the front end's
+# worker hands frames over in order; RANSAC is seeded).
+for k in 1 2; do
+  "$cli" run --dataset "$work/room" --out "$work/same$k" --frames 0:40 --no-mapping-thread >/dev/null 2>&1
+done
+check "--no-mapping-thread: identical trajectories" cmp -s "$work/same1/trajectory.txt" "$work/same2/trajectory.txt"
+check "--no-mapping-thread: identical keyframes" cmp -s "$work/same1/keyframes.txt" "$work/same2/keyframes.txt"
 check "--realtime runs" "$cli" run --dataset "$work/room" --out "$work/realtime" --frames 0:8 --realtime \
   --no-mapping-thread >/dev/null 2>&1
 check "--realtime: every frame" test "$(json_number "$work/realtime/stats.json" frames)" -eq 8
