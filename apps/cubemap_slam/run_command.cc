@@ -182,7 +182,8 @@ std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s)
   if (!o.dataset.empty()) return open_dataset_source(o.dataset);
   const std::string calib = !o.calib.empty() ? o.calib : s.camera_file;
   if (calib.empty()) throw std::runtime_error("--images and --video need --calib (or Camera.file)");
-  const cubemap::OcamModel camera = cubemap::read_ocam_model(calib, s.camera_fov_degrees);
+  // The field of view is settled once, in camera_with_lens_fov.
+  const cubemap::OcamModel camera = cubemap::read_ocam_model(calib);
   if (!o.images.empty()) return open_image_folder_source(o.images, o.timestamps, o.fps, camera);
   return open_video_source(o.video, o.fps, camera);
 }
@@ -222,14 +223,14 @@ constexpr size_t kFieldOfViewFrames = 10;
 /// camera and how its field of view was chosen, for the run's first line.
 std::pair<cubemap::OcamModel, std::string> camera_with_lens_fov(cubemap::OcamModel camera,
                                                                 double requested,
-                                                                const std::string& flag,
+                                                                const std::string& requested_by,
                                                                 FrameSource& source, size_t first,
                                                                 size_t last) {
   if (requested > 0.0) {
     try {
-      return {cubemap::with_field_of_view(camera, requested), flag};
+      return {cubemap::with_field_of_view(camera, requested), "from " + requested_by};
     } catch (const std::invalid_argument& e) {
-      throw std::runtime_error("field of view " + flag.substr(5) + ": " + e.what());
+      throw std::runtime_error("field of view " + requested_by + ": " + e.what());
     }
   }
   if (!camera.fov_from_image_extent()) return {camera, "from the camera file"};
@@ -265,13 +266,13 @@ void run_slam(const RunOptions& o) {
   std::unique_ptr<FrameSource> source = open_source(o, settings);
   cubemap::OcamModel camera = source->camera();
   if (!settings.camera_file.empty() && !o.dataset.empty())
-    camera = cubemap::read_ocam_model(settings.camera_file, settings.camera_fov_degrees);
+    camera = cubemap::read_ocam_model(settings.camera_file);
   if (source->size() == 0) throw std::runtime_error("the sequence holds no frames");
   const auto [first, last] = frame_range(o.frames, source->size());
   std::string fov_source;
   std::tie(camera, fov_source) =
       camera_with_lens_fov(camera, o.fov > 0.0 ? o.fov : settings.camera_fov_degrees,
-                           o.fov > 0.0 ? "from --fov" : "from Camera.fov", *source, first, last);
+                           o.fov > 0.0 ? "--fov" : "Camera.fov", *source, first, last);
   ensure_directory(o.out);
   SystemOptions system_opts = system_options(settings, !o.no_mapping_thread);
   system_opts.vocabulary = load_vocabulary(o);

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 #include <vector>
 
 namespace cubemap_slam {
@@ -155,25 +156,44 @@ float intensity_centroid_angle(const cv::Mat& image, int x, int y) {
   return angle;
 }
 
+namespace {
+
+// A test's offset (u, v) turned by the angle whose cosine and sine are c, s and rounded to a
+// pixel as OpenCV's ORB rounds it: column u c - v s, row u s + v c.
+std::pair<int, int> turned(int u, int v, float c, float s) {
+  const float fu = static_cast<float>(u), fv = static_cast<float>(v);
+  return {cvRound(fu * c - fv * s), cvRound(fu * s + fv * c)};
+}
+
+// The 32 bytes of a descriptor from test k's outcome, bit k % 8 of byte k / 8.
+template <typename Test>
+void pack_tests(const Test& first_is_darker, uint8_t out[32]) {
+  for (int byte = 0; byte < 32; ++byte) {
+    uint8_t value = 0;
+    for (int bit = 0; bit < 8; ++bit)
+      value |= static_cast<uint8_t>(first_is_darker(byte * 8 + bit) << bit);
+    out[byte] = value;
+  }
+}
+
+}  // namespace
+
 void describe_orb(const cv::Mat& smoothed, float x, float y, float angle_degrees,
                   const OrbPattern& pattern, uint8_t out[32]) {
   const float radians = angle_degrees * static_cast<float>(CV_PI / 180.0);
   const float c = std::cos(radians), s = std::sin(radians);
   const int step = static_cast<int>(smoothed.step1());
   const uint8_t* centre = smoothed.ptr<uint8_t>(cvRound(y)) + cvRound(x);
-  // The offset (u, v) turned by the angle: column u c - v s, row u s + v c.
   auto at = [&](int u, int v) {
-    const float fu = static_cast<float>(u), fv = static_cast<float>(v);
-    return centre[cvRound(fu * s + fv * c) * step + cvRound(fu * c - fv * s)];
+    const auto [dx, dy] = turned(u, v, c, s);
+    return centre[dy * step + dx];
   };
-  for (int byte = 0; byte < 32; ++byte) {
-    uint8_t value = 0;
-    for (int bit = 0; bit < 8; ++bit) {
-      const OrbTestPair& t = pattern[byte * 8 + bit];
-      value |= static_cast<uint8_t>((at(t.x1, t.y1) < at(t.x2, t.y2)) << bit);
-    }
-    out[byte] = value;
-  }
+  pack_tests(
+      [&](int k) {
+        const OrbTestPair& t = pattern[k];
+        return at(t.x1, t.y1) < at(t.x2, t.y2);
+      },
+      out);
 }
 
 RotatedOrbPattern::RotatedOrbPattern(const OrbPattern& pattern) {
@@ -182,9 +202,8 @@ RotatedOrbPattern::RotatedOrbPattern(const OrbPattern& pattern) {
     const float radians = static_cast<float>(bin * (2.0 * CV_PI / kBins));
     const float c = std::cos(radians), s = std::sin(radians);
     auto turn = [&](int u, int v) {
-      const float fu = static_cast<float>(u), fv = static_cast<float>(v);
-      return Offset{static_cast<int8_t>(cvRound(fu * c - fv * s)),
-                    static_cast<int8_t>(cvRound(fu * s + fv * c))};
+      const auto [dx, dy] = turned(u, v, c, s);
+      return Offset{static_cast<int8_t>(dx), static_cast<int8_t>(dy)};
     };
     Offset* row = &offsets_[static_cast<size_t>(bin) * 512];
     for (int k = 0; k < 256; ++k) {
@@ -201,16 +220,12 @@ void RotatedOrbPattern::describe(const cv::Mat& smoothed, int x, int y, float an
   const Offset* row = &offsets_[static_cast<size_t>(bin) * 512];
   const int step = static_cast<int>(smoothed.step1());
   const uint8_t* centre = smoothed.ptr<uint8_t>(y) + x;
-  for (int byte = 0; byte < 32; ++byte) {
-    uint8_t value = 0;
-    for (int bit = 0; bit < 8; ++bit) {
-      const Offset a = row[2 * (byte * 8 + bit)];
-      const Offset b = row[2 * (byte * 8 + bit) + 1];
-      value |=
-          static_cast<uint8_t>((centre[a.dy * step + a.dx] < centre[b.dy * step + b.dx]) << bit);
-    }
-    out[byte] = value;
-  }
+  pack_tests(
+      [&](int k) {
+        const Offset a = row[2 * k], b = row[2 * k + 1];
+        return centre[a.dy * step + a.dx] < centre[b.dy * step + b.dx];
+      },
+      out);
 }
 
 }  // namespace cubemap_slam

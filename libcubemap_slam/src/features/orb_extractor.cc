@@ -94,8 +94,6 @@ OrbExtractor::OrbExtractor(const Rig& rig, const OrbOptions& options)
   for (int l = 0; l < options_.num_levels; ++l) level_share_.push_back(first * std::pow(factor, l));
 }
 
-double OrbExtractor::level_sigma(int level) const { return std::pow(options_.scale_factor, level); }
-
 std::vector<Corner> OrbExtractor::detect_corners(const cv::Mat& level_image,
                                                  const PyramidLevelLayout& level) const {
   // ORB-SLAM's rule per cell: the FAST corners at the initial threshold, or at the lower one
@@ -107,6 +105,7 @@ std::vector<Corner> OrbExtractor::detect_corners(const cv::Mat& level_image,
   const int columns = (area.width + cell - 1) / cell;
   const int rows = (area.height + cell - 1) / cell;
   std::vector<char> strong_cell(static_cast<size_t>(columns) * rows, 0);
+  auto cell_of = [&](int x, int y) { return (y - area.y) / cell * columns + (x - area.x) / cell; };
   std::vector<Corner> corners;
   std::vector<cv::KeyPoint> found;
   auto collect = [&](const cv::Rect& where, int threshold, bool mark) {
@@ -118,13 +117,12 @@ std::vector<Corner> OrbExtractor::detect_corners(const cv::Mat& level_image,
       const int y = static_cast<int>(k.pt.y) + window.y;
       if (!where.contains(cv::Point(x, y)) || !level.keypoint_mask.at<uint8_t>(y, x)) continue;
       corners.push_back({x, y, k.response});
-      if (mark) strong_cell[(y - area.y) / cell * columns + (x - area.x) / cell] = 1;
+      if (mark) strong_cell[cell_of(x, y)] = 1;
     }
   };
   collect(area, options_.initial_fast_threshold, true);
   for (const cv::Rect& c : level.cells) {
-    if (!strong_cell[(c.y - area.y) / cell * columns + (c.x - area.x) / cell])
-      collect(c, options_.min_fast_threshold, false);
+    if (!strong_cell[cell_of(c.x, c.y)]) collect(c, options_.min_fast_threshold, false);
   }
   return corners;
 }

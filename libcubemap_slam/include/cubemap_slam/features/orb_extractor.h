@@ -79,8 +79,6 @@ class OrbExtractor {
   OrbExtractor(const Rig& rig, const OrbOptions& options = {});
   FrameFeatures extract(const RigImages& images) const;
   const OrbOptions& options() const { return options_; }
-  /// Pixel sigma of a level: scale_factor^level.
-  double level_sigma(int level) const;
   /// The pyramid layout of an active face (fixed per camera).
   const FacePyramidLayout& layout(int face) const { return layouts_[face]; }
 
