@@ -214,11 +214,13 @@ LoadedFrame load_and_prepare(FrameSource& source, const SlamSystem& system, size
   return frame;
 }
 
-// Frames looked at to find the lens circle.
+// Lit frames looked at to find the lens circle, and how far into the sequence to look for
+// them (a covered lens at the start gives dark frames, which say nothing of the circle).
 constexpr size_t kFieldOfViewFrames = 10;
+constexpr size_t kFieldOfViewSearch = 300;
 
 /// The camera with the lens' field of view: --fov, else Camera.fov, else the camera file's,
-/// else the lens circle detected on the first frames (a file from the toolbox has no field of
+/// else the lens circle detected on the first lit frames (a file from the toolbox has no field of
 /// view: where the polynomial reaches in the image corners is no lens' edge). Returns the
 /// camera and how its field of view was chosen, for the run's first line.
 std::pair<cubemap::OcamModel, std::string> camera_with_lens_fov(cubemap::OcamModel camera,
@@ -235,18 +237,23 @@ std::pair<cubemap::OcamModel, std::string> camera_with_lens_fov(cubemap::OcamMod
   }
   if (!camera.fov_from_image_extent()) return {camera, "from the camera file"};
   std::vector<cv::Mat> frames;
-  for (size_t i = first; i < last && frames.size() < kFieldOfViewFrames; ++i) {
+  const cubemap::LensFieldOfViewOptions detection;
+  for (size_t i = first;
+       i < last && i < first + kFieldOfViewSearch && frames.size() < kFieldOfViewFrames; ++i) {
     try {
-      frames.push_back(source.load(i));
+      const cv::Mat frame = source.load(i);
+      // Lit: a tenth of its pixels above the dark level.
+      if (static_cast<size_t>(cv::countNonZero(frame > detection.dark_level)) > frame.total() / 10)
+        frames.push_back(frame);
     } catch (const std::exception&) {
       // An unreadable frame is reported when the run reaches it.
     }
   }
-  if (const auto fov = cubemap::detect_lens_field_of_view(camera, frames)) {
+  if (const auto fov = cubemap::detect_lens_field_of_view(camera, frames, detection)) {
     return {cubemap::with_field_of_view(camera, *fov),
             "detected from the lens circle in " + std::to_string(frames.size()) + " frames"};
   }
-  return {camera, "from the image corners: no lens circle in the first frames"};
+  return {camera, "from the image corners: no lens circle in the first lit frames"};
 }
 
 std::string progress_detail(const FrameRecord& f, const SlamSystem& system, const EventLog& events,

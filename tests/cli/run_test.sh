@@ -94,6 +94,11 @@ check "no field-of-view line runs" "$cli" run --dataset "$work/nofov" --out "$wo
   --no-mapping-thread >"$work/nofov.txt" 2>&1
 check "field of view detected and said" grep -q "field of view 190.0 deg (detected from the lens circle" "$work/nofov.txt"
 check "five faces, not six" grep -q "rig cube (5 faces" "$work/nofov.txt"
+"$cli" synth --scenario room --frames 30 --supersampling 1 --cover 0:12 --out "$work/covered" >/dev/null 2>&1
+sed -i '/field of view/d' "$work/covered/calib_results.txt"
+check "a covered start runs" "$cli" run --dataset "$work/covered" --out "$work/covered_out" --no-mapping-thread \
+  >"$work/covered.txt" 2>&1
+check "covered start: the circle from the lit frames" grep -q "field of view 190.0 deg (detected from the lens circle in 10 frames)" "$work/covered.txt"
 check "--fov is honoured" "$cli" run --dataset "$work/nofov" --out "$work/fov_flag" --frames 0:10 --fov 186 \
   --no-mapping-thread >"$work/fov_flag.txt" 2>&1
 check "--fov said" grep -q "field of view 186.0 deg (from --fov)" "$work/fov_flag.txt"
