@@ -24,7 +24,7 @@ class SimilarityEstimator {
 
   SimilarityEstimator(const std::vector<PointPair>& pairs, const FaceViews& faces1,
                       const FaceViews& faces2, const SimilarityOptions& options)
-      : pairs_(pairs), faces1_(faces1), faces2_(faces2) {
+      : pairs_(pairs), faces1_(faces1), faces2_(faces2), max_depth_ratio_(options.max_depth_ratio) {
     for (const PointPair& p : pairs) {
       const double s1 =
           options.sigma_px * std::pow(options.level_scale_factor, p.measurement1.level);
@@ -54,7 +54,8 @@ class SimilarityEstimator {
 
   bool inlier(const Model& s, size_t i, double* cost) const {
     const Eigen::Vector2d e = similarity_errors_squared(s, pairs_[i], faces1_, faces2_);
-    const bool in = e[0] < thresholds_[i].first && e[1] < thresholds_[i].second;
+    const bool in = e[0] < thresholds_[i].first && e[1] < thresholds_[i].second &&
+                    depths_agree(s, pairs_[i], max_depth_ratio_);
     if (cost) *cost = in ? 0.5 * (e[0] / thresholds_[i].first + e[1] / thresholds_[i].second) : 1.0;
     return in;
   }
@@ -89,6 +90,7 @@ class SimilarityEstimator {
   const std::vector<PointPair>& pairs_;
   const FaceViews& faces1_;
   const FaceViews& faces2_;
+  double max_depth_ratio_;
   std::vector<std::pair<double, double>> thresholds_;
 };
 
@@ -98,6 +100,15 @@ void SimilarityOptions::validate() const {
   ransac.validate();
   if (!(chi2 > 0.0) || !(sigma_px > 0.0) || !(level_scale_factor >= 1.0))
     throw std::invalid_argument("SimilarityOptions: chi2 and sigma_px > 0, scale factor >= 1");
+  if (!(max_depth_ratio > 1.0))
+    throw std::invalid_argument("SimilarityOptions: max_depth_ratio > 1");
+}
+
+bool depths_agree(const Similarity3d& cam2_from_cam1, const PointPair& pair,
+                  double max_depth_ratio) {
+  const double carried = (cam2_from_cam1 * pair.point1).norm();
+  const double own = pair.point2.norm();
+  return carried < max_depth_ratio * own && own < max_depth_ratio * carried;
 }
 
 Eigen::Vector2d similarity_errors_squared(const Similarity3d& cam2_from_cam1, const PointPair& pair,

@@ -117,6 +117,36 @@ TEST(SimilarityEstimation, RecoversKnownSimilaritiesWithNoiseAndOutliersFromScal
   }
 }
 
+// A loop closed where the camera stood before: the two cameras nearly coincide, so every
+// scale reprojects alike and only the points' depths tell it. A quarter of the pairs are far
+// points whose depth one reconstruction got wrong along the ray (3 to 15 times too far): they
+// reproject perfectly under any scale and, left in, would set Umeyama's scale.
+TEST(SimilarityEstimation, CamerasAtOnePlaceTakeTheScaleFromAgreeingDepthsNotFromFarPoints) {
+  const FaceViews faces = cube_face_views(CubeGeometry(418));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> too_far(3.0, 15.0), unit(0.0, 1.0);
+  for (double scale : {0.8, 1.0, 1.3}) {
+    const Similarity3d truth =
+        similarity(scale, Eigen::Vector3d(0.0, 0.3, 0.05), Eigen::Vector3d(0.05, 0.0, -0.03));
+    std::vector<char> outlier;
+    std::vector<PointPair> data = pairs(truth, faces, 200, 0.0, rng, &outlier);
+    std::vector<char> wrong_depth(data.size(), 0);
+    for (size_t i = 0; i < data.size(); ++i) {
+      if (unit(rng) >= 0.25) continue;
+      data[i].point2 *= too_far(rng);
+      wrong_depth[i] = 1;
+    }
+    SimilarityOptions options;
+    options.ransac.seed = 4;
+    const SimilarityResult r = estimate_similarity(data, faces, faces, options, 20);
+    ASSERT_TRUE(r.success) << "scale " << scale;
+    EXPECT_NEAR(r.cam2_from_cam1.scale / scale, 1.0, 0.03) << "scale " << scale;
+    size_t wrong_taken = 0;
+    for (size_t i = 0; i < data.size(); ++i) wrong_taken += wrong_depth[i] && r.inliers[i];
+    EXPECT_EQ(wrong_taken, 0u) << "scale " << scale;
+  }
+}
+
 TEST(SimilarityEstimation, TooFewOrOnlyWrongPairsGiveNoSimilarity) {
   const FaceViews faces = cube_face_views(CubeGeometry(418));
   std::mt19937 rng(2);

@@ -74,6 +74,46 @@ TEST(SimilarityRefinement, ConvergesFromAPerturbedStartAndFlagsOutliers) {
   }
 }
 
+// Two keyframes at nearly one place (a loop closed where the camera stood before): a
+// similarity ten times off in scale reprojects every match as well as the true one, and
+// only the points' depths show it is wrong.
+TEST(SimilarityRefinement, AScaleTheReprojectionsCannotSeeIsCaughtByTheDepths) {
+  const cubemap::FaceViews faces = cubemap::cube_face_views(cubemap::CubeGeometry(418));
+  std::mt19937 rng(12);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> depth(4.0, 30.0);
+  const Similarity3d truth(1.0, rotation(Eigen::Vector3d(0.0, 0.4, 0.0)),
+                           Eigen::Vector3d(0.02, 0.0, -0.01));
+  std::vector<SimilarityMatch> matches;
+  for (int i = 0; i < 150; ++i) {
+    SimilarityMatch m;
+    m.point1 = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * depth(rng);
+    m.point2 = truth * m.point1;
+    m.observation1 = observe(m.point1, faces, rng, 0.5);
+    m.observation2 = observe(m.point2, faces, rng, 0.5);
+    matches.push_back(m);
+  }
+  // With the reprojections alone, the scale wanders off even from the truth, and ten times
+  // the scale passes every match.
+  SimilarityRefinementOptions reprojection_only;
+  reprojection_only.depth_sigma = 0.0;
+  reprojection_only.max_depth_ratio = 1e9;
+  EXPECT_GT(std::abs(refine_similarity(truth, matches, reprojection_only).cam2_from_cam1.scale - 1),
+            0.05);
+  const Similarity3d ten_times(10.0, truth.rotation, truth.translation);
+  SimilarityRefinementOptions no_refinement = reprojection_only;
+  no_refinement.rounds = 0;
+  EXPECT_EQ(refine_similarity(ten_times, matches, no_refinement).num_inliers, 150u);
+  // The depths keep it, and flag the wrong scale's matches.
+  no_refinement.max_depth_ratio = SimilarityRefinementOptions().max_depth_ratio;
+  EXPECT_EQ(refine_similarity(ten_times, matches, no_refinement).num_inliers, 0u);
+  for (const Similarity3d& start : {truth, ten_times}) {
+    const SimilarityRefinementResult r = refine_similarity(start, matches);
+    EXPECT_GT(r.num_inliers, 140u) << "from scale " << start.scale;
+    EXPECT_NEAR(r.cam2_from_cam1.scale, 1.0, 0.01) << "from scale " << start.scale;
+  }
+}
+
 TEST(PoseGraph, ResidualIsZeroWhereTheEdgeHolds) {
   const Similarity3d a(1.5, rotation(Eigen::Vector3d(0.2, 0.1, 0.0)), Eigen::Vector3d(1, 2, 3));
   const Similarity3d b(0.7, rotation(Eigen::Vector3d(-0.3, 0.4, 0.2)), Eigen::Vector3d(-1, 0, 2));

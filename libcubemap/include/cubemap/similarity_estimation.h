@@ -24,6 +24,11 @@ struct SimilarityOptions {
   double chi2 = 9.21;
   double sigma_px = 1.0;
   double level_scale_factor = 1.2;
+  /// And its depths agree: point1 carried into camera 2 lies within this factor of point2's
+  /// distance from camera 2. Reprojection alone cannot tell the scale when the two cameras
+  /// stand close together (a loop closed where the camera stood before), and a far point
+  /// whose depth one map got wrong along its ray would otherwise set Umeyama's scale.
+  double max_depth_ratio = 2.0;
   void validate() const;
 };
 
@@ -40,10 +45,15 @@ struct SimilarityResult {
 /// a point falls behind the measurement's face).
 Eigen::Vector2d similarity_errors_squared(const Similarity3d& cam2_from_cam1, const PointPair& pair,
                                           const FaceViews& faces1, const FaceViews& faces2);
+/// Whether point1 carried into camera 2 and point2 lie within max_depth_ratio of each other's
+/// distance from camera 2.
+bool depths_agree(const Similarity3d& cam2_from_cam1, const PointPair& pair,
+                  double max_depth_ratio);
 
 /// The similarity between two cameras' reconstructions of the same points (loop closing's
 /// Sim(3)): Horn's closed form on three pairs (Umeyama with scale) inside our RANSAC (MSAC),
-/// a pair an inlier when it reprojects within the threshold in both cameras, then Umeyama on
+/// a pair an inlier when it reprojects within the threshold in both cameras and its depths
+/// agree within max_depth_ratio, then Umeyama on
 /// all inliers. Fewer than three pairs, or no model with `min_inliers`, give success = false.
 SimilarityResult estimate_similarity(const std::vector<PointPair>& pairs, const FaceViews& faces1,
                                      const FaceViews& faces2, const SimilarityOptions& options = {},

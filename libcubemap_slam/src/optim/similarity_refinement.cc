@@ -37,12 +37,21 @@ SimilarityRefinementResult refine_similarity(const cubemap::Similarity3d& initia
                     initial.translation.y(),
                     initial.translation.z()};
   double log_scale[1] = {std::log(initial.scale)};
+  const auto current = [&]() {
+    return cubemap::Similarity3d(std::exp(log_scale[0]),
+                                 Eigen::Quaterniond(sim3[3], sim3[0], sim3[1], sim3[2]),
+                                 Eigen::Vector3d(sim3[4], sim3[5], sim3[6]));
+  };
   const auto classify = [&]() {
     result.num_inliers = 0;
+    const cubemap::Similarity3d s = current();
     for (size_t i = 0; i < matches.size(); ++i) {
       double e1 = 0, e2 = 0;
+      const double carried = (s * matches[i].point1).norm(), own = matches[i].point2.norm();
       result.inliers[i] = match_errors(sim3, log_scale, matches[i], &e1, &e2) &&
-                          e1 < options.chi2 && e2 < options.chi2;
+                          e1 < options.chi2 && e2 < options.chi2 &&
+                          carried < options.max_depth_ratio * own &&
+                          own < options.max_depth_ratio * carried;
       result.num_inliers += result.inliers[i];
     }
   };
@@ -64,6 +73,11 @@ SimilarityRefinementResult refine_similarity(const cubemap::Similarity3d& initia
       problem.AddResidualBlock(
           FaceReprojectionSim3Functor::Create(matches[i].observation2, matches[i].point1),
           new ceres::HuberLoss(std::sqrt(options.chi2)), sim3, log_scale);
+      if (options.depth_sigma > 0.0)
+        problem.AddResidualBlock(
+            SimilarityDepthFunctor::Create(matches[i].point1, matches[i].point2,
+                                           options.depth_sigma),
+            new ceres::HuberLoss(std::sqrt(options.chi2)), sim3, log_scale);
       ++used;
     }
     if (used < 3) break;
@@ -78,9 +92,7 @@ SimilarityRefinementResult refine_similarity(const cubemap::Similarity3d& initia
     classify();
   }
   classify();
-  result.cam2_from_cam1 = cubemap::Similarity3d(
-      std::exp(log_scale[0]), Eigen::Quaterniond(sim3[3], sim3[0], sim3[1], sim3[2]),
-      Eigen::Vector3d(sim3[4], sim3[5], sim3[6]));
+  result.cam2_from_cam1 = current();
   result.success = result.num_inliers >= 3;
   return result;
 }
