@@ -22,6 +22,7 @@ add_library(cubemap_slam
   src/init/two_view_initializer.cc
   src/io/atomic_file.cc
   src/io/dataset.cc
+  src/io/gray_image.cc
   src/io/text_records.cc
   src/io/tum_trajectory.cc
   src/map/map.cc

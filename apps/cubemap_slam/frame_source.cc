@@ -1,5 +1,6 @@
 #include "frame_source.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -15,10 +16,16 @@ namespace {
 
 std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
-cv::Mat to_gray(const cv::Mat& image) {
-  if (image.channels() == 1) return image;
-  cv::Mat gray;
-  cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+cubemap_slam::GrayImage to_gray(const cv::Mat& image) {
+  cubemap_slam::GrayImage gray;
+  if (image.channels() == 1) {
+    gray.image = image;
+    gray.format = "8-bit gray";
+  } else {
+    cv::cvtColor(image, gray.image,
+                 image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    gray.format = "8-bit colour";
+  }
   return gray;
 }
 
@@ -34,7 +41,7 @@ class DatasetSource final : public FrameSource {
   explicit DatasetSource(cubemap_slam::Dataset d) : dataset_(std::move(d)) {}
   size_t size() const override { return dataset_.size(); }
   double timestamp(size_t i) const override { return dataset_.frames()[i].timestamp; }
-  cv::Mat load(size_t i) override { return dataset_.load_gray(i); }
+  cubemap_slam::GrayImage load(size_t i) override { return dataset_.load_gray(i); }
   const cubemap::OcamModel& camera() const override { return dataset_.camera(); }
   std::optional<cubemap_slam::Trajectory> groundtruth() const override {
     return dataset_.groundtruth();
@@ -51,9 +58,9 @@ class ImageFolderSource final : public FrameSource {
       : files_(std::move(files)), times_(std::move(times)), camera_(std::move(camera)) {}
   size_t size() const override { return files_.size(); }
   double timestamp(size_t i) const override { return times_[i]; }
-  cv::Mat load(size_t i) override {
-    const cv::Mat gray = to_gray(read_image(files_[i]));
-    check_size(gray, camera_, files_[i].string());
+  cubemap_slam::GrayImage load(size_t i) override {
+    cubemap_slam::GrayImage gray = cubemap_slam::read_gray_image(files_[i].string());
+    check_size(gray.image, camera_, files_[i].string());
     return gray;
   }
   const cubemap::OcamModel& camera() const override { return camera_; }
@@ -76,23 +83,23 @@ class VideoSource final : public FrameSource {
   }
   size_t size() const override { return frames_; }
   double timestamp(size_t i) const override { return i / fps_; }
-  cv::Mat load(size_t i) override {
+  cubemap_slam::GrayImage load(size_t i) override {
     cv::Mat frame;
     if (i + 1 < next_) {  // back to an earlier frame: read again from the start
       capture_.release();
       if (!capture_.open(path_)) throw std::runtime_error(path_ + ": cannot open the video");
       next_ = 0;
     }
-    if (i + 1 == next_ && !last_.empty()) return last_.clone();
+    if (i + 1 == next_ && !last_.image.empty()) return {last_.image.clone(), last_.format};
     while (next_ <= i) {
       if (!capture_.read(frame))
         throw std::runtime_error(path_ + ": cannot decode frame " + std::to_string(next_));
       ++next_;
     }
-    const cv::Mat gray = to_gray(frame);
-    check_size(gray, camera_, path_ + " frame " + std::to_string(i));
-    last_ = gray.clone();
-    return last_.clone();
+    cubemap_slam::GrayImage gray = to_gray(frame);
+    check_size(gray.image, camera_, path_ + " frame " + std::to_string(i));
+    last_ = {gray.image.clone(), gray.format};
+    return gray;
   }
   const cubemap::OcamModel& camera() const override { return camera_; }
 
@@ -103,7 +110,7 @@ class VideoSource final : public FrameSource {
   double fps_ = 0;
   size_t frames_ = 0;
   size_t next_ = 0;
-  cv::Mat last_;  ///< frame next_ - 1
+  cubemap_slam::GrayImage last_;  ///< frame next_ - 1
 };
 
 std::vector<double> read_timestamps(const std::string& path) {
@@ -121,9 +128,9 @@ std::vector<double> read_timestamps(const std::string& path) {
     } catch (const std::exception&) {
       throw cubemap::FileFormatError(path, number, "expected a timestamp in seconds");
     }
-    if (!times.empty() && !(t > times.back()))
-      throw cubemap::FileFormatError(path, number, "timestamps must increase");
-    times.push_back(t);
+    if (!std::isfinite(t))
+      throw cubemap::FileFormatError(path, number, "expected a finite timestamp in seconds");
+    times.push_back(t);  // one that does not increase: the run skips its frame
   }
   return times;
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cubemap/ocam_model.h"
+#include "cubemap_slam/io/gray_image.h"
 #include "cubemap_slam/io/tum_trajectory.h"
 
 namespace cubemap_cli {
@@ -17,9 +18,10 @@ class FrameSource {
   /// Number of frames (an estimate for videos).
   virtual size_t size() const = 0;
   virtual double timestamp(size_t index) const = 0;
-  /// Frame `index` as 8-bit gray of the camera's size. Throws std::runtime_error naming the
-  /// file and the problem when it cannot be read; frames are asked for in increasing order.
-  virtual cv::Mat load(size_t index) = 0;
+  /// Frame `index` as 8-bit gray of the camera's size, with the format it was stored in.
+  /// Throws std::runtime_error naming the file and the problem when it cannot be read;
+  /// frames are asked for in increasing order.
+  virtual cubemap_slam::GrayImage load(size_t index) = 0;
   virtual const cubemap::OcamModel& camera() const = 0;
   virtual std::optional<cubemap_slam::Trajectory> groundtruth() const { return std::nullopt; }
 };

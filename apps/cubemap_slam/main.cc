@@ -1,6 +1,7 @@
 // cubemap_slam: one executable, one subcommand per job.
 #include <glog/logging.h>
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <exception>
 #include <iostream>
 
@@ -15,6 +16,9 @@ int main(int argc, char** argv) {
   // Ceres reports rejected Levenberg-Marquardt steps as glog warnings: routine in bundle
   // adjustment (a step that puts a point behind its face), noise on a terminal.
   FLAGS_minloglevel = google::GLOG_ERROR;
+  // Under a file-size limit (ulimit -f) a write past it then fails with EFBIG and is
+  // reported like a full disk, instead of the signal killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"cubemap_slam: monocular SLAM for fisheye cameras through a cubemap"};
   app.set_version_flag("--version", std::string("cubemap_slam ") + cubemap::version());
   app.require_subcommand(1);

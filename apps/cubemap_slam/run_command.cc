@@ -194,6 +194,7 @@ constexpr size_t kFramesAhead = 2;
 struct LoadedFrame {
   double timestamp = 0.0;
   double decode_s = 0.0;
+  std::string format;  ///< what the file held ("8-bit gray", ...)
   std::optional<PreparedFrame> prepared;  ///< empty: the frame is skipped, `error` says why
   std::string error;
 };
@@ -203,10 +204,11 @@ LoadedFrame load_and_prepare(FrameSource& source, const SlamSystem& system, size
   frame.timestamp = source.timestamp(index);
   try {
     const auto start = std::chrono::steady_clock::now();
-    const cv::Mat image = source.load(index);
+    const GrayImage image = source.load(index);
     frame.decode_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    frame.prepared = system.prepare(image);
+    frame.format = image.format;
+    frame.prepared = system.prepare(image.image);
   } catch (const std::exception& e) {
     frame.prepared.reset();
     frame.error = e.what();
@@ -241,7 +243,7 @@ std::pair<cubemap::OcamModel, std::string> camera_with_lens_fov(cubemap::OcamMod
   for (size_t i = first;
        i < last && i < first + kFieldOfViewSearch && frames.size() < kFieldOfViewFrames; ++i) {
     try {
-      const cv::Mat frame = source.load(i);
+      const cv::Mat frame = source.load(i).image;
       // Lit: a tenth of its pixels above the dark level.
       if (static_cast<size_t>(cv::countNonZero(frame > detection.dark_level)) > frame.total() / 10)
         frames.push_back(frame);
@@ -324,6 +326,8 @@ void run_slam(const RunOptions& o) {
     auto paced_start = previous_done;
     const double first_timestamp = source->timestamp(first);
     double previous_cpu = process_cpu_seconds();
+    std::optional<double> last_timestamp;  // of the last frame handed to tracking
+    std::string first_format;
     for (size_t i = first; i < last && !g_interrupted; ++i) {
       LoadedFrame loaded = *frames.next();
       if (o.realtime) {
@@ -337,12 +341,31 @@ void run_slam(const RunOptions& o) {
       record.index = i;
       record.timestamp = loaded.timestamp;
       record.decode_s = loaded.decode_s;
+      if (loaded.prepared && last_timestamp && !(loaded.timestamp > *last_timestamp)) {
+        char text[160];
+        std::snprintf(text, sizeof(text),
+                      "its timestamp %.6f s is not after the previous frame's (%.6f s)",
+                      loaded.timestamp, *last_timestamp);
+        loaded.prepared.reset();
+        loaded.error = text;
+      }
       if (!loaded.prepared) {
         progress.finish();
         std::cerr << "run: warning: skipping frame " << i << ": " << loaded.error << std::endl;
         record.state = "skipped";
         records.push_back(record);
         continue;
+      }
+      last_timestamp = loaded.timestamp;
+      if (first_format.empty()) {
+        first_format = loaded.format;
+        if (first_format != "8-bit gray")
+          std::cerr << "run: note: frames are " << first_format << ": read as 8-bit gray"
+                    << std::endl;
+      } else if (loaded.format != first_format) {
+        progress.finish();
+        std::cerr << "run: warning: frame " << i << " is " << loaded.format << " in a sequence of "
+                  << first_format << ": read as 8-bit gray" << std::endl;
       }
       const FrameReport report = system.track(std::move(*loaded.prepared), i, record.timestamp);
       record.state = std::string(state_name(report.tracked.state));

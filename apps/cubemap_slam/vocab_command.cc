@@ -61,7 +61,7 @@ void add_sequence(FrameSource& source, const Settings& settings, int every, cons
   for (size_t i = 0; i < source.size(); i += static_cast<size_t>(every)) {
     cv::Mat image;
     try {
-      image = source.load(i);
+      image = source.load(i).image;
     } catch (const std::exception& e) {
       progress.finish();
       std::cerr << "vocab: warning: skipping frame " << i << ": " << e.what() << std::endl;

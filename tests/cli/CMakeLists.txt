@@ -14,3 +14,11 @@ add_test(NAME cli/place
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/place_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/place_work)
 set_tests_properties(cli/place PROPERTIES TIMEOUT 600 LABELS end_to_end)
+find_package(nlohmann_json REQUIRED)
+add_executable(fault_kit fault_kit.cc)
+target_link_libraries(fault_kit PRIVATE opencv_imgcodecs opencv_imgproc opencv_core
+                                        nlohmann_json::nlohmann_json)
+add_test(NAME cli/faults
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          $<TARGET_FILE:fault_kit> ${CMAKE_CURRENT_BINARY_DIR}/faults_work)
+set_tests_properties(cli/faults PROPERTIES TIMEOUT 600 LABELS end_to_end)

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 
 #include "cubemap/builtin_cameras.h"
@@ -54,17 +55,38 @@ TEST_F(DatasetTest, WrittenFolderReadsBack) {
   ASSERT_TRUE(dataset.groundtruth());
   EXPECT_EQ(dataset.groundtruth()->size(), 3u);
   EXPECT_NEAR(dataset.camera().fov_degrees(), 190.0, 1e-6);  // kept in calib_results.txt
-  const cv::Mat image = dataset.load_gray(1);
-  EXPECT_EQ(image.cols, 754);
-  EXPECT_EQ(image.at<uint8_t>(10, 10), 1);
+  const GrayImage image = dataset.load_gray(1);
+  EXPECT_EQ(image.image.cols, 754);
+  EXPECT_EQ(image.image.at<uint8_t>(10, 10), 1);
+  EXPECT_EQ(image.format, "8-bit gray");
+}
+
+// A colour or 16-bit frame is read as 8-bit gray and says what it was.
+TEST_F(DatasetTest, ColourAndSixteenBitFramesAreReadAsGray) {
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  cv::imwrite((dir_ / "images/1.png").string(),
+              cv::Mat(camera.height(), camera.width(), CV_8UC3, cv::Scalar(30, 60, 90)));
+  cv::imwrite((dir_ / "images/2.png").string(),
+              cv::Mat(camera.height(), camera.width(), CV_16UC1, cv::Scalar(257 * 200)));
+  const Dataset dataset = Dataset::open(dir_.string());
+  const GrayImage colour = dataset.load_gray(1);
+  EXPECT_EQ(colour.format, "8-bit colour");
+  ASSERT_EQ(colour.image.type(), CV_8UC1);
+  // Luminance of BGR (30, 60, 90): 0.114 B + 0.587 G + 0.299 R.
+  EXPECT_NEAR(colour.image.at<uint8_t>(5, 5), 0.114 * 30 + 0.587 * 60 + 0.299 * 90, 1.0);
+  const GrayImage deep = dataset.load_gray(2);
+  EXPECT_EQ(deep.format, "16-bit gray");
+  ASSERT_EQ(deep.image.type(), CV_8UC1);
+  EXPECT_EQ(deep.image.at<uint8_t>(5, 5), 200);
 }
 
 TEST_F(DatasetTest, BadFoldersGiveErrorsNamingFileAndLine) {
   const std::string list = (dir_ / "images.txt").string();
-  std::ofstream(list) << "# t image\n0.0 images/0.png\n0.0 images/1.png\n";
-  EXPECT_EQ(error_of_open(), list + ":3: timestamps must increase");
-  std::ofstream(list) << "0.0 images/0.png\n0.1 images/missing.png\n";
-  EXPECT_EQ(error_of_open(), list + ":2: image 'images/missing.png' does not exist");
+  std::ofstream(list) << "0.0 images/gone.png\n0.1 images/missing.png\n";
+  EXPECT_EQ(error_of_open(),
+            list + ": none of the 2 images listed exists (the first: 'images/gone.png')");
+  std::ofstream(list) << "0.0 images/0.png\nnan images/1.png\n";
+  EXPECT_EQ(error_of_open(), list + ":2: 'nan' is not a timestamp");
   std::ofstream(list) << "0.0\n";
   EXPECT_EQ(error_of_open(), list + ":1: expected 'timestamp_s relative/path.png'");
   std::ofstream(list) << "# empty\n";
@@ -74,6 +96,21 @@ TEST_F(DatasetTest, BadFoldersGiveErrorsNamingFileAndLine) {
   fs::remove(dir_ / "calib_results.txt");
   EXPECT_EQ(error_of_open(), (dir_ / "calib_results.txt").string() + ": missing calibration file");
   EXPECT_THROW(Dataset::open("/nonexistent"), cubemap::FileFormatError);
+}
+
+// Frames a run skips one by one: the folder still opens.
+TEST_F(DatasetTest, RepeatedTimestampsAndMissingImagesAreKeptForTheRunToSkip) {
+  const std::string list = (dir_ / "images.txt").string();
+  std::ofstream(list) << "0.0 images/0.png\n0.0 images/1.png\n-0.5 images/missing.png\n";
+  const Dataset dataset = Dataset::open(dir_.string());
+  ASSERT_EQ(dataset.size(), 3u);
+  EXPECT_DOUBLE_EQ(dataset.frames()[2].timestamp, -0.5);
+  try {
+    dataset.load_gray(2);
+    FAIL();
+  } catch (const cubemap::FileFormatError& e) {
+    EXPECT_EQ(std::string(e.what()), list + ":3: image 'images/missing.png': no such image file");
+  }
 }
 
 TEST_F(DatasetTest, UnreadableOrWrongSizedImagesAreReportedWhenLoaded) {
@@ -92,7 +129,27 @@ TEST_F(DatasetTest, UnreadableOrWrongSizedImagesAreReportedWhenLoaded) {
     dataset.load_gray(2);
     FAIL();
   } catch (const cubemap::FileFormatError& e) {
-    EXPECT_EQ(std::string(e.what()), list + ":4: cannot read image 'images/2.png'");
+    EXPECT_EQ(std::string(e.what()),
+              list + ":4: image 'images/2.png': not an image OpenCV can decode, or cut short");
+  }
+  // Cut short: the first half of a real PNG; empty: zero bytes.
+  const std::string whole = (dir_ / "images/0.png").string();
+  std::ifstream in(whole, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream((dir_ / "images/2.png").string(), std::ios::binary)
+      << bytes.substr(0, bytes.size() / 2);
+  try {
+    dataset.load_gray(2);
+    FAIL();
+  } catch (const cubemap::FileFormatError& e) {
+    EXPECT_EQ(std::string(e.what()), list + ":4: image 'images/2.png': the file is cut short");
+  }
+  std::ofstream((dir_ / "images/2.png").string(), std::ios::trunc);
+  try {
+    dataset.load_gray(2);
+    FAIL();
+  } catch (const cubemap::FileFormatError& e) {
+    EXPECT_EQ(std::string(e.what()), list + ":4: image 'images/2.png': the file is empty");
   }
 }
 

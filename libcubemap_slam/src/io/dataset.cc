@@ -1,9 +1,9 @@
 #include "cubemap_slam/io/dataset.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "cubemap/file_format_error.h"
@@ -27,15 +27,24 @@ std::vector<DatasetFrame> read_images_txt(const std::string& path, const std::st
     if (!parse_number(stamp, &t)) {
       throw cubemap::FileFormatError(path, number, "'" + stamp + "' is not a timestamp");
     }
-    if (!frames.empty() && !(t > frames.back().timestamp)) {
-      throw cubemap::FileFormatError(path, number, "timestamps must increase");
+    if (!std::isfinite(t)) {
+      throw cubemap::FileFormatError(path, number, "'" + stamp + "' is not a finite timestamp");
     }
-    if (!fs::is_regular_file(fs::path(folder) / image)) {
-      throw cubemap::FileFormatError(path, number, "image '" + image + "' does not exist");
-    }
+    // Timestamps that do not increase and missing images are the run's to skip, frame by
+    // frame: a long recording with one bad frame is still worth running.
     frames.push_back({t, image, number});
   });
   if (frames.empty()) throw cubemap::FileFormatError(path, 0, "no images listed");
+  const bool any = std::any_of(frames.begin(), frames.end(), [&](const DatasetFrame& f) {
+    std::error_code error;
+    return fs::is_regular_file(fs::path(folder) / f.relative_path, error);
+  });
+  if (!any) {
+    throw cubemap::FileFormatError(path, 0,
+                                   "none of the " + std::to_string(frames.size()) +
+                                       " images listed exists (the first: '" +
+                                       frames.front().relative_path + "')");
+  }
   return frames;
 }
 
@@ -57,14 +66,17 @@ std::string Dataset::image_path(size_t index) const {
   return (fs::path(folder_) / frames_.at(index).relative_path).string();
 }
 
-cv::Mat Dataset::load_gray(size_t index) const {
+GrayImage Dataset::load_gray(size_t index) const {
   const DatasetFrame& frame = frames_.at(index);
   const std::string list = (fs::path(folder_) / "images.txt").string();
-  const cv::Mat image = cv::imread(image_path(index), cv::IMREAD_GRAYSCALE);
-  if (image.empty()) {
+  GrayImage gray;
+  try {
+    gray = read_gray_image(image_path(index));
+  } catch (const ImageFileError& e) {
     throw cubemap::FileFormatError(list, frame.line,
-                                   "cannot read image '" + frame.relative_path + "'");
+                                   "image '" + frame.relative_path + "': " + e.reason());
   }
+  const cv::Mat& image = gray.image;
   if (image.cols != camera_.width() || image.rows != camera_.height()) {
     throw cubemap::FileFormatError(
         list, frame.line,
@@ -72,7 +84,7 @@ cv::Mat Dataset::load_gray(size_t index) const {
             std::to_string(image.rows) + ", the camera is " + std::to_string(camera_.width()) +
             "x" + std::to_string(camera_.height()));
   }
-  return image;
+  return gray;
 }
 
 void write_dataset_files(const std::string& folder, const cubemap::OcamModel& camera,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cubemap/ocam_model.h"
+#include "cubemap_slam/io/gray_image.h"
 #include "cubemap_slam/io/tum_trajectory.h"
 
 namespace cubemap_slam {
@@ -23,8 +24,10 @@ struct DatasetFrame {
 class Dataset {
  public:
   /// Reads and checks the folder: the calibration parses, images.txt exists, its lines are
-  /// well formed with increasing timestamps, every image file exists, the ground truth (if
-  /// present) parses. Throws cubemap::FileFormatError naming the file and line.
+  /// well formed with finite timestamps, at least one image file exists, the ground truth
+  /// (if present) parses. Throws cubemap::FileFormatError naming the file and line.
+  /// Timestamps that do not increase and missing images are kept: load_gray reports a
+  /// missing image, and a run skips both frame by frame.
   static Dataset open(const std::string& folder);
 
   const std::string& folder() const { return folder_; }
@@ -34,9 +37,9 @@ class Dataset {
   const std::optional<Trajectory>& groundtruth() const { return groundtruth_; }
   std::string image_path(size_t index) const;
 
-  /// Decodes frame `index` as 8-bit gray. Throws cubemap::FileFormatError naming images.txt's
-  /// line and the image when it cannot be read or has the wrong size.
-  cv::Mat load_gray(size_t index) const;
+  /// Decodes frame `index` as 8-bit gray (read_gray_image). Throws cubemap::FileFormatError
+  /// naming images.txt's line and the image when it cannot be read or has the wrong size.
+  GrayImage load_gray(size_t index) const;
 
  private:
   Dataset(std::string folder, cubemap::OcamModel camera)

@@ -1,0 +1,31 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace cubemap_slam {
+
+/// A frame decoded from a file and made 8-bit gray, with what the file held.
+struct GrayImage {
+  cv::Mat image;       ///< CV_8UC1
+  std::string format;  ///< "8-bit gray", "8-bit colour", "16-bit gray", ...
+};
+
+/// An image file that cannot be used: what() is "path: reason".
+class ImageFileError : public std::runtime_error {
+ public:
+  ImageFileError(const std::string& path, const std::string& reason)
+      : std::runtime_error(path + ": " + reason), reason_(reason) {}
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string reason_;
+};
+
+/// Reads an image file as 8-bit gray: colour (BGR or BGRA) becomes its luminance, 16 bits
+/// are scaled to 8. Throws ImageFileError when the file is missing, empty, not an image or
+/// cut short, or of an unsupported pixel type.
+GrayImage read_gray_image(const std::string& path);
+
+}  // namespace cubemap_slam

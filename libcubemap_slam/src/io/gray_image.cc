@@ -1,0 +1,72 @@
+#include "cubemap_slam/io/gray_image.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+namespace cubemap_slam {
+namespace {
+
+bool starts_with(const std::vector<uchar>& bytes, std::initializer_list<uchar> prefix) {
+  return bytes.size() >= prefix.size() && std::equal(prefix.begin(), prefix.end(), bytes.begin());
+}
+
+// Whether `marker` occurs within the last `window` bytes.
+bool ends_near(const std::vector<uchar>& bytes, std::initializer_list<uchar> marker,
+               size_t window) {
+  const auto from = bytes.end() - static_cast<std::ptrdiff_t>(std::min(window, bytes.size()));
+  return std::search(from, bytes.end(), marker.begin(), marker.end()) != bytes.end();
+}
+
+// A PNG or JPEG file cut short (a copy or a recording interrupted): the decoders would
+// print their own complaints, and a JPEG decoder fills the missing rows with gray.
+bool cut_short(const std::vector<uchar>& bytes) {
+  if (starts_with(bytes, {0x89, 'P', 'N', 'G'})) return !ends_near(bytes, {'I', 'E', 'N', 'D'}, 16);
+  if (starts_with(bytes, {0xFF, 0xD8})) return !ends_near(bytes, {0xFF, 0xD9}, 64);
+  return false;
+}
+
+}  // namespace
+
+GrayImage read_gray_image(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error))
+    throw ImageFileError(path, "no such image file");
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)),
+                                 std::istreambuf_iterator<char>());
+  if (!in.eof() && in.fail()) throw ImageFileError(path, "cannot read the file");
+  if (bytes.empty()) throw ImageFileError(path, "the file is empty");
+  if (cut_short(bytes)) throw ImageFileError(path, "the file is cut short");
+  cv::Mat decoded;
+  try {
+    decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    decoded.release();
+  }
+  if (decoded.empty())
+    throw ImageFileError(path, "not an image OpenCV can decode, or cut short");
+  const int channels = decoded.channels();
+  const int depth = decoded.depth();
+  if (depth != CV_8U && depth != CV_16U)
+    throw ImageFileError(path, "unsupported pixel type (8- or 16-bit integers only)");
+  if (channels != 1 && channels != 3 && channels != 4)
+    throw ImageFileError(path, std::to_string(channels) + " channels (1, 3 or 4 only)");
+  GrayImage gray;
+  gray.format = std::string(depth == CV_8U ? "8-bit " : "16-bit ") +
+                (channels == 1 ? "gray" : channels == 3 ? "colour" : "colour with alpha");
+  cv::Mat one_channel = decoded;
+  if (channels != 1)
+    cv::cvtColor(decoded, one_channel, channels == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  if (depth == CV_16U)
+    one_channel.convertTo(gray.image, CV_8U, 1.0 / 257.0);
+  else
+    gray.image = one_channel;
+  return gray;
+}
+
+}  // namespace cubemap_slam
