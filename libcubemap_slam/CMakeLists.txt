@@ -26,6 +26,7 @@ add_library(cubemap_slam
   src/io/text_records.cc
   src/io/tum_trajectory.cc
   src/map/map.cc
+  src/map/map_update_gate.cc
   src/mapping/local_mapper.cc
   src/loop/loop_closer.cc
   src/loop/loop_correction.cc

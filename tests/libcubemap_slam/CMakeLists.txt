@@ -14,6 +14,7 @@ cubemap_slam_add_test(libcubemap_slam/orb_features orb_features_test.cc)
 cubemap_slam_add_test(libcubemap_slam/ordered_prefetcher ordered_prefetcher_test.cc)
 cubemap_slam_add_test(libcubemap_slam/two_view_initializer two_view_initializer_test.cc)
 cubemap_slam_add_test(libcubemap_slam/map map_test.cc)
+cubemap_slam_add_test(libcubemap_slam/map_update_gate map_update_gate_test.cc)
 cubemap_slam_add_test(libcubemap_slam/settings settings_test.cc)
 
 # The data model and features under AddressSanitizer (with LeakSanitizer) and UBSan: their
@@ -21,7 +22,7 @@ cubemap_slam_add_test(libcubemap_slam/settings settings_test.cc)
 # (A whole sanitized build: -DCUBEMAP_SANITIZE=address,undefined.)
 set(slam_src ${PROJECT_SOURCE_DIR}/libcubemap_slam/src)
 add_executable(test_libcubemap_slam_map_asan map_test.cc
-  ${slam_src}/map/map.cc ${slam_src}/rig.cc
+  ${slam_src}/map/map.cc ${slam_src}/map/map_update_gate.cc ${slam_src}/rig.cc
   ${slam_src}/features/face_pyramid.cc ${slam_src}/features/orb_descriptor.cc
   ${slam_src}/features/orb_extractor.cc ${slam_src}/features/orb_pattern.cc
   ${slam_src}/features/quadtree_spread.cc)

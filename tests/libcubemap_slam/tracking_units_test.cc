@@ -77,6 +77,15 @@ TEST(KeyframeDecision, FollowsOrbSlamsRules) {
   EXPECT_FALSE(should_insert_keyframe(s));  // too few points to be a keyframe
 }
 
+TEST(KeyframeDecision, ABusyMappingIsInterruptedOnlyWhenTheMapRunsOut) {
+  KeyframeSituation s{150, 200, 5, false};
+  EXPECT_FALSE(should_interrupt_mapping(s));  // 75 % of the reference
+  s.tracked_points = 90;
+  EXPECT_TRUE(should_interrupt_mapping(s));  // below half
+  s.mapping_idle = true;
+  EXPECT_FALSE(should_interrupt_mapping(s));  // nothing to interrupt: a keyframe goes in
+}
+
 // A third rendered frame is tracked against the initial map: projection search across faces
 // from the last keyframe's pose, then pose optimisation.
 TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {

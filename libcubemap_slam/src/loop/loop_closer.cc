@@ -146,6 +146,7 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
   double pause_s = 0.0;
   {
     MappingPause pause(mapper_);
+    const auto update = map_.hold_for_update();  // tracking waits for the whole move
     if (map_.epoch() != epoch) return;
     if (map_.corrections() != corrections) {
       // A global BA was merged since the loop was verified: its Sim(3) is stale.
@@ -205,6 +206,7 @@ void LoopCloser::run_global_bundle(uint64_t epoch) {
     double pause_s = 0.0;
     if (result.success && !stopped) {
       MappingPause pause(mapper_);
+      const auto update = map_.hold_for_update();
       if (map_.epoch() == epoch) {
         map_.apply_correction(correction);
         merged = true;

@@ -248,6 +248,14 @@ std::vector<KeyframeNode> Map::pose_graph() const {
   return nodes;
 }
 
+std::shared_lock<MapUpdateGate> Map::hold_steady() const {
+  return std::shared_lock<MapUpdateGate>(update_gate_);
+}
+
+std::unique_lock<MapUpdateGate> Map::hold_for_update() const {
+  return std::unique_lock<MapUpdateGate>(update_gate_);
+}
+
 size_t Map::apply_correction(const MapCorrection& c) {
   const std::lock_guard<std::mutex> lock(mutex_);
   // 1. Every keyframe's move, from the poses as they are now.

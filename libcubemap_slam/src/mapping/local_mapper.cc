@@ -71,6 +71,11 @@ void LocalMapper::finish() {
   }
 }
 
+void LocalMapper::interrupt_bundle() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (processing_) stop_bundle_ = true;
+}
+
 void LocalMapper::reset() {
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [&] { return (queue_.empty() && !processing_) || error_; });

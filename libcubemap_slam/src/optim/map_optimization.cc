@@ -100,6 +100,7 @@ BundleResult bundle_adjust_map(Map& map, const Rig& rig, const std::vector<KeyFr
   const BundleResult result = bundle_adjust(bundle.problem, options);
   if (!result.success) return result;
   const BundleProblem& problem = bundle.problem;
+  const auto update = map.hold_for_update();  // written back between two tracked frames
   for (size_t i = 0; i < bundle.keyframes.size(); ++i) {
     if (!problem.pose_fixed[i]) map.set_keyframe_pose(bundle.keyframes[i], problem.poses[i]);
   }

@@ -10,4 +10,8 @@ bool should_insert_keyframe(const KeyframeSituation& s, const KeyframeDecisionOp
   return (long_since || idle_and_due) && few_tracked;
 }
 
+bool should_interrupt_mapping(const KeyframeSituation& s, const KeyframeDecisionOptions& o) {
+  return !s.mapping_idle && s.tracked_points < o.interrupt_ratio * s.reference_points;
+}
+
 }  // namespace cubemap_slam

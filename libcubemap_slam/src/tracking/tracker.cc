@@ -81,7 +81,10 @@ void Tracker::follow_map_corrections() {
 
 void Tracker::reset() {
   mapper_.reset();  // waits until mapping is idle: nothing touches the map meanwhile
-  map_.clear();
+  {
+    const auto update = map_.hold_for_update();  // nor a loop correction
+    map_.clear();
+  }
   if (database_) database_->clear();
   initializer_.reset();
   motion_ = MotionModel();
@@ -294,13 +297,17 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
   s.reference_points = map_.num_points_with_observations(*reference_, min_observations);
   s.frames_since_keyframe = frame.index - last_keyframe_index_;
   s.mapping_idle = mapper_.idle();
-  if (should_insert_keyframe(s, options_.keyframes)) insert_keyframe(frame, result);
+  if (should_insert_keyframe(s, options_.keyframes)) {
+    insert_keyframe(frame, result);
+  } else if (should_interrupt_mapping(s, options_.keyframes)) {
+    mapper_.interrupt_bundle();  // so that one of the next frames can be a keyframe
+  }
 }
 
 void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result) {
   const KeyFrameId kf = map_.add_keyframe_with_points(
       frame.index, frame.timestamp, *frame.cam_from_world, frame.features, frame.points);
-  mapper_.enqueue(kf);
+  keyframes_to_map_.push_back(kf);  // to the mapper once the frame is done
   reference_ = kf;
   last_keyframe_index_ = frame.index;
   result.new_keyframe = kf;
@@ -310,13 +317,12 @@ void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result) {
 }
 
 TrackedFrame Tracker::track(const Frame& input) {
-  follow_map_corrections();
-  TrackedFrame result;
-  result.index = input.index;
-  result.timestamp = input.timestamp;
   const size_t keypoints = input.features ? input.features->size() : 0;
   if (keypoints < options_.min_informative_keypoints) {
     // Nothing to track on: a covered lens, a blank or black frame. Reported, not tracked.
+    TrackedFrame result;
+    result.index = input.index;
+    result.timestamp = input.timestamp;
     result.event = TrackingEvent::kUninformative;
     result.note = "uninformative frame (" + std::to_string(keypoints) + " keypoints)";
     // The motion model is kept: once the view comes back, it predicts across the blackout.
@@ -331,10 +337,28 @@ TrackedFrame Tracker::track(const Frame& input) {
     reset_now = true;
   }
   if (state_ == TrackingState::kNotInitialized) {
+    // A new map: nothing corrects it yet, and mapping may refine the initial pair at once.
     TrackedFrame init = initialize(input);
     if (reset_now) init.event = TrackingEvent::kReset;
     return init;
   }
+  TrackedFrame reported;
+  {
+    // One world for the whole frame: no correction moves the map while it is tracked.
+    const auto steady = map_.hold_steady();
+    follow_map_corrections();
+    reported = track_in_steady_map(input);
+  }
+  // Mapping (and in synchronous mode loop closing with it) takes the gate itself.
+  for (KeyFrameId kf : keyframes_to_map_) mapper_.enqueue(kf);
+  keyframes_to_map_.clear();
+  return reported;
+}
+
+TrackedFrame Tracker::track_in_steady_map(const Frame& input) {
+  TrackedFrame result;
+  result.index = input.index;
+  result.timestamp = input.timestamp;
   Frame frame = input;
   clear_matches(frame);
   const bool was_ok = state_ == TrackingState::kOk;

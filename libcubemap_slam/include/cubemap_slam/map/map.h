@@ -9,11 +9,13 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <shared_mutex>
 #include <unordered_map>
 #include <vector>
 
 #include "cubemap/rigid3.h"
 #include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/map/map_update_gate.h"
 
 namespace cubemap_slam {
 
@@ -164,6 +166,11 @@ class Map {
   /// How many corrections were applied: a frame tracked against poses older than this
   /// re-anchors on its reference keyframe.
   uint64_t corrections() const;
+  /// The map's update gate (MapUpdateGate), apart from the per-call mutex: tracking holds it
+  /// shared for a whole frame, the units that move many poses and points at once hold it
+  /// exclusively for the whole move. Whoever holds it must not wait for another thread.
+  std::shared_lock<MapUpdateGate> hold_steady() const;
+  std::unique_lock<MapUpdateGate> hold_for_update() const;
   /// Links two keyframes by a loop edge (both ways; kept by the pose graph, and keyframes
   /// with one are not culled).
   void add_loop_edge(KeyFrameId a, KeyFrameId b);
@@ -240,6 +247,7 @@ class Map {
   std::optional<KeyframePlacement> keyframe_placement_locked(KeyFrameId kf) const;
 
   mutable std::mutex mutex_;
+  mutable MapUpdateGate update_gate_;
   std::unordered_map<KeyFrameId, KeyFrame> keyframes_;
   std::unordered_map<MapPointId, MapPoint> points_;
   struct RetiredKeyFrame {

@@ -79,6 +79,9 @@ class LocalMapper {
   void enqueue(KeyFrameId kf);
   /// True when mapping has nothing queued and is not processing (ORB-SLAM's AcceptKeyFrames).
   bool idle() const;
+  /// Asks the local BA running now, if any, to stop at its next iteration: tracking needs a
+  /// keyframe and mapping is busy (ORB-SLAM's InterruptBA). Does not wait.
+  void interrupt_bundle();
   /// Processes what is queued, then stops the thread. Rethrows an error the thread met.
   void finish();
   /// Loop closing's hold on mapping (ORB-SLAM's RequestStop): asks a running local BA to stop,

@@ -131,6 +131,8 @@ class Tracker {
 
  private:
   TrackedFrame initialize(const Frame& frame);
+  /// Tracks a frame on an initialized map while holding the map's gate shared.
+  TrackedFrame track_in_steady_map(const Frame& frame);
   /// Tracks a frame taken between the initial pair against the initial map's `points` from
   /// `guess`.
   TrackedFrame track_against_initial_map(const Frame& frame, const cubemap::Rigid3d& guess,
@@ -146,7 +148,8 @@ class Tracker {
   /// Relocalization and the local map's confirmation; on success the frame has its pose.
   bool relocalize(Frame& frame, TrackedFrame& result);
   void decide_keyframe(const Frame& frame, TrackedFrame& result);
-  /// Makes the tracked frame a keyframe, hands it to the mapper and reports it in `result`.
+  /// Makes the tracked frame a keyframe, reports it in `result` and lists it for the mapper
+  /// (handed over once the frame is done: the mapper may wait, and the gate is held).
   void insert_keyframe(const Frame& frame, TrackedFrame& result);
   /// After loop closing corrected the map: the last frame's pose re-anchored on its
   /// reference keyframe as it is now, so that the motion model predicts in the new frame.
@@ -187,6 +190,7 @@ class Tracker {
   };
   std::optional<Anchor> last_anchor_;
   uint64_t seen_corrections_ = 0;  ///< Map::corrections() when last looked at
+  std::vector<KeyFrameId> keyframes_to_map_;  ///< inserted by this frame, for the mapper
 };
 
 }  // namespace cubemap_slam
