@@ -15,6 +15,7 @@ option(CUBEMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CUBEMAP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(CUBEMAP_BUILD_APPS "Build the cubemap_slam command-line tool" ON)
 option(CUBEMAP_USE_CCACHE "Compile through ccache when it is installed" ON)
+option(CUBEMAP_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 set(CUBEMAP_SANITIZE "" CACHE STRING "Build with these sanitizers, e.g. address,undefined (tests only)")
 
 if(CUBEMAP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -29,8 +30,17 @@ if(CUBEMAP_SANITIZE)
   # aligned allocator, which must not free memory that OpenGV or Ceres (built without
   # sanitizers) allocated: keep Eigen on malloc, which ASan aligns to 16 bytes too.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
-  add_compile_options(-fsanitize=${CUBEMAP_SANITIZE} -fno-omit-frame-pointer)
+  # -fno-sanitize-recover: a finding of UBSan stops the test, and so fails it.
+  add_compile_options(-fsanitize=${CUBEMAP_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${CUBEMAP_SANITIZE})
+endif()
+
+if(CUBEMAP_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CUBEMAP_BUILD_FUZZERS needs clang (CXX=clang++): libFuzzer is clang's")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
@@ -54,6 +64,10 @@ endif()
 
 if(CUBEMAP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(CUBEMAP_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # Package export: find_package(cubemap CONFIG) gives cubemap::cubemap.

@@ -13,6 +13,7 @@ add_library(cubemap_slam
   src/features/bow_matching.cc
   src/features/face_pyramid.cc
   src/features/orb_descriptor.cc
+  src/features/hamming_distance.cc
   src/features/orb_extractor.cc
   src/features/orb_pattern.cc
   src/features/quadtree_spread.cc
@@ -46,6 +47,7 @@ add_library(cubemap_slam
   src/optim/pose_graph.cc
   src/optim/pose_manifold.cc
   src/optim/pose_optimization.cc
+  src/optim/residual_metric.cc
   src/optim/similarity_refinement.cc
   src/synth/fisheye_renderer.cc
   src/synth/scenarios.cc

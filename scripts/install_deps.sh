@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages cubemap-slam builds against. Idempotent: packages
-# already present are left alone, and apt is not touched when nothing is missing.
+# Installs the Debian 12 packages cubemap-slam builds against, and any named as arguments
+# (the fuzz build's clang). Idempotent: packages already present are left alone, and apt is
+# not touched when nothing is missing.
 set -euo pipefail
 
 packages=(
@@ -16,6 +17,7 @@ packages=(
   # Real photographs as textures of the synthetic sequences (one 46 MB package, no
   # dependencies); the renderer falls back to procedural textures without it.
   mate-backgrounds
+  "$@"
 )
 
 missing=()

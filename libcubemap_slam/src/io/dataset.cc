@@ -17,8 +17,27 @@ namespace fs = std::filesystem;
 namespace {
 
 std::vector<DatasetFrame> read_images_txt(const std::string& path, const std::string& folder) {
+  std::ifstream in(path);
+  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the image list");
+  const std::vector<DatasetFrame> frames = parse_image_list(in, path);
+  const bool any = std::any_of(frames.begin(), frames.end(), [&](const DatasetFrame& f) {
+    std::error_code error;
+    return fs::is_regular_file(fs::path(folder) / f.relative_path, error);
+  });
+  if (!any) {
+    throw cubemap::FileFormatError(path, 0,
+                                   "none of the " + std::to_string(frames.size()) +
+                                       " images listed exists (the first: '" +
+                                       frames.front().relative_path + "')");
+  }
+  return frames;
+}
+
+}  // namespace
+
+std::vector<DatasetFrame> parse_image_list(std::istream& in, const std::string& path) {
   std::vector<DatasetFrame> frames;
-  for_each_record(path, "image list", [&](int number, std::istringstream& fields) {
+  for_each_record(in, [&](int number, std::istringstream& fields) {
     std::string stamp, image, extra;
     if (!(fields >> stamp >> image) || (fields >> extra)) {
       throw cubemap::FileFormatError(path, number, "expected 'timestamp_s relative/path.png'");
@@ -35,20 +54,8 @@ std::vector<DatasetFrame> read_images_txt(const std::string& path, const std::st
     frames.push_back({t, image, number});
   });
   if (frames.empty()) throw cubemap::FileFormatError(path, 0, "no images listed");
-  const bool any = std::any_of(frames.begin(), frames.end(), [&](const DatasetFrame& f) {
-    std::error_code error;
-    return fs::is_regular_file(fs::path(folder) / f.relative_path, error);
-  });
-  if (!any) {
-    throw cubemap::FileFormatError(path, 0,
-                                   "none of the " + std::to_string(frames.size()) +
-                                       " images listed exists (the first: '" +
-                                       frames.front().relative_path + "')");
-  }
   return frames;
 }
-
-}  // namespace
 
 Dataset Dataset::open(const std::string& folder) {
   if (!fs::is_directory(folder))

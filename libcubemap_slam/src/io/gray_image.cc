@@ -40,6 +40,10 @@ GrayImage read_gray_image(const std::string& path) {
   const std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)),
                                  std::istreambuf_iterator<char>());
   if (!in.eof() && in.fail()) throw ImageFileError(path, "cannot read the file");
+  return decode_gray_image(bytes, path);
+}
+
+GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& path) {
   if (bytes.empty()) throw ImageFileError(path, "the file is empty");
   if (cut_short(bytes)) throw ImageFileError(path, "the file is cut short");
   cv::Mat decoded;

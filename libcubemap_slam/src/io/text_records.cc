@@ -12,6 +12,11 @@ void for_each_record(const std::string& path, const std::string& what,
                      const std::function<void(int line, std::istringstream& fields)>& record) {
   std::ifstream in(path);
   if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the " + what);
+  for_each_record(in, record);
+}
+
+void for_each_record(std::istream& in,
+                     const std::function<void(int line, std::istringstream& fields)>& record) {
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {

@@ -14,8 +14,14 @@
 namespace cubemap_slam {
 
 Trajectory read_tum_trajectory(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the trajectory file");
+  return parse_tum_trajectory(in, path);
+}
+
+Trajectory parse_tum_trajectory(std::istream& in, const std::string& path) {
   Trajectory trajectory;
-  for_each_record(path, "trajectory file", [&](int number, std::istringstream& fields) {
+  for_each_record(in, [&](int number, std::istringstream& fields) {
     double v[8];
     for (double& x : v) {
       std::string token;

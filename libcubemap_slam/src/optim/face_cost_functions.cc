@@ -38,47 +38,6 @@ ceres::CostFunction* bearing_pose_cost(const FaceObservation& o, const Eigen::Ve
 
 }  // namespace
 
-std::string_view residual_metric_name(ResidualMetric metric) {
-  switch (metric) {
-    case ResidualMetric::kReprojection:
-      return "ru";
-    case ResidualMetric::kAngle:
-      return "ra1";
-    case ResidualMetric::kOneMinusCos:
-      return "ra2";
-    case ResidualMetric::kTangent:
-      return "rt";
-    case ResidualMetric::kVectorDifference:
-      return "rf";
-  }
-  return "";
-}
-
-std::optional<ResidualMetric> residual_metric_from_name(std::string_view name) {
-  for (ResidualMetric m :
-       {ResidualMetric::kReprojection, ResidualMetric::kAngle, ResidualMetric::kOneMinusCos,
-        ResidualMetric::kTangent, ResidualMetric::kVectorDifference}) {
-    if (residual_metric_name(m) == name) return m;
-  }
-  return std::nullopt;
-}
-
-int residual_dimension(ResidualMetric metric) {
-  switch (metric) {
-    case ResidualMetric::kReprojection:
-      return 2;
-    case ResidualMetric::kAngle:
-      return 1;
-    case ResidualMetric::kOneMinusCos:
-      return 1;
-    case ResidualMetric::kTangent:
-      return 2;
-    case ResidualMetric::kVectorDifference:
-      return 3;
-  }
-  return 0;
-}
-
 bool FaceReprojectionCost::Evaluate(double const* const* parameters, double* residuals,
                                     double** jacobians) const {
   const double* pose = parameters[0];

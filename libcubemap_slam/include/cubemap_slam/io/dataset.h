@@ -1,6 +1,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <istream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +18,10 @@ struct DatasetFrame {
   std::string relative_path;
   int line = 0;  ///< in images.txt, for error messages
 };
+
+/// The lines of an images.txt read from `in` (`name` is the file errors name): well formed,
+/// finite timestamps, at least one. Throws cubemap::FileFormatError naming the line.
+std::vector<DatasetFrame> parse_image_list(std::istream& in, const std::string& name);
 
 /// A dataset folder: calib_results.txt (OCamCalib), images.txt (timestamp and image path per
 /// line, '#' comments), the images, and optionally groundtruth.txt (TUM, T_wc of the

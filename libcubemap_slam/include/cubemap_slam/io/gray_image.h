@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace cubemap_slam {
 
@@ -27,5 +28,7 @@ class ImageFileError : public std::runtime_error {
 /// are scaled to 8. Throws ImageFileError when the file is missing, empty, not an image or
 /// cut short, or of an unsupported pixel type.
 GrayImage read_gray_image(const std::string& path);
+/// The same for a file's bytes already read; `name` is the file errors name.
+GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& name);
 
 }  // namespace cubemap_slam

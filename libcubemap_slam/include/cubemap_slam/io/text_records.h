@@ -1,6 +1,7 @@
 #pragma once
 
 #include <functional>
+#include <istream>
 #include <sstream>
 #include <string>
 
@@ -10,6 +11,9 @@ namespace cubemap_slam {
 /// a '#' comment, `fields` reading that line. Throws cubemap::FileFormatError
 /// "<path>: cannot open the <what>" when the file cannot be opened.
 void for_each_record(const std::string& path, const std::string& what,
+                     const std::function<void(int line, std::istringstream& fields)>& record);
+/// The same over a stream already open.
+void for_each_record(std::istream& in,
                      const std::function<void(int line, std::istringstream& fields)>& record);
 
 /// A finite number; false for anything else (trailing characters included).

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,8 @@ using Trajectory = std::vector<StampedPose>;
 /// cubemap::FileFormatError "<file>:<line>: <problem>" for a missing file, a malformed line,
 /// a zero quaternion, non-increasing timestamps, or no poses at all.
 Trajectory read_tum_trajectory(const std::string& path);
+/// The same from a stream; `name` is the file errors name.
+Trajectory parse_tum_trajectory(std::istream& in, const std::string& name);
 
 /// One TUM line (no newline), full precision.
 std::string format_tum_line(const StampedPose& pose);

@@ -1,0 +1,32 @@
+# libFuzzer targets (clang): cmake -DCUBEMAP_BUILD_FUZZERS=ON with CXX=clang++; everything is
+# then built with -fsanitize=fuzzer-no-link (coverage for the fuzzer) and, as every fuzz build
+# should be, with CUBEMAP_SANITIZE=address,undefined. scripts/fuzz.sh builds and runs them.
+# The targets link only the readers' sources (and what those need), not the whole libraries:
+# a fuzz build in CI compiles about twenty files.
+set(cubemap_src ${PROJECT_SOURCE_DIR}/libcubemap/src)
+set(slam_src ${PROJECT_SOURCE_DIR}/libcubemap_slam/src)
+add_library(cubemap_readers STATIC
+  ${cubemap_src}/ocam_io.cc ${cubemap_src}/ocam_model.cc ${cubemap_src}/key_value_file.cc
+  ${cubemap_src}/similarity3.cc ${cubemap_src}/cube_face.cc ${cubemap_src}/cubemap_remapper.cc
+  ${cubemap_src}/pixel_warp.cc ${cubemap_src}/pixel_warp_kernels.cc
+  ${cubemap_src}/bearing_correspondence.cc ${cubemap_src}/inlier_metrics.cc
+  ${cubemap_src}/triangulation.cc ${cubemap_src}/epipolar.cc
+  ${slam_src}/optim/residual_metric.cc
+  ${slam_src}/io/atomic_file.cc ${slam_src}/io/dataset.cc ${slam_src}/io/gray_image.cc
+  ${slam_src}/io/text_records.cc ${slam_src}/io/tum_trajectory.cc ${slam_src}/settings.cc
+  ${slam_src}/rig.cc ${slam_src}/place/vocabulary.cc ${slam_src}/place/vocabulary_io.cc
+  ${slam_src}/features/hamming_distance.cc
+  ${slam_src}/eval/trajectory_evaluation.cc)
+target_include_directories(cubemap_readers PUBLIC ${PROJECT_SOURCE_DIR}/libcubemap/include
+                                                  ${PROJECT_SOURCE_DIR}/libcubemap_slam/include)
+target_link_libraries(cubemap_readers PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
+                                             opencv_imgcodecs opencv_features2d)
+target_compile_definitions(cubemap_readers PUBLIC CUBEMAP_VERSION_STRING="fuzz")
+
+set(CUBEMAP_FUZZERS ocam_calib_txt cubemapslam_yaml ocam_model settings image_list tum_trajectory
+    vocabulary dbow2_text gray_image)
+foreach(name ${CUBEMAP_FUZZERS})
+  add_executable(fuzz_${name} ${name}_fuzzer.cc)
+  target_link_libraries(fuzz_${name} PRIVATE cubemap_readers)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+endforeach()

@@ -1,0 +1,31 @@
+%YAML:1.0
+# every key once
+Camera.file: calib_results.txt
+Camera.fov: 190
+Cube.faceSize: 0
+Cube.faceMargin: 32
+Rig.type: cube
+Rig.rectFov: 100
+ORBextractor.nFeatures: 2000
+ORBextractor.scaleFactor: 1.2
+ORBextractor.nLevels: 8
+ORBextractor.iniThFAST: 20
+ORBextractor.minThFAST: 7
+Optimization.metric: ru
+Initializer.inlierMetric: sin-theta
+Initializer.minMatches: 100
+Initializer.minParallaxDeg: 0.75
+Initializer.sigmaPx: 1
+Initializer.seed: 0
+LoopClosing.enabled: true
+LoopClosing.minConsistency: 3
+LoopClosing.minSharedWordRatio: 0.8
+LoopClosing.keyframesAfterLoop: 10
+LoopClosing.minWordMatches: 20
+LoopClosing.minSim3Inliers: 20
+LoopClosing.minInliers: 40
+LoopClosing.minInlierShare: 0.3
+LoopClosing.maxCorrectionRatio: 0.05
+LoopClosing.essentialMinWeight: 100
+LoopClosing.globalBA: true
+LoopClosing.globalBAIterations: 30
