@@ -2,6 +2,7 @@ find_package(CLI11 REQUIRED)
 
 add_executable(cubemap_slam_cli
   cubemap_slam/main.cc
+  cubemap_slam/memory_usage.cc
   cubemap_slam/demo_scene.cc
   cubemap_slam/image_files.cc
   cubemap_slam/progress.cc

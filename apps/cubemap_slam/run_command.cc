@@ -24,6 +24,7 @@
 #include "cubemap_slam/slam_system.h"
 #include "frame_source.h"
 #include "image_files.h"
+#include "memory_usage.h"
 #include "progress.h"
 #include "run_outputs.h"
 
@@ -391,6 +392,7 @@ void run_slam(const RunOptions& o) {
       const double cpu = process_cpu_seconds();
       record.cpu_s = cpu - previous_cpu;
       previous_cpu = cpu;
+      record.rss_mb = resident_mb();
       records.push_back(record);
       for (const TrackedFrame& earlier : report.tracked.earlier) {
         // Frames that got their pose when the initialization succeeded.

@@ -1,5 +1,7 @@
 #include "run_outputs.h"
 
+#include "memory_usage.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -137,7 +139,7 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       "\"fused\": %zu, \"outlier_observations\": %zu, \"keyframes_culled\": %zu, "
       "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f, \"creation_ms\": %.3f, "
       "\"fusion_ms\": %.3f, \"bundle_ms\": %.3f, \"culling_ms\": %.3f, \"database_ms\": %.3f}, "
-      "\"database_keyframes\": %zu",
+      "\"database_keyframes\": %zu, \"peak_rss_mb\": %.1f",
       frames.size(), tracked, frames.empty() ? 0.0 : 100.0 * tracked / frames.size(),
       tracked ? static_cast<double>(tracked_points) / tracked : 0.0, system.map().num_keyframes(),
       keyframes_inserted, system.map().num_map_points(), 1e3 * median(totals), 1e3 * mean(totals),
@@ -148,7 +150,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       m.keyframes_culled, m.bundle_adjustments, per_keyframe(m.seconds),
       per_keyframe(m.creation_seconds), per_keyframe(m.fusion_seconds),
       per_keyframe(m.bundle_seconds), per_keyframe(m.culling_seconds),
-      per_keyframe(m.database_seconds), system.database() ? system.database()->size() : size_t{0});
+      per_keyframe(m.database_seconds), system.database() ? system.database()->size() : size_t{0},
+      peak_resident_mb());
   return text;
 }
 
@@ -172,11 +175,12 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
                   "\"tracked_points\": "
                   "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"decode_ms\": %.3f, "
                   "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f, "
-                  "\"wall_ms\": %.3f, \"cpu_ms\": %.3f}",
+                  "\"wall_ms\": %.3f, \"cpu_ms\": %.3f, \"rss_mb\": %.1f}",
                   i ? "," : "", static_cast<unsigned long long>(f.index), f.timestamp,
                   f.state.c_str(), f.event.c_str(), f.tracked_points, f.keypoints,
                   f.keyframe ? "true" : "false", 1e3 * f.decode_s, 1e3 * f.timing.remap,
-                  1e3 * f.timing.features, 1e3 * f.timing.tracking, 1e3 * f.wall_s, 1e3 * f.cpu_s);
+                  1e3 * f.timing.features, 1e3 * f.timing.tracking, 1e3 * f.wall_s, 1e3 * f.cpu_s,
+                  f.rss_mb);
     json << line;
   }
   json << "\n  ]\n}\n";

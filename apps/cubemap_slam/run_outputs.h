@@ -23,6 +23,7 @@ struct FrameRecord {
   double wall_s = 0.0;
   /// CPU time of the whole process (every thread) over that same interval.
   double cpu_s = 0.0;
+  double rss_mb = 0.0;  ///< resident memory after the frame
 };
 
 
