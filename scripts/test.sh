@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs the whole test suite with ctest.
+# Installs the dependencies, builds, and runs the whole test suite with ctest; then the unit
+# suite under ASan + UBSan (scripts/asan.sh), the threaded tests under TSan (scripts/tsan.sh)
+# and each fuzz target for a few seconds on its seeds (scripts/fuzz.sh). Any failure fails.
 # Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,4 +10,6 @@ jobs="$(nproc)"
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build-test -j"$jobs"
 ctest --test-dir build-test --output-on-failure -j"$jobs"
-
+bash scripts/asan.sh
+bash scripts/tsan.sh
+bash scripts/fuzz.sh "${CUBEMAP_FUZZ_SECONDS:-5}"

@@ -26,7 +26,14 @@ function(cubemap_add_test name)
   gtest_discover_tests(${target} TEST_PREFIX "${name}/" DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Every test of a sanitized build carries its sanitizers as a label (ctest -L sanitize:...).
+if(CUBEMAP_SANITIZE)
+  set_property(DIRECTORY PROPERTY LABELS "sanitize:${CUBEMAP_SANITIZE}")
+endif()
+
 add_subdirectory(libcubemap)
 add_subdirectory(libcubemap_slam)
 add_subdirectory(install)
-add_subdirectory(cli)
+if(TARGET cubemap_slam_cli)  # the command-line tool's tests need it built
+  add_subdirectory(cli)
+endif()

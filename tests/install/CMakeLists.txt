@@ -1,5 +1,9 @@
 # Installs the project into a temporary prefix and builds a consumer project against it
-# with find_package(cubemap CONFIG REQUIRED).
+# with find_package(cubemap CONFIG REQUIRED). Not in a sanitized build: the consumer would
+# link the sanitized library without the sanitizer's runtime.
+if(CUBEMAP_SANITIZE)
+  return()
+endif()
 add_test(NAME install/find_package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR}

@@ -17,24 +17,6 @@ cubemap_slam_add_test(libcubemap_slam/map map_test.cc)
 cubemap_slam_add_test(libcubemap_slam/map_update_gate map_update_gate_test.cc)
 cubemap_slam_add_test(libcubemap_slam/settings settings_test.cc)
 
-# The data model and features under AddressSanitizer (with LeakSanitizer) and UBSan: their
-# sources are compiled again, sanitized, into this test binary; libcubemap links as built.
-# (A whole sanitized build: -DCUBEMAP_SANITIZE=address,undefined.)
-set(slam_src ${PROJECT_SOURCE_DIR}/libcubemap_slam/src)
-add_executable(test_libcubemap_slam_map_asan map_test.cc
-  ${slam_src}/map/map.cc ${slam_src}/map/map_update_gate.cc ${slam_src}/rig.cc
-  ${slam_src}/features/face_pyramid.cc ${slam_src}/features/orb_descriptor.cc
-  ${slam_src}/features/orb_extractor.cc ${slam_src}/features/orb_pattern.cc
-  ${slam_src}/features/quadtree_spread.cc)
-target_include_directories(test_libcubemap_slam_map_asan PRIVATE ${PROJECT_SOURCE_DIR}/libcubemap_slam/include)
-target_link_libraries(test_libcubemap_slam_map_asan PRIVATE cubemap::cubemap opencv_features2d opencv_imgproc
-                                                            GTest::gtest_main Threads::Threads)
-target_compile_definitions(test_libcubemap_slam_map_asan PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
-target_compile_options(test_libcubemap_slam_map_asan PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                             -fno-sanitize-recover=undefined)
-target_link_options(test_libcubemap_slam_map_asan PRIVATE -fsanitize=address,undefined)
-gtest_discover_tests(test_libcubemap_slam_map_asan TEST_PREFIX "asan/libcubemap_slam/map/"
-                     DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 cubemap_slam_add_test(libcubemap_slam/tracking_units tracking_units_test.cc)
 cubemap_slam_add_test(libcubemap_slam/local_mapping local_mapping_test.cc)
 

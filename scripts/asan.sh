@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Builds with AddressSanitizer (LeakSanitizer included) and UndefinedBehaviorSanitizer and
+# runs the whole unit suite (every test but the end_to_end label) under them. Any report
+# fails its test: UBSan stops at the first finding, ASan at its first error, LSan at exit.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install_deps.sh
+# -O1 -g1: the fastest build that still reports lines, as the sanitizers advise; assertions on.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g1" \
+  -DCUBEMAP_SANITIZE=address,undefined \
+  -DCUBEMAP_BUILD_BENCHMARKS=OFF
+cmake --build build-asan -j"$(nproc)"
+ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1" \
+UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" \
+  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE end_to_end
+# The command-line tool end to end under LeakSanitizer: a short threaded run (tracking, the
+# mapping and loop closing threads) must exit without a leak report.
+work="build-asan/leak_check"
+rm -rf "$work"
+build-asan/apps/cubemap_slam synth --scenario room --frames 40 --supersampling 1 --out "$work/room" \
+  >/dev/null
+ASAN_OPTIONS="detect_leaks=1" LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" \
+  build-asan/apps/cubemap_slam run --dataset "$work/room" --out "$work/out" >"$work/run.txt" 2>&1 ||
+  { echo "asan: the leak check run failed:"; tail -n 30 "$work/run.txt"; exit 1; }
+echo "asan: a 40-frame threaded run exits without a leak or an error report"
