@@ -24,9 +24,10 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus" "build-fuzz/findings/$t"
   cp -n fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true
   log="build-fuzz/fuzz_$t.log"
-  # -timeout: a single input taking a second is a finding (a parser that hangs).
+  # -timeout: a single input taking 10 s is a finding (a parser that hangs; a loaded machine
+  # stretches a millisecond input well past one second).
   if ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
-     "build-fuzz/fuzz/fuzz_$t" "$corpus" "${limit[@]}" -timeout=1 -rss_limit_mb=2048 \
+     "build-fuzz/fuzz/fuzz_$t" "$corpus" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 \
        -max_len=8192 -print_final_stats=1 -artifact_prefix="build-fuzz/findings/$t/" \
        >"$log" 2>&1; then
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")

@@ -98,6 +98,26 @@ TEST_F(DatasetTest, BadFoldersGiveErrorsNamingFileAndLine) {
   EXPECT_THROW(Dataset::open("/nonexistent"), cubemap::FileFormatError);
 }
 
+// Found by the gray_image fuzzer: bytes ending in "DICM" sent OpenCV to its DICOM decoder,
+// whose assertion aborted the process. Formats other than a frame's are refused first.
+TEST(GrayImage, BytesOfAnotherFormatAreRefusedNotDecoded) {
+  std::vector<uchar> dicom_like(121, 0xFF);
+  const uchar tail[] = {0xD8, 0x00, 0xFF, 0x76, 0xFF, 0xFF, 0xD9, 'D', 'I', 'C', 'M'};
+  dicom_like.insert(dicom_like.end(), std::begin(tail), std::end(tail));
+  try {
+    decode_gray_image(dicom_like, "frame.png");
+    FAIL();
+  } catch (const ImageFileError& e) {
+    EXPECT_EQ(e.reason(), "not a PNG, JPEG, TIFF, BMP, PNM or WebP image");
+  }
+  const std::vector<uchar> jpeg2000 = {0x00, 0x00, 0x00, 0x0C, 'j', 'P', ' ', ' ', 0x0D, 0x0A};
+  EXPECT_THROW(decode_gray_image(jpeg2000, "frame.jp2"), ImageFileError);
+  // A PGM is a frame format.
+  const std::string pgm = "P5\n2 2\n255\n\x01\x02\x03\x04";
+  const GrayImage small = decode_gray_image(std::vector<uchar>(pgm.begin(), pgm.end()), "f.pgm");
+  EXPECT_EQ(small.image.at<uint8_t>(1, 1), 4);
+}
+
 // Frames a run skips one by one: the folder still opens.
 TEST_F(DatasetTest, RepeatedTimestampsAndMissingImagesAreKeptForTheRunToSkip) {
   const std::string list = (dir_ / "images.txt").string();
@@ -130,7 +150,7 @@ TEST_F(DatasetTest, UnreadableOrWrongSizedImagesAreReportedWhenLoaded) {
     FAIL();
   } catch (const cubemap::FileFormatError& e) {
     EXPECT_EQ(std::string(e.what()),
-              list + ":4: image 'images/2.png': not an image OpenCV can decode, or cut short");
+              list + ":4: image 'images/2.png': not a PNG, JPEG, TIFF, BMP, PNM or WebP image");
   }
   // Cut short: the first half of a real PNG; empty: zero bytes.
   const std::string whole = (dir_ / "images/0.png").string();

@@ -22,6 +22,19 @@ bool ends_near(const std::vector<uchar>& bytes, std::initializer_list<uchar> mar
   return std::search(from, bytes.end(), marker.begin(), marker.end()) != bytes.end();
 }
 
+// The formats a frame may come in, by their first bytes: PNG, JPEG, TIFF, BMP, PGM/PPM/PBM
+// and WebP. OpenCV would also try its other decoders (DICOM, JPEG 2000, OpenEXR, ...), some of
+// which abort the process or print to the terminal on a malformed file.
+bool known_frame_format(const std::vector<uchar>& bytes) {
+  if (starts_with(bytes, {0x89, 'P', 'N', 'G'}) || starts_with(bytes, {0xFF, 0xD8, 0xFF}) ||
+      starts_with(bytes, {'I', 'I', 0x2A, 0x00}) || starts_with(bytes, {'M', 'M', 0x00, 0x2A}) ||
+      starts_with(bytes, {'B', 'M'}))
+    return true;
+  if (bytes.size() >= 2 && bytes[0] == 'P' && bytes[1] >= '1' && bytes[1] <= '6') return true;
+  return bytes.size() >= 12 && starts_with(bytes, {'R', 'I', 'F', 'F'}) &&
+         std::equal(bytes.begin() + 8, bytes.begin() + 12, "WEBP");
+}
+
 // A PNG or JPEG file cut short (a copy or a recording interrupted): the decoders would
 // print their own complaints, and a JPEG decoder fills the missing rows with gray.
 bool cut_short(const std::vector<uchar>& bytes) {
@@ -45,6 +58,8 @@ GrayImage read_gray_image(const std::string& path) {
 
 GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& path) {
   if (bytes.empty()) throw ImageFileError(path, "the file is empty");
+  if (!known_frame_format(bytes))
+    throw ImageFileError(path, "not a PNG, JPEG, TIFF, BMP, PNM or WebP image");
   if (cut_short(bytes)) throw ImageFileError(path, "the file is cut short");
   cv::Mat decoded;
   try {

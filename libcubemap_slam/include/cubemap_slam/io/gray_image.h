@@ -25,8 +25,10 @@ class ImageFileError : public std::runtime_error {
 };
 
 /// Reads an image file as 8-bit gray: colour (BGR or BGRA) becomes its luminance, 16 bits
-/// are scaled to 8. Throws ImageFileError when the file is missing, empty, not an image or
-/// cut short, or of an unsupported pixel type.
+/// are scaled to 8. PNG, JPEG, TIFF, BMP, PNM and WebP files only (told by their first
+/// bytes; OpenCV's other decoders are not for frames, and some abort on a malformed file).
+/// Throws ImageFileError when the file is missing, empty, of another format, cut short, not
+/// decodable, or of an unsupported pixel type.
 GrayImage read_gray_image(const std::string& path);
 /// The same for a file's bytes already read; `name` is the file errors name.
 GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& name);
