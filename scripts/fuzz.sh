@@ -4,6 +4,8 @@
 # finds is kept). Any crash, sanitizer report, leak or timeout fails the script.
 #   scripts/fuzz.sh [SECONDS_PER_TARGET (default 10)] [TARGET...]
 #   FUZZ_RUNS=10000000 scripts/fuzz.sh 0 settings   # a number of executions instead of a time
+#   FUZZ_SEED=1: libFuzzer's seed (default: a new one each run); CI fixes it and FUZZ_RUNS so
+#   that its run is the same on every machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh clang libclang-rt-14-dev
@@ -19,6 +21,7 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=None -DCMAKE_CX
 cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]/#/fuzz_}"
 limit=(-max_total_time="$seconds")
 if [ -n "${FUZZ_RUNS:-}" ]; then limit=(-runs="$FUZZ_RUNS"); fi
+limit+=(-seed="${FUZZ_SEED:-0}")
 for t in "${targets[@]}"; do
   corpus="build-fuzz/corpus/$t"
   mkdir -p "$corpus" "build-fuzz/findings/$t"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds, and runs the whole test suite with ctest; then the unit
 # suite under ASan + UBSan (scripts/asan.sh), the threaded tests under TSan (scripts/tsan.sh)
-# and each fuzz target for a few seconds on its seeds (scripts/fuzz.sh). Any failure fails.
+# and each fuzz target for 5000 executions on its seeds (scripts/fuzz.sh). Any failure fails.
 # Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,4 +12,5 @@ cmake --build build-test -j"$jobs"
 ctest --test-dir build-test --output-on-failure -j"$jobs"
 bash scripts/asan.sh
 bash scripts/tsan.sh
-bash scripts/fuzz.sh "${CUBEMAP_FUZZ_SECONDS:-5}"
+# 5000 executions per fuzz target from a fixed seed: the same run on every machine.
+FUZZ_RUNS="${CUBEMAP_FUZZ_RUNS:-5000}" FUZZ_SEED=1 bash scripts/fuzz.sh

@@ -121,11 +121,16 @@ std::vector<double> alternate_signs(std::vector<double> coeffs) {
   return coeffs;
 }
 
+// No camera has sides longer (OcamModel refuses them too); a larger number does not fit an
+// int either.
+constexpr double kMaxImageSide = 100000;
+
 void check_size(const std::string& name, int line, double width, double height) {
-  if (width <= 0 || height <= 0 || width != std::floor(width) || height != std::floor(height)) {
+  if (width <= 0 || height <= 0 || width != std::floor(width) || height != std::floor(height) ||
+      width > kMaxImageSide || height > kMaxImageSide) {
     std::ostringstream msg;
-    msg << "image size must be positive whole numbers, got width " << width << " and height "
-        << height;
+    msg << "image size must be positive whole numbers up to " << kMaxImageSide
+        << ", got width " << width << " and height " << height;
     throw FileFormatError(name, line, msg.str());
   }
 }

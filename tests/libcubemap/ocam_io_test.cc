@@ -77,11 +77,15 @@ TEST(OcamCalibTxt, MalformedFilesNameFileLineAndProblem) {
   EXPECT_EQ(parse_error(replace_line(kGoodTxt, "0.0021374", "0.00x21")),
             "calib_results.txt:3: direct polynomial (pol): '0.00x21' is not a number");
   EXPECT_EQ(parse_error(replace_line(kGoodTxt, "480 754", "0 754")),
-            "calib_results.txt:19: image size must be positive whole numbers, got width 754 and "
-            "height 0");
+            "calib_results.txt:19: image size must be positive whole numbers up to 100000, got "
+            "width 754 and height 0");
   EXPECT_EQ(parse_error(replace_line(kGoodTxt, "480 754", "480 -754")),
-            "calib_results.txt:19: image size must be positive whole numbers, got width -754 and "
-            "height 480");
+            "calib_results.txt:19: image size must be positive whole numbers up to 100000, got "
+            "width -754 and height 480");
+  // Found by the ocam_calib_txt fuzzer: a side too large for an int (UBSan: the conversion).
+  EXPECT_EQ(parse_error(replace_line(kGoodTxt, "480 754", "480 750800000000000")),
+            "calib_results.txt:19: image size must be positive whole numbers up to 100000, got "
+            "width 7.508e+14 and height 480");
   EXPECT_EQ(parse_error(replace_line(kGoodTxt, "0.9996 -0.0035 0.0039", "1.0 2.0 0.5")),
             "calib_results.txt:15: affine parameters (c d e): degenerate, c - d*e = 0");
   EXPECT_EQ(parse_error(replace_line(kGoodTxt, "243.49 392.21", "243.49")),
@@ -183,7 +187,8 @@ TEST(CubemapSlamYaml, BadValuesNameTheKeyAndLine) {
   EXPECT_EQ(error(replace_line(good, "Camera.v0: 243\n", "")),
             "cam.yaml: key 'Camera.v0': missing");
   EXPECT_EQ(error(replace_line(good, "Camera.Ih: 480", "Camera.Ih: -480")),
-            "cam.yaml:3: image size must be positive whole numbers, got width 754 and height -480");
+            "cam.yaml:3: image size must be positive whole numbers up to 100000, got width 754 and "
+            "height -480");
   EXPECT_EQ(error(replace_line(good, "Camera.fov: 190", "Camera.fov: 0")),
             "cam.yaml:12: key 'Camera.fov': must lie in (0, 360] degrees");
   EXPECT_EQ(error(good + "Camera.u0: 1\n"),
