@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
@@ -16,18 +15,6 @@ namespace {
 
 std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
-cubemap_slam::GrayImage to_gray(const cv::Mat& image) {
-  cubemap_slam::GrayImage gray;
-  if (image.channels() == 1) {
-    gray.image = image;
-    gray.format = "8-bit gray";
-  } else {
-    cv::cvtColor(image, gray.image,
-                 image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
-    gray.format = "8-bit colour";
-  }
-  return gray;
-}
 
 void check_size(const cv::Mat& image, const cubemap::OcamModel& camera, const std::string& what) {
   if (image.cols != camera.width() || image.rows != camera.height()) {
@@ -96,7 +83,7 @@ class VideoSource final : public FrameSource {
         throw std::runtime_error(path_ + ": cannot decode frame " + std::to_string(next_));
       ++next_;
     }
-    cubemap_slam::GrayImage gray = to_gray(frame);
+    cubemap_slam::GrayImage gray = cubemap_slam::gray_image_of(frame, path_);
     check_size(gray.image, camera_, path_ + " frame " + std::to_string(i));
     last_ = {gray.image.clone(), gray.format};
     return gray;

@@ -101,9 +101,9 @@ TEST_F(DatasetTest, BadFoldersGiveErrorsNamingFileAndLine) {
 // Found by the gray_image fuzzer: bytes ending in "DICM" sent OpenCV to its DICOM decoder,
 // whose assertion aborted the process. Formats other than a frame's are refused first.
 TEST(GrayImage, BytesOfAnotherFormatAreRefusedNotDecoded) {
-  std::vector<uchar> dicom_like(121, 0xFF);
   const uchar tail[] = {0xD8, 0x00, 0xFF, 0x76, 0xFF, 0xFF, 0xD9, 'D', 'I', 'C', 'M'};
-  dicom_like.insert(dicom_like.end(), std::begin(tail), std::end(tail));
+  std::vector<uchar> dicom_like(121 + std::size(tail), 0xFF);
+  std::copy(std::begin(tail), std::end(tail), dicom_like.begin() + 121);
   try {
     decode_gray_image(dicom_like, "frame.png");
     FAIL();

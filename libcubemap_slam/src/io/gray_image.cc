@@ -69,6 +69,10 @@ GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& 
   }
   if (decoded.empty())
     throw ImageFileError(path, "not an image OpenCV can decode, or cut short");
+  return gray_image_of(decoded, path);
+}
+
+GrayImage gray_image_of(const cv::Mat& decoded, const std::string& path) {
   const int channels = decoded.channels();
   const int depth = decoded.depth();
   if (depth != CV_8U && depth != CV_16U)

@@ -32,5 +32,8 @@ class ImageFileError : public std::runtime_error {
 GrayImage read_gray_image(const std::string& path);
 /// The same for a file's bytes already read; `name` is the file errors name.
 GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& name);
+/// An image already decoded (a file's, a video's frame) made 8-bit gray the same way; throws
+/// ImageFileError naming `name` for an unsupported pixel type.
+GrayImage gray_image_of(const cv::Mat& decoded, const std::string& name);
 
 }  // namespace cubemap_slam
