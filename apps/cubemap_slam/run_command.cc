@@ -287,6 +287,8 @@ void run_slam(const RunOptions& o) {
   SystemOptions system_opts = system_options(settings, !o.no_mapping_thread);
   system_opts.vocabulary = load_vocabulary(o);
   if (o.no_loop_closing) system_opts.loop_closing.enabled = false;
+  // A live camera does not wait for mapping; a recording does when the map runs out.
+  system_opts.tracking.wait_for_mapping = !o.realtime;
   SlamSystem system(camera, settings, system_opts);
   char fov_text[32];
   std::snprintf(fov_text, sizeof(fov_text), "%.1f", camera.fov_degrees());
@@ -502,7 +504,8 @@ void add_run_command(CLI::App& app) {
                 "reference keyframe");
   cmd->add_flag("--realtime", o->realtime,
                 "Track frames at the pace of their timestamps, as a live camera delivers them "
-                "(default: as fast as the system goes)");
+                "and never wait for mapping (default: as fast as the system goes, and tracking "
+                "waits for mapping when its map runs out)");
   cmd->add_flag("--no-loop-closing", o->no_loop_closing,
                 "No loop closing thread (LoopClosing.enabled: false)");
   cmd->add_option("--write-every", o->write_every,

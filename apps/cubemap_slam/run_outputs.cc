@@ -94,6 +94,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
   std::vector<double> totals, remap, features, tracking, wall;
   double cpu = 0.0;
   double longest_tracking = 0.0;
+  size_t waits = 0;  // frames after which tracking waited for mapping
+  double mapping_wait = 0.0;
   for (const FrameRecord& f : frames) {
     if (f.state == "ok") {
       ++tracked;
@@ -107,6 +109,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
     if (f.wall_s > 0.0) wall.push_back(f.wall_s);
     cpu += f.cpu_s;
     longest_tracking = std::max(longest_tracking, f.timing.tracking);
+    waits += f.timing.mapping_wait > 0.0;
+    mapping_wait += f.timing.mapping_wait;
   }
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
@@ -124,7 +128,7 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
   std::vector<double> keyframe_ms = m.keyframe_seconds, keyframe_cpu_ms = m.keyframe_cpu_seconds;
   for (double& k : keyframe_ms) k *= 1e3;
   for (double& k : keyframe_cpu_ms) k *= 1e3;
-  char text[1800];
+  char text[2048];
   std::snprintf(
       text, sizeof(text),
       "\"frames\": %zu, \"tracked_frames\": %zu, \"tracked_percent\": %.3f, "
@@ -139,7 +143,8 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       "\"fused\": %zu, \"outlier_observations\": %zu, \"keyframes_culled\": %zu, "
       "\"bundle_adjustments\": %zu, \"mean_keyframe_ms\": %.3f, \"creation_ms\": %.3f, "
       "\"fusion_ms\": %.3f, \"bundle_ms\": %.3f, \"culling_ms\": %.3f, \"database_ms\": %.3f}, "
-      "\"database_keyframes\": %zu, \"peak_rss_mb\": %.1f",
+      "\"database_keyframes\": %zu, \"peak_rss_mb\": %.1f, "
+      "\"frames_waiting_for_mapping\": %zu, \"mapping_wait_ms\": %.3f",
       frames.size(), tracked, frames.empty() ? 0.0 : 100.0 * tracked / frames.size(),
       tracked ? static_cast<double>(tracked_points) / tracked : 0.0, system.map().num_keyframes(),
       keyframes_inserted, system.map().num_map_points(), 1e3 * median(totals), 1e3 * mean(totals),
@@ -151,7 +156,7 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
       per_keyframe(m.creation_seconds), per_keyframe(m.fusion_seconds),
       per_keyframe(m.bundle_seconds), per_keyframe(m.culling_seconds),
       per_keyframe(m.database_seconds), system.database() ? system.database()->size() : size_t{0},
-      peak_resident_mb());
+      peak_resident_mb(), waits, 1e3 * mapping_wait);
   return text;
 }
 
@@ -169,17 +174,18 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
   json << ",\n  \"per_frame\": [";
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameRecord& f = frames[i];
-    char line[400];
+    char line[480];
     std::snprintf(line, sizeof(line),
                   "%s\n    {\"index\": %llu, \"t\": %.6f, \"state\": \"%s\", \"event\": \"%s\", "
                   "\"tracked_points\": "
                   "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"decode_ms\": %.3f, "
                   "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f, "
-                  "\"wall_ms\": %.3f, \"cpu_ms\": %.3f, \"rss_mb\": %.1f}",
+                  "\"mapping_wait_ms\": %.3f, \"wall_ms\": %.3f, \"cpu_ms\": %.3f, \"rss_mb\": %.1f}",
                   i ? "," : "", static_cast<unsigned long long>(f.index), f.timestamp,
                   f.state.c_str(), f.event.c_str(), f.tracked_points, f.keypoints,
                   f.keyframe ? "true" : "false", 1e3 * f.decode_s, 1e3 * f.timing.remap,
-                  1e3 * f.timing.features, 1e3 * f.timing.tracking, 1e3 * f.wall_s, 1e3 * f.cpu_s,
+                  1e3 * f.timing.features, 1e3 * f.timing.tracking, 1e3 * f.timing.mapping_wait,
+                  1e3 * f.wall_s, 1e3 * f.cpu_s,
                   f.rss_mb);
     json << line;
   }

@@ -120,6 +120,7 @@ FrameReport SlamSystem::track(PreparedFrame frame, uint64_t index, double timest
   const auto start = std::chrono::steady_clock::now();
   report.tracked = tracker_->track(Frame(index, timestamp, std::move(frame.features)));
   report.timing.tracking = seconds_since(start);
+  report.timing.mapping_wait = report.tracked.mapping_wait_s;
   // A reset dropped the map the earlier frames were tracked in: their poses go with it.
   if (report.tracked.event == TrackingEvent::kReset) recorder_.clear();
   recorder_.record(report.tracked);

@@ -30,6 +30,7 @@ check "online trajectory: a pose per tracked frame" test "$(poses "$work/out/tra
 check "stats: loop closing on by default" grep -q '"loop_closing": {"enabled": true' "$work/out/stats.json"
 check "stats: loop counts" test -n "$(json_number "$work/out/stats.json" keyframes_checked)"
 check "stats: longest tracking step" test -n "$(json_number "$work/out/stats.json" max_tracking_ms)"
+check "stats: frames waiting for mapping" test -n "$(json_number "$work/out/stats.json" frames_waiting_for_mapping)"
 check "keyframes are a subset in time" at_most "$(poses "$work/out/keyframes.txt")" "$(poses "$work/out/trajectory.txt")"
 check "eval reads the trajectory" "$cli" eval --est "$work/out/trajectory.txt" --gt "$work/room/groundtruth.txt" >/dev/null
 

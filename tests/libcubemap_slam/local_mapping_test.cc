@@ -3,7 +3,10 @@
 // triangulation, fusion and culling should do is known.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <random>
+#include <thread>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/mapping/local_mapper.h"
@@ -266,6 +269,30 @@ TEST_F(LocalMappingTest, MapperThreadProcessesTheQueueAndReportsStats) {
   EXPECT_EQ(stats.keyframes, 2u);
   EXPECT_GT(stats.points_created, 200u);
   EXPECT_GT(map_.num_map_points(), 230u);
+}
+
+TEST_F(LocalMappingTest, WaitUntilAcceptingReturnsOnlyOnceTheQueueIsDoneAndMappingResumed) {
+  std::vector<size_t> truth;
+  const KeyFrameId a = add_keyframe(camera_at({0, 0, 0}, 0.0), &truth);
+  LocalMapper mapper(map_, rig_);
+  mapper.wait_until_accepting();  // no thread: at once
+  mapper.start();
+  mapper.pause();  // as loop closing holds it
+  mapper.enqueue(a);
+  std::atomic<bool> returned{false};
+  std::thread waiting([&] {
+    mapper.wait_until_accepting();
+    returned = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_FALSE(returned);  // paused, with a keyframe queued: tracking keeps waiting
+  EXPECT_EQ(mapper.stats().keyframes, 0u);
+  mapper.resume();
+  waiting.join();
+  EXPECT_TRUE(returned);
+  EXPECT_TRUE(mapper.idle());
+  EXPECT_EQ(mapper.stats().keyframes, 1u);  // processed before the wait ended
+  mapper.finish();
 }
 
 }  // namespace

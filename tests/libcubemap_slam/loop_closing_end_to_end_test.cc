@@ -69,6 +69,8 @@ struct RunResult {
   size_t tracked = 0;
   LoopClosingStats loops;
   double longest_tracking_s = 0.0;
+  size_t mapping_waits = 0;  ///< frames after which tracking waited for mapping
+  double mapping_wait_s = 0.0;
 };
 
 RunResult run(const Sequence& s, bool loop_closing, bool threads) {
@@ -83,6 +85,12 @@ RunResult run(const Sequence& s, bool loop_closing, bool threads) {
   for (size_t i = 0; i < s.images.size(); ++i) {
     const FrameReport report = system.process(s.images[i], i, s.groundtruth[i].timestamp);
     r.longest_tracking_s = std::max(r.longest_tracking_s, report.timing.tracking);
+    r.mapping_waits += report.timing.mapping_wait > 0.0;
+    r.mapping_wait_s += report.timing.mapping_wait;
+    const TrackedFrame& t = report.tracked;
+    if (t.event != TrackingEvent::kNone || t.state == TrackingState::kLost)
+      std::cout << "frame " << i << ": " << state_name(t.state) << " "
+                << event_name(t.event) << " " << t.note << "\n";
   }
   system.finish();
   r.loops = system.loop_closing_stats();
@@ -95,7 +103,11 @@ RunResult run(const Sequence& s, bool loop_closing, bool threads) {
             << s.images.size() << ", ATE " << r.final_evaluation.ate_rmse_percent_of_path
             << " % (online " << r.online_evaluation.ate_rmse_percent_of_path << " %), loops "
             << r.loops.accepted << " of " << r.loops.detected << " detected, longest tracking "
-            << 1e3 * r.longest_tracking_s << " ms\n";
+            << 1e3 * r.longest_tracking_s << " ms, waited for mapping after " << r.mapping_waits
+            << " frames (" << r.mapping_wait_s << " s)\n";
+  for (const ClosedLoop& loop : r.loops.loops)
+    std::cout << "loop: frame " << loop.frame_index << " to " << loop.loop_frame_index << ", "
+              << loop.inliers << " inliers, scale " << loop.scale << "\n";
   return r;
 }
 

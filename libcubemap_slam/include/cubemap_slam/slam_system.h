@@ -22,7 +22,9 @@ namespace cubemap_slam {
 struct FrameTiming {
   double remap = 0.0;     ///< fisheye -> rig faces
   double features = 0.0;  ///< ORB on the faces
-  double tracking = 0.0;  ///< the tracker (includes waiting for a full mapping queue)
+  /// the tracker, waits for mapping included (a full queue, TrackingOptions::wait_for_mapping)
+  double tracking = 0.0;
+  double mapping_wait = 0.0;  ///< of tracking: waiting for mapping after the frame
   double total() const { return remap + features + tracking; }
 };
 

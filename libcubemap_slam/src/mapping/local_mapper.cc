@@ -76,6 +76,15 @@ void LocalMapper::interrupt_bundle() {
   if (processing_) stop_bundle_ = true;
 }
 
+void LocalMapper::wait_until_accepting() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!thread_.joinable()) return;
+  changed_.wait(lock, [&] {
+    return (queue_.empty() && !processing_ && !paused_) || stopping_ || error_;
+  });
+  if (error_) std::rethrow_exception(error_);
+}
+
 void LocalMapper::reset() {
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [&] { return (queue_.empty() && !processing_) || error_; });

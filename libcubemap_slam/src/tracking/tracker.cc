@@ -1,6 +1,7 @@
 #include "cubemap_slam/tracking/tracker.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "cubemap_slam/init/initial_map.h"
@@ -289,18 +290,20 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
 }
 
 void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
-  // While loop closing holds mapping, no keyframe (ORB-SLAM: none while mapping is stopped).
-  if (!reference_ || mapper_.paused()) return;
+  if (!reference_) return;
   KeyframeSituation s;
   s.tracked_points = frame.num_matched();
   const size_t min_observations = map_.num_keyframes() <= 2 ? 2 : 3;
   s.reference_points = map_.num_points_with_observations(*reference_, min_observations);
   s.frames_since_keyframe = frame.index - last_keyframe_index_;
-  s.mapping_idle = mapper_.idle();
-  if (should_insert_keyframe(s, options_.keyframes)) {
+  // While loop closing holds mapping, no keyframe (ORB-SLAM: none while mapping is stopped).
+  const bool paused = mapper_.paused();
+  s.mapping_idle = !paused && mapper_.idle();
+  if (!paused && should_insert_keyframe(s, options_.keyframes)) {
     insert_keyframe(frame, result);
   } else if (should_interrupt_mapping(s, options_.keyframes)) {
     mapper_.interrupt_bundle();  // so that one of the next frames can be a keyframe
+    wait_for_mapping_ = options_.wait_for_mapping;
   }
 }
 
@@ -352,6 +355,14 @@ TrackedFrame Tracker::track(const Frame& input) {
   // Mapping (and in synchronous mode loop closing with it) takes the gate itself.
   for (KeyFrameId kf : keyframes_to_map_) mapper_.enqueue(kf);
   keyframes_to_map_.clear();
+  if (wait_for_mapping_) {
+    // The next frame finds mapping ready for its keyframe (the gate is not held here).
+    wait_for_mapping_ = false;
+    const auto start = std::chrono::steady_clock::now();
+    mapper_.wait_until_accepting();
+    reported.mapping_wait_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   return reported;
 }
 

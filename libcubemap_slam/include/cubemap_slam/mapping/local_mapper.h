@@ -82,6 +82,10 @@ class LocalMapper {
   /// Asks the local BA running now, if any, to stop at its next iteration: tracking needs a
   /// keyframe and mapping is busy (ORB-SLAM's InterruptBA). Does not wait.
   void interrupt_bundle();
+  /// Waits until mapping accepts keyframes again (idle and not paused by loop closing), for a
+  /// tracker that would otherwise run past the end of its map. Returns at once without the
+  /// thread or while finishing; rethrows an error the thread met.
+  void wait_until_accepting();
   /// Processes what is queued, then stops the thread. Rethrows an error the thread met.
   void finish();
   /// Loop closing's hold on mapping (ORB-SLAM's RequestStop): asks a running local BA to stop,

@@ -79,6 +79,12 @@ struct TrackingOptions {
   double reach_slack_s = 0.25;
   size_t jump_min_inliers = 150;        ///< of the relocalized pose, for a jump
   double jump_min_inlier_ratio = 0.12;  ///< of the local map's points in view, for a jump
+  /// Frames from a recording, not a live camera: when a frame holds less than
+  /// keyframes.interrupt_ratio of its reference's points while mapping is busy or held by
+  /// loop closing, tracking waits after it until mapping accepts a keyframe, so that the
+  /// machine's speed does not decide whether the map keeps up with the camera. Off for a
+  /// live camera (`run --realtime`), where ORB-SLAM's rule holds: tracking never waits.
+  bool wait_for_mapping = true;
   size_t reset_keyframes = 5;  ///< lost with at most this many keyframes: reset, reinitialize
   RelocalizationOptions relocalization;
   TrackingOptions() {
@@ -106,6 +112,9 @@ struct TrackedFrame {
   std::vector<TrackedFrame> earlier;
   std::string note;  ///< why initialization or tracking failed, when it did
   TrackingEvent event = TrackingEvent::kNone;
+  /// Seconds tracking waited after this frame for mapping to accept keyframes
+  /// (TrackingOptions::wait_for_mapping).
+  double mapping_wait_s = 0.0;
   /// Set when relocalization was attempted on this frame.
   std::optional<RelocalizationResult> relocalization;
 };
@@ -191,6 +200,7 @@ class Tracker {
   std::optional<Anchor> last_anchor_;
   uint64_t seen_corrections_ = 0;  ///< Map::corrections() when last looked at
   std::vector<KeyFrameId> keyframes_to_map_;  ///< inserted by this frame, for the mapper
+  bool wait_for_mapping_ = false;  ///< this frame asks to wait for mapping once it is done
 };
 
 }  // namespace cubemap_slam
