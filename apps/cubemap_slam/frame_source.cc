@@ -1,8 +1,10 @@
 #include "frame_source.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
@@ -58,15 +60,45 @@ class ImageFolderSource final : public FrameSource {
   cubemap::OcamModel camera_;
 };
 
+/// Opens `path` with FFmpeg, else any backend OpenCV has. The backends that fail print
+/// their own errors through OpenCV's log, several lines for one file that is not a video:
+/// silenced here, the caller says it in one line.
+/// FFmpeg's own messages on a damaged stream ("overread 8") go too, unless the user set
+/// OPENCV_FFMPEG_LOGLEVEL: the run says where a video ends.
+void open_video(cv::VideoCapture& capture, const std::string& path) {
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);  // AV_LOG_QUIET; read when FFmpeg is first used
+  const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  bool opened = false;
+  try {
+    opened = capture.open(path, cv::CAP_FFMPEG) || capture.open(path, cv::CAP_ANY);
+  } catch (const cv::Exception&) {
+    opened = false;
+  }
+  cv::utils::logging::setLogLevel(level);
+  if (!opened) throw std::runtime_error(path + ": cannot open the video");
+}
+
 class VideoSource final : public FrameSource {
  public:
   VideoSource(const std::string& path, double fps, cubemap::OcamModel camera)
       : path_(path), camera_(std::move(camera)) {
     if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file");
-    if (!capture_.open(path)) throw std::runtime_error(path + ": cannot open the video");
+    open_video(capture_, path);
     fps_ = fps > 0 ? fps : capture_.get(cv::CAP_PROP_FPS);
     if (!(fps_ > 0)) throw std::runtime_error(path + ": the video has no frame rate; give --fps");
     frames_ = static_cast<size_t>(std::max(0.0, capture_.get(cv::CAP_PROP_FRAME_COUNT)));
+    // Every frame of a video has one size: a wrong one is the video's error, not a frame's.
+    cv::Mat first;
+    if (!capture_.read(first) || first.empty())
+      throw std::runtime_error(path + ": cannot decode the video's first frame");
+    if (first.cols != camera_.width() || first.rows != camera_.height()) {
+      throw std::runtime_error(path + ": the video is " + size_text(first.cols, first.rows) +
+                               ", the camera is " +
+                               size_text(camera_.width(), camera_.height()));
+    }
+    cubemap_slam::GrayImage gray = cubemap_slam::gray_image_of(first, path_);
+    last_ = {gray.image, gray.format};
+    next_ = 1;
   }
   size_t size() const override { return frames_; }
   double timestamp(size_t i) const override { return i / fps_; }
@@ -74,13 +106,15 @@ class VideoSource final : public FrameSource {
     cv::Mat frame;
     if (i + 1 < next_) {  // back to an earlier frame: read again from the start
       capture_.release();
-      if (!capture_.open(path_)) throw std::runtime_error(path_ + ": cannot open the video");
+      open_video(capture_, path_);
       next_ = 0;
     }
     if (i + 1 == next_ && !last_.image.empty()) return {last_.image.clone(), last_.format};
     while (next_ <= i) {
-      if (!capture_.read(frame))
-        throw std::runtime_error(path_ + ": cannot decode frame " + std::to_string(next_));
+      if (!capture_.read(frame) || frame.empty()) {
+        throw EndOfStream(path_ + ": the video ends after " + std::to_string(next_) +
+                          " frames (its container announced " + std::to_string(frames_) + ")");
+      }
       ++next_;
     }
     cubemap_slam::GrayImage gray = cubemap_slam::gray_image_of(frame, path_);

@@ -3,6 +3,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "cubemap/ocam_model.h"
@@ -11,16 +12,23 @@
 
 namespace cubemap_cli {
 
+/// Thrown by FrameSource::load for a frame past the end of the source: a video that holds
+/// fewer frames than its container announced (a recording cut short).
+class EndOfStream : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// A sequence of gray fisheye frames with timestamps, whatever it is stored as.
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
-  /// Number of frames (an estimate for videos).
+  /// Number of frames (for a video its container's count, which may be more than it holds).
   virtual size_t size() const = 0;
   virtual double timestamp(size_t index) const = 0;
   /// Frame `index` as 8-bit gray of the camera's size, with the format it was stored in.
   /// Throws std::runtime_error naming the file and the problem when it cannot be read;
-  /// frames are asked for in increasing order.
+  /// frames are asked for in increasing order. EndOfStream: the source ends before `index`.
   virtual cubemap_slam::GrayImage load(size_t index) = 0;
   virtual const cubemap::OcamModel& camera() const = 0;
   virtual std::optional<cubemap_slam::Trajectory> groundtruth() const { return std::nullopt; }
@@ -35,7 +43,9 @@ std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,
                                                       const std::string& timestamps, double fps,
                                                       const cubemap::OcamModel& camera);
 
-/// A video file decoded by OpenCV; frame i at i / fps (fps 0: the container's rate).
+/// A video file decoded by OpenCV (FFmpeg first); frame i at i / fps (fps 0: the
+/// container's rate). Throws std::runtime_error naming the file when it cannot be opened, has
+/// no frame rate, or its frames are not of the camera's size (the first frame is read here).
 std::unique_ptr<FrameSource> open_video_source(const std::string& path, double fps,
                                                const cubemap::OcamModel& camera);
 

@@ -198,6 +198,7 @@ struct LoadedFrame {
   std::string format;  ///< what the file held ("8-bit gray", ...)
   std::optional<PreparedFrame> prepared;  ///< empty: the frame is skipped, `error` says why
   std::string error;
+  bool end_of_stream = false;  ///< the source ended before this frame: so does the run
 };
 
 LoadedFrame load_and_prepare(FrameSource& source, const SlamSystem& system, size_t index) {
@@ -210,6 +211,9 @@ LoadedFrame load_and_prepare(FrameSource& source, const SlamSystem& system, size
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     frame.format = image.format;
     frame.prepared = system.prepare(image.image);
+  } catch (const EndOfStream& e) {
+    frame.end_of_stream = true;
+    frame.error = e.what();
   } catch (const std::exception& e) {
     frame.prepared.reset();
     frame.error = e.what();
@@ -333,6 +337,12 @@ void run_slam(const RunOptions& o) {
     std::string first_format;
     for (size_t i = first; i < last && !g_interrupted; ++i) {
       LoadedFrame loaded = *frames.next();
+      if (loaded.end_of_stream) {
+        progress.finish();
+        std::cerr << "run: warning: " << loaded.error << ": the run ends at frame " << i
+                  << std::endl;
+        break;
+      }
       if (o.realtime) {
         // A live camera: frame i arrives (t_i - t_first) after the first one.
         if (i == first) paced_start = std::chrono::steady_clock::now();

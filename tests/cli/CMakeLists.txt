@@ -22,3 +22,9 @@ add_test(NAME cli/faults
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.sh $<TARGET_FILE:cubemap_slam_cli>
           $<TARGET_FILE:fault_kit> ${CMAKE_CURRENT_BINARY_DIR}/faults_work)
 set_tests_properties(cli/faults PROPERTIES TIMEOUT 600 LABELS end_to_end)
+add_executable(video_kit video_kit.cc)
+target_link_libraries(video_kit PRIVATE opencv_videoio opencv_imgcodecs opencv_imgproc opencv_core)
+add_test(NAME cli/video
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/video_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          $<TARGET_FILE:video_kit> ${CMAKE_CURRENT_BINARY_DIR}/video_work)
+set_tests_properties(cli/video PROPERTIES TIMEOUT 600 LABELS end_to_end)
