@@ -70,16 +70,18 @@ if(CUBEMAP_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 
-# Package export: find_package(cubemap CONFIG) gives cubemap::cubemap.
+# Package export: find_package(cubemap CONFIG) gives cubemap::cubemap and cubemap::slam.
 include(CMakePackageConfigHelpers)
 set(CUBEMAP_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/cubemap")
+set(CUBEMAP_VOCABULARY_INSTALL "${CMAKE_INSTALL_DATADIR}/cubemap_slam/orb_k10_l4.cmvoc")
 install(EXPORT cubemapTargets
         NAMESPACE cubemap::
         DESTINATION "${CUBEMAP_CMAKE_DIR}")
 configure_package_config_file(
   "${PROJECT_SOURCE_DIR}/cmake/cubemapConfig.cmake.in"
   "${PROJECT_BINARY_DIR}/cubemapConfig.cmake"
-  INSTALL_DESTINATION "${CUBEMAP_CMAKE_DIR}")
+  INSTALL_DESTINATION "${CUBEMAP_CMAKE_DIR}"
+  PATH_VARS CUBEMAP_VOCABULARY_INSTALL)
 write_basic_package_version_file(
   "${PROJECT_BINARY_DIR}/cubemapConfigVersion.cmake"
   VERSION ${PROJECT_VERSION}

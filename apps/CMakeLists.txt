@@ -22,6 +22,4 @@ target_compile_definitions(cubemap_slam_cli PRIVATE
   CUBEMAP_SOURCE_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc"
   CUBEMAP_INSTALLED_VOCABULARY="${CMAKE_INSTALL_DATADIR}/cubemap_slam/orb_k10_l4.cmvoc")
 cubemap_enable_warnings(cubemap_slam_cli)
-install(FILES "${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc"
-        DESTINATION "${CMAKE_INSTALL_DATADIR}/cubemap_slam")
 install(TARGETS cubemap_slam_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -70,6 +70,14 @@ target_include_directories(cubemap_slam PUBLIC
 target_link_libraries(cubemap_slam
   PUBLIC cubemap::cubemap opencv_core Ceres::ceres
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_features2d nlohmann_json::nlohmann_json)
-# The installed config of cubemap::slam is not exported yet; its headers use opencv_core and
-# Ceres publicly.
 cubemap_enable_warnings(cubemap_slam)
+
+# Installed beside cubemap::cubemap (find_package(cubemap CONFIG) gives both): the library,
+# its public headers, and the default ORB vocabulary (cubemap_VOCABULARY in the config).
+install(TARGETS cubemap_slam EXPORT cubemapTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/cubemap_slam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES "${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc"
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/cubemap_slam")

@@ -1,5 +1,6 @@
 # Installs the project into a temporary prefix and builds a consumer project against it
-# with find_package(cubemap CONFIG REQUIRED). Not in a sanitized build: the consumer would
+# with find_package(cubemap CONFIG REQUIRED): a program on cubemap::cubemap, and one running
+# 30 rendered frames through cubemap::slam with the installed vocabulary. Not in a sanitized build: the consumer would
 # link the sanitized library without the sanitizer's runtime.
 if(CUBEMAP_SANITIZE)
   return()

@@ -13,10 +13,13 @@ endfunction()
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
 if(NOT EXISTS "${prefix}/lib/cmake/cubemap/cubemapConfig.cmake" OR
    NOT EXISTS "${prefix}/lib/cmake/cubemap/cubemapConfigVersion.cmake" OR
-   NOT EXISTS "${prefix}/include/cubemap/ocam_model.h")
-  message(FATAL_ERROR "the install tree lacks the package config or headers")
+   NOT EXISTS "${prefix}/include/cubemap/ocam_model.h" OR
+   NOT EXISTS "${prefix}/include/cubemap_slam/slam_system.h" OR
+   NOT EXISTS "${prefix}/share/cubemap_slam/orb_k10_l4.cmvoc")
+  message(FATAL_ERROR "the install tree lacks the package config, headers or vocabulary")
 endif()
 run(${CMAKE_COMMAND} -S "${CONSUMER_SOURCE_DIR}" -B "${WORK_DIR}/consumer-build"
     "-DCMAKE_PREFIX_PATH=${prefix}" "-DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}")
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/consumer-build")
 run("${WORK_DIR}/consumer-build/consumer")
+run("${WORK_DIR}/consumer-build/slam_consumer")
