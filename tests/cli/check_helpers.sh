@@ -27,3 +27,8 @@ finish_checks() {
 json_number() {
   sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1
 }
+# at_least A B / at_most A B: numbers compared (awk, so decimals work).
+at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= b) }'; }
+at_most() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
+# poses FILE: the poses of a TUM trajectory (lines that are no comment).
+poses() { grep -vc '^#' "$1"; }

@@ -8,9 +8,6 @@ set -u
 cli="$1"; kit="$2"; work="$3"
 rm -rf "$work"; mkdir -p "$work"
 source "$(dirname "$0")/check_helpers.sh"
-at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= b) }'; }
-at_most() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
-poses() { grep -vc '^#' "$1"; }
 # lines_naming FRAME: stderr lines of the damaged run that name frame FRAME.
 lines_naming() { grep -c "frame $1\b" "$work/faults_err.txt"; }
 state_of() { awk -v f="$1" '$1 == f { print $2 }' "$work/states.txt"; }

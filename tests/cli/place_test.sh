@@ -5,7 +5,6 @@ set -u
 cli="$1"; work="$2"
 rm -rf "$work"; mkdir -p "$work"
 source "$(dirname "$0")/check_helpers.sh"
-poses() { grep -vc '^#' "$1"; }
 in_range() { awk -v a="$1" -v b="$2" '!/^#/ && $1 >= a && $1 < b { n++ } END { print n + 0 }' "$3"; }
 
 # synth faults: a gap, a covered lens, frames of another scene, a jump along the path.

@@ -4,9 +4,6 @@ set -u
 cli="$1"; work="$2"
 rm -rf "$work"; mkdir -p "$work"
 source "$(dirname "$0")/check_helpers.sh"
-at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= b) }'; }
-at_most() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
-poses() { grep -vc '^#' "$1"; }
 
 check "run --help" "$cli" run --help >/dev/null
 "$cli" synth --scenario room --frames 60 --supersampling 1 --out "$work/room" >/dev/null 2>&1

@@ -6,9 +6,6 @@ set -u
 cli="$1"; kit="$2"; work="$3"
 rm -rf "$work"; mkdir -p "$work"
 source "$(dirname "$0")/check_helpers.sh"
-at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= b) }'; }
-at_most() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
-poses() { grep -vc '^#' "$1"; }
 last_time() { grep -v '^#' "$1" | tail -n 1 | cut -d' ' -f1; }
 
 "$cli" synth --scenario room --frames 90 --supersampling 1 --out "$work/room" >/dev/null 2>&1
