@@ -4,6 +4,10 @@ add_executable(remap_benchmark remap_benchmark.cc)
 target_link_libraries(remap_benchmark PRIVATE cubemap::cubemap benchmark::benchmark opencv_imgproc)
 cubemap_enable_warnings(remap_benchmark)
 
+add_executable(camera_models_benchmark camera_models_benchmark.cc)
+target_link_libraries(camera_models_benchmark PRIVATE cubemap::cubemap benchmark::benchmark)
+cubemap_enable_warnings(camera_models_benchmark)
+
 find_package(opengv REQUIRED)
 add_executable(two_view_benchmark two_view_benchmark.cc)
 target_link_libraries(two_view_benchmark PRIVATE cubemap::cubemap benchmark::benchmark opengv)
@@ -27,6 +31,8 @@ if(CUBEMAP_BUILD_TESTS)
   # Runs each benchmark once so that they keep working; no time is asserted.
   add_test(NAME benchmarks/remap_smoke
            COMMAND remap_benchmark --benchmark_min_time=0.001 --benchmark_repetitions=1)
+  add_test(NAME benchmarks/camera_models_smoke
+           COMMAND camera_models_benchmark --benchmark_min_time=0.001)
   add_test(NAME benchmarks/two_view_smoke
            COMMAND two_view_benchmark --benchmark_min_time=0.001
                    --benchmark_filter=BM_MetricErrors|BM_EssentialRansac/sin_theta/n:500/outliers:10/refined|BM_OpenGvSacProblem/n:500/outliers:10)

@@ -22,6 +22,8 @@ add_library(cubemap
   src/similarity_estimation.cc
   src/triangulation.cc
   src/version.cc
+  src/camera_models/kannala_brandt.cc
+  src/camera_models/radial_tangential.cc
 )
 add_library(cubemap::cubemap ALIAS cubemap)
 set_target_properties(cubemap PROPERTIES EXPORT_NAME cubemap POSITION_INDEPENDENT_CODE ON)
