@@ -11,6 +11,8 @@ add_library(cubemap_readers STATIC
   ${cubemap_src}/pixel_warp.cc ${cubemap_src}/pixel_warp_kernels.cc
   ${cubemap_src}/bearing_correspondence.cc ${cubemap_src}/inlier_metrics.cc
   ${cubemap_src}/triangulation.cc ${cubemap_src}/epipolar.cc
+  ${cubemap_src}/camera_models/camera_file.cc ${cubemap_src}/camera_models/camera_model.cc
+  ${cubemap_src}/camera_models/kannala_brandt.cc ${cubemap_src}/camera_models/radial_tangential.cc
   ${slam_src}/optim/residual_metric.cc
   ${slam_src}/io/atomic_file.cc ${slam_src}/io/dataset.cc ${slam_src}/io/gray_image.cc
   ${slam_src}/io/text_records.cc ${slam_src}/io/tum_trajectory.cc ${slam_src}/settings.cc
@@ -19,12 +21,15 @@ add_library(cubemap_readers STATIC
   ${slam_src}/eval/trajectory_evaluation.cc)
 target_include_directories(cubemap_readers PUBLIC ${PROJECT_SOURCE_DIR}/libcubemap/include
                                                   ${PROJECT_SOURCE_DIR}/libcubemap_slam/include)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
 target_link_libraries(cubemap_readers PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
-                                             opencv_imgcodecs opencv_features2d)
+                                             opencv_imgcodecs opencv_features2d yaml-cpp
+                                             nlohmann_json::nlohmann_json)
 target_compile_definitions(cubemap_readers PUBLIC CUBEMAP_VERSION_STRING="fuzz")
 
 set(CUBEMAP_FUZZERS ocam_calib_txt cubemapslam_yaml ocam_model settings image_list tum_trajectory
-    vocabulary dbow2_text gray_image)
+    vocabulary dbow2_text gray_image camera_file)
 foreach(name ${CUBEMAP_FUZZERS})
   add_executable(fuzz_${name} ${name}_fuzzer.cc)
   target_link_libraries(fuzz_${name} PRIVATE cubemap_readers)

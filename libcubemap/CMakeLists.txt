@@ -1,6 +1,8 @@
 
 find_package(opengv REQUIRED)
 find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 add_library(cubemap
   src/absolute_pose_estimation.cc
@@ -22,6 +24,8 @@ add_library(cubemap
   src/similarity_estimation.cc
   src/triangulation.cc
   src/version.cc
+  src/camera_models/camera_file.cc
+  src/camera_models/camera_model.cc
   src/camera_models/kannala_brandt.cc
   src/camera_models/radial_tangential.cc
 )
@@ -33,7 +37,7 @@ target_include_directories(cubemap PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cubemap
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opengv Ceres::ceres)
+  PRIVATE opencv_imgproc opengv Ceres::ceres yaml-cpp nlohmann_json::nlohmann_json)
 cubemap_enable_warnings(cubemap)
 
 install(TARGETS cubemap EXPORT cubemapTargets

@@ -14,6 +14,7 @@ packages=(
   libbenchmark-dev
   libcli11-dev
   nlohmann-json3-dev
+  libyaml-cpp-dev
   # Real photographs as textures of the synthetic sequences (one 46 MB package, no
   # dependencies); the renderer falls back to procedural textures without it.
   mate-backgrounds

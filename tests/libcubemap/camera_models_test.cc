@@ -1,18 +1,16 @@
 // The camera models beside OCamCalib: round trips over their fields of view, Jet derivatives
 // against central differences, the identities that relate them, their validity bounds, and
-// the published TUM-VI calibrations of one camera in three models agreeing on every ray.
+// the published TUM-VI calibrations of one camera in three models (read from the shared
+// files) agreeing on every ray.
 #include <Eigen/Geometry>
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "cubemap/camera_models/camera_file.h"
 #include "cubemap/camera_models/double_sphere.h"
 #include "cubemap/camera_models/extended_unified.h"
 #include "cubemap/camera_models/kannala_brandt.h"
@@ -312,54 +310,16 @@ TEST(PinholeRadtanModel, RoundTripsDerivativesAndFieldOfView) {
               1e-15);
 }
 
-// The numbers of the shared files (the readers of issue 14 will take these files whole).
-std::vector<double> kalibr_list(const std::string& file, const std::string& camera,
-                                const std::string& key) {
-  std::ifstream in(file);
-  std::string line;
-  bool in_camera = false;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line[0] != ' ' && line[0] != '#') in_camera = line.rfind(camera + ":", 0) == 0;
-    const auto at = line.find(key + ": [");
-    if (!in_camera || at == std::string::npos) continue;
-    std::string list = line.substr(line.find('[') + 1);
-    list = list.substr(0, list.find(']'));
-    for (char& c : list)
-      if (c == ',') c = ' ';
-    std::istringstream numbers(list);
-    std::vector<double> values;
-    for (double x; numbers >> x;) values.push_back(x);
-    return values;
-  }
-  return {};
-}
-
-nlohmann::json basalt_intrinsics(const std::string& file, int camera) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in).at("value0").at("intrinsics").at(camera).at("intrinsics");
-}
-
 // One physical camera (TUM-VI cam0) in three published calibrations: a ray lands within
 // 0.07 px at 10 degrees, 0.17 px at 30, 0.4 px at 60 and 0.8 px at 90 (shared/data/README).
 TEST(CameraModels, TumViCalibrationsInThreeModelsAgree) {
   CUBEMAP_REQUIRE_SHARED_DATA(data);
-  KannalaBrandtModel kb;
-  const auto k = kalibr_list(data + "/calib/tumvi_512_kalibr_equidistant.yaml", "cam0", "intrinsics");
-  const auto d = kalibr_list(data + "/calib/tumvi_512_kalibr_equidistant.yaml", "cam0",
-                             "distortion_coeffs");
-  ASSERT_EQ(k.size(), 4u);
-  ASSERT_EQ(d.size(), 4u);
-  kb.fx = k[0], kb.fy = k[1], kb.cx = k[2], kb.cy = k[3];
-  kb.k1 = d[0], kb.k2 = d[1], kb.k3 = d[2], kb.k4 = d[3];
-  const nlohmann::json ds_json = basalt_intrinsics(data + "/calib/basalt/tumvi_512_ds_calib.json", 0);
-  DoubleSphereModel ds;
-  ds.fx = ds_json.at("fx"), ds.fy = ds_json.at("fy"), ds.cx = ds_json.at("cx");
-  ds.cy = ds_json.at("cy"), ds.xi = ds_json.at("xi"), ds.alpha = ds_json.at("alpha");
-  const nlohmann::json eu_json =
-      basalt_intrinsics(data + "/calib/basalt/tumvi_512_eucm_calib.json", 0);
-  ExtendedUnifiedModel eucm;
-  eucm.fx = eu_json.at("fx"), eucm.fy = eu_json.at("fy"), eucm.cx = eu_json.at("cx");
-  eucm.cy = eu_json.at("cy"), eucm.alpha = eu_json.at("alpha"), eucm.beta = eu_json.at("beta");
+  const auto kb = std::get<KannalaBrandtModel>(
+      read_camera_model(data + "/calib/tumvi_512_kalibr_equidistant.yaml", 0));
+  const auto ds = std::get<DoubleSphereModel>(
+      read_camera_model(data + "/calib/basalt/tumvi_512_ds_calib.json", 0));
+  const auto eucm = std::get<ExtendedUnifiedModel>(
+      read_camera_model(data + "/calib/basalt/tumvi_512_eucm_calib.json", 0));
   const std::vector<std::pair<double, double>> bounds = {
       {10, 0.07}, {30, 0.17}, {60, 0.4}, {90, 0.8}};
   for (const auto& [theta, bound] : bounds) {

@@ -1,0 +1,30 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cubemap/camera_models/camera_model.h"
+
+namespace cubemap {
+
+/// The cameras of a calibration file, told by its content, not its name:
+/// - Kalibr camchain YAML (`cam0:` ... with `camera_model` pinhole / omni / ds / eucm,
+///   `intrinsics`, `distortion_model` none / radtan / equidistant, `distortion_coeffs`,
+///   `resolution`);
+/// - basalt's calibration JSON (`value0.intrinsics[i].camera_type` kb4 / ds / eucm / ucm /
+///   pinhole with its `intrinsics`, `value0.resolution[i]`);
+/// - an OCamCalib calib_results.txt, or the CubemapSLAM YAML camera (`%YAML:1.0`,
+///   `Camera.a0`...).
+/// Fisheye fields of view: a Kannala-Brandt camera's cone ends where its polynomial stops
+/// growing or leaves the image's farthest corner; the other models keep their own bounds.
+/// Throws FileFormatError "<file>:<line>: <problem>" naming the key for a missing or
+/// malformed entry, an unknown model or a file of no known kind.
+std::vector<CameraModel> read_camera_models(const std::string& path);
+
+/// read_camera_models of a file's text; `name` is the file in error messages.
+std::vector<CameraModel> parse_camera_models(const std::string& text, const std::string& name);
+
+/// Camera `index` of the file (0 for cam0); FileFormatError when the file has fewer.
+CameraModel read_camera_model(const std::string& path, size_t index = 0);
+
+}  // namespace cubemap

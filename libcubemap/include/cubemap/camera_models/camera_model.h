@@ -1,0 +1,29 @@
+#pragma once
+
+#include <string_view>
+#include <variant>
+
+#include "cubemap/camera_models/double_sphere.h"
+#include "cubemap/camera_models/extended_unified.h"
+#include "cubemap/camera_models/kannala_brandt.h"
+#include "cubemap/camera_models/pinhole_radtan.h"
+#include "cubemap/camera_models/unified.h"
+#include "cubemap/ocam_model.h"
+
+namespace cubemap {
+
+/// One central camera in any of the models libcubemap knows.
+using CameraModel = std::variant<OcamModel, KannalaBrandtModel, DoubleSphereModel,
+                                 ExtendedUnifiedModel, UnifiedModel, PinholeRadtanModel>;
+
+/// "ocam", "kb4", "ds", "eucm", "ucm" or "pinhole-radtan".
+std::string_view model_name(const CameraModel& camera);
+
+/// Image size of the camera, (width, height).
+Eigen::Vector2i image_size(const CameraModel& camera);
+
+/// The half angle (radians) of the cone of rays the camera projects: its max_angle, narrowed
+/// to the model's own bound where that is tighter.
+double field_of_view_half_angle(const CameraModel& camera);
+
+}  // namespace cubemap

@@ -1,0 +1,359 @@
+#include "cubemap/camera_models/camera_file.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cubemap/file_format_error.h"
+#include "cubemap/ocam_io.h"
+
+namespace cubemap {
+namespace {
+
+constexpr double kDegree = 3.141592653589793 / 180.0;
+
+/// The normalized-plane radius of the image corner farthest from the principal point.
+double farthest_corner_radius(double fx, double fy, double cx, double cy, int width,
+                              int height) {
+  double r = 0.0;
+  for (double u : {0.0, width - 1.0})
+    for (double v : {0.0, height - 1.0}) r = std::max(r, std::hypot((u - cx) / fx, (v - cy) / fy));
+  return r;
+}
+
+/// Where a Kannala-Brandt camera's cone ends: its polynomial still growing, its radius still
+/// inside the farthest image corner (in 0.1 degree steps, up to 180 degrees).
+double kannala_brandt_half_angle(const KannalaBrandtModel& m) {
+  const double corner = farthest_corner_radius(m.fx, m.fy, m.cx, m.cy, m.width, m.height);
+  double theta = 0.0;
+  while (theta + 0.1 * kDegree <= 180.0 * kDegree) {
+    const double next = theta + 0.1 * kDegree;
+    if (!(m.distorted_radius_derivative(next) > 0.0) || m.distorted_radius(next) > corner) break;
+    theta = next;
+  }
+  return theta;
+}
+
+/// A pinhole's cone: the angle of the farthest corner once undistorted (below 90 degrees).
+double pinhole_half_angle(const PinholeRadtanModel& m) {
+  double angle = 0.0;
+  for (double u : {0.0, m.width - 1.0}) {
+    for (double v : {0.0, m.height - 1.0}) {
+      const Eigen::Vector2d distorted((u - m.cx) / m.fx, (v - m.cy) / m.fy);
+      Eigen::Vector2d undistorted = distorted;
+      if (!m.distortion.is_zero() && !m.distortion.undistort_scalar(distorted, &undistorted))
+        undistorted = distorted;  // beyond where the distortion inverts: the distorted corner
+      angle = std::max(angle, std::atan(undistorted.norm()));
+    }
+  }
+  return std::min(angle, 89.0 * kDegree);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileFormatError(path, 0, "cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// --- Kalibr camchain YAML ---------------------------------------------------------------
+
+class KalibrCamera {
+ public:
+  KalibrCamera(const std::string& path, const std::string& name, const YAML::Node& node)
+      : path_(path), name_(name), node_(node) {}
+
+  std::string text(const std::string& key, const std::string& fallback) const {
+    const YAML::Node value = node_[key];
+    if (!value) return fallback;
+    if (!value.IsScalar()) fail(value, key, "expected a name");
+    return value.as<std::string>();
+  }
+
+  std::vector<double> numbers(const std::string& key, size_t count) const {
+    const YAML::Node value = node_[key];
+    if (!value) fail(node_, key, "missing");
+    if (!value.IsSequence() || value.size() != count)
+      fail(value, key, "expected a list of " + std::to_string(count) + " numbers");
+    std::vector<double> out;
+    for (const YAML::Node& x : value) {
+      try {
+        out.push_back(x.as<double>());
+      } catch (const YAML::Exception&) {
+        fail(x, key, "expected a number, not '" + x.Scalar() + "'");
+      }
+      if (!std::isfinite(out.back())) fail(x, key, "expected a finite number");
+    }
+    return out;
+  }
+
+  /// `resolution: [width, height]`, each 1..100000.
+  Eigen::Vector2i resolution() const {
+    const std::vector<double> size = numbers("resolution", 2);
+    for (double s : size)
+      if (!(s >= 1 && s <= 100000 && s == std::floor(s)))
+        fail(node_["resolution"], "resolution", "expected two whole sizes from 1 to 100000");
+    return Eigen::Vector2i(static_cast<int>(size[0]), static_cast<int>(size[1]));
+  }
+
+  void positive_focal(double fx, double fy) const {
+    if (!(fx > 0 && fy > 0)) fail(node_["intrinsics"], "intrinsics", "focal lengths must be positive");
+  }
+
+  /// At the node's line, or the camera's where the node is missing.
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
+                         const std::string& problem) const {
+    int line = line_of(at);
+    if (line == 0) line = line_of(node_);
+    throw FileFormatError(path_, line, name_ + "." + key + ": " + problem);
+  }
+
+  /// 1-based; 0 for a node that is not there (a missing key: Mark() would throw).
+  static int line_of(const YAML::Node& node) {
+    return node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+  }
+
+ private:
+  std::string path_, name_;
+  YAML::Node node_;
+};
+
+/// The camera, or nothing for a model and distortion pair of no supported kind.
+std::optional<CameraModel> kalibr_camera(const KalibrCamera& cam) {
+  const std::string model = cam.text("camera_model", "");
+  const std::string distortion = cam.text("distortion_model", "none");
+  const Eigen::Vector2i size = cam.resolution();
+  const auto coefficients = [&](size_t n) {
+    return distortion == "none" ? std::vector<double>(n, 0.0) : cam.numbers("distortion_coeffs", n);
+  };
+  if (model == "pinhole" && distortion == "equidistant") {
+    const auto k = cam.numbers("intrinsics", 4);
+    const auto d = cam.numbers("distortion_coeffs", 4);
+    cam.positive_focal(k[0], k[1]);
+    KannalaBrandtModel m;
+    m.fx = k[0], m.fy = k[1], m.cx = k[2], m.cy = k[3];
+    m.k1 = d[0], m.k2 = d[1], m.k3 = d[2], m.k4 = d[3];
+    m.width = size.x(), m.height = size.y();
+    m.max_angle = kannala_brandt_half_angle(m);
+    return m;
+  }
+  if (model == "pinhole" && (distortion == "radtan" || distortion == "none")) {
+    const auto k = cam.numbers("intrinsics", 4);
+    const auto d = coefficients(4);
+    cam.positive_focal(k[0], k[1]);
+    PinholeRadtanModel m;
+    m.fx = k[0], m.fy = k[1], m.cx = k[2], m.cy = k[3];
+    m.distortion.k1 = d[0], m.distortion.k2 = d[1], m.distortion.p1 = d[2], m.distortion.p2 = d[3];
+    m.width = size.x(), m.height = size.y();
+    m.max_angle = pinhole_half_angle(m);
+    return m;
+  }
+  if (model == "omni" && (distortion == "radtan" || distortion == "none")) {
+    const auto k = cam.numbers("intrinsics", 5);  // xi fu fv pu pv
+    const auto d = coefficients(4);
+    cam.positive_focal(k[1], k[2]);
+    UnifiedModel m;
+    m.xi = k[0], m.fx = k[1], m.fy = k[2], m.cx = k[3], m.cy = k[4];
+    m.distortion.k1 = d[0], m.distortion.k2 = d[1], m.distortion.p1 = d[2], m.distortion.p2 = d[3];
+    m.width = size.x(), m.height = size.y();
+    return m;
+  }
+  if (model == "ds" && distortion == "none") {
+    const auto k = cam.numbers("intrinsics", 6);  // xi alpha fu fv pu pv
+    cam.positive_focal(k[2], k[3]);
+    DoubleSphereModel m;
+    m.xi = k[0], m.alpha = k[1], m.fx = k[2], m.fy = k[3], m.cx = k[4], m.cy = k[5];
+    m.width = size.x(), m.height = size.y();
+    return m;
+  }
+  if (model == "eucm" && distortion == "none") {
+    const auto k = cam.numbers("intrinsics", 6);  // alpha beta fu fv pu pv
+    cam.positive_focal(k[2], k[3]);
+    ExtendedUnifiedModel m;
+    m.alpha = k[0], m.beta = k[1], m.fx = k[2], m.fy = k[3], m.cx = k[4], m.cy = k[5];
+    m.width = size.x(), m.height = size.y();
+    return m;
+  }
+  return std::nullopt;
+}
+
+std::vector<CameraModel> read_kalibr(const std::string& path, const YAML::Node& root) {
+  std::map<int, std::pair<std::string, YAML::Node>> cameras;  // by N of camN
+  for (const auto& entry : root) {
+    if (!entry.first.IsScalar()) continue;
+    const std::string key = entry.first.Scalar();
+    if (key.size() > 3 && key.compare(0, 3, "cam") == 0 &&
+        key.find_first_not_of("0123456789", 3) == std::string::npos)
+      cameras[std::stoi(key.substr(3))] = {key, entry.second};
+  }
+  std::vector<CameraModel> out;
+  for (const auto& [n, named] : cameras) {
+    const KalibrCamera cam(path, named.first, named.second);
+    if (!named.second.IsMap()) cam.fail(named.second, "camera_model", "expected a camera");
+    if (!named.second["camera_model"]) cam.fail(named.second, "camera_model", "missing");
+    std::optional<CameraModel> camera = kalibr_camera(cam);
+    if (!camera) {
+      cam.fail(named.second["camera_model"], "camera_model",
+               "'" + cam.text("camera_model", "") + "' with distortion_model '" +
+                   cam.text("distortion_model", "none") +
+                   "' is not supported (pinhole with equidistant, radtan or none; omni with "
+                   "radtan or none; ds; eucm)");
+    }
+    out.push_back(*camera);
+  }
+  return out;
+}
+
+// --- basalt calibration JSON ------------------------------------------------------------
+
+std::vector<CameraModel> read_basalt(const std::string& path, const std::string& text) {
+  nlohmann::json root;
+  try {
+    root = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // Its byte offset as a line.
+    const size_t upto = std::min(e.byte, text.size());
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + upto, '\n'));
+    throw FileFormatError(path, line, "not valid JSON");
+  }
+  const auto fail = [&](const std::string& key, const std::string& problem) {
+    throw FileFormatError(path, 0, key + ": " + problem);
+  };
+  if (!root.is_object() || !root.contains("value0") || !root["value0"].is_object())
+    fail("value0", "missing (not a basalt calibration)");
+  const nlohmann::json& calib = root["value0"];
+  if (!calib.contains("intrinsics") || !calib["intrinsics"].is_array())
+    fail("value0.intrinsics", "expected a list of cameras");
+  if (!calib.contains("resolution") || !calib["resolution"].is_array() ||
+      calib["resolution"].size() != calib["intrinsics"].size())
+    fail("value0.resolution", "expected a [width, height] per camera");
+  std::vector<CameraModel> out;
+  for (size_t i = 0; i < calib["intrinsics"].size(); ++i) {
+    const std::string where = "value0.intrinsics[" + std::to_string(i) + "]";
+    const nlohmann::json& cam = calib["intrinsics"][i];
+    if (!cam.is_object() || !cam.contains("camera_type") || !cam["camera_type"].is_string())
+      fail(where + ".camera_type", "missing");
+    if (!cam.contains("intrinsics") || !cam["intrinsics"].is_object())
+      fail(where + ".intrinsics", "missing");
+    const std::string type = cam["camera_type"];
+    const nlohmann::json& k = cam["intrinsics"];
+    const auto number = [&](const char* key) {
+      if (!k.contains(key) || !k[key].is_number()) fail(where + ".intrinsics." + key, "expected a number");
+      const double x = k[key];
+      if (!std::isfinite(x)) fail(where + ".intrinsics." + key, "expected a finite number");
+      return x;
+    };
+    const nlohmann::json& size = calib["resolution"][i];
+    const std::string size_key = "value0.resolution[" + std::to_string(i) + "]";
+    if (!size.is_array() || size.size() != 2 || !size[0].is_number_integer() ||
+        !size[1].is_number_integer() || size[0] < 1 || size[1] < 1 || size[0] > 100000 ||
+        size[1] > 100000)
+      fail(size_key, "expected [width, height], whole sizes from 1 to 100000");
+    const int width = size[0], height = size[1];
+    const double fx = number("fx"), fy = number("fy"), cx = number("cx"), cy = number("cy");
+    if (!(fx > 0 && fy > 0)) fail(where + ".intrinsics", "focal lengths must be positive");
+    if (type == "kb4") {
+      KannalaBrandtModel m;
+      m.fx = fx, m.fy = fy, m.cx = cx, m.cy = cy;
+      m.k1 = number("k1"), m.k2 = number("k2"), m.k3 = number("k3"), m.k4 = number("k4");
+      m.width = width, m.height = height;
+      m.max_angle = kannala_brandt_half_angle(m);
+      out.push_back(m);
+    } else if (type == "ds") {
+      DoubleSphereModel m;
+      m.fx = fx, m.fy = fy, m.cx = cx, m.cy = cy, m.xi = number("xi"), m.alpha = number("alpha");
+      m.width = width, m.height = height;
+      out.push_back(m);
+    } else if (type == "eucm") {
+      ExtendedUnifiedModel m;
+      m.fx = fx, m.fy = fy, m.cx = cx, m.cy = cy;
+      m.alpha = number("alpha"), m.beta = number("beta");
+      m.width = width, m.height = height;
+      out.push_back(m);
+    } else if (type == "ucm") {
+      // basalt's alpha form, u = fx x / (alpha d + (1 - alpha) z): xi = alpha / (1 - alpha)
+      // and focal lengths f / (1 - alpha) in Mei's form.
+      const double alpha = number("alpha");
+      if (!(alpha >= 0 && alpha < 1)) fail(where + ".intrinsics.alpha", "expected 0 <= alpha < 1");
+      UnifiedModel m;
+      m.xi = alpha / (1 - alpha), m.fx = fx / (1 - alpha), m.fy = fy / (1 - alpha);
+      m.cx = cx, m.cy = cy;
+      m.width = width, m.height = height;
+      out.push_back(m);
+    } else if (type == "pinhole") {
+      PinholeRadtanModel m;
+      m.fx = fx, m.fy = fy, m.cx = cx, m.cy = cy;
+      m.width = width, m.height = height;
+      m.max_angle = pinhole_half_angle(m);
+      out.push_back(m);
+    } else {
+      fail(where + ".camera_type", "'" + type + "' is not supported (kb4, ds, eucm, ucm, pinhole)");
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<CameraModel> parse_camera_models(const std::string& text, const std::string& name) {
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] == '{') return read_basalt(name, text);
+  const bool opencv_yaml = text.compare(first == std::string::npos ? 0 : first, 6, "%YAML:") == 0;
+  if (!opencv_yaml) {
+    // Plain YAML: a Kalibr camchain has camN maps with a camera_model.
+    YAML::Node root;
+    bool parsed = true;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::Exception&) {
+      parsed = false;  // not YAML: perhaps calib_results.txt
+    }
+    if (parsed && root.IsMap()) {
+      bool kalibr = false;
+      for (const auto& entry : root)
+        kalibr = kalibr || (entry.second.IsMap() && entry.second["camera_model"]);
+      if (kalibr) {
+        try {
+          return read_kalibr(name, root);
+        } catch (const YAML::Exception& e) {
+          throw FileFormatError(name, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
+        }
+      }
+    }
+  }
+  OcamParams params;
+  if (opencv_yaml || text.find("Camera.a0") != std::string::npos ||
+      text.find("Camera.pol0") != std::string::npos) {
+    params = parse_cubemapslam_yaml(text, name);
+  } else {
+    std::istringstream in(text);
+    params = parse_ocam_calib_txt(in, name);
+  }
+  try {
+    return {OcamModel(std::move(params))};
+  } catch (const std::invalid_argument& e) {
+    throw FileFormatError(name, 0, e.what());
+  }
+}
+
+std::vector<CameraModel> read_camera_models(const std::string& path) {
+  return parse_camera_models(read_text(path), path);
+}
+
+CameraModel read_camera_model(const std::string& path, size_t index) {
+  std::vector<CameraModel> cameras = read_camera_models(path);
+  if (index >= cameras.size())
+    throw FileFormatError(path, 0, "has " + std::to_string(cameras.size()) + " camera" +
+                                       (cameras.size() == 1 ? "" : "s") + ", no camera " +
+                                       std::to_string(index));
+  return cameras[index];
+}
+
+}  // namespace cubemap

@@ -1,0 +1,56 @@
+#include "cubemap/camera_models/camera_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cubemap {
+namespace {
+
+template <class... Fs>
+struct Overloaded : Fs... {
+  using Fs::operator()...;
+};
+template <class... Fs>
+Overloaded(Fs...) -> Overloaded<Fs...>;
+
+}  // namespace
+
+std::string_view model_name(const CameraModel& camera) {
+  return std::visit(Overloaded{[](const OcamModel&) { return std::string_view("ocam"); },
+                               [](const KannalaBrandtModel&) { return std::string_view("kb4"); },
+                               [](const DoubleSphereModel&) { return std::string_view("ds"); },
+                               [](const ExtendedUnifiedModel&) { return std::string_view("eucm"); },
+                               [](const UnifiedModel&) { return std::string_view("ucm"); },
+                               [](const PinholeRadtanModel&) {
+                                 return std::string_view("pinhole-radtan");
+                               }},
+                    camera);
+}
+
+Eigen::Vector2i image_size(const CameraModel& camera) {
+  return std::visit(Overloaded{[](const OcamModel& m) { return Eigen::Vector2i(m.width(), m.height()); },
+                               [](const auto& m) { return Eigen::Vector2i(m.width, m.height); }},
+                    camera);
+}
+
+double field_of_view_half_angle(const CameraModel& camera) {
+  return std::visit(
+      Overloaded{[](const OcamModel& m) { return m.max_angle(); },
+                 [](const KannalaBrandtModel& m) { return m.max_angle; },
+                 [](const DoubleSphereModel& m) {
+                   return std::min(m.max_angle, std::acos(m.min_cos_angle()));
+                 },
+                 [](const ExtendedUnifiedModel& m) {
+                   // The bound is on z / d, d = sqrt(beta r^2 + z^2): as an angle off the axis.
+                   const double w2 = m.min_z_over_d() * m.min_z_over_d();
+                   const double c = -std::sqrt(m.beta * w2 / (1.0 - w2 + m.beta * w2));
+                   return std::min(m.max_angle, std::acos(c));
+                 },
+                 [](const UnifiedModel& m) {
+                   return std::min(m.max_angle, std::acos(m.min_cos_angle()));
+                 },
+                 [](const PinholeRadtanModel& m) { return m.max_angle; }},
+      camera);
+}
+
+}  // namespace cubemap

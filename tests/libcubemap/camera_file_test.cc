@@ -1,0 +1,177 @@
+// Calibration files of every kind through read_camera_models: the shared real files (Kalibr,
+// basalt, OCamCalib, CubemapSLAM YAML), what their numbers give, and one-line errors that name
+// the file, the line and the key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "cubemap/camera_models/camera_file.h"
+#include "cubemap/file_format_error.h"
+#include "test_support/shared_data.h"
+
+namespace cubemap {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+/// The error read_camera_models gives for `text` (empty when it reads).
+std::string error_of(const std::string& name, const std::string& text) {
+  try {
+    read_camera_models(write_temp(name, text));
+  } catch (const FileFormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CameraFile, KalibrCamchainOfTumVi) {
+  CUBEMAP_REQUIRE_SHARED_DATA(data);
+  const auto cameras = read_camera_models(data + "/calib/tumvi_512_kalibr_equidistant.yaml");
+  ASSERT_EQ(cameras.size(), 2u);
+  const auto& cam0 = std::get<KannalaBrandtModel>(cameras[0]);
+  EXPECT_DOUBLE_EQ(cam0.fx, 190.97847715128717);
+  EXPECT_DOUBLE_EQ(cam0.cy, 256.8974428996504);
+  EXPECT_DOUBLE_EQ(cam0.k4, 0.00020293673591811182);
+  EXPECT_EQ(cam0.width, 512);
+  EXPECT_EQ(cam0.height, 512);
+  // The cone reaches the farthest corner (TUM-VI's lens sees 195 degrees; the corners more).
+  EXPECT_GT(cam0.max_angle, 97.5 * kDeg);
+  EXPECT_LT(cam0.max_angle, 125 * kDeg);
+  EXPECT_DOUBLE_EQ(std::get<KannalaBrandtModel>(cameras[1]).fx, 190.44236969414825);
+  EXPECT_EQ(model_name(cameras[1]), "kb4");
+}
+
+TEST(CameraFile, BasaltCalibrations) {
+  CUBEMAP_REQUIRE_SHARED_DATA(data);
+  const auto ds = read_camera_models(data + "/calib/basalt/tumvi_512_ds_calib.json");
+  ASSERT_EQ(ds.size(), 2u);
+  EXPECT_DOUBLE_EQ(std::get<DoubleSphereModel>(ds[0]).xi, -0.17213086034353243);
+  EXPECT_DOUBLE_EQ(std::get<DoubleSphereModel>(ds[1]).alpha, 0.5925543396658507);
+  EXPECT_NEAR(field_of_view_half_angle(ds[0]) / kDeg, 125.2, 0.1);
+  const auto eucm = read_camera_models(data + "/calib/basalt/tumvi_512_eucm_calib.json");
+  ASSERT_EQ(eucm.size(), 2u);
+  EXPECT_DOUBLE_EQ(std::get<ExtendedUnifiedModel>(eucm[0]).beta, 1.0418067381860868);
+  const CameraModel t265 = read_camera_model(data + "/calib/basalt/t265_kb4_calib.json", 1);
+  EXPECT_EQ(model_name(t265), "kb4");
+  EXPECT_EQ(image_size(t265), Eigen::Vector2i(848, 800));
+  const CameraModel euroc = read_camera_model(data + "/calib/basalt/euroc_ds_calib.json");
+  EXPECT_DOUBLE_EQ(std::get<DoubleSphereModel>(euroc).fx, 349.7560023050409);
+  EXPECT_EQ(image_size(euroc), Eigen::Vector2i(752, 480));
+}
+
+TEST(CameraFile, OcamCalibAndCubemapSlamFilesByContent) {
+  CUBEMAP_REQUIRE_SHARED_DATA(data);
+  const CameraModel txt = read_camera_model(data + "/calib/lafida_cam0.txt");
+  const CameraModel yaml = read_camera_model(data + "/calib/lafida_cam0_cubemapslam.yaml");
+  EXPECT_EQ(model_name(txt), "ocam");
+  EXPECT_EQ(model_name(yaml), "ocam");
+  EXPECT_EQ(image_size(txt), Eigen::Vector2i(754, 480));
+  // The same camera (the two files' conventions differ by up to about a pixel at the border).
+  const Eigen::Vector3d ray = std::get<OcamModel>(txt).unproject(Eigen::Vector2d(400, 250));
+  const auto pixel = std::get<OcamModel>(yaml).project(ray);
+  ASSERT_TRUE(pixel);
+  EXPECT_LT((*pixel - Eigen::Vector2d(400, 250)).norm(), 1.0);
+  // By content, not by name: a Kalibr file called calib_results.txt is read as Kalibr.
+  std::ifstream in(data + "/calib/tumvi_512_kalibr_equidistant.yaml");
+  const std::string kalibr((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(model_name(read_camera_model(write_temp("calib_results.txt", kalibr))), "kb4");
+}
+
+TEST(CameraFile, EveryKalibrModel) {
+  const auto cameras = read_camera_models(write_temp("camchain.yaml", R"(cam0:
+  camera_model: pinhole
+  distortion_model: radtan
+  intrinsics: [458.654, 457.296, 367.215, 248.375]
+  distortion_coeffs: [-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05]
+  resolution: [752, 480]
+cam1:
+  camera_model: omni
+  distortion_model: radtan
+  intrinsics: [1.6, 420.0, 421.0, 640.3, 478.9]
+  distortion_coeffs: [-0.08, 0.01, 0.0004, -0.0003]
+  resolution: [1280, 960]
+cam2:
+  camera_model: ds
+  intrinsics: [-0.172, 0.593, 158.3, 158.3, 255.0, 256.9]
+  resolution: [512, 512]
+cam3:
+  camera_model: eucm
+  intrinsics: [0.629, 1.042, 191.1, 191.1, 255.0, 256.9]
+  resolution: [512, 512]
+cam4:
+  camera_model: pinhole
+  intrinsics: [300, 300, 320, 240]
+  resolution: [640, 480]
+)"));
+  ASSERT_EQ(cameras.size(), 5u);
+  EXPECT_EQ(model_name(cameras[0]), "pinhole-radtan");
+  EXPECT_DOUBLE_EQ(std::get<PinholeRadtanModel>(cameras[0]).distortion.p2, 1.76187114e-05);
+  EXPECT_DOUBLE_EQ(std::get<UnifiedModel>(cameras[1]).xi, 1.6);
+  EXPECT_DOUBLE_EQ(std::get<UnifiedModel>(cameras[1]).distortion.k2, 0.01);
+  EXPECT_DOUBLE_EQ(std::get<DoubleSphereModel>(cameras[2]).alpha, 0.593);
+  EXPECT_DOUBLE_EQ(std::get<ExtendedUnifiedModel>(cameras[3]).beta, 1.042);
+  // A pinhole's cone: its farthest corner, atan(400 / 300).
+  EXPECT_NEAR(field_of_view_half_angle(cameras[4]), std::atan(400.0 / 300.0), 1e-9);
+}
+
+TEST(CameraFile, ErrorsNameTheFileTheLineAndTheKey) {
+  EXPECT_EQ(error_of("short.yaml", "cam0:\n  camera_model: pinhole\n  distortion_model: equidistant\n"
+                                   "  intrinsics: [190, 190, 255]\n  resolution: [512, 512]\n"),
+            (std::filesystem::temp_directory_path() / "short.yaml").string() +
+                ":4: cam0.intrinsics: expected a list of 4 numbers");
+  EXPECT_NE(error_of("word.yaml", "cam0:\n  camera_model: ds\n  intrinsics: [0.1, 0.5, f, 1, 2, 3]\n"
+                                  "  resolution: [512, 512]\n")
+                .find("word.yaml:3: cam0.intrinsics: expected a number, not 'f'"),
+            std::string::npos);
+  EXPECT_NE(error_of("model.yaml", "cam0:\n  camera_model: fov\n  intrinsics: [1, 2, 3, 4]\n"
+                                   "  resolution: [512, 512]\n")
+                .find("model.yaml:2: cam0.camera_model: 'fov' with distortion_model 'none' is not "
+                      "supported"),
+            std::string::npos);
+  EXPECT_NE(error_of("size.yaml", "cam0:\n  camera_model: eucm\n  intrinsics: [0.6, 1, 190, 190, 255, 256]\n"
+                                  "  resolution: [512, 0]\n")
+                .find("size.yaml:4: cam0.resolution: expected two whole sizes"),
+            std::string::npos);
+  EXPECT_NE(error_of("missing.json", R"({"value0": {"intrinsics": [{"camera_type": "ds",
+      "intrinsics": {"fx": 1, "fy": 1, "cx": 1, "cy": 1, "alpha": 0.5}}], "resolution": [[512, 512]]}})")
+                .find("missing.json: value0.intrinsics[0].intrinsics.xi: expected a number"),
+            std::string::npos);
+  EXPECT_NE(error_of("broken.json", "{\n  \"value0\": {\n    \"intrinsics\": [,]\n}")
+                .find("broken.json:3: not valid JSON"),
+            std::string::npos);
+  EXPECT_NE(error_of("type.json", R"({"value0": {"intrinsics": [{"camera_type": "bal",
+      "intrinsics": {"fx": 1, "fy": 1, "cx": 1, "cy": 1}}], "resolution": [[512, 512]]}})")
+                .find("value0.intrinsics[0].camera_type: 'bal' is not supported"),
+            std::string::npos);
+  EXPECT_NE(error_of("no_size.yaml", "cam0:\n  camera_model: pinhole\n  intrinsics: [1, 1, 1, 1]\n")
+                .find("no_size.yaml:2: cam0.resolution: missing"),
+            std::string::npos);
+  // Found by the camera_file fuzzer: a camera without camera_model aborted (yaml-cpp threw
+  // reaching for the missing key's line).
+  EXPECT_NE(error_of("no_model.yaml", "cam0:\n  camera_mod0l: pinhole\n  resolution: [4, 4]\n"
+                                      "cam1:\n  camera_model: pinhole\n")
+                .find("no_model.yaml:2: cam0.camera_model: missing"),
+            std::string::npos);
+  EXPECT_NE(error_of("nothing.txt", "hello\n").find("nothing.txt"), std::string::npos);
+  try {
+    read_camera_model(write_temp("two.yaml", "cam0:\n  camera_model: pinhole\n  intrinsics: [1, 1, 1, 1]\n"
+                                             "  resolution: [4, 4]\n"),
+                      3);
+    ADD_FAILURE() << "camera 3 of a file with one";
+  } catch (const FileFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("has 1 camera, no camera 3"), std::string::npos);
+  }
+  EXPECT_NE(error_of("../no/such/dir/x.yaml", "").find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cubemap
