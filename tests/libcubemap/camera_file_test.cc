@@ -173,5 +173,128 @@ TEST(CameraFile, ErrorsNameTheFileTheLineAndTheKey) {
   EXPECT_NE(error_of("../no/such/dir/x.yaml", "").find("cannot open"), std::string::npos);
 }
 
+// TUM-VI cam0 as ORB-SLAM3 configures it (its TUM-VI settings), an OpenCV fisheye file and a
+// stella_vslam configuration of the same camera: the Kalibr file's camera, to the bit.
+TEST(CameraFile, OrbSlam3OpenCvAndStellaFiles) {
+  const std::string orbslam3 = write_temp("tumvi_orbslam3.yaml", R"(%YAML:1.0
+
+File.version: "1.0"
+Camera.type: "KannalaBrandt8"
+Camera1.fx: 190.97847715128717
+Camera1.fy: 190.9733070521226
+Camera1.cx: 254.93170605935475
+Camera1.cy: 256.8974428996504
+Camera1.k1: 0.0034823894022493434
+Camera1.k2: 0.0007150348452162257
+Camera1.k3: -0.0020532361418706202
+Camera1.k4: 0.00020293673591811182
+Camera.width: 512
+Camera.height: 512
+Camera.fps: 20
+Stereo.T_c1_c2: !!opencv-matrix
+  rows: 4
+  cols: 4
+  dt: f
+  data: [1.0, 0.0, 0.0, 0.1, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+)");
+  const std::string opencv = write_temp("tumvi_opencv_fisheye.yml", R"(%YAML:1.0
+---
+image_width: 512
+image_height: 512
+K: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 190.97847715128717, 0., 254.93170605935475, 0., 190.9733070521226,
+       256.8974428996504, 0., 0., 1. ]
+D: !!opencv-matrix
+   rows: 4
+   cols: 1
+   dt: d
+   data: [ 0.0034823894022493434, 0.0007150348452162257, -0.0020532361418706202,
+       0.00020293673591811182 ]
+)");
+  const std::string stella = write_temp("tumvi_stella.yaml", R"(Camera:
+  name: "TUM-VI cam0"
+  setup: "monocular"
+  model: "fisheye"
+  fx: 190.97847715128717
+  fy: 190.9733070521226
+  cx: 254.93170605935475
+  cy: 256.8974428996504
+  k1: 0.0034823894022493434
+  k2: 0.0007150348452162257
+  k3: -0.0020532361418706202
+  k4: 0.00020293673591811182
+  fps: 20.0
+  cols: 512
+  rows: 512
+  color_order: "Gray"
+Feature:
+  name: "default ORB feature extraction setting"
+)");
+  for (const std::string& file : {orbslam3, opencv, stella}) {
+    const auto kb = std::get<KannalaBrandtModel>(read_camera_model(file));
+    EXPECT_EQ(kb.fx, 190.97847715128717) << file;
+    EXPECT_EQ(kb.fy, 190.9733070521226) << file;
+    EXPECT_EQ(kb.cx, 254.93170605935475) << file;
+    EXPECT_EQ(kb.cy, 256.8974428996504) << file;
+    EXPECT_EQ(kb.k1, 0.0034823894022493434) << file;
+    EXPECT_EQ(kb.k4, 0.00020293673591811182) << file;
+    EXPECT_EQ(kb.width, 512) << file;
+    EXPECT_GT(kb.max_angle, 97.5 * kDeg) << file;
+  }
+  // Pinholes: ORB-SLAM's older Camera.fx keys with k3, stella's perspective model.
+  const auto euroc = std::get<PinholeRadtanModel>(read_camera_model(write_temp("euroc.yaml", R"(%YAML:1.0
+Camera.type: "PinHole"
+Camera.fx: 458.654
+Camera.fy: 457.296
+Camera.cx: 367.215
+Camera.cy: 248.375
+Camera.k1: -0.28340811
+Camera.k2: 0.07395907
+Camera.p1: 0.00019359
+Camera.p2: 1.76187114e-05
+Camera.k3: 0.01
+Camera.width: 752
+Camera.height: 480
+)")));
+  EXPECT_EQ(euroc.distortion.k3, 0.01);
+  EXPECT_EQ(euroc.distortion.p2, 1.76187114e-05);
+  const auto perspective = std::get<PinholeRadtanModel>(read_camera_model(write_temp(
+      "stella_perspective.yaml",
+      "Camera:\n  model: perspective\n  fx: 300\n  fy: 300\n  cx: 320\n  cy: 240\n"
+      "  k1: 0.1\n  k2: 0.0\n  p1: 0.0\n  p2: 0.0\n  k3: 0.0\n  cols: 640\n  rows: 480\n")));
+  EXPECT_EQ(perspective.distortion.k1, 0.1);
+}
+
+TEST(CameraFile, ErrorsOfOrbSlam3OpenCvAndStellaFiles) {
+  EXPECT_NE(error_of("rectified.yaml", "%YAML:1.0\nCamera.type: \"Rectified\"\nCamera1.fx: 1\n"
+                                       "Camera1.fy: 1\nCamera1.cx: 1\nCamera1.cy: 1\n"
+                                       "Camera.width: 4\nCamera.height: 4\n")
+                .find("rectified.yaml:2: Camera.type: 'Rectified' is not supported"),
+            std::string::npos);
+  EXPECT_NE(error_of("no_fy.yaml", "%YAML:1.0\nCamera.type: \"KannalaBrandt8\"\nCamera1.fx: 1\n"
+                                   "Camera.width: 4\nCamera.height: 4\n")
+                .find("no_fy.yaml:2: Camera1.fy: missing"),
+            std::string::npos);
+  EXPECT_NE(error_of("k8.yml", "%YAML:1.0\nimage_width: 4\nimage_height: 4\nK: !!opencv-matrix\n"
+                               "  rows: 3\n  cols: 3\n  dt: d\n  data: [1, 0, 2, 0, 1, 2, 0, 0]\n"
+                               "D: !!opencv-matrix\n  rows: 4\n  cols: 1\n  dt: d\n"
+                               "  data: [0, 0, 0, 0]\n")
+                .find("k8.yml:8: K.data: expected a list of 9 numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of("stella_rows.yaml", "Camera:\n  model: fisheye\n  fx: 1\n  cols: 640\n")
+                .find("stella_rows.yaml:2: Camera.rows: missing"),
+            std::string::npos);
+  EXPECT_NE(error_of("stella_model.yaml", "Camera:\n  model: equirectangular\n  fx: 1\n  fy: 1\n"
+                                          "  cx: 1\n  cy: 1\n  cols: 640\n  rows: 320\n")
+                .find("stella_model.yaml:2: Camera.model: 'equirectangular' is not supported"),
+            std::string::npos);
+  EXPECT_NE(error_of("unknown.yaml", "%YAML:1.0\nSomething.else: 1\n")
+                .find("unknown.yaml: no camera of a known kind"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace cubemap

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -63,12 +64,45 @@ std::string read_text(const std::string& path) {
   return text.str();
 }
 
-// --- Kalibr camchain YAML ---------------------------------------------------------------
+// --- YAML files ---------------------------------------------------------------------------
 
-class KalibrCamera {
+/// A map of a YAML file whose keys errors name as "<name>.<key>" (or "<key>" at the top).
+class YamlSection {
  public:
-  KalibrCamera(const std::string& path, const std::string& name, const YAML::Node& node)
+  YamlSection(const std::string& path, const std::string& name, const YAML::Node& node)
       : path_(path), name_(name), node_(node) {}
+
+  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+  YAML::Node at(const std::string& key) const { return node_[key]; }
+
+  double number(const std::string& key) const {
+    const YAML::Node value = node_[key];
+    if (!value) fail(node_, key, "missing");
+    double x = 0.0;
+    try {
+      x = value.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(value, key, "expected a number, not '" + value.Scalar() + "'");
+    }
+    if (!std::isfinite(x)) fail(value, key, "expected a finite number");
+    return x;
+  }
+
+  /// A whole size from 1 to 100000.
+  int size(const std::string& key) const {
+    const double x = number(key);
+    if (!(x >= 1 && x <= 100000 && x == std::floor(x)))
+      fail(node_[key], key, "expected a whole size from 1 to 100000");
+    return static_cast<int>(x);
+  }
+
+  /// The `data` of an OpenCV matrix (`!!opencv-matrix` with rows, cols, dt, data).
+  std::vector<double> matrix(const std::string& key, size_t count) const {
+    const YAML::Node value = node_[key];
+    if (!value) fail(node_, key, "missing");
+    if (!value.IsMap()) fail(value, key, "expected an OpenCV matrix (rows, cols, dt, data)");
+    return YamlSection(path_, qualified(key), value).numbers("data", count);
+  }
 
   std::string text(const std::string& key, const std::string& fallback) const {
     const YAML::Node value = node_[key];
@@ -112,7 +146,11 @@ class KalibrCamera {
                          const std::string& problem) const {
     int line = line_of(at);
     if (line == 0) line = line_of(node_);
-    throw FileFormatError(path_, line, name_ + "." + key + ": " + problem);
+    throw FileFormatError(path_, line, qualified(key) + ": " + problem);
+  }
+
+  std::string qualified(const std::string& key) const {
+    return name_.empty() ? key : name_ + "." + key;
   }
 
   /// 1-based; 0 for a node that is not there (a missing key: Mark() would throw).
@@ -126,7 +164,7 @@ class KalibrCamera {
 };
 
 /// The camera, or nothing for a model and distortion pair of no supported kind.
-std::optional<CameraModel> kalibr_camera(const KalibrCamera& cam) {
+std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
   const std::string model = cam.text("camera_model", "");
   const std::string distortion = cam.text("distortion_model", "none");
   const Eigen::Vector2i size = cam.resolution();
@@ -195,7 +233,7 @@ std::vector<CameraModel> read_kalibr(const std::string& path, const YAML::Node& 
   }
   std::vector<CameraModel> out;
   for (const auto& [n, named] : cameras) {
-    const KalibrCamera cam(path, named.first, named.second);
+    const YamlSection cam(path, named.first, named.second);
     if (!named.second.IsMap()) cam.fail(named.second, "camera_model", "expected a camera");
     if (!named.second["camera_model"]) cam.fail(named.second, "camera_model", "missing");
     std::optional<CameraModel> camera = kalibr_camera(cam);
@@ -300,44 +338,139 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
   return out;
 }
 
+// --- OpenCV-style YAML: ORB-SLAM3 settings, OpenCV fisheye calibrations ------------------
+
+KannalaBrandtModel kannala_brandt(const Eigen::Vector4d& k, const Eigen::Vector4d& d, int width,
+                                  int height) {
+  KannalaBrandtModel m;
+  m.fx = k[0], m.fy = k[1], m.cx = k[2], m.cy = k[3];
+  m.k1 = d[0], m.k2 = d[1], m.k3 = d[2], m.k4 = d[3];
+  m.width = width, m.height = height;
+  m.max_angle = kannala_brandt_half_angle(m);
+  return m;
+}
+
+/// Four numbers read one after the other, so that an error names the first one missing.
+template <typename Number>
+Eigen::Vector4d numbers_in_order(const Number& number, const std::array<const char*, 4>& keys) {
+  Eigen::Vector4d out;
+  for (int i = 0; i < 4; ++i) out[i] = number(keys[i]);
+  return out;
+}
+
+void check_focal(const YamlSection& file, const std::string& key, double fx, double fy) {
+  if (!(fx > 0 && fy > 0)) file.fail(file.at(key), key, "focal lengths must be positive");
+}
+
+/// ORB-SLAM3's settings: `Camera.type` KannalaBrandt8 or PinHole, the intrinsics as
+/// Camera1.fx ... (its newer files) or Camera.fx ..., `Camera.width` / `Camera.height`.
+CameraModel read_orbslam3(const YamlSection& file) {
+  const std::string prefix = file.has("Camera1.fx") ? "Camera1." : "Camera.";
+  const auto number = [&](const std::string& key) { return file.number(prefix + key); };
+  const std::string type = file.text("Camera.type", "");
+  const int width = file.size("Camera.width"), height = file.size("Camera.height");
+  const Eigen::Vector4d k = numbers_in_order(number, {"fx", "fy", "cx", "cy"});
+  check_focal(file, prefix + "fx", k[0], k[1]);
+  if (type == "KannalaBrandt8")
+    return kannala_brandt(k, numbers_in_order(number, {"k1", "k2", "k3", "k4"}), width, height);
+  if (type == "PinHole") {
+    PinholeRadtanModel m;
+    m.fx = k[0], m.fy = k[1], m.cx = k[2], m.cy = k[3];
+    m.distortion.k1 = number("k1"), m.distortion.k2 = number("k2");
+    m.distortion.p1 = number("p1"), m.distortion.p2 = number("p2");
+    if (file.has(prefix + "k3")) m.distortion.k3 = number("k3");
+    m.width = width, m.height = height;
+    m.max_angle = pinhole_half_angle(m);
+    return m;
+  }
+  file.fail(file.at("Camera.type"), "Camera.type",
+            "'" + type + "' is not supported (KannalaBrandt8, PinHole)");
+}
+
+/// An OpenCV fisheye calibration as cv::FileStorage writes it: K (3x3) and D (4 values) as
+/// OpenCV matrices (or camera_matrix / distortion_coefficients), image_width, image_height.
+CameraModel read_opencv_fisheye(const YamlSection& file) {
+  const std::string k_key = file.has("K") ? "K" : "camera_matrix";
+  const std::string d_key = file.has("D") ? "D" : "distortion_coefficients";
+  const std::vector<double> k = file.matrix(k_key, 9);
+  const std::vector<double> d = file.matrix(d_key, 4);
+  check_focal(file, k_key, k[0], k[4]);
+  return kannala_brandt(Eigen::Vector4d(k[0], k[4], k[2], k[5]),
+                        Eigen::Vector4d(d[0], d[1], d[2], d[3]), file.size("image_width"),
+                        file.size("image_height"));
+}
+
+// --- stella_vslam's camera configuration ---------------------------------------------------
+
+/// `Camera:` with `model` fisheye (k1..k4) or perspective (k1 k2 p1 p2 k3), fx fy cx cy,
+/// cols, rows.
+CameraModel read_stella(const YamlSection& camera) {
+  const std::string model = camera.text("model", "");
+  const int width = camera.size("cols"), height = camera.size("rows");
+  const auto number = [&](const std::string& key) { return camera.number(key); };
+  const Eigen::Vector4d k = numbers_in_order(number, {"fx", "fy", "cx", "cy"});
+  check_focal(camera, "fx", k[0], k[1]);
+  if (model == "fisheye")
+    return kannala_brandt(k, numbers_in_order(number, {"k1", "k2", "k3", "k4"}), width, height);
+  if (model == "perspective") {
+    PinholeRadtanModel m;
+    m.fx = k[0], m.fy = k[1], m.cx = k[2], m.cy = k[3];
+    m.distortion.k1 = camera.number("k1"), m.distortion.k2 = camera.number("k2");
+    m.distortion.p1 = camera.number("p1"), m.distortion.p2 = camera.number("p2");
+    m.distortion.k3 = camera.has("k3") ? camera.number("k3") : 0.0;
+    m.width = width, m.height = height;
+    m.max_angle = pinhole_half_angle(m);
+    return m;
+  }
+  camera.fail(camera.at("model"), "model", "'" + model + "' is not supported (fisheye, perspective)");
+}
+
 }  // namespace
 
 std::vector<CameraModel> parse_camera_models(const std::string& text, const std::string& name) {
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && text[first] == '{') return read_basalt(name, text);
-  const bool opencv_yaml = text.compare(first == std::string::npos ? 0 : first, 6, "%YAML:") == 0;
-  if (!opencv_yaml) {
-    // Plain YAML: a Kalibr camchain has camN maps with a camera_model.
-    YAML::Node root;
-    bool parsed = true;
+  if (text.find("Camera.a0") != std::string::npos || text.find("Camera.pol0") != std::string::npos) {
     try {
-      root = YAML::Load(text);
-    } catch (const YAML::Exception&) {
-      parsed = false;  // not YAML: perhaps calib_results.txt
+      return {OcamModel(parse_cubemapslam_yaml(text, name))};
+    } catch (const std::invalid_argument& e) {
+      throw FileFormatError(name, 0, e.what());
     }
-    if (parsed && root.IsMap()) {
+  }
+  // YAML: OpenCV's "%YAML:1.0" header is not YAML 1.2's; a blank line in its place keeps the
+  // line numbers.
+  std::string yaml = text;
+  const bool opencv_header = yaml.compare(first == std::string::npos ? 0 : first, 6, "%YAML:") == 0;
+  if (opencv_header) yaml.erase(first, yaml.find('\n', first) - first);
+  YAML::Node root;
+  bool parsed = true;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    if (opencv_header) throw FileFormatError(name, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
+    parsed = false;  // not YAML: perhaps calib_results.txt
+  }
+  if (parsed && root.IsMap()) {
+    try {
+      const YamlSection file(name, "", root);
       bool kalibr = false;
       for (const auto& entry : root)
         kalibr = kalibr || (entry.second.IsMap() && entry.second["camera_model"]);
-      if (kalibr) {
-        try {
-          return read_kalibr(name, root);
-        } catch (const YAML::Exception& e) {
-          throw FileFormatError(name, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
-        }
-      }
+      if (kalibr) return read_kalibr(name, root);
+      if (file.has("Camera.type") || file.has("Camera1.fx")) return {read_orbslam3(file)};
+      if ((file.has("K") || file.has("camera_matrix")) && (file.has("D") || file.has("distortion_coefficients")))
+        return {read_opencv_fisheye(file)};
+      if (root["Camera"] && root["Camera"].IsMap() && root["Camera"]["model"])
+        return {read_stella(YamlSection(name, "Camera", root["Camera"]))};
+    } catch (const YAML::Exception& e) {
+      throw FileFormatError(name, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
     }
+    if (opencv_header)
+      throw FileFormatError(name, 0, "no camera of a known kind (ORB-SLAM3, OpenCV fisheye, CubemapSLAM)");
   }
-  OcamParams params;
-  if (opencv_yaml || text.find("Camera.a0") != std::string::npos ||
-      text.find("Camera.pol0") != std::string::npos) {
-    params = parse_cubemapslam_yaml(text, name);
-  } else {
-    std::istringstream in(text);
-    params = parse_ocam_calib_txt(in, name);
-  }
+  std::istringstream in(text);
   try {
-    return {OcamModel(std::move(params))};
+    return {OcamModel(parse_ocam_calib_txt(in, name))};
   } catch (const std::invalid_argument& e) {
     throw FileFormatError(name, 0, e.what());
   }
