@@ -163,6 +163,13 @@ class YamlSection {
   YAML::Node node_;
 };
 
+/// Kalibr's and OpenCV's order: k1 k2 p1 p2.
+RadialTangential radial_tangential(const std::vector<double>& d) {
+  RadialTangential r;
+  r.k1 = d[0], r.k2 = d[1], r.p1 = d[2], r.p2 = d[3];
+  return r;
+}
+
 /// The camera, or nothing for a model and distortion pair of no supported kind.
 std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
   const std::string model = cam.text("camera_model", "");
@@ -188,7 +195,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     cam.positive_focal(k[0], k[1]);
     PinholeRadtanModel m;
     m.fx = k[0], m.fy = k[1], m.cx = k[2], m.cy = k[3];
-    m.distortion.k1 = d[0], m.distortion.k2 = d[1], m.distortion.p1 = d[2], m.distortion.p2 = d[3];
+    m.distortion = radial_tangential(d);
     m.width = size.x(), m.height = size.y();
     m.max_angle = pinhole_half_angle(m);
     return m;
@@ -199,7 +206,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     cam.positive_focal(k[1], k[2]);
     UnifiedModel m;
     m.xi = k[0], m.fx = k[1], m.fy = k[2], m.cx = k[3], m.cy = k[4];
-    m.distortion.k1 = d[0], m.distortion.k2 = d[1], m.distortion.p1 = d[2], m.distortion.p2 = d[3];
+    m.distortion = radial_tangential(d);
     m.width = size.x(), m.height = size.y();
     return m;
   }

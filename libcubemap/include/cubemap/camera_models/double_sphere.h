@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cubemap/camera_models/image_bounds.h"
+
 namespace cubemap {
 
 /// Double sphere model (Usenko, Demmel and Cremers 2018; basalt's `ds`): a point is projected
@@ -66,8 +68,7 @@ struct DoubleSphereModel {
 
   template <typename T>
   bool in_image(const Eigen::Matrix<T, 2, 1>& p) const {
-    return p.x() >= T(0.0) && p.y() >= T(0.0) && p.x() <= T(width - 1.0) &&
-           p.y() <= T(height - 1.0);
+    return within_image(p, width, height);
   }
 };
 

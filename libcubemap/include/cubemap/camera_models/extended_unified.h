@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cubemap/camera_models/image_bounds.h"
+
 namespace cubemap {
 
 /// Extended unified camera model (Khomutenko, Garcia and Martinet 2016; basalt's `eucm`): the
@@ -60,8 +62,7 @@ struct ExtendedUnifiedModel {
 
   template <typename T>
   bool in_image(const Eigen::Matrix<T, 2, 1>& p) const {
-    return p.x() >= T(0.0) && p.y() >= T(0.0) && p.x() <= T(width - 1.0) &&
-           p.y() <= T(height - 1.0);
+    return within_image(p, width, height);
   }
 };
 

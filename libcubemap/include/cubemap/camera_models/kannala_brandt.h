@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "cubemap/camera_models/image_bounds.h"
 #include "cubemap/camera_models/scalar_part.h"
 
 namespace cubemap {
@@ -83,8 +84,7 @@ struct KannalaBrandtModel {
 
   template <typename T>
   bool in_image(const Eigen::Matrix<T, 2, 1>& p) const {
-    return p.x() >= T(0.0) && p.y() >= T(0.0) && p.x() <= T(width - 1.0) &&
-           p.y() <= T(height - 1.0);
+    return within_image(p, width, height);
   }
 
   /// theta in [0, max_angle] with d(theta) = rho (Newton from theta = rho, bisection-safe).

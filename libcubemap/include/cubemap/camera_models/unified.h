@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cubemap/camera_models/image_bounds.h"
 #include "cubemap/camera_models/radial_tangential.h"
 
 namespace cubemap {
@@ -64,8 +65,7 @@ struct UnifiedModel {
 
   template <typename T>
   bool in_image(const Eigen::Matrix<T, 2, 1>& p) const {
-    return p.x() >= T(0.0) && p.y() >= T(0.0) && p.x() <= T(width - 1.0) &&
-           p.y() <= T(height - 1.0);
+    return within_image(p, width, height);
   }
 };
 
