@@ -13,6 +13,7 @@ add_executable(cubemap_slam_cli
   cubemap_slam/remap_command.cc
   cubemap_slam/synth_command.cc
   cubemap_slam/vocab_command.cc
+  cubemap_slam/calib_command.cc
 )
 set_target_properties(cubemap_slam_cli PROPERTIES OUTPUT_NAME cubemap_slam)
 target_link_libraries(cubemap_slam_cli PRIVATE cubemap::cubemap cubemap::slam CLI11::CLI11

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "cubemap/version.h"
+#include "calib_command.h"
 #include "eval_command.h"
 #include "remap_command.h"
 #include "run_command.h"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   cubemap_cli::add_synth_command(app);
   cubemap_cli::add_eval_command(app);
   cubemap_cli::add_vocab_command(app);
+  cubemap_cli::add_calib_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -28,3 +28,7 @@ add_test(NAME cli/video
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/video_test.sh $<TARGET_FILE:cubemap_slam_cli>
           $<TARGET_FILE:video_kit> ${CMAKE_CURRENT_BINARY_DIR}/video_work)
 set_tests_properties(cli/video PROPERTIES TIMEOUT 600 LABELS end_to_end)
+add_test(NAME cli/calib
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calib_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/calib_work)
+set_tests_properties(cli/calib PROPERTIES TIMEOUT 300)

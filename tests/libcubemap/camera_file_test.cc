@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "cubemap/camera_models/camera_file.h"
 #include "cubemap/file_format_error.h"
@@ -294,6 +295,41 @@ TEST(CameraFile, ErrorsOfOrbSlam3OpenCvAndStellaFiles) {
   EXPECT_NE(error_of("unknown.yaml", "%YAML:1.0\nSomething.else: 1\n")
                 .find("unknown.yaml: no camera of a known kind"),
             std::string::npos);
+}
+
+// What camera_file_text writes reads back to the same camera (and calib_results.txt to the
+// same projections: it is written with 15 significant digits).
+TEST(CameraFile, WrittenFilesReadBackToTheSameCamera) {
+  KannalaBrandtModel kb;
+  kb.fx = 190.97847715128717, kb.fy = 190.9733070521226, kb.cx = 254.93170605935475;
+  kb.cy = 256.8974428996504, kb.k1 = 0.0034823894022493434, kb.k2 = 0.0007150348452162257;
+  kb.k3 = -0.0020532361418706202, kb.k4 = 0.00020293673591811182;
+  kb.width = kb.height = 512, kb.max_angle = 97.5 * kDeg;
+  DoubleSphereModel ds;
+  ds.fx = 158.286, ds.fy = 158.274, ds.cx = 254.96, ds.cy = 256.89, ds.xi = -0.172, ds.alpha = 0.593;
+  ds.width = ds.height = 512;
+  ExtendedUnifiedModel eucm;
+  eucm.fx = 191.1, eucm.fy = 191.2, eucm.cx = 255, eucm.cy = 256, eucm.alpha = 0.63, eucm.beta = 1.04;
+  eucm.width = eucm.height = 512;
+  const std::vector<CameraModel> cameras = {kb, ds, eucm};
+  for (const CameraModel& camera : cameras) {
+    const std::string file = write_temp("written_" + std::string(model_name(camera)) + ".yaml",
+                                        camera_file_text(camera));
+    const CameraModel back = read_camera_model(file);
+    ASSERT_EQ(model_name(back), model_name(camera));
+    EXPECT_NEAR(field_of_view_half_angle(back), field_of_view_half_angle(camera), 1e-9);
+    for (double theta : {0.0, 30.0, 60.0, 95.0}) {
+      const Eigen::Vector3d ray(std::sin(theta * kDeg) * 0.6, std::sin(theta * kDeg) * 0.8,
+                                std::cos(theta * kDeg));
+      const auto pixel = [&](const CameraModel& c) {
+        return std::visit([&](const auto& m) -> Eigen::Vector2d { return m.project_unchecked(ray); }, c);
+      };
+      EXPECT_LT((pixel(back) - pixel(camera)).norm(), 1e-9) << model_name(camera) << " " << theta;
+    }
+  }
+  EXPECT_EQ(std::get<KannalaBrandtModel>(read_camera_model(write_temp("kb_again.yaml",
+                                                                      camera_file_text(kb)))).k4,
+            kb.k4);
 }
 
 }  // namespace

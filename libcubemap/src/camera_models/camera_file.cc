@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -18,6 +19,17 @@ namespace cubemap {
 namespace {
 
 constexpr double kDegree = 3.141592653589793 / 180.0;
+/// A comment line our Kalibr files carry (Kalibr's format has no field of view), as our
+/// calib_results.txt files do: the lens' full angle in degrees.
+constexpr char kFieldOfViewComment[] = "# field of view (degrees): ";
+
+/// The full angle of kFieldOfViewComment in `text`, 0 without one.
+double field_of_view_comment(const std::string& text) {
+  const size_t at = text.find(kFieldOfViewComment);
+  if (at == std::string::npos) return 0.0;
+  const double degrees = std::atof(text.c_str() + at + sizeof(kFieldOfViewComment) - 1);
+  return std::isfinite(degrees) && degrees > 0.0 && degrees <= 360.0 ? degrees : 0.0;
+}
 
 /// The normalized-plane radius of the image corner farthest from the principal point.
 double farthest_corner_radius(double fx, double fy, double cx, double cy, int width,
@@ -463,7 +475,18 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
       bool kalibr = false;
       for (const auto& entry : root)
         kalibr = kalibr || (entry.second.IsMap() && entry.second["camera_model"]);
-      if (kalibr) return read_kalibr(name, root);
+      if (kalibr) {
+        std::vector<CameraModel> cameras = read_kalibr(name, root);
+        if (const double fov = field_of_view_comment(text); fov > 0.0)
+          for (CameraModel& c : cameras)
+            std::visit(
+                [&](auto& m) {
+                  if constexpr (!std::is_same_v<std::decay_t<decltype(m)>, OcamModel>)
+                    m.max_angle = fov / 2.0 * kDegree;
+                },
+                c);
+        return cameras;
+      }
       if (file.has("Camera.type") || file.has("Camera1.fx")) return {read_orbslam3(file)};
       if ((file.has("K") || file.has("camera_matrix")) && (file.has("D") || file.has("distortion_coefficients")))
         return {read_opencv_fisheye(file)};
@@ -494,6 +517,65 @@ CameraModel read_camera_model(const std::string& path, size_t index) {
                                        (cameras.size() == 1 ? "" : "s") + ", no camera " +
                                        std::to_string(index));
   return cameras[index];
+}
+
+}  // namespace cubemap
+
+namespace cubemap {
+namespace {
+
+std::string list(std::initializer_list<double> values) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "[";
+  bool first = true;
+  for (double v : values) {
+    out << (first ? "" : ", ") << v;
+    first = false;
+  }
+  out << "]";
+  return out.str();
+}
+
+std::string kalibr_text(const std::string& model, const std::string& distortion,
+                        const std::string& intrinsics, const std::string& coefficients, int width,
+                        int height, double max_angle) {
+  std::ostringstream out;
+  out.precision(10);
+  out << "# written by cubemap_slam: a Kalibr camchain with one camera\n"
+      << kFieldOfViewComment << 2.0 * max_angle / kDegree << "\n"
+      << "cam0:\n  camera_model: " << model << "\n  distortion_model: " << distortion
+      << "\n  intrinsics: " << intrinsics << "\n";
+  if (!coefficients.empty()) out << "  distortion_coeffs: " << coefficients << "\n";
+  out << "  resolution: [" << width << ", " << height << "]\n";
+  return out.str();
+}
+
+}  // namespace
+
+std::string camera_file_text(const CameraModel& camera) {
+  if (const auto* ocam = std::get_if<OcamModel>(&camera)) {
+    std::ostringstream out;
+    write_ocam_calib_txt(*ocam, out);
+    return out.str();
+  }
+  if (const auto* m = std::get_if<KannalaBrandtModel>(&camera))
+    return kalibr_text("pinhole", "equidistant", list({m->fx, m->fy, m->cx, m->cy}),
+                       list({m->k1, m->k2, m->k3, m->k4}), m->width, m->height, m->max_angle);
+  if (const auto* m = std::get_if<DoubleSphereModel>(&camera))
+    return kalibr_text("ds", "none", list({m->xi, m->alpha, m->fx, m->fy, m->cx, m->cy}), "",
+                       m->width, m->height, field_of_view_half_angle(*m));
+  if (const auto* m = std::get_if<ExtendedUnifiedModel>(&camera))
+    return kalibr_text("eucm", "none", list({m->alpha, m->beta, m->fx, m->fy, m->cx, m->cy}), "",
+                       m->width, m->height, field_of_view_half_angle(*m));
+  if (const auto* m = std::get_if<UnifiedModel>(&camera))
+    return kalibr_text("omni", "radtan", list({m->xi, m->fx, m->fy, m->cx, m->cy}),
+                       list({m->distortion.k1, m->distortion.k2, m->distortion.p1, m->distortion.p2}),
+                       m->width, m->height, field_of_view_half_angle(*m));
+  const auto& m = std::get<PinholeRadtanModel>(camera);
+  return kalibr_text("pinhole", "radtan", list({m.fx, m.fy, m.cx, m.cy}),
+                     list({m.distortion.k1, m.distortion.k2, m.distortion.p1, m.distortion.p2}),
+                     m.width, m.height, m.max_angle);
 }
 
 }  // namespace cubemap

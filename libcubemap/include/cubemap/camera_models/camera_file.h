@@ -33,4 +33,10 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
 /// Camera `index` of the file (0 for cam0); FileFormatError when the file has fewer.
 CameraModel read_camera_model(const std::string& path, size_t index = 0);
 
+/// The camera as a file read_camera_models reads back to the same numbers: OCamCalib's
+/// calib_results.txt for an OcamModel (write_ocam_calib_txt), a one-camera Kalibr camchain
+/// (`cam0:`) for the others, with a comment line first (a pinhole's k3, which Kalibr's
+/// radtan has not, is left out).
+std::string camera_file_text(const CameraModel& camera);
+
 }  // namespace cubemap

@@ -1,0 +1,102 @@
+#include "calib_command.h"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+
+#include "cubemap/camera_models/camera_file.h"
+#include "cubemap/camera_models/model_fitting.h"
+#include "cubemap_slam/io/atomic_file.h"
+
+namespace cubemap_cli {
+namespace {
+
+struct ConvertOptions {
+  std::string from, to, out;
+  size_t camera = 0;
+  double fov = 0.0;  ///< degrees, full angle; 0: the file's
+};
+
+/// The camera with a field of view of `fov_degrees` (full angle).
+cubemap::CameraModel with_field_of_view(cubemap::CameraModel camera, double fov_degrees) {
+  const double half = fov_degrees / 2.0 * 3.141592653589793 / 180.0;
+  if (auto* ocam = std::get_if<cubemap::OcamModel>(&camera)) {
+    cubemap::OcamParams params = ocam->params();
+    params.max_angle = half;
+    return cubemap::OcamModel(params);
+  }
+  std::visit(
+      [&](auto& model) {
+        if constexpr (!std::is_same_v<std::decay_t<decltype(model)>, cubemap::OcamModel>)
+          model.max_angle = half;
+      },
+      camera);
+  return camera;
+}
+
+void run_convert(const ConvertOptions& o) {
+  cubemap::FitTarget target;
+  if (!cubemap::parse_fit_target(o.to, &target))
+    throw std::runtime_error("--to " + o.to + ": expected ocam, kb, ds or eucm");
+  cubemap::CameraModel source = cubemap::read_camera_model(o.from, o.camera);
+  if (o.fov > 0.0) {
+    source = with_field_of_view(source, o.fov);
+  } else if (const auto* ocam = std::get_if<cubemap::OcamModel>(&source);
+             ocam && ocam->fov_from_image_extent()) {
+    std::cout << "calib convert: note: " << o.from
+              << " gives no field of view: fitted up to where the image corners reach; give "
+                 "--fov for the lens'\n";
+  }
+  cubemap::FitReport report;
+  cubemap::CameraModel fitted = [&] {
+    try {
+      return cubemap::fit_camera_model(source, target, &report);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(o.from + ": " + e.what());
+    }
+  }();
+  cubemap_slam::write_file_atomically(o.out, cubemap::camera_file_text(fitted));
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "calib convert: %s camera %zu (%s) -> %s: RMS %.4f px, max %.4f px over %zu rays "
+                "up to %.1f deg; within 0.1 px up to %.1f deg",
+                o.from.c_str(), o.camera, std::string(cubemap::model_name(source)).c_str(),
+                std::string(cubemap::model_name(fitted)).c_str(), report.rms_px, report.max_px,
+                report.rays, report.fitted_up_to_deg, report.holds_up_to_deg);
+  std::cout << line << "\n";
+  if (report.roll_deg != 0.0) {
+    std::snprintf(line, sizeof(line),
+                  "calib convert: the new camera's frame is turned %.4f deg about the optical "
+                  "axis (OCamCalib's affine matrix turns the image; %s cannot)",
+                  report.roll_deg, std::string(cubemap::model_name(fitted)).c_str());
+    std::cout << line << "\n";
+  }
+  std::cout << "calib convert: wrote " << o.out << "\n";
+}
+
+}  // namespace
+
+void add_calib_command(CLI::App& app) {
+  CLI::App* calib = app.add_subcommand("calib", "Camera calibration files");
+  calib->require_subcommand(1);
+  auto o = std::make_shared<ConvertOptions>();
+  CLI::App* convert = calib->add_subcommand(
+      "convert",
+      "Fit another camera model to a calibration (any file --calib takes) over its field of "
+      "view: prints the RMS and largest pixel error and the angle up to which it holds");
+  convert->add_option("--from", o->from, "Calibration file (Kalibr, basalt, ORB-SLAM3, OpenCV, "
+                                         "stella_vslam, OCamCalib, CubemapSLAM)")
+      ->required();
+  convert->add_option("--cam", o->camera, "Camera of the file (0 for cam0)")->capture_default_str();
+  convert->add_option("--to", o->to, "ocam (calib_results.txt) or kb, ds, eucm (Kalibr YAML)")
+      ->required();
+  convert->add_option("--out", o->out, "Output file")->required();
+  convert->add_option("--fov", o->fov,
+                      "The lens' field of view, degrees (full angle): rays up to it are fitted "
+                      "(default: the file's)")
+      ->check(CLI::Range(10.0, 360.0));
+  convert->callback([o]() { run_convert(*o); });
+}
+
+}  // namespace cubemap_cli

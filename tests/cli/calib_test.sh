@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# `cubemap_slam calib convert`: a rendered sequence's OCamCalib camera (190 degrees) to
+# Kannala-Brandt and on to double sphere and back to OCamCalib, each fit's figures, and the
+# errors.
+set -u
+cli="$1"; work="$2"
+rm -rf "$work"; mkdir -p "$work"
+source "$(dirname "$0")/check_helpers.sh"
+rms() { sed -n 's/.*RMS \([0-9.]*\) px.*/\1/p' "$1" | head -n 1; }
+
+"$cli" synth --scenario room --frames 1 --supersampling 1 --out "$work/room" >/dev/null 2>&1
+calib="$work/room/calib_results.txt"
+check "synth writes a camera" test -s "$calib"
+check "convert to kb" "$cli" calib convert --from "$calib" --to kb --out "$work/kb.yaml" \
+  >"$work/kb.txt"
+check "kb: RMS within 0.1 px" at_most "$(rms "$work/kb.txt")" 0.1
+check "kb: says up to where it holds" grep -q "within 0.1 px up to [0-9.]* deg" "$work/kb.txt"
+check "kb: a Kalibr file" grep -q "distortion_model: equidistant" "$work/kb.yaml"
+check "kb: keeps the field of view" grep -q "# field of view (degrees): 190" "$work/kb.yaml"
+check "kb to ds" "$cli" calib convert --from "$work/kb.yaml" --to ds --out "$work/ds.yaml" \
+  >"$work/ds.txt"
+check "ds: RMS within 1 px" at_most "$(rms "$work/ds.txt")" 1.0
+check "ds back to ocam" "$cli" calib convert --from "$work/ds.yaml" --to ocam \
+  --out "$work/back.txt" >"$work/back_out.txt"
+check "ocam: a calib_results.txt that run reads" "$cli" calib convert --from "$work/back.txt" \
+  --to eucm --out "$work/eucm.yaml" >/dev/null
+check "--fov narrows the fit" "$cli" calib convert --from "$calib" --fov 120 --to kb \
+  --out "$work/kb120.yaml" >"$work/kb120.txt"
+check "--fov: up to 60 deg" grep -q "up to 60.0 deg" "$work/kb120.txt"
+
+expect_error "an unknown target" "--to fov: expected ocam, kb, ds or eucm" \
+  calib convert --from "$calib" --to fov --out "$work/x.yaml"
+expect_error "a missing file" "none.yaml: cannot open the file" \
+  calib convert --from "$work/none.yaml" --to kb --out "$work/x.yaml"
+expect_error "a camera the file lacks" "has 1 camera, no camera 2" \
+  calib convert --from "$work/kb.yaml" --cam 2 --to ds --out "$work/x.yaml"
+check "no output after an error" test ! -e "$work/x.yaml"
+finish_checks
