@@ -149,6 +149,11 @@ TEST(CameraFile, ErrorsNameTheFileTheLineAndTheKey) {
   EXPECT_NE(error_of("broken.json", "{\n  \"value0\": {\n    \"intrinsics\": [,]\n}")
                 .find("broken.json:3: not valid JSON"),
             std::string::npos);
+  // Found by the camera_file fuzzer: a number beyond a double's range escaped as nlohmann's
+  // own exception.
+  EXPECT_NE(error_of("huge.json", "{\"value0\": {\"x\": 1E024293795397}}")
+                .find("huge.json: not valid JSON: "),
+            std::string::npos);
   EXPECT_NE(error_of("type.json", R"({"value0": {"intrinsics": [{"camera_type": "bal",
       "intrinsics": {"fx": 1, "fy": 1, "cx": 1, "cy": 1}}], "resolution": [[512, 512]]}})")
                 .find("value0.intrinsics[0].camera_type: 'bal' is not supported"),

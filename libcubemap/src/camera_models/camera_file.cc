@@ -279,6 +279,10 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
     const size_t upto = std::min(e.byte, text.size());
     const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + upto, '\n'));
     throw FileFormatError(path, line, "not valid JSON");
+  } catch (const nlohmann::json::exception& e) {
+    // What the parser meets after the syntax: a number beyond a double's range (found by the
+    // camera_file fuzzer; it escaped as nlohmann's own exception).
+    throw FileFormatError(path, 0, std::string("not valid JSON: ") + e.what());
   }
   const auto fail = [&](const std::string& key, const std::string& problem) {
     throw FileFormatError(path, 0, key + ": " + problem);
