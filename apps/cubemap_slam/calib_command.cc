@@ -18,30 +18,13 @@ struct ConvertOptions {
   double fov = 0.0;  ///< degrees, full angle; 0: the file's
 };
 
-/// The camera with a field of view of `fov_degrees` (full angle).
-cubemap::CameraModel with_field_of_view(cubemap::CameraModel camera, double fov_degrees) {
-  const double half = fov_degrees / 2.0 * 3.141592653589793 / 180.0;
-  if (auto* ocam = std::get_if<cubemap::OcamModel>(&camera)) {
-    cubemap::OcamParams params = ocam->params();
-    params.max_angle = half;
-    return cubemap::OcamModel(params);
-  }
-  std::visit(
-      [&](auto& model) {
-        if constexpr (!std::is_same_v<std::decay_t<decltype(model)>, cubemap::OcamModel>)
-          model.max_angle = half;
-      },
-      camera);
-  return camera;
-}
-
 void run_convert(const ConvertOptions& o) {
   cubemap::FitTarget target;
   if (!cubemap::parse_fit_target(o.to, &target))
     throw std::runtime_error("--to " + o.to + ": expected ocam, kb, ds or eucm");
   cubemap::CameraModel source = cubemap::read_camera_model(o.from, o.camera);
   if (o.fov > 0.0) {
-    source = with_field_of_view(source, o.fov);
+    source = cubemap::with_field_of_view(source, o.fov / 2.0 * 3.141592653589793 / 180.0);
   } else if (const auto* ocam = std::get_if<cubemap::OcamModel>(&source);
              ocam && ocam->fov_from_image_extent()) {
     std::cout << "calib convert: note: " << o.from

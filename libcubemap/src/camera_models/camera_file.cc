@@ -482,13 +482,7 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
       if (kalibr) {
         std::vector<CameraModel> cameras = read_kalibr(name, root);
         if (const double fov = field_of_view_comment(text); fov > 0.0)
-          for (CameraModel& c : cameras)
-            std::visit(
-                [&](auto& m) {
-                  if constexpr (!std::is_same_v<std::decay_t<decltype(m)>, OcamModel>)
-                    m.max_angle = fov / 2.0 * kDegree;
-                },
-                c);
+          for (CameraModel& c : cameras) c = with_field_of_view(c, fov / 2.0 * kDegree);
         return cameras;
       }
       if (file.has("Camera.type") || file.has("Camera1.fx")) return {read_orbslam3(file)};

@@ -33,6 +33,29 @@ Eigen::Vector2i image_size(const CameraModel& camera) {
                     camera);
 }
 
+bool project(const CameraModel& camera, const Eigen::Vector3d& ray, Eigen::Vector2d* pixel) {
+  return std::visit([&](const auto& m) { return m.project(ray, pixel); }, camera);
+}
+
+Eigen::Vector2d project_unchecked(const CameraModel& camera, const Eigen::Vector3d& ray) {
+  return std::visit([&](const auto& m) -> Eigen::Vector2d { return m.project_unchecked(ray); },
+                    camera);
+}
+
+CameraModel with_field_of_view(CameraModel camera, double half_angle) {
+  if (const auto* ocam = std::get_if<OcamModel>(&camera)) {
+    OcamParams params = ocam->params();
+    params.max_angle = half_angle;
+    return OcamModel(params);
+  }
+  std::visit(
+      [&](auto& m) {
+        if constexpr (!std::is_same_v<std::decay_t<decltype(m)>, OcamModel>) m.max_angle = half_angle;
+      },
+      camera);
+  return camera;
+}
+
 double field_of_view_half_angle(const CameraModel& camera) {
   return std::visit(
       Overloaded{[](const OcamModel& m) { return m.max_angle(); },

@@ -19,21 +19,6 @@ struct Sample {
   double angle = 0.0;  ///< off the axis, radians
 };
 
-/// The source's pixel of a ray, when it projects into its image.
-bool project_source(const CameraModel& camera, const Eigen::Vector3d& ray, Eigen::Vector2d* pixel) {
-  return std::visit(
-      [&](const auto& model) {
-        if constexpr (std::is_same_v<std::decay_t<decltype(model)>, OcamModel>) {
-          const auto p = model.project(ray);
-          if (p) *pixel = *p;
-          return p.has_value();
-        } else {
-          return model.project(ray, pixel);
-        }
-      },
-      camera);
-}
-
 std::vector<Sample> sample_rays(const CameraModel& source, double max_angle) {
   std::vector<Sample> samples;
   for (int step = 0; step * 0.5 * kDegree <= max_angle + 1e-9; ++step) {
@@ -42,7 +27,7 @@ std::vector<Sample> sample_rays(const CameraModel& source, double max_angle) {
       const Eigen::Vector3d ray(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
                                 std::cos(theta));
       Eigen::Vector2d pixel;
-      if (project_source(source, ray, &pixel)) samples.push_back({ray, pixel, theta});
+      if (project(source, ray, &pixel)) samples.push_back({ray, pixel, theta});
       if (theta == 0.0) break;
     }
   }
@@ -161,11 +146,6 @@ OcamModel fit_ocam(const std::vector<Sample>& samples, const Eigen::Vector2d& ce
   return OcamModel(params);
 }
 
-Eigen::Vector2d project_fitted(const CameraModel& fitted, const Eigen::Vector3d& ray) {
-  return std::visit(
-      [&](const auto& model) -> Eigen::Vector2d { return model.project_unchecked(ray); }, fitted);
-}
-
 }  // namespace
 
 bool parse_fit_target(std::string_view name, FitTarget* target) {
@@ -238,7 +218,7 @@ CameraModel fit_camera_model(const CameraModel& source, FitTarget target, FitRep
   double squares = 0.0;
   double first_over = 1e9;  // the smallest angle with an error over 0.1 px
   for (const Sample& s : samples) {
-    const double e = (project_fitted(fitted, rolled(s.ray, roll)) - s.pixel).norm();
+    const double e = (project_unchecked(fitted, rolled(s.ray, roll)) - s.pixel).norm();
     squares += e * e;
     r.max_px = std::max(r.max_px, e);
     if (!(e <= 0.1)) first_over = std::min(first_over, s.angle);

@@ -22,6 +22,15 @@ std::string_view model_name(const CameraModel& camera);
 /// Image size of the camera, (width, height).
 Eigen::Vector2i image_size(const CameraModel& camera);
 
+/// The camera's project(): false outside its field of view or image.
+bool project(const CameraModel& camera, const Eigen::Vector3d& ray, Eigen::Vector2d* pixel);
+
+/// The camera's project_unchecked(): no field-of-view or image check.
+Eigen::Vector2d project_unchecked(const CameraModel& camera, const Eigen::Vector3d& ray);
+
+/// The same camera with another field of view: `half_angle` radians off the axis.
+CameraModel with_field_of_view(CameraModel camera, double half_angle);
+
 /// The half angle (radians) of the cone of rays the camera projects: its max_angle, narrowed
 /// to the model's own bound where that is tighter.
 double field_of_view_half_angle(const CameraModel& camera);
