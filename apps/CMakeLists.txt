@@ -7,6 +7,7 @@ add_executable(cubemap_slam_cli
   cubemap_slam/image_files.cc
   cubemap_slam/progress.cc
   cubemap_slam/frame_source.cc
+  cubemap_slam/camera_loading.cc
   cubemap_slam/run_command.cc
   cubemap_slam/run_outputs.cc
   cubemap_slam/eval_command.cc

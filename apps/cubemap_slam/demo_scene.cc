@@ -41,16 +41,18 @@ Eigen::Vector3d shade(const Eigen::Vector3d& ray) {
 
 }  // namespace
 
-cv::Mat render_demo_fisheye(const cubemap::OcamModel& camera) {
-  cv::Mat image(camera.height(), camera.width(), CV_8UC3);
+cv::Mat render_demo_fisheye(const cubemap::CameraModel& camera) {
+  cv::Mat image(cubemap::image_size(camera).y(), cubemap::image_size(camera).x(), CV_8UC3);
   cv::parallel_for_(cv::Range(0, image.rows), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       for (int x = 0; x < image.cols; ++x) {
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         for (double dy : {-0.25, 0.25}) {
           for (double dx : {-0.25, 0.25}) {
-            const Eigen::Vector3d ray = camera.unproject(Eigen::Vector2d(x + dx, y + dy));
-            if (camera.in_field_of_view(ray)) sum += shade(ray);
+            Eigen::Vector3d ray;
+            if (cubemap::unproject(camera, Eigen::Vector2d(x + dx, y + dy), &ray) &&
+                cubemap::in_field_of_view(camera, ray))
+              sum += shade(ray);
           }
         }
         const Eigen::Vector3d c = 0.25 * sum;

@@ -16,12 +16,19 @@ namespace cubemap_cli {
 namespace {
 
 std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+std::string size_text(const cubemap::CameraModel& camera) {
+  const Eigen::Vector2i size = cubemap::image_size(camera);
+  return size_text(size.x(), size.y());
+}
+bool same_size(const cv::Mat& image, const cubemap::CameraModel& camera) {
+  return image.cols == cubemap::image_size(camera).x() &&
+         image.rows == cubemap::image_size(camera).y();
+}
 
-
-void check_size(const cv::Mat& image, const cubemap::OcamModel& camera, const std::string& what) {
-  if (image.cols != camera.width() || image.rows != camera.height()) {
+void check_size(const cv::Mat& image, const cubemap::CameraModel& camera, const std::string& what) {
+  if (!same_size(image, camera)) {
     throw std::runtime_error(what + ": the image is " + size_text(image.cols, image.rows) +
-                             ", the camera is " + size_text(camera.width(), camera.height()));
+                             ", the camera is " + size_text(camera));
   }
 }
 
@@ -31,7 +38,7 @@ class DatasetSource final : public FrameSource {
   size_t size() const override { return dataset_.size(); }
   double timestamp(size_t i) const override { return dataset_.frames()[i].timestamp; }
   cubemap_slam::GrayImage load(size_t i) override { return dataset_.load_gray(i); }
-  const cubemap::OcamModel& camera() const override { return dataset_.camera(); }
+  const cubemap::CameraModel& camera() const override { return dataset_.camera(); }
   std::optional<cubemap_slam::Trajectory> groundtruth() const override {
     return dataset_.groundtruth();
   }
@@ -43,7 +50,7 @@ class DatasetSource final : public FrameSource {
 class ImageFolderSource final : public FrameSource {
  public:
   ImageFolderSource(std::vector<std::filesystem::path> files, std::vector<double> times,
-                    cubemap::OcamModel camera)
+                    cubemap::CameraModel camera)
       : files_(std::move(files)), times_(std::move(times)), camera_(std::move(camera)) {}
   size_t size() const override { return files_.size(); }
   double timestamp(size_t i) const override { return times_[i]; }
@@ -52,12 +59,12 @@ class ImageFolderSource final : public FrameSource {
     check_size(gray.image, camera_, files_[i].string());
     return gray;
   }
-  const cubemap::OcamModel& camera() const override { return camera_; }
+  const cubemap::CameraModel& camera() const override { return camera_; }
 
  private:
   std::vector<std::filesystem::path> files_;
   std::vector<double> times_;
-  cubemap::OcamModel camera_;
+  cubemap::CameraModel camera_;
 };
 
 /// Opens `path` with FFmpeg, else any backend OpenCV has. The backends that fail print
@@ -80,7 +87,7 @@ void open_video(cv::VideoCapture& capture, const std::string& path) {
 
 class VideoSource final : public FrameSource {
  public:
-  VideoSource(const std::string& path, double fps, cubemap::OcamModel camera)
+  VideoSource(const std::string& path, double fps, cubemap::CameraModel camera)
       : path_(path), camera_(std::move(camera)) {
     if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file");
     open_video(capture_, path);
@@ -91,10 +98,9 @@ class VideoSource final : public FrameSource {
     cv::Mat first;
     if (!capture_.read(first) || first.empty())
       throw std::runtime_error(path + ": cannot decode the video's first frame");
-    if (first.cols != camera_.width() || first.rows != camera_.height()) {
+    if (!same_size(first, camera_)) {
       throw std::runtime_error(path + ": the video is " + size_text(first.cols, first.rows) +
-                               ", the camera is " +
-                               size_text(camera_.width(), camera_.height()));
+                               ", the camera is " + size_text(camera_));
     }
     cubemap_slam::GrayImage gray = cubemap_slam::gray_image_of(first, path_);
     last_ = {gray.image, gray.format};
@@ -122,11 +128,11 @@ class VideoSource final : public FrameSource {
     last_ = {gray.image.clone(), gray.format};
     return gray;
   }
-  const cubemap::OcamModel& camera() const override { return camera_; }
+  const cubemap::CameraModel& camera() const override { return camera_; }
 
  private:
   std::string path_;
-  cubemap::OcamModel camera_;
+  cubemap::CameraModel camera_;
   cv::VideoCapture capture_;
   double fps_ = 0;
   size_t frames_ = 0;
@@ -164,7 +170,7 @@ std::unique_ptr<FrameSource> open_dataset_source(const std::string& folder) {
 
 std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,
                                                       const std::string& timestamps, double fps,
-                                                      const cubemap::OcamModel& camera) {
+                                                      const cubemap::CameraModel& camera) {
   std::vector<std::filesystem::path> files = collect_image_files({folder});
   if (files.empty()) throw std::runtime_error(folder + ": no image files in the folder");
   std::vector<double> times;
@@ -183,7 +189,7 @@ std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,
 }
 
 std::unique_ptr<FrameSource> open_video_source(const std::string& path, double fps,
-                                               const cubemap::OcamModel& camera) {
+                                               const cubemap::CameraModel& camera) {
   return std::make_unique<VideoSource>(path, fps, camera);
 }
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "cubemap/ocam_model.h"
+#include "cubemap/camera_models/camera_model.h"
 #include "cubemap_slam/io/gray_image.h"
 #include "cubemap_slam/io/tum_trajectory.h"
 
@@ -30,7 +30,7 @@ class FrameSource {
   /// Throws std::runtime_error naming the file and the problem when it cannot be read;
   /// frames are asked for in increasing order. EndOfStream: the source ends before `index`.
   virtual cubemap_slam::GrayImage load(size_t index) = 0;
-  virtual const cubemap::OcamModel& camera() const = 0;
+  virtual const cubemap::CameraModel& camera() const = 0;
   virtual std::optional<cubemap_slam::Trajectory> groundtruth() const { return std::nullopt; }
 };
 
@@ -41,12 +41,12 @@ std::unique_ptr<FrameSource> open_dataset_source(const std::string& folder);
 /// line, '#' comments) or, without one, frame i at i / fps.
 std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,
                                                       const std::string& timestamps, double fps,
-                                                      const cubemap::OcamModel& camera);
+                                                      const cubemap::CameraModel& camera);
 
 /// A video file decoded by OpenCV (FFmpeg first); frame i at i / fps (fps 0: the
 /// container's rate). Throws std::runtime_error naming the file when it cannot be opened, has
 /// no frame rate, or its frames are not of the camera's size (the first frame is read here).
 std::unique_ptr<FrameSource> open_video_source(const std::string& path, double fps,
-                                               const cubemap::OcamModel& camera);
+                                               const cubemap::CameraModel& camera);
 
 }  // namespace cubemap_cli

@@ -6,9 +6,9 @@
 #include <set>
 #include <stdexcept>
 
+#include "camera_loading.h"
 #include "cubemap/builtin_cameras.h"
 #include "cubemap/cubemap_remapper.h"
-#include "cubemap/ocam_io.h"
 #include "demo_scene.h"
 #include "image_files.h"
 #include "progress.h"
@@ -29,14 +29,10 @@ struct RemapOptions {
   bool demo = false;
 };
 
-cubemap::OcamModel load_camera(const RemapOptions& options) {
-  if (options.calib.empty()) {
-    if (options.fov_degrees <= 0.0) return cubemap::lafida_cam0_camera();
-    cubemap::OcamParams params = cubemap::lafida_cam0_camera().params();
-    params.max_angle = options.fov_degrees * M_PI / 360.0;
-    return cubemap::OcamModel(params);
-  }
-  return cubemap::read_ocam_model(options.calib, options.fov_degrees);
+cubemap::CameraModel load_camera(const RemapOptions& options) {
+  if (options.calib.empty())
+    return with_fov_degrees(cubemap::lafida_cam0_camera(), options.fov_degrees);
+  return load_camera_file(options.calib, options.fov_degrees);
 }
 
 void write_outputs(const cubemap::CubemapRemapper& remapper, const cv::Mat& fisheye,
@@ -70,7 +66,7 @@ void run_remap(const RemapOptions& options) {
   if (options.inputs.empty() && !options.demo) {
     throw std::runtime_error("no input images: name files or folders, or use --demo");
   }
-  const cubemap::OcamModel camera = load_camera(options);
+  const cubemap::CameraModel camera = load_camera(options);
   const std::vector<fs::path> files = collect_image_files(options.inputs);
   std::set<std::string> stems;
   for (const fs::path& file : files) {
@@ -83,11 +79,14 @@ void run_remap(const RemapOptions& options) {
   ensure_directory(out);
   const bool cross_layout = options.layout == "cross";
   const cubemap::CubemapRemapper remapper(camera, options.face_size, options.margin);
-  std::cout << "remap: camera " << camera.width() << "x" << camera.height() << ", field of view "
-            << camera.fov_degrees() << " deg, " << remapper.faces().size() << " faces of "
-            << options.face_size << " px (margin " << options.margin << ")";
-  if (camera.inverse_poly_was_fitted()) {
-    std::cout << ", fitted inverse polynomial (max error " << camera.inverse_poly_max_error_px()
+  std::cout << "remap: camera " << cubemap::model_name(camera) << " "
+            << cubemap::image_size(camera).x() << "x" << cubemap::image_size(camera).y()
+            << ", field of view " << cubemap::fov_degrees(camera) << " deg, "
+            << remapper.faces().size() << " faces of " << options.face_size << " px (margin "
+            << options.margin << ")";
+  const auto* ocam = std::get_if<cubemap::OcamModel>(&camera);
+  if (ocam != nullptr && ocam->inverse_poly_was_fitted()) {
+    std::cout << ", fitted inverse polynomial (max error " << ocam->inverse_poly_max_error_px()
               << " px)";
   }
   std::cout << std::endl;
@@ -101,11 +100,11 @@ void run_remap(const RemapOptions& options) {
   Progress progress("remap", files.size());
   for (size_t i = 0; i < files.size(); ++i) {
     const cv::Mat fisheye = read_image(files[i]);
-    if (fisheye.cols != camera.width() || fisheye.rows != camera.height()) {
+    const Eigen::Vector2i size = cubemap::image_size(camera);
+    if (fisheye.cols != size.x() || fisheye.rows != size.y()) {
       throw std::runtime_error(files[i].string() + ": image is " + std::to_string(fisheye.cols) +
                                "x" + std::to_string(fisheye.rows) + ", the camera is " +
-                               std::to_string(camera.width()) + "x" +
-                               std::to_string(camera.height()));
+                               std::to_string(size.x()) + "x" + std::to_string(size.y()));
     }
     write_outputs(remapper, fisheye, files[i].stem().string(), out, cross_layout);
     progress.update(i + 1, files[i].filename().string());
@@ -123,8 +122,9 @@ void add_remap_command(CLI::App& app) {
       "remap", "Remap fisheye images onto cube faces (or the unfolded cross image)");
   cmd->add_option("inputs", options->inputs, "Fisheye images or folders of images");
   cmd->add_option("--calib", options->calib,
-                  "Camera: OCamCalib calib_results.txt or CubemapSLAM YAML "
-                  "(default: the built-in Lafida cam0, 754x480, 190 deg)");
+                  "Camera: any calibration file (OCamCalib, Kalibr, basalt, ORB-SLAM3, OpenCV, "
+                  "stella_vslam, CubemapSLAM YAML; default: the built-in Lafida cam0, 754x480, "
+                  "190 deg)");
   cmd->add_option("--fov", options->fov_degrees,
                   "Full field of view in degrees (default: from the camera file, or derived)")
       ->check(CLI::Range(1.0, 360.0));

@@ -12,8 +12,8 @@
 #include <thread>
 #include <tuple>
 
+#include "camera_loading.h"
 #include "cubemap/lens_field_of_view.h"
-#include "cubemap/ocam_io.h"
 #include "cubemap_slam/eval/trajectory_evaluation.h"
 #include "cubemap_slam/eval/trajectory_plot.h"
 #include "cubemap_slam/io/atomic_file.h"
@@ -184,7 +184,7 @@ std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s)
   const std::string calib = !o.calib.empty() ? o.calib : s.camera_file;
   if (calib.empty()) throw std::runtime_error("--images and --video need --calib (or Camera.file)");
   // The field of view is settled once, in camera_with_lens_fov.
-  const cubemap::OcamModel camera = cubemap::read_ocam_model(calib);
+  const cubemap::CameraModel camera = load_camera_file(calib);
   if (!o.images.empty()) return open_image_folder_source(o.images, o.timestamps, o.fps, camera);
   return open_video_source(o.video, o.fps, camera);
 }
@@ -195,7 +195,7 @@ constexpr size_t kFramesAhead = 2;
 struct LoadedFrame {
   double timestamp = 0.0;
   double decode_s = 0.0;
-  std::string format;  ///< what the file held ("8-bit gray", ...)
+  std::string format;                     ///< what the file held ("8-bit gray", ...)
   std::optional<PreparedFrame> prepared;  ///< empty: the frame is skipped, `error` says why
   std::string error;
   bool end_of_stream = false;  ///< the source ended before this frame: so does the run
@@ -227,22 +227,21 @@ constexpr size_t kFieldOfViewFrames = 10;
 constexpr size_t kFieldOfViewSearch = 300;
 
 /// The camera with the lens' field of view: --fov, else Camera.fov, else the camera file's,
-/// else the lens circle detected on the first lit frames (a file from the toolbox has no field of
-/// view: where the polynomial reaches in the image corners is no lens' edge). Returns the
+/// else, for an OCamCalib file, which has none (where the polynomial reaches in the image
+/// corners is no lens' edge), the lens circle detected on the first lit frames. Returns the
 /// camera and how its field of view was chosen, for the run's first line.
-std::pair<cubemap::OcamModel, std::string> camera_with_lens_fov(cubemap::OcamModel camera,
-                                                                double requested,
-                                                                const std::string& requested_by,
-                                                                FrameSource& source, size_t first,
-                                                                size_t last) {
+std::pair<cubemap::CameraModel, std::string> camera_with_lens_fov(
+    const cubemap::CameraModel& camera, double requested, const std::string& requested_by,
+    FrameSource& source, size_t first, size_t last) {
   if (requested > 0.0) {
     try {
-      return {cubemap::with_field_of_view(camera, requested), "from " + requested_by};
+      return {with_fov_degrees(camera, requested), "from " + requested_by};
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error("field of view " + requested_by + ": " + e.what());
     }
   }
-  if (!camera.fov_from_image_extent()) return {camera, "from the camera file"};
+  const auto* ocam = std::get_if<cubemap::OcamModel>(&camera);
+  if (ocam == nullptr || !ocam->fov_from_image_extent()) return {camera, "from the camera file"};
   std::vector<cv::Mat> frames;
   const cubemap::LensFieldOfViewOptions detection;
   for (size_t i = first;
@@ -256,8 +255,8 @@ std::pair<cubemap::OcamModel, std::string> camera_with_lens_fov(cubemap::OcamMod
       // An unreadable frame is reported when the run reaches it.
     }
   }
-  if (const auto fov = cubemap::detect_lens_field_of_view(camera, frames, detection)) {
-    return {cubemap::with_field_of_view(camera, *fov),
+  if (const auto fov = cubemap::detect_lens_field_of_view(*ocam, frames, detection)) {
+    return {cubemap::with_field_of_view(*ocam, *fov),
             "detected from the lens circle in " + std::to_string(frames.size()) + " frames"};
   }
   return {camera, "from the image corners: no lens circle in the first lit frames"};
@@ -278,9 +277,9 @@ std::string progress_detail(const FrameRecord& f, const SlamSystem& system, cons
 void run_slam(const RunOptions& o) {
   const Settings settings = load_settings(o);
   std::unique_ptr<FrameSource> source = open_source(o, settings);
-  cubemap::OcamModel camera = source->camera();
+  cubemap::CameraModel camera = source->camera();
   if (!settings.camera_file.empty() && !o.dataset.empty())
-    camera = cubemap::read_ocam_model(settings.camera_file);
+    camera = load_camera_file(settings.camera_file);
   if (source->size() == 0) throw std::runtime_error("the sequence holds no frames");
   const auto [first, last] = frame_range(o.frames, source->size());
   std::string fov_source;
@@ -295,10 +294,11 @@ void run_slam(const RunOptions& o) {
   system_opts.tracking.wait_for_mapping = !o.realtime;
   SlamSystem system(camera, settings, system_opts);
   char fov_text[32];
-  std::snprintf(fov_text, sizeof(fov_text), "%.1f", camera.fov_degrees());
-  std::cout << "run: frames " << first << ":" << last << ", camera " << camera.width() << "x"
-            << camera.height() << ", field of view " << fov_text << " deg (" << fov_source
-            << "), rig " << (settings.rig == RigKind::kCube ? "cube" : "rect100") << " ("
+  std::snprintf(fov_text, sizeof(fov_text), "%.1f", cubemap::fov_degrees(camera));
+  std::cout << "run: frames " << first << ":" << last << ", camera " << cubemap::model_name(camera)
+            << " " << cubemap::image_size(camera).x() << "x" << cubemap::image_size(camera).y()
+            << ", field of view " << fov_text << " deg (" << fov_source << "), rig "
+            << (settings.rig == RigKind::kCube ? "cube" : "rect100") << " ("
             << system.rig().active_faces().size() << " faces of "
             << system.rig().faces().front().width << " px), metric "
             << residual_metric_name(settings.metric) << ", mapping "
@@ -488,13 +488,16 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("run", "Monocular cubemap SLAM on a fisheye sequence");
   cmd->add_option("--dataset", o->dataset,
-                  "Dataset folder: calib_results.txt, images.txt, images, [groundtruth.txt]");
+                  "Dataset folder: calib_results.txt (or camera.yaml / camera.json), images.txt, "
+                  "images, [groundtruth.txt]");
   cmd->add_option("--images", o->images, "Image folder (name order), with --timestamps or --fps");
   cmd->add_option("--timestamps", o->timestamps, "One timestamp (s) per image, for --images");
   cmd->add_option("--video", o->video, "Video file (frame i at i / fps)");
   cmd->add_option("--fps", o->fps, "Frame rate for --images / --video")
       ->check(CLI::Range(0.0, 1000.0));
-  cmd->add_option("--calib", o->calib, "Camera for --images / --video (calib_results.txt or YAML)");
+  cmd->add_option("--calib", o->calib,
+                  "Camera for --images / --video: any calibration file (OCamCalib, Kalibr, basalt, "
+                  "ORB-SLAM3, OpenCV, stella_vslam, CubemapSLAM YAML)");
   cmd->add_option("--settings", o->settings, "Settings file (docs/settings.md)");
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--metric", o->metric, "Optimisation error: ru (default), ra1, ra2, rt, rf");

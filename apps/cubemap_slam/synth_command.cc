@@ -8,8 +8,8 @@
 #include <opencv2/core.hpp>
 #include <optional>
 
+#include "camera_loading.h"
 #include "cubemap/builtin_cameras.h"
-#include "cubemap/ocam_io.h"
 #include "cubemap_slam/io/dataset.h"
 #include "cubemap_slam/synth/fisheye_renderer.h"
 #include "cubemap_slam/synth/scenarios.h"
@@ -30,6 +30,7 @@ struct SynthOptions {
   double fps = 30.0;
   unsigned seed = 1;
   std::string calib;
+  double fov_degrees = 0.0;
   std::string size;
   std::string out;
   synth::RenderOptions render;
@@ -67,9 +68,26 @@ bool in_any(const std::vector<FrameRange>& ranges, int i) {
   return false;
 }
 
-cubemap::OcamModel synth_camera(const SynthOptions& o) {
-  cubemap::OcamModel camera =
-      o.calib.empty() ? cubemap::lafida_cam0_camera() : cubemap::read_ocam_model(o.calib);
+// The camera moved by dv pixels down in its image (the centre of the model's image).
+cubemap::CameraModel shifted_down(const cubemap::CameraModel& camera, double dv) {
+  if (const auto* ocam = std::get_if<cubemap::OcamModel>(&camera)) {
+    cubemap::OcamParams params = ocam->params();
+    params.center.y() += dv;
+    return cubemap::OcamModel(params);
+  }
+  cubemap::CameraModel result = camera;
+  std::visit(
+      [&](auto& m) {
+        if constexpr (!std::is_same_v<std::decay_t<decltype(m)>, cubemap::OcamModel>) m.cy += dv;
+      },
+      result);
+  return result;
+}
+
+cubemap::CameraModel synth_camera(const SynthOptions& o) {
+  const cubemap::CameraModel camera = o.calib.empty()
+                                          ? cubemap::CameraModel(cubemap::lafida_cam0_camera())
+                                          : load_camera_file(o.calib, o.fov_degrees);
   if (o.size.empty()) return camera;
   int width = 0, height = 0;
   char extra = 0;
@@ -77,16 +95,17 @@ cubemap::OcamModel synth_camera(const SynthOptions& o) {
       height < 16 || width > 8192 || height > 8192) {
     throw std::runtime_error("--size: expected WIDTHxHEIGHT, e.g. 754x480, got '" + o.size + "'");
   }
-  const double scale = static_cast<double>(width) / camera.width();
-  cubemap::OcamParams params = camera.scaled(scale, width, height).params();
-  params.center.y() += 0.5 * (height - camera.height() * scale);  // crop or pad about the centre
-  return cubemap::OcamModel(params);
+  const Eigen::Vector2i size = cubemap::image_size(camera);
+  const double scale = static_cast<double>(width) / size.x();
+  // Crop or pad about the centre.
+  return shifted_down(cubemap::scaled(camera, scale, width, height),
+                      0.5 * (height - size.y() * scale));
 }
 
 void run_synth(const SynthOptions& o) {
   const auto kind = synth::scenario_from_name(o.scenario);
   if (!kind) throw std::runtime_error("--scenario: unknown scenario '" + o.scenario + "'");
-  const cubemap::OcamModel camera = synth_camera(o);
+  const cubemap::CameraModel camera = synth_camera(o);
   const synth::Scenario scenario = synth::make_scenario(*kind, o.seed, !o.no_photos);
   const int frames =
       o.frames > 0 ? o.frames : static_cast<int>(std::floor(scenario.duration_s * o.fps));
@@ -129,9 +148,10 @@ void run_synth(const SynthOptions& o) {
   ensure_directory(out / "images");
   const synth::FisheyeRenderer renderer(camera, o.render);
   std::cout << "synth: scenario " << o.scenario << ", " << frames << " frames at " << o.fps
-            << " fps, camera " << camera.width() << "x" << camera.height() << " ("
-            << camera.fov_degrees() << " deg), " << scenario.scene->quads.size() << " surfaces, "
-            << scenario.scene->textures.size() << " textures" << std::endl;
+            << " fps, camera " << cubemap::model_name(camera) << " "
+            << cubemap::image_size(camera).x() << "x" << cubemap::image_size(camera).y() << " ("
+            << cubemap::fov_degrees(camera) << " deg), " << scenario.scene->quads.size()
+            << " surfaces, " << scenario.scene->textures.size() << " textures" << std::endl;
 
   std::vector<DatasetFrame> listed;
   Trajectory groundtruth;
@@ -179,7 +199,8 @@ void run_synth(const SynthOptions& o) {
   write_dataset_files(out.string(), camera, listed, &groundtruth);
   std::cout << "synth: wrote " << listed.size() << " of " << frames
             << " frames, images.txt, groundtruth.txt and "
-            << "calib_results.txt to " << out.string() << std::endl;
+            << fs::path(dataset_camera_file(out.string())).filename().string() << " to "
+            << out.string() << std::endl;
 }
 
 }  // namespace
@@ -200,7 +221,11 @@ void add_synth_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of textures, layout and noise")->capture_default_str();
   cmd->add_option("--calib", o->calib,
-                  "Camera (calib_results.txt or CubemapSLAM YAML); default: built-in Lafida cam0");
+                  "Camera: any calibration file (OCamCalib, Kalibr, basalt, ORB-SLAM3, OpenCV, "
+                  "stella_vslam, CubemapSLAM YAML); default: built-in Lafida cam0");
+  cmd->add_option("--fov", o->fov_degrees,
+                  "Full field of view of --calib's camera in degrees (default: the file's)")
+      ->check(CLI::Range(1.0, 360.0));
   cmd->add_option("--size", o->size, "Image size WIDTHxHEIGHT: the camera scaled to this width");
   cmd->add_option("--supersampling", o->render.supersampling, "n x n rays per pixel")
       ->check(CLI::Range(1, 8))
@@ -229,8 +254,9 @@ void add_synth_command(CLI::App& app) {
                   "The other scene of --kidnap (default: block_forward, or room for the others)");
   cmd->add_option("--out", o->out, "Output dataset folder")->required();
   cmd->footer(
-      "Writes DIR/images/NNNNNN.png, images.txt, groundtruth.txt (TUM, T_wc) and "
-      "calib_results.txt; the lists are rewritten every 25 frames, so an interrupted "
+      "Writes DIR/images/NNNNNN.png, images.txt, groundtruth.txt (TUM, T_wc) and the camera "
+      "(calib_results.txt for OCamCalib, a Kalibr camera.yaml for other models); the lists are "
+      "rewritten every 25 frames, so an interrupted "
       "run leaves a valid shorter dataset.");
   cmd->callback([o]() { run_synth(*o); });
 }

@@ -6,7 +6,7 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 
-#include "cubemap/ocam_io.h"
+#include "camera_loading.h"
 #include "cubemap_slam/place/training_descriptors.h"
 #include "cubemap_slam/place/vocabulary.h"
 #include "cubemap_slam/place/vocabulary_io.h"
@@ -53,7 +53,7 @@ std::vector<fs::path> photographs_under(const std::string& folder) {
 /// face extractor of `run`.
 void add_sequence(FrameSource& source, const Settings& settings, int every, const std::string& name,
                   std::vector<std::vector<OrbDescriptor>>* images) {
-  const cubemap::OcamModel camera = source.camera();
+  const cubemap::CameraModel camera = source.camera();
   const Rig rig = make_rig(settings, camera);
   const OrbExtractor extractor(rig, settings.orb);
   RigImages faces;
@@ -87,7 +87,7 @@ void run_vocab(const VocabOptions& o) {
   for (const std::string& folder : o.image_folders) {
     const std::string calib = !o.calib.empty() ? o.calib : settings.camera_file;
     if (calib.empty()) throw std::runtime_error("--images needs --calib (or Camera.file)");
-    const cubemap::OcamModel camera = cubemap::read_ocam_model(calib, settings.camera_fov_degrees);
+    const cubemap::CameraModel camera = load_camera_file(calib, settings.camera_fov_degrees);
     auto source = open_image_folder_source(folder, "", 30.0, camera);
     add_sequence(*source, settings, o.every, folder, &images);
   }
@@ -138,7 +138,7 @@ void add_vocab_command(CLI::App& app) {
                   "Dataset folder (fisheye, through the rig); repeatable");
   cmd->add_option("--images", o->image_folders,
                   "Folder of fisheye frames (needs --calib); repeatable");
-  cmd->add_option("--calib", o->calib, "Camera of --images (calib_results.txt or YAML)");
+  cmd->add_option("--calib", o->calib, "Camera of --images: any calibration file (as run --calib)");
   cmd->add_option("--photos", o->photo_folders,
                   "Folder of ordinary photographs, searched recursively; repeatable");
   cmd->add_option("--settings", o->settings,

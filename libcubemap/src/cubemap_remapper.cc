@@ -5,8 +5,9 @@
 
 namespace cubemap {
 
-cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& view,
+cv::Mat compute_source_positions(const CameraModel& camera, const VirtualPinhole& view,
                                  ProjectionMethod method) {
+  const auto* ocam = std::get_if<OcamModel>(&camera);
   cv::Mat positions(view.height, view.width, CV_32FC2);
   constexpr float kInvalid = std::numeric_limits<float>::quiet_NaN();
   cv::parallel_for_(cv::Range(0, view.height), [&](const cv::Range& rows) {
@@ -15,7 +16,9 @@ cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& 
       for (int x = 0; x < view.width; ++x) {
         const Eigen::Vector3d ray = view.unproject(Eigen::Vector2d(x, y));
         Eigen::Vector2d pixel;
-        if (camera.project<double>(ray, &pixel, method)) {
+        const bool seen = ocam != nullptr ? ocam->project<double>(ray, &pixel, method)
+                                          : project(camera, ray, &pixel);
+        if (seen) {
           row[x] = cv::Vec2f(static_cast<float>(pixel.x()), static_cast<float>(pixel.y()));
         } else {
           row[x] = cv::Vec2f(kInvalid, kInvalid);
@@ -26,26 +29,29 @@ cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& 
   return positions;
 }
 
-cv::Mat fisheye_valid_mask(const OcamModel& camera) {
-  cv::Mat mask(camera.height(), camera.width(), CV_8UC1);
+cv::Mat fisheye_valid_mask(const CameraModel& camera) {
+  const Eigen::Vector2i size = image_size(camera);
+  cv::Mat mask(size.y(), size.x(), CV_8UC1);
   cv::parallel_for_(cv::Range(0, mask.rows), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
       uint8_t* row = mask.ptr<uint8_t>(v);
       for (int u = 0; u < mask.cols; ++u) {
-        row[u] = camera.is_valid_pixel(Eigen::Vector2d(u, v)) ? 255 : 0;
+        row[u] = is_valid_pixel(camera, Eigen::Vector2d(u, v)) ? 255 : 0;
       }
     }
   });
   return mask;
 }
 
-CubemapRemapper::CubemapRemapper(const OcamModel& camera, int face_size, int margin)
+CubemapRemapper::CubemapRemapper(const CameraModel& camera, int face_size, int margin)
     : CubemapRemapper(camera, CubeGeometry(face_size, margin),
-                      faces_for_field_of_view(camera.max_angle())) {}
+                      faces_for_field_of_view(field_of_view_half_angle(camera))) {}
 
-CubemapRemapper::CubemapRemapper(const OcamModel& camera, const CubeGeometry& geometry,
+CubemapRemapper::CubemapRemapper(const CameraModel& camera, const CubeGeometry& geometry,
                                  std::vector<CubeFace> faces)
-    : geometry_(geometry), faces_(std::move(faces)), camera_size_(camera.width(), camera.height()) {
+    : geometry_(geometry),
+      faces_(std::move(faces)),
+      camera_size_(image_size(camera).x(), image_size(camera).y()) {
   // One lookup for all faces, stacked vertically: a frame is prepared once for all of them.
   slot_.fill(-1);
   std::vector<cv::Mat> maps;
@@ -148,9 +154,9 @@ cv::Mat CubemapRemapper::cross_mask() const {
   return cross;
 }
 
-PinholeRectifier::PinholeRectifier(const OcamModel& camera, const VirtualPinhole& view)
+PinholeRectifier::PinholeRectifier(const CameraModel& camera, const VirtualPinhole& view)
     : view_(view),
       warp_(PixelWarp::from_map(compute_source_positions(camera, view),
-                                cv::Size(camera.width(), camera.height()))) {}
+                                cv::Size(image_size(camera).x(), image_size(camera).y()))) {}
 
 }  // namespace cubemap

@@ -5,7 +5,7 @@
 
 namespace cubemap_slam {
 
-Rig Rig::cube(const cubemap::OcamModel& camera, int face_size, int margin) {
+Rig Rig::cube(const cubemap::CameraModel& camera, int face_size, int margin) {
   Rig rig;
   const cubemap::CubeGeometry geometry(face_size, margin);
   rig.faces_ = cubemap::cube_face_views(geometry);
@@ -17,7 +17,8 @@ Rig Rig::cube(const cubemap::OcamModel& camera, int face_size, int margin) {
   return rig;
 }
 
-Rig Rig::rectified(const cubemap::OcamModel& camera, double fov_degrees, double focal, int margin) {
+Rig Rig::rectified(const cubemap::CameraModel& camera, double fov_degrees, double focal,
+                   int margin) {
   if (margin < 0) throw std::invalid_argument("Rig::rectified: the margin must not be negative");
   Rig rig;
   const cubemap::VirtualPinhole view = cubemap::VirtualPinhole::centered(fov_degrees, focal);

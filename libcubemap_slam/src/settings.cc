@@ -207,17 +207,18 @@ std::vector<std::pair<std::string, std::string>> settings_reference() {
   return reference;
 }
 
-Rig make_rig(const Settings& settings, const cubemap::OcamModel& camera) {
+Rig make_rig(const Settings& settings, const cubemap::CameraModel& camera) {
   const int face_size = settings.face_size > 0 ? settings.face_size : face_size_for_camera(camera);
   if (settings.rig == RigKind::kCube) return Rig::cube(camera, face_size, settings.face_margin);
   return Rig::rectified(camera, settings.rect_fov_degrees, 0.5 * face_size, settings.face_margin);
 }
 
-int face_size_for_camera(const cubemap::OcamModel& camera) {
+int face_size_for_camera(const cubemap::CameraModel& camera) {
   // Pixels per radian near the axis, from two rays 0.01 rad apart.
   const double step = 0.01;
-  const auto centre = camera.project_unchecked(Eigen::Vector3d(0, 0, 1));
-  const auto off = camera.project_unchecked(Eigen::Vector3d(std::sin(step), 0, std::cos(step)));
+  const auto centre = cubemap::project_unchecked(camera, Eigen::Vector3d(0, 0, 1));
+  const auto off =
+      cubemap::project_unchecked(camera, Eigen::Vector3d(std::sin(step), 0, std::cos(step)));
   const double pixels_per_radian = (off - centre).norm() / step;
   return 2 * static_cast<int>(std::lround(pixels_per_radian));  // W / 2 px per radian
 }

@@ -58,7 +58,7 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   return o;
 }
 
-SlamSystem::SlamSystem(const cubemap::OcamModel& camera, const Settings& settings,
+SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& settings,
                        const SystemOptions& options)
     : camera_(camera) {
   rig_ = std::make_unique<Rig>(make_rig(settings, camera_));
@@ -93,13 +93,14 @@ FrameReport SlamSystem::process(const cv::Mat& fisheye_gray, uint64_t index, dou
 }
 
 PreparedFrame SlamSystem::prepare(const cv::Mat& fisheye_gray) const {
-  if (fisheye_gray.type() != CV_8UC1 || fisheye_gray.cols != camera_.width() ||
-      fisheye_gray.rows != camera_.height()) {
-    throw std::invalid_argument(
-        "expected an 8-bit gray image of " + std::to_string(camera_.width()) + "x" +
-        std::to_string(camera_.height()) + ", got " + std::to_string(fisheye_gray.cols) + "x" +
-        std::to_string(fisheye_gray.rows) + " with " + std::to_string(fisheye_gray.channels()) +
-        " channel(s)");
+  const Eigen::Vector2i size = cubemap::image_size(camera_);
+  if (fisheye_gray.type() != CV_8UC1 || fisheye_gray.cols != size.x() ||
+      fisheye_gray.rows != size.y()) {
+    throw std::invalid_argument("expected an 8-bit gray image of " + std::to_string(size.x()) +
+                                "x" + std::to_string(size.y()) + ", got " +
+                                std::to_string(fisheye_gray.cols) + "x" +
+                                std::to_string(fisheye_gray.rows) + " with " +
+                                std::to_string(fisheye_gray.channels()) + " channel(s)");
   }
   PreparedFrame frame;
   auto start = std::chrono::steady_clock::now();

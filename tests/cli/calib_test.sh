@@ -30,7 +30,7 @@ check "--fov: up to 60 deg" grep -q "up to 60.0 deg" "$work/kb120.txt"
 
 expect_error "an unknown target" "--to fov: expected ocam, kb, ds or eucm" \
   calib convert --from "$calib" --to fov --out "$work/x.yaml"
-expect_error "a missing file" "none.yaml: cannot open the file" \
+expect_error "a missing file" "none.yaml: cannot open the camera file" \
   calib convert --from "$work/none.yaml" --to kb --out "$work/x.yaml"
 expect_error "a camera the file lacks" "has 1 camera, no camera 2" \
   calib convert --from "$work/kb.yaml" --cam 2 --to ds --out "$work/x.yaml"

@@ -24,6 +24,25 @@ for face in front right left top bottom; do
 done
 check "no back face for 190 degrees" test ! -e "$work/faces/demo_fisheye_back.png"
 
+# Any calibration file, told by content: a Kalibr double-sphere camchain named .txt.
+cat > "$work/ds_camchain.txt" <<'YAML'
+cam0:
+  camera_model: ds
+  intrinsics: [-0.172, 0.593, 158.3, 158.3, 255.0, 256.9]
+  distortion_model: none
+  distortion_coeffs: []
+  resolution: [512, 512]
+YAML
+check "demo through a Kalibr double-sphere camera" "$cli" remap --demo --calib \
+  "$work/ds_camchain.txt" --face-size 100 --out "$work/ds" >"$work/ds.log" 2>&1
+check "says the model" grep -q "camera ds 512x512" "$work/ds.log"
+check "writes the double-sphere cross" test -s "$work/ds/demo_fisheye_cross.png"
+if [ -f "$data/calib/basalt/tumvi_512_eucm_calib.json" ]; then
+  check "demo through basalt's EUCM calibration" "$cli" remap --demo --calib \
+    "$data/calib/basalt/tumvi_512_eucm_calib.json" --face-size 100 --out "$work/eucm" >/dev/null 2>&1
+  check "writes the EUCM cross" test -s "$work/eucm/demo_fisheye_cross.png"
+fi
+
 expect_error "no inputs" "no input images" remap --out "$work/none"
 expect_error "missing calibration" "/nonexistent.txt: cannot open the camera file" \
   remap --calib /nonexistent.txt --demo --out "$work/x"

@@ -54,11 +54,33 @@ TEST_F(DatasetTest, WrittenFolderReadsBack) {
   EXPECT_DOUBLE_EQ(dataset.frames()[2].timestamp, 0.2);
   ASSERT_TRUE(dataset.groundtruth());
   EXPECT_EQ(dataset.groundtruth()->size(), 3u);
-  EXPECT_NEAR(dataset.camera().fov_degrees(), 190.0, 1e-6);  // kept in calib_results.txt
+  EXPECT_NEAR(cubemap::fov_degrees(dataset.camera()), 190.0, 1e-6);  // kept in calib_results.txt
+  EXPECT_TRUE(std::holds_alternative<cubemap::OcamModel>(dataset.camera()));
   const GrayImage image = dataset.load_gray(1);
   EXPECT_EQ(image.image.cols, 754);
   EXPECT_EQ(image.image.at<uint8_t>(10, 10), 1);
   EXPECT_EQ(image.format, "8-bit gray");
+}
+
+// A camera of another model is written as a Kalibr camera.yaml, replacing calib_results.txt,
+// and read back to the same numbers.
+TEST_F(DatasetTest, AnotherCameraModelIsWrittenAsCameraYamlAndReadBack) {
+  cubemap::KannalaBrandtModel kb;
+  kb.fx = 190.0, kb.fy = 191.0, kb.cx = 376.5, kb.cy = 240.25;
+  kb.k1 = 0.01, kb.k2 = -0.002, kb.k3 = 0.0004, kb.k4 = -0.00002;
+  kb.width = 754, kb.height = 480;
+  kb.max_angle = 95.0 * M_PI / 180.0;
+  write_dataset_files(dir_.string(), kb, frames_, nullptr);
+  EXPECT_FALSE(fs::exists(dir_ / "calib_results.txt"));
+  EXPECT_EQ(dataset_camera_file(dir_.string()), (dir_ / "camera.yaml").string());
+  const Dataset dataset = Dataset::open(dir_.string());
+  const auto* read = std::get_if<cubemap::KannalaBrandtModel>(&dataset.camera());
+  ASSERT_NE(read, nullptr);
+  EXPECT_DOUBLE_EQ(read->fx, 190.0);
+  EXPECT_DOUBLE_EQ(read->cy, 240.25);
+  EXPECT_DOUBLE_EQ(read->k4, -0.00002);
+  EXPECT_NEAR(cubemap::fov_degrees(dataset.camera()), 190.0, 1e-9);
+  EXPECT_EQ(dataset.load_gray(2).image.at<uint8_t>(5, 5), 2);
 }
 
 // A colour or 16-bit frame is read as 8-bit gray and says what it was.
@@ -94,7 +116,8 @@ TEST_F(DatasetTest, BadFoldersGiveErrorsNamingFileAndLine) {
   fs::remove(list);
   EXPECT_EQ(error_of_open(), list + ": cannot open the image list");
   fs::remove(dir_ / "calib_results.txt");
-  EXPECT_EQ(error_of_open(), (dir_ / "calib_results.txt").string() + ": missing calibration file");
+  EXPECT_EQ(error_of_open(), (dir_ / "calib_results.txt").string() +
+                                 ": missing calibration file (nor camera.yaml nor camera.json)");
   EXPECT_THROW(Dataset::open("/nonexistent"), cubemap::FileFormatError);
 }
 

@@ -4,21 +4,22 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "cubemap/camera_models/camera_model.h"
 #include "cubemap/cube_face.h"
-#include "cubemap/ocam_model.h"
 #include "cubemap/pixel_warp.h"
 #include "cubemap/virtual_pinhole.h"
 
 namespace cubemap {
 
 /// Fisheye position (CV_32FC2, NaN where the view's ray is outside the camera's field of
-/// view or image) of every pixel of a virtual pinhole view. Computed in parallel.
-cv::Mat compute_source_positions(const OcamModel& camera, const VirtualPinhole& view,
+/// view or image) of every pixel of a virtual pinhole view. Computed in parallel. `method`
+/// applies to OCamCalib cameras; the other models have one projection.
+cv::Mat compute_source_positions(const CameraModel& camera, const VirtualPinhole& view,
                                  ProjectionMethod method = ProjectionMethod::kInversePolynomial);
 
 /// The camera's valid image region as a CV_8UC1 mask (255: in the image and inside the
 /// field of view), e.g. for detectors that run on the fisheye image itself.
-cv::Mat fisheye_valid_mask(const OcamModel& camera);
+cv::Mat fisheye_valid_mask(const CameraModel& camera);
 
 /// The faces of one fisheye frame. faces[index_of(face)] is the (W + 2m)^2 image of a face
 /// the remapper renders, empty for the others; the rendered faces are views into one
@@ -33,8 +34,8 @@ struct CubemapImages {
 class CubemapRemapper {
  public:
   /// Renders the faces the camera's field of view needs (faces_for_field_of_view).
-  CubemapRemapper(const OcamModel& camera, int face_size, int margin = 0);
-  CubemapRemapper(const OcamModel& camera, const CubeGeometry& geometry,
+  CubemapRemapper(const CameraModel& camera, int face_size, int margin = 0);
+  CubemapRemapper(const CameraModel& camera, const CubeGeometry& geometry,
                   std::vector<CubeFace> faces);
 
   const CubeGeometry& geometry() const { return geometry_; }
@@ -79,7 +80,7 @@ class CubemapRemapper {
 /// VirtualPinhole::centered(100, W/2)), from the same machinery as the cube faces.
 class PinholeRectifier {
  public:
-  PinholeRectifier(const OcamModel& camera, const VirtualPinhole& view);
+  PinholeRectifier(const CameraModel& camera, const VirtualPinhole& view);
 
   const VirtualPinhole& view() const { return view_; }
   void rectify(const cv::Mat& fisheye, cv::Mat& out) const { warp_.apply(fisheye, out); }

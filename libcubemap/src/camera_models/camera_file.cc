@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "cubemap/file_format_error.h"
@@ -32,8 +32,7 @@ double field_of_view_comment(const std::string& text) {
 }
 
 /// The normalized-plane radius of the image corner farthest from the principal point.
-double farthest_corner_radius(double fx, double fy, double cx, double cy, int width,
-                              int height) {
+double farthest_corner_radius(double fx, double fy, double cx, double cy, int width, int height) {
   double r = 0.0;
   for (double u : {0.0, width - 1.0})
     for (double v : {0.0, height - 1.0}) r = std::max(r, std::hypot((u - cx) / fx, (v - cy) / fy));
@@ -70,7 +69,7 @@ double pinhole_half_angle(const PinholeRadtanModel& m) {
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileFormatError(path, 0, "cannot open the file");
+  if (!in) throw FileFormatError(path, 0, "cannot open the camera file");
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -150,7 +149,8 @@ class YamlSection {
   }
 
   void positive_focal(double fx, double fy) const {
-    if (!(fx > 0 && fy > 0)) fail(node_["intrinsics"], "intrinsics", "focal lengths must be positive");
+    if (!(fx > 0 && fy > 0))
+      fail(node_["intrinsics"], "intrinsics", "focal lengths must be positive");
   }
 
   /// At the node's line, or the camera's where the node is missing.
@@ -306,7 +306,8 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
     const std::string type = cam["camera_type"];
     const nlohmann::json& k = cam["intrinsics"];
     const auto number = [&](const char* key) {
-      if (!k.contains(key) || !k[key].is_number()) fail(where + ".intrinsics." + key, "expected a number");
+      if (!k.contains(key) || !k[key].is_number())
+        fail(where + ".intrinsics." + key, "expected a number");
       const double x = k[key];
       if (!std::isfinite(x)) fail(where + ".intrinsics." + key, "expected a finite number");
       return x;
@@ -445,7 +446,8 @@ CameraModel read_stella(const YamlSection& camera) {
     m.max_angle = pinhole_half_angle(m);
     return m;
   }
-  camera.fail(camera.at("model"), "model", "'" + model + "' is not supported (fisheye, perspective)");
+  camera.fail(camera.at("model"), "model",
+              "'" + model + "' is not supported (fisheye, perspective)");
 }
 
 }  // namespace
@@ -453,7 +455,8 @@ CameraModel read_stella(const YamlSection& camera) {
 std::vector<CameraModel> parse_camera_models(const std::string& text, const std::string& name) {
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && text[first] == '{') return read_basalt(name, text);
-  if (text.find("Camera.a0") != std::string::npos || text.find("Camera.pol0") != std::string::npos) {
+  if (text.find("Camera.a0") != std::string::npos ||
+      text.find("Camera.pol0") != std::string::npos) {
     try {
       return {OcamModel(parse_cubemapslam_yaml(text, name))};
     } catch (const std::invalid_argument& e) {
@@ -486,7 +489,8 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
         return cameras;
       }
       if (file.has("Camera.type") || file.has("Camera1.fx")) return {read_orbslam3(file)};
-      if ((file.has("K") || file.has("camera_matrix")) && (file.has("D") || file.has("distortion_coefficients")))
+      if ((file.has("K") || file.has("camera_matrix")) &&
+          (file.has("D") || file.has("distortion_coefficients")))
         return {read_opencv_fisheye(file)};
       if (root["Camera"] && root["Camera"].IsMap() && root["Camera"]["model"])
         return {read_stella(YamlSection(name, "Camera", root["Camera"]))};
@@ -494,7 +498,8 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
       throw FileFormatError(name, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
     }
     if (opencv_header)
-      throw FileFormatError(name, 0, "no camera of a known kind (ORB-SLAM3, OpenCV fisheye, CubemapSLAM)");
+      throw FileFormatError(name, 0,
+                            "no camera of a known kind (ORB-SLAM3, OpenCV fisheye, CubemapSLAM)");
   }
   std::istringstream in(text);
   try {
@@ -511,9 +516,10 @@ std::vector<CameraModel> read_camera_models(const std::string& path) {
 CameraModel read_camera_model(const std::string& path, size_t index) {
   std::vector<CameraModel> cameras = read_camera_models(path);
   if (index >= cameras.size())
-    throw FileFormatError(path, 0, "has " + std::to_string(cameras.size()) + " camera" +
-                                       (cameras.size() == 1 ? "" : "s") + ", no camera " +
-                                       std::to_string(index));
+    throw FileFormatError(path, 0,
+                          "has " + std::to_string(cameras.size()) + " camera" +
+                              (cameras.size() == 1 ? "" : "s") + ", no camera " +
+                              std::to_string(index));
   return cameras[index];
 }
 
@@ -567,9 +573,10 @@ std::string camera_file_text(const CameraModel& camera) {
     return kalibr_text("eucm", "none", list({m->alpha, m->beta, m->fx, m->fy, m->cx, m->cy}), "",
                        m->width, m->height, field_of_view_half_angle(*m));
   if (const auto* m = std::get_if<UnifiedModel>(&camera))
-    return kalibr_text("omni", "radtan", list({m->xi, m->fx, m->fy, m->cx, m->cy}),
-                       list({m->distortion.k1, m->distortion.k2, m->distortion.p1, m->distortion.p2}),
-                       m->width, m->height, field_of_view_half_angle(*m));
+    return kalibr_text(
+        "omni", "radtan", list({m->xi, m->fx, m->fy, m->cx, m->cy}),
+        list({m->distortion.k1, m->distortion.k2, m->distortion.p1, m->distortion.p2}), m->width,
+        m->height, field_of_view_half_angle(*m));
   const auto& m = std::get<PinholeRadtanModel>(camera);
   return kalibr_text("pinhole", "radtan", list({m.fx, m.fy, m.cx, m.cy}),
                      list({m.distortion.k1, m.distortion.k2, m.distortion.p1, m.distortion.p2}),

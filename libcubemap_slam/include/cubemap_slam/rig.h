@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "cubemap/bearing_correspondence.h"
+#include "cubemap/camera_models/camera_model.h"
 #include "cubemap/cubemap_remapper.h"
-#include "cubemap/ocam_model.h"
 
 namespace cubemap_slam {
 
@@ -30,10 +30,10 @@ struct RigPoint {
 class Rig {
  public:
   /// Cube faces of W x W rendered with margin m (W = face_size).
-  static Rig cube(const cubemap::OcamModel& camera, int face_size, int margin);
+  static Rig cube(const cubemap::CameraModel& camera, int face_size, int margin);
   /// One view looking along the axis, `fov_degrees` wide, focal `focal` (ORB-Rect: 100
   /// degrees, the focal of 650-px faces, i.e. 325), rendered with margin m.
-  static Rig rectified(const cubemap::OcamModel& camera, double fov_degrees, double focal,
+  static Rig rectified(const cubemap::CameraModel& camera, double fov_degrees, double focal,
                        int margin);
 
   /// Each face's own region as a virtual pinhole (no margin), indexed by face id. For the

@@ -3,8 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "cubemap/camera_models/camera_model.h"
 #include "cubemap/inlier_metrics.h"
-#include "cubemap/ocam_model.h"
 #include "cubemap_slam/features/orb_extractor.h"
 #include "cubemap_slam/init/two_view_initializer.h"
 #include "cubemap_slam/optim/residual_metric.h"
@@ -54,10 +54,10 @@ std::vector<std::pair<std::string, std::string>> settings_reference();
 
 /// The rig the settings ask for: cube faces of Cube.faceSize (or the lens' size) with
 /// Cube.faceMargin, or the rectified view of Rig.rectFov with the same focal length.
-Rig make_rig(const Settings& settings, const cubemap::OcamModel& camera);
+Rig make_rig(const Settings& settings, const cubemap::CameraModel& camera);
 
 /// A face size matching the lens' angular resolution near its axis (W / 2 px per radian at a
 /// face's centre), rounded to a multiple of 2: no oversampling of the fisheye's pixels.
-int face_size_for_camera(const cubemap::OcamModel& camera);
+int face_size_for_camera(const cubemap::CameraModel& camera);
 
 }  // namespace cubemap_slam

@@ -4,7 +4,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 
-#include "cubemap/ocam_model.h"
+#include "cubemap/camera_models/camera_model.h"
 #include "cubemap_slam/features/orb_extractor.h"
 #include "cubemap_slam/loop/loop_closer.h"
 #include "cubemap_slam/map/map.h"
@@ -62,7 +62,7 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread);
 /// one Map. Loop closing gets each keyframe local mapping has processed.
 class SlamSystem {
  public:
-  SlamSystem(const cubemap::OcamModel& camera, const Settings& settings,
+  SlamSystem(const cubemap::CameraModel& camera, const Settings& settings,
              const SystemOptions& options);
   ~SlamSystem();
 
@@ -94,7 +94,7 @@ class SlamSystem {
   const KeyframeDatabase* database() const { return database_.get(); }
 
  private:
-  cubemap::OcamModel camera_;
+  cubemap::CameraModel camera_;
   std::unique_ptr<Rig> rig_;
   std::unique_ptr<OrbExtractor> extractor_;
   Map map_;

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "cubemap/camera_models/camera_file.h"
 #include "cubemap/file_format_error.h"
-#include "cubemap/ocam_io.h"
 #include "cubemap_slam/io/atomic_file.h"
 #include "cubemap_slam/io/text_records.h"
 
@@ -33,7 +33,19 @@ std::vector<DatasetFrame> read_images_txt(const std::string& path, const std::st
   return frames;
 }
 
+// The camera file names a dataset folder may hold, in the order they are looked for.
+constexpr const char* kCameraFileNames[] = {"calib_results.txt", "camera.yaml", "camera.json"};
+
 }  // namespace
+
+std::string dataset_camera_file(const std::string& folder) {
+  for (const char* name : kCameraFileNames) {
+    const fs::path path = fs::path(folder) / name;
+    std::error_code error;
+    if (fs::exists(path, error)) return path.string();
+  }
+  return (fs::path(folder) / kCameraFileNames[0]).string();
+}
 
 std::vector<DatasetFrame> parse_image_list(std::istream& in, const std::string& path) {
   std::vector<DatasetFrame> frames;
@@ -60,9 +72,12 @@ std::vector<DatasetFrame> parse_image_list(std::istream& in, const std::string& 
 Dataset Dataset::open(const std::string& folder) {
   if (!fs::is_directory(folder))
     throw cubemap::FileFormatError(folder, 0, "no such dataset folder");
-  const std::string calib = (fs::path(folder) / "calib_results.txt").string();
-  if (!fs::exists(calib)) throw cubemap::FileFormatError(calib, 0, "missing calibration file");
-  Dataset dataset(folder, cubemap::read_ocam_model(calib));
+  const std::string calib = dataset_camera_file(folder);
+  if (!fs::exists(calib)) {
+    throw cubemap::FileFormatError(calib, 0,
+                                   "missing calibration file (nor camera.yaml nor camera.json)");
+  }
+  Dataset dataset(folder, cubemap::read_camera_model(calib));
   dataset.frames_ = read_images_txt((fs::path(folder) / "images.txt").string(), folder);
   const std::string gt = (fs::path(folder) / "groundtruth.txt").string();
   if (fs::exists(gt)) dataset.groundtruth_ = read_tum_trajectory(gt);
@@ -84,21 +99,28 @@ GrayImage Dataset::load_gray(size_t index) const {
                                    "image '" + frame.relative_path + "': " + e.reason());
   }
   const cv::Mat& image = gray.image;
-  if (image.cols != camera_.width() || image.rows != camera_.height()) {
-    throw cubemap::FileFormatError(
-        list, frame.line,
-        "image '" + frame.relative_path + "' is " + std::to_string(image.cols) + "x" +
-            std::to_string(image.rows) + ", the camera is " + std::to_string(camera_.width()) +
-            "x" + std::to_string(camera_.height()));
+  const Eigen::Vector2i size = cubemap::image_size(camera_);
+  if (image.cols != size.x() || image.rows != size.y()) {
+    throw cubemap::FileFormatError(list, frame.line,
+                                   "image '" + frame.relative_path + "' is " +
+                                       std::to_string(image.cols) + "x" +
+                                       std::to_string(image.rows) + ", the camera is " +
+                                       std::to_string(size.x()) + "x" + std::to_string(size.y()));
   }
   return gray;
 }
 
-void write_dataset_files(const std::string& folder, const cubemap::OcamModel& camera,
+void write_dataset_files(const std::string& folder, const cubemap::CameraModel& camera,
                          const std::vector<DatasetFrame>& frames, const Trajectory* groundtruth) {
-  std::ostringstream calib;
-  cubemap::write_ocam_calib_txt(camera, calib);
-  write_file_atomically((fs::path(folder) / "calib_results.txt").string(), calib.str());
+  // OCamCalib's calib_results.txt for an OCamCalib camera, a Kalibr camchain otherwise; a
+  // camera file of the other name left from an earlier dataset would be read first.
+  const bool ocam = std::holds_alternative<cubemap::OcamModel>(camera);
+  const char* name = ocam ? "calib_results.txt" : "camera.yaml";
+  for (const char* other : kCameraFileNames) {
+    std::error_code error;
+    if (std::string(other) != name) fs::remove(fs::path(folder) / other, error);
+  }
+  write_file_atomically((fs::path(folder) / name).string(), cubemap::camera_file_text(camera));
   std::ostringstream list;
   list << "# timestamp_s image\n";
   list.precision(9);

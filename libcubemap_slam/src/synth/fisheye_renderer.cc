@@ -16,30 +16,41 @@ void RenderOptions::validate() const {
   if (exposure_s < 0.0) throw std::invalid_argument("exposure time must not be negative");
 }
 
-FisheyeRenderer::FisheyeRenderer(const cubemap::OcamModel& camera, const RenderOptions& options)
+FisheyeRenderer::FisheyeRenderer(const cubemap::CameraModel& camera, const RenderOptions& options)
     : camera_(camera), options_(options) {
   options_.validate();
   const int n = options_.supersampling;
   samples_per_pixel_ = n * n;
-  const size_t pixels = static_cast<size_t>(camera.width()) * camera.height();
+  const Eigen::Vector2i size = cubemap::image_size(camera);
+  const int width = size.x(), height = size.y();
+  const double max_angle = cubemap::field_of_view_half_angle(camera);
+  const size_t pixels = static_cast<size_t>(width) * height;
   rays_.assign(pixels * samples_per_pixel_, Eigen::Vector3f::Zero());
   angular_size_.assign(pixels, 0.0f);
   vignette_.assign(pixels, 0.0f);
-  cv::parallel_for_(cv::Range(0, camera.height()), [&](const cv::Range& rows) {
+  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
-      for (int u = 0; u < camera.width(); ++u) {
-        const size_t p = static_cast<size_t>(v) * camera.width() + u;
-        const Eigen::Vector3d centre = camera.unproject(Eigen::Vector2d(u, v));
-        if (!camera.in_field_of_view(centre)) continue;
-        const double angle = std::acos(std::clamp(centre.z(), -1.0, 1.0)) / camera.max_angle();
+      for (int u = 0; u < width; ++u) {
+        const size_t p = static_cast<size_t>(v) * width + u;
+        Eigen::Vector3d centre;
+        if (!cubemap::unproject(camera, Eigen::Vector2d(u, v), &centre) ||
+            !cubemap::in_field_of_view(camera, centre))
+          continue;
+        const double angle = std::acos(std::clamp(centre.z(), -1.0, 1.0)) / max_angle;
         vignette_[p] = static_cast<float>(1.0 - options_.vignetting * angle * angle);
-        const Eigen::Vector3d right = camera.unproject(Eigen::Vector2d(u + 1.0, v));
+        Eigen::Vector3d right;
+        if (!cubemap::unproject(camera, Eigen::Vector2d(u + 1.0, v), &right) &&
+            !cubemap::unproject(camera, Eigen::Vector2d(u - 1.0, v), &right))
+          right = centre;
         angular_size_[p] =
             static_cast<float>(std::acos(std::clamp(centre.dot(right), -1.0, 1.0)) / n);
         for (int sy = 0; sy < n; ++sy) {
           for (int sx = 0; sx < n; ++sx) {
             const Eigen::Vector2d sub(u - 0.5 + (sx + 0.5) / n, v - 0.5 + (sy + 0.5) / n);
-            rays_[p * samples_per_pixel_ + sy * n + sx] = camera.unproject(sub).cast<float>();
+            Eigen::Vector3d ray;
+            // A sub-pixel beyond the edge of the model's image circle takes the pixel's ray.
+            if (!cubemap::unproject(camera, sub, &ray)) ray = centre;
+            rays_[p * samples_per_pixel_ + sy * n + sx] = ray.cast<float>();
           }
         }
       }
@@ -58,9 +69,11 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
     poses.push_back(world_from_cam(t));
     snapshots.push_back(scene.snapshot(t, poses.back().translation));
   }
-  cv::Mat frame(camera_.height(), camera_.width(), CV_8UC1);
+  const Eigen::Vector2i size = cubemap::image_size(camera_);
+  const int width = size.x(), height = size.y();
+  cv::Mat frame(height, width, CV_8UC1);
   const float weight = 1.0f / (samples_per_pixel_ * blur);
-  cv::parallel_for_(cv::Range(0, camera_.height()), [&](const cv::Range& rows) {
+  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
     std::vector<Eigen::Matrix3f> rotations;
     for (const auto& pose : poses) rotations.push_back(pose.rotation_matrix().cast<float>());
     for (int v = rows.start; v < rows.end; ++v) {
@@ -68,8 +81,8 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
       std::normal_distribution<float> noise(0.0f, static_cast<float>(options_.noise_sigma));
       uint8_t* out = frame.ptr<uint8_t>(v);
       std::vector<int> hints(blur, -1);  // neighbouring rays mostly hit the same plane
-      for (int u = 0; u < camera_.width(); ++u) {
-        const size_t p = static_cast<size_t>(v) * camera_.width() + u;
+      for (int u = 0; u < width; ++u) {
+        const size_t p = static_cast<size_t>(v) * width + u;
         if (vignette_[p] == 0.0f) {
           out[u] = 0;
           continue;
@@ -94,8 +107,9 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
   return frame;
 }
 
-cv::Mat covered_lens_frame(const cubemap::OcamModel& camera, double noise_sigma, uint64_t seed) {
-  cv::Mat frame(camera.height(), camera.width(), CV_8UC1, cv::Scalar(6));
+cv::Mat covered_lens_frame(const cubemap::CameraModel& camera, double noise_sigma, uint64_t seed) {
+  const Eigen::Vector2i size = cubemap::image_size(camera);
+  cv::Mat frame(size.y(), size.x(), CV_8UC1, cv::Scalar(6));
   cv::Mat noise(frame.size(), CV_16SC1);
   cv::RNG rng(seed);
   rng.fill(noise, cv::RNG::NORMAL, 0.0, noise_sigma);

@@ -25,6 +25,22 @@ Eigen::Vector2i image_size(const CameraModel& camera);
 /// The camera's project(): false outside its field of view or image.
 bool project(const CameraModel& camera, const Eigen::Vector3d& ray, Eigen::Vector2d* pixel);
 
+/// The unit bearing of a pixel; false where the model gives the pixel no ray (outside its
+/// image circle or beyond its field of view, as the model defines it).
+bool unproject(const CameraModel& camera, const Eigen::Vector2d& pixel, Eigen::Vector3d* ray);
+
+/// True when the ray (any length) lies inside the camera's field-of-view cone
+/// (field_of_view_half_angle around +z).
+bool in_field_of_view(const CameraModel& camera, const Eigen::Vector3d& ray);
+
+/// True when the pixel has a ray inside the field of view and lies in the image: the camera's
+/// valid image region.
+bool is_valid_pixel(const CameraModel& camera, const Eigen::Vector2d& pixel);
+
+/// The same camera for images resized by `scale` to new_width x new_height (pixel centres
+/// mapped as cv::resize maps them: (p + 0.5) * scale - 0.5).
+CameraModel scaled(const CameraModel& camera, double scale, int new_width, int new_height);
+
 /// The camera's project_unchecked(): no field-of-view or image check.
 Eigen::Vector2d project_unchecked(const CameraModel& camera, const Eigen::Vector3d& ray);
 
@@ -34,5 +50,8 @@ CameraModel with_field_of_view(CameraModel camera, double half_angle);
 /// The half angle (radians) of the cone of rays the camera projects: its max_angle, narrowed
 /// to the model's own bound where that is tighter.
 double field_of_view_half_angle(const CameraModel& camera);
+
+/// The full field of view in degrees: twice field_of_view_half_angle.
+double fov_degrees(const CameraModel& camera);
 
 }  // namespace cubemap

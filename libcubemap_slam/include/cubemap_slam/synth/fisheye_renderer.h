@@ -5,7 +5,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "cubemap/ocam_model.h"
+#include "cubemap/camera_models/camera_model.h"
 #include "cubemap_slam/synth/scene.h"
 
 namespace cubemap_slam::synth {
@@ -25,16 +25,16 @@ struct RenderOptions {
 /// Rows are rendered in parallel; the result depends only on the inputs and the seed.
 class FisheyeRenderer {
  public:
-  FisheyeRenderer(const cubemap::OcamModel& camera, const RenderOptions& options = {});
+  FisheyeRenderer(const cubemap::CameraModel& camera, const RenderOptions& options = {});
 
   /// The frame exposed around `time`; `exposure_gain` scales brightness (auto exposure).
   cv::Mat render(const Scene& scene, const std::function<cubemap::Rigid3d(double)>& world_from_cam,
                  double time, float exposure_gain, uint64_t noise_seed) const;
 
-  const cubemap::OcamModel& camera() const { return camera_; }
+  const cubemap::CameraModel& camera() const { return camera_; }
 
  private:
-  cubemap::OcamModel camera_;
+  cubemap::CameraModel camera_;
   RenderOptions options_;
   int samples_per_pixel_;
   std::vector<Eigen::Vector3f> rays_;  ///< per pixel, samples_per_pixel_ unit rays
@@ -44,6 +44,6 @@ class FisheyeRenderer {
 
 /// A frame of a covered lens: uniform dark (gray level 6) with Gaussian sensor noise of
 /// `noise_sigma` gray levels, the camera's size; the same seed gives the same frame.
-cv::Mat covered_lens_frame(const cubemap::OcamModel& camera, double noise_sigma, uint64_t seed);
+cv::Mat covered_lens_frame(const cubemap::CameraModel& camera, double noise_sigma, uint64_t seed);
 
 }  // namespace cubemap_slam::synth
