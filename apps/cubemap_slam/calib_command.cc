@@ -21,7 +21,7 @@ struct ConvertOptions {
 void run_convert(const ConvertOptions& o) {
   cubemap::FitTarget target;
   if (!cubemap::parse_fit_target(o.to, &target))
-    throw std::runtime_error("--to " + o.to + ": expected ocam, kb, ds or eucm");
+    throw std::runtime_error("--to " + o.to + ": expected ocam, kb, ds, eucm or ucm");
   cubemap::CameraModel source = cubemap::read_camera_model(o.from, o.camera);
   if (o.fov > 0.0) {
     source = cubemap::with_field_of_view(source, o.fov / 2.0 * 3.141592653589793 / 180.0);
@@ -72,7 +72,7 @@ void add_calib_command(CLI::App& app) {
                                          "stella_vslam, OCamCalib, CubemapSLAM)")
       ->required();
   convert->add_option("--cam", o->camera, "Camera of the file (0 for cam0)")->capture_default_str();
-  convert->add_option("--to", o->to, "ocam (calib_results.txt) or kb, ds, eucm (Kalibr YAML)")
+  convert->add_option("--to", o->to, "ocam (calib_results.txt) or kb, ds, eucm, ucm (Kalibr YAML)")
       ->required();
   convert->add_option("--out", o->out, "Output file")->required();
   convert->add_option("--fov", o->fov,

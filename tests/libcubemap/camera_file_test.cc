@@ -57,7 +57,12 @@ TEST(CameraFile, BasaltCalibrations) {
   ASSERT_EQ(ds.size(), 2u);
   EXPECT_DOUBLE_EQ(std::get<DoubleSphereModel>(ds[0]).xi, -0.17213086034353243);
   EXPECT_DOUBLE_EQ(std::get<DoubleSphereModel>(ds[1]).alpha, 0.5925543396658507);
-  EXPECT_NEAR(field_of_view_half_angle(ds[0]) / kDeg, 125.2, 0.1);
+  // The cone ends at the image corner farthest off the axis (118.8 deg), inside the model's
+  // own bound (125.2 deg): rays beyond it land outside the image.
+  EXPECT_NEAR(field_of_view_half_angle(ds[0]) / kDeg, 118.8, 0.1);
+  Eigen::Vector3d corner_ray;
+  ASSERT_TRUE(unproject(ds[0], Eigen::Vector2d(511, 511), &corner_ray));
+  EXPECT_LE(std::acos(corner_ray.normalized().z()), field_of_view_half_angle(ds[0]) + 1e-9);
   const auto eucm = read_camera_models(data + "/calib/basalt/tumvi_512_eucm_calib.json");
   ASSERT_EQ(eucm.size(), 2u);
   EXPECT_DOUBLE_EQ(std::get<ExtendedUnifiedModel>(eucm[0]).beta, 1.0418067381860868);

@@ -39,8 +39,25 @@ TEST(ModelFitting, OcamCalibToKannalaBrandtAndTheOthers) {
   EXPECT_LT(ds.rms_px, 1.0);
   const FitReport eucm = fit(lafida, FitTarget::kExtendedUnified, "lafida_to_eucm");
   EXPECT_LT(eucm.rms_px, 1.0);
+  const FitReport ucm = fit(lafida, FitTarget::kUnified, "lafida_to_ucm");
+  EXPECT_LT(ucm.rms_px, 3.0);
   const FitReport ocam = fit(lafida, FitTarget::kOcam, "lafida_to_ocam");
   EXPECT_LT(ocam.rms_px, 0.1);
+}
+
+// A unified camera fitted to a unified camera gives its parameters back.
+TEST(ModelFitting, UnifiedRecoversAKnownUnifiedCamera) {
+  UnifiedModel known;
+  known.fx = 310.0, known.fy = 305.0, known.cx = 380.0, known.cy = 236.0, known.xi = 1.3;
+  known.width = 754, known.height = 480, known.max_angle = 100.0 * M_PI / 180.0;
+  std::optional<CameraModel> fitted;
+  const FitReport report = fit(known, FitTarget::kUnified, "ucm_to_ucm", &fitted);
+  EXPECT_LT(report.rms_px, 1e-4);
+  const auto& m = std::get<UnifiedModel>(*fitted);
+  EXPECT_NEAR(m.xi, 1.3, 1e-5);
+  EXPECT_NEAR(m.fx, 310.0, 1e-3);
+  EXPECT_NEAR(m.cy, 236.0, 1e-3);
+  EXPECT_NEAR(field_of_view_half_angle(*fitted), field_of_view_half_angle(known), 1e-12);
 }
 
 TEST(ModelFitting, KannalaBrandtToDoubleSphereOnTumVi) {

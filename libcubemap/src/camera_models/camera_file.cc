@@ -52,6 +52,22 @@ double kannala_brandt_half_angle(const KannalaBrandtModel& m) {
   return theta;
 }
 
+/// The cone of a double sphere, extended unified or unified camera: up to the image corner
+/// farthest off the axis, rays beyond which land outside the image; the model's own bound
+/// (field_of_view_half_angle) when a corner lies beyond what the model unprojects.
+template <class Model>
+double corner_half_angle(const Model& m) {
+  double widest = 0.0;
+  for (const Eigen::Vector2d corner :
+       {Eigen::Vector2d(0, 0), Eigen::Vector2d(m.width - 1, 0), Eigen::Vector2d(0, m.height - 1),
+        Eigen::Vector2d(m.width - 1, m.height - 1)}) {
+    Eigen::Vector3d ray;
+    if (!m.unproject(corner, &ray) || !(ray.norm() > 0.0)) return m.max_angle;
+    widest = std::max(widest, std::acos(std::clamp(ray.z() / ray.norm(), -1.0, 1.0)));
+  }
+  return std::min(m.max_angle, widest);
+}
+
 /// A pinhole's cone: the angle of the farthest corner once undistorted (below 90 degrees).
 double pinhole_half_angle(const PinholeRadtanModel& m) {
   double angle = 0.0;
@@ -220,6 +236,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     m.xi = k[0], m.fx = k[1], m.fy = k[2], m.cx = k[3], m.cy = k[4];
     m.distortion = radial_tangential(d);
     m.width = size.x(), m.height = size.y();
+    m.max_angle = corner_half_angle(m);
     return m;
   }
   if (model == "ds" && distortion == "none") {
@@ -228,6 +245,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     DoubleSphereModel m;
     m.xi = k[0], m.alpha = k[1], m.fx = k[2], m.fy = k[3], m.cx = k[4], m.cy = k[5];
     m.width = size.x(), m.height = size.y();
+    m.max_angle = corner_half_angle(m);
     return m;
   }
   if (model == "eucm" && distortion == "none") {
@@ -236,6 +254,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     ExtendedUnifiedModel m;
     m.alpha = k[0], m.beta = k[1], m.fx = k[2], m.fy = k[3], m.cx = k[4], m.cy = k[5];
     m.width = size.x(), m.height = size.y();
+    m.max_angle = corner_half_angle(m);
     return m;
   }
   return std::nullopt;
@@ -332,12 +351,14 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
       DoubleSphereModel m;
       m.fx = fx, m.fy = fy, m.cx = cx, m.cy = cy, m.xi = number("xi"), m.alpha = number("alpha");
       m.width = width, m.height = height;
+      m.max_angle = corner_half_angle(m);
       out.push_back(m);
     } else if (type == "eucm") {
       ExtendedUnifiedModel m;
       m.fx = fx, m.fy = fy, m.cx = cx, m.cy = cy;
       m.alpha = number("alpha"), m.beta = number("beta");
       m.width = width, m.height = height;
+      m.max_angle = corner_half_angle(m);
       out.push_back(m);
     } else if (type == "ucm") {
       // basalt's alpha form, u = fx x / (alpha d + (1 - alpha) z): xi = alpha / (1 - alpha)
@@ -348,6 +369,7 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
       m.xi = alpha / (1 - alpha), m.fx = fx / (1 - alpha), m.fy = fy / (1 - alpha);
       m.cx = cx, m.cy = cy;
       m.width = width, m.height = height;
+      m.max_angle = corner_half_angle(m);
       out.push_back(m);
     } else if (type == "pinhole") {
       PinholeRadtanModel m;

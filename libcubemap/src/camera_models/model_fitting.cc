@@ -67,6 +67,16 @@ struct Parametrized<ExtendedUnifiedModel> {
   }
 };
 
+template <>
+struct Parametrized<UnifiedModel> {
+  static constexpr int kSize = 5;  // fx fy cx cy xi
+  static UnifiedModel make(const double* p, const UnifiedModel& base) {
+    UnifiedModel m = base;
+    m.fx = p[0], m.fy = p[1], m.cx = p[2], m.cy = p[3], m.xi = p[4];
+    return m;
+  }
+};
+
 /// The ray turned by `roll` radians about the optical axis (x toward y).
 Eigen::Vector3d rolled(const Eigen::Vector3d& ray, double roll) {
   const double c = std::cos(roll), s = std::sin(roll);
@@ -153,6 +163,7 @@ bool parse_fit_target(std::string_view name, FitTarget* target) {
   else if (name == "kb") *target = FitTarget::kKannalaBrandt;
   else if (name == "ds") *target = FitTarget::kDoubleSphere;
   else if (name == "eucm") *target = FitTarget::kExtendedUnified;
+  else if (name == "ucm") *target = FitTarget::kUnified;
   else return false;
   return true;
 }
@@ -206,6 +217,13 @@ CameraModel fit_camera_model(const CameraModel& source, FitTarget target, FitRep
         base.width = size.x(), base.height = size.y(), base.max_angle = max_angle;
         return fit_parametric(samples, base, {fx, fy, center.x(), center.y(), 0.5, 1.0},
                               {{4, {0.0, 0.99}}, {5, {0.01, 10.0}}}, free_roll, &roll);
+      }
+      case FitTarget::kUnified: {
+        // Near the axis a unified camera's focal length is (1 + xi) times the pixel scale.
+        UnifiedModel base;
+        base.width = size.x(), base.height = size.y(), base.max_angle = max_angle;
+        return fit_parametric(samples, base, {2 * fx, 2 * fy, center.x(), center.y(), 1.0},
+                              {{4, {0.0, 10.0}}}, free_roll, &roll);
       }
     }
     throw std::invalid_argument("unknown target model");

@@ -22,7 +22,10 @@ namespace cubemap {
 /// - an OCamCalib calib_results.txt, or the CubemapSLAM YAML camera (`%YAML:1.0`,
 ///   `Camera.a0`...).
 /// Fisheye fields of view: a Kannala-Brandt camera's cone ends where its polynomial stops
-/// growing or leaves the image's farthest corner; the other models keep their own bounds.
+/// growing or leaves the image's farthest corner; a double sphere, extended unified or
+/// unified camera's at the farthest corner, or at the model's own bound where that is nearer;
+/// a pinhole's at its farthest corner undistorted. Our own Kalibr files carry the field of
+/// view as a comment, which is read back.
 /// Throws FileFormatError "<file>:<line>: <problem>" naming the key for a missing or
 /// malformed entry, an unknown model or a file of no known kind.
 std::vector<CameraModel> read_camera_models(const std::string& path);

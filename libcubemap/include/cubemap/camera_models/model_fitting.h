@@ -7,9 +7,9 @@
 namespace cubemap {
 
 /// The models a camera can be converted to.
-enum class FitTarget { kOcam, kKannalaBrandt, kDoubleSphere, kExtendedUnified };
+enum class FitTarget { kOcam, kKannalaBrandt, kDoubleSphere, kExtendedUnified, kUnified };
 
-/// "ocam", "kb", "ds", "eucm"; false for another name.
+/// "ocam", "kb", "ds", "eucm", "ucm" (unified / Mei, no distortion); false for another name.
 bool parse_fit_target(std::string_view name, FitTarget* target);
 
 /// How well a fitted camera reproduces the source, on the rays it was fitted to.
