@@ -16,6 +16,7 @@ option(CUBEMAP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(CUBEMAP_BUILD_APPS "Build the cubemap_slam command-line tool" ON)
 option(CUBEMAP_USE_CCACHE "Compile through ccache when it is installed" ON)
 option(CUBEMAP_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+option(CUBEMAP_BUILD_PYTHON "Build the Python module (pybind11, numpy) and its pytest tests" OFF)
 set(CUBEMAP_SANITIZE "" CACHE STRING "Build with these sanitizers, e.g. address,undefined (tests only)")
 
 if(CUBEMAP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -60,6 +61,10 @@ endif()
 if(CUBEMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(CUBEMAP_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(CUBEMAP_BUILD_BENCHMARKS)

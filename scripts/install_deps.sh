@@ -15,6 +15,8 @@ packages=(
   libcli11-dev
   nlohmann-json3-dev
   libyaml-cpp-dev
+  # The Python module (CUBEMAP_BUILD_PYTHON) and its tests.
+  python3-dev pybind11-dev python3-numpy python3-pytest
   # Real photographs as textures of the synthetic sequences (one 46 MB package, no
   # dependencies); the renderer falls back to procedural textures without it.
   mate-backgrounds

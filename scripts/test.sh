@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs the whole test suite with ctest; then the unit
+# Installs the dependencies, builds (the Python module too), and runs the whole test suite with
+# ctest (pytest included); then the unit
 # suite under ASan + UBSan (scripts/asan.sh), the threaded tests under TSan (scripts/tsan.sh)
 # and each fuzz target for 5000 executions on its seeds (scripts/fuzz.sh). Any failure fails.
 # Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent.
@@ -7,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 jobs="$(nproc)"
-cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo
+cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_BUILD_PYTHON=ON
 cmake --build build-test -j"$jobs"
 ctest --test-dir build-test --output-on-failure -j"$jobs"
 bash scripts/asan.sh
