@@ -28,7 +28,7 @@ check "--fov narrows the fit" "$cli" calib convert --from "$calib" --fov 120 --t
   --out "$work/kb120.yaml" >"$work/kb120.txt"
 check "--fov: up to 60 deg" grep -q "up to 60.0 deg" "$work/kb120.txt"
 
-expect_error "an unknown target" "--to fov: expected ocam, kb, ds or eucm" \
+expect_error "an unknown target" "--to fov: expected ocam, kb, ds, eucm or ucm" \
   calib convert --from "$calib" --to fov --out "$work/x.yaml"
 expect_error "a missing file" "none.yaml: cannot open the camera file" \
   calib convert --from "$work/none.yaml" --to kb --out "$work/x.yaml"
