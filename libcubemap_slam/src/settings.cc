@@ -76,7 +76,8 @@ Key boolean(const std::string& name, const std::string& meaning,
 
 const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
-      {"Camera.file", "camera file (calib_results.txt or CubemapSLAM YAML); default: the dataset's",
+      {"Camera.file",
+       "camera file, any calibration kind (docs/camera_models.md); default: the dataset's",
        [](const cubemap::KeyValueFile& f, Settings& s) {
          s.camera_file = f.get_string("Camera.file");
        }},
