@@ -58,7 +58,7 @@ double kannala_brandt_half_angle(const KannalaBrandtModel& m) {
 template <class Model>
 double corner_half_angle(const Model& m) {
   double widest = 0.0;
-  for (const Eigen::Vector2d corner :
+  for (const Eigen::Vector2d& corner :
        {Eigen::Vector2d(0, 0), Eigen::Vector2d(m.width - 1, 0), Eigen::Vector2d(0, m.height - 1),
         Eigen::Vector2d(m.width - 1, m.height - 1)}) {
     Eigen::Vector3d ray;
