@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "camera_loading.h"
 #include "cubemap/camera_models/camera_file.h"
 #include "cubemap/camera_models/model_fitting.h"
 #include "cubemap_slam/io/atomic_file.h"
@@ -22,11 +23,9 @@ void run_convert(const ConvertOptions& o) {
   cubemap::FitTarget target;
   if (!cubemap::parse_fit_target(o.to, &target))
     throw std::runtime_error("--to " + o.to + ": expected ocam, kb, ds, eucm or ucm");
-  cubemap::CameraModel source = cubemap::read_camera_model(o.from, o.camera);
-  if (o.fov > 0.0) {
-    source = cubemap::with_field_of_view(source, o.fov / 2.0 * 3.141592653589793 / 180.0);
-  } else if (const auto* ocam = std::get_if<cubemap::OcamModel>(&source);
-             ocam && ocam->fov_from_image_extent()) {
+  const cubemap::CameraModel source = load_camera_file(o.from, o.fov, o.camera);
+  if (const auto* ocam = std::get_if<cubemap::OcamModel>(&source);
+      o.fov <= 0.0 && ocam && ocam->fov_from_image_extent()) {
     std::cout << "calib convert: note: " << o.from
               << " gives no field of view: fitted up to where the image corners reach; give "
                  "--fov for the lens'\n";
@@ -68,16 +67,19 @@ void add_calib_command(CLI::App& app) {
       "convert",
       "Fit another camera model to a calibration (any file --calib takes) over its field of "
       "view: prints the RMS and largest pixel error and the angle up to which it holds");
-  convert->add_option("--from", o->from, "Calibration file (Kalibr, basalt, ORB-SLAM3, OpenCV, "
-                                         "stella_vslam, OCamCalib, CubemapSLAM)")
+  convert
+      ->add_option("--from", o->from,
+                   "Calibration file (Kalibr, basalt, ORB-SLAM3, OpenCV, "
+                   "stella_vslam, OCamCalib, CubemapSLAM)")
       ->required();
   convert->add_option("--cam", o->camera, "Camera of the file (0 for cam0)")->capture_default_str();
   convert->add_option("--to", o->to, "ocam (calib_results.txt) or kb, ds, eucm, ucm (Kalibr YAML)")
       ->required();
   convert->add_option("--out", o->out, "Output file")->required();
-  convert->add_option("--fov", o->fov,
-                      "The lens' field of view, degrees (full angle): rays up to it are fitted "
-                      "(default: the file's)")
+  convert
+      ->add_option("--fov", o->fov,
+                   "The lens' field of view, degrees (full angle): rays up to it are fitted "
+                   "(default: the file's)")
       ->check(CLI::Range(10.0, 360.0));
   convert->callback([o]() { run_convert(*o); });
 }

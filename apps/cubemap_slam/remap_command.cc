@@ -30,8 +30,10 @@ struct RemapOptions {
 };
 
 cubemap::CameraModel load_camera(const RemapOptions& options) {
-  if (options.calib.empty())
-    return with_fov_degrees(cubemap::lafida_cam0_camera(), options.fov_degrees);
+  if (options.calib.empty()) {
+    if (options.fov_degrees <= 0.0) return cubemap::lafida_cam0_camera();
+    return cubemap::with_fov_degrees(cubemap::lafida_cam0_camera(), options.fov_degrees);
+  }
   return load_camera_file(options.calib, options.fov_degrees);
 }
 

@@ -235,7 +235,7 @@ std::pair<cubemap::CameraModel, std::string> camera_with_lens_fov(
     FrameSource& source, size_t first, size_t last) {
   if (requested > 0.0) {
     try {
-      return {with_fov_degrees(camera, requested), "from " + requested_by};
+      return {cubemap::with_fov_degrees(camera, requested), "from " + requested_by};
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error("field of view " + requested_by + ": " + e.what());
     }
@@ -256,7 +256,7 @@ std::pair<cubemap::CameraModel, std::string> camera_with_lens_fov(
     }
   }
   if (const auto fov = cubemap::detect_lens_field_of_view(*ocam, frames, detection)) {
-    return {cubemap::with_field_of_view(*ocam, *fov),
+    return {cubemap::with_fov_degrees(*ocam, *fov),
             "detected from the lens circle in " + std::to_string(frames.size()) + " frames"};
   }
   return {camera, "from the image corners: no lens circle in the first lit frames"};

@@ -77,12 +77,4 @@ std::optional<double> detect_lens_field_of_view(const OcamModel& camera,
   return std::nullopt;
 }
 
-OcamModel with_field_of_view(const OcamModel& camera, double fov_degrees) {
-  if (!(fov_degrees > 0.0 && fov_degrees <= 360.0))
-    throw std::invalid_argument("field of view must lie in (0, 360] degrees");
-  OcamParams params = camera.params();
-  params.max_angle = fov_degrees * M_PI / 360.0;
-  return OcamModel(params);
-}
-
 }  // namespace cubemap

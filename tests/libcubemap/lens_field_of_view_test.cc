@@ -6,6 +6,7 @@
 #include <random>
 
 #include "cubemap/builtin_cameras.h"
+#include "cubemap/camera_models/camera_model.h"
 #include "cubemap/ocam_io.h"
 #include "test_support/shared_data.h"
 
@@ -47,7 +48,7 @@ TEST(LensFieldOfView, FindsTheLensCircleOfRenderedFrames) {
         detect_lens_field_of_view(camera, lens_frames(camera, fov, 3));
     ASSERT_TRUE(found) << fov;
     EXPECT_NEAR(*found, fov, 0.6) << fov;
-    const OcamModel lens = with_field_of_view(camera, *found);
+    const OcamModel lens = std::get<OcamModel>(with_fov_degrees(camera, *found));
     EXPECT_NEAR(lens.fov_degrees(), *found, 1e-9);
     EXPECT_FALSE(lens.fov_from_image_extent());
   }
@@ -85,7 +86,7 @@ TEST(LensFieldOfView, CalibrationFilesWithoutTheLineAndRealPhotographs) {
   ASSERT_FALSE(photos.front().empty());
   EXPECT_FALSE(detect_lens_field_of_view(ladybug, photos));
   // A given field of view beyond the calibrated range is refused.
-  EXPECT_THROW(with_field_of_view(lafida, 400.0), std::invalid_argument);
+  EXPECT_THROW(with_fov_degrees(lafida, 400.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -33,8 +33,6 @@ std::optional<double> detect_lens_field_of_view(const OcamModel& camera,
                                                 const std::vector<cv::Mat>& frames,
                                                 const LensFieldOfViewOptions& options = {});
 
-/// The same camera with its field of view set to `fov_degrees` (full angle; the polynomial's
-/// calibrated range bounds it). Throws std::invalid_argument outside that range.
-OcamModel with_field_of_view(const OcamModel& camera, double fov_degrees);
+/// (The camera with the field of view found: with_fov_degrees in camera_model.h.)
 
 }  // namespace cubemap

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace cubemap {
 namespace {
@@ -98,6 +99,12 @@ CameraModel with_field_of_view(CameraModel camera, double half_angle) {
       },
       camera);
   return camera;
+}
+
+CameraModel with_fov_degrees(const CameraModel& camera, double fov_degrees) {
+  if (!(fov_degrees > 0.0 && fov_degrees <= 360.0))
+    throw std::invalid_argument("field of view must lie in (0, 360] degrees");
+  return with_field_of_view(camera, fov_degrees * M_PI / 360.0);
 }
 
 double field_of_view_half_angle(const CameraModel& camera) {

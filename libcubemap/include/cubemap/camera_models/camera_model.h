@@ -51,6 +51,11 @@ CameraModel with_field_of_view(CameraModel camera, double half_angle);
 /// to the model's own bound where that is tighter.
 double field_of_view_half_angle(const CameraModel& camera);
 
+/// The same camera with a full field of view of `fov_degrees` (with_field_of_view of half of
+/// it, in radians). Throws std::invalid_argument outside (0, 360] degrees, and where the
+/// model refuses it (OCamCalib: beyond the polynomial's calibrated range).
+CameraModel with_fov_degrees(const CameraModel& camera, double fov_degrees);
+
 /// The full field of view in degrees: twice field_of_view_half_angle.
 double fov_degrees(const CameraModel& camera);
 
