@@ -18,6 +18,10 @@ add_library(cubemap_readers STATIC
   ${slam_src}/io/text_records.cc ${slam_src}/io/tum_trajectory.cc ${slam_src}/settings.cc
   ${slam_src}/rig.cc ${slam_src}/place/vocabulary.cc ${slam_src}/place/vocabulary_io.cc
   ${slam_src}/features/hamming_distance.cc
+  ${slam_src}/io/binary_io.cc ${slam_src}/io/map_file.cc ${slam_src}/map/map.cc
+  ${slam_src}/map/map_update_gate.cc ${slam_src}/features/orb_extractor.cc
+  ${slam_src}/features/face_pyramid.cc ${slam_src}/features/orb_descriptor.cc
+  ${slam_src}/features/orb_pattern.cc ${slam_src}/features/quadtree_spread.cc
   ${slam_src}/eval/trajectory_evaluation.cc)
 target_include_directories(cubemap_readers PUBLIC ${PROJECT_SOURCE_DIR}/libcubemap/include
                                                   ${PROJECT_SOURCE_DIR}/libcubemap_slam/include)
@@ -29,7 +33,7 @@ target_link_libraries(cubemap_readers PUBLIC Eigen3::Eigen opencv_core opencv_im
 target_compile_definitions(cubemap_readers PUBLIC CUBEMAP_VERSION_STRING="fuzz")
 
 set(CUBEMAP_FUZZERS ocam_calib_txt cubemapslam_yaml ocam_model settings image_list tum_trajectory
-    vocabulary dbow2_text gray_image camera_file)
+    vocabulary dbow2_text gray_image camera_file map_file)
 foreach(name ${CUBEMAP_FUZZERS})
   add_executable(fuzz_${name} ${name}_fuzzer.cc)
   target_link_libraries(fuzz_${name} PRIVATE cubemap_readers)

@@ -22,6 +22,8 @@ add_library(cubemap_slam
   src/init/stream_initializer.cc
   src/init/two_view_initializer.cc
   src/io/atomic_file.cc
+  src/io/binary_io.cc
+  src/io/map_file.cc
   src/io/dataset.cc
   src/io/gray_image.cc
   src/io/text_records.cc

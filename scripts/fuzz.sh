@@ -13,7 +13,7 @@ seconds="${1:-10}"; shift || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(ocam_calib_txt cubemapslam_yaml ocam_model settings image_list tum_trajectory vocabulary
-           dbow2_text gray_image camera_file)
+           dbow2_text gray_image camera_file map_file)
 fi
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g1" \
   -DCUBEMAP_BUILD_FUZZERS=ON -DCUBEMAP_SANITIZE=address,undefined -DCUBEMAP_BUILD_TESTS=OFF \

@@ -15,6 +15,7 @@ namespace {
 
 struct EvalOptions {
   std::string estimate, groundtruth, json, plot;
+  std::string align_estimate, align_groundtruth;
   EvaluationOptions evaluation;
   bool se3 = false;
 };
@@ -23,6 +24,19 @@ void run_eval(EvalOptions o) {
   o.evaluation.with_scale = !o.se3;
   const Trajectory estimate = read_tum_trajectory(o.estimate);
   const Trajectory groundtruth = read_tum_trajectory(o.groundtruth);
+  if (o.align_estimate.empty() != o.align_groundtruth.empty())
+    throw std::runtime_error("--align-est and --align-gt go together");
+  if (!o.align_estimate.empty()) {
+    EvaluationOptions reference = o.evaluation;
+    try {
+      o.evaluation.fixed_alignment =
+          evaluate_trajectory(read_tum_trajectory(o.align_estimate),
+                              read_tum_trajectory(o.align_groundtruth), reference)
+              .alignment;
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(o.align_estimate + ": " + e.what());
+    }
+  }
   TrajectoryEvaluation ev;
   try {
     ev = evaluate_trajectory(estimate, groundtruth, o.evaluation);
@@ -52,6 +66,10 @@ void add_eval_command(CLI::App& app) {
                   "Ground-truth metres per relative-pose-error pair")
       ->check(CLI::Range(0.01, 1e6))
       ->capture_default_str();
+  cmd->add_option("--align-est", o->align_estimate,
+                  "Align with the alignment of this trajectory to --align-gt instead of fitting "
+                  "one (a run localized in the map of the run that wrote this trajectory)");
+  cmd->add_option("--align-gt", o->align_groundtruth, "Ground truth of --align-est (TUM)");
   cmd->add_option("--json", o->json, "Write the numbers as JSON here");
   cmd->add_option("--plot", o->plot, "Write a top-view plot (PNG) here");
   cmd->callback([o]() { run_eval(*o); });

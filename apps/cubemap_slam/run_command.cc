@@ -17,6 +17,7 @@
 #include "cubemap_slam/eval/trajectory_evaluation.h"
 #include "cubemap_slam/eval/trajectory_plot.h"
 #include "cubemap_slam/io/atomic_file.h"
+#include "cubemap_slam/io/map_file.h"
 #include "cubemap_slam/lap_timer.h"
 #include "cubemap_slam/ordered_prefetcher.h"
 #include "cubemap_slam/place/vocabulary_io.h"
@@ -48,6 +49,8 @@ struct RunOptions {
   bool no_relocalization = false;
   bool no_loop_closing = false;
   bool realtime = false;  ///< track each frame no sooner than its timestamp after the first
+  std::string save_map, load_map;
+  bool localize = false;  ///< track in the loaded map without mapping
 };
 
 /// The vocabulary `run` uses without --vocab: $CUBEMAP_VOCABULARY, the one installed beside
@@ -274,7 +277,40 @@ std::string progress_detail(const FrameRecord& f, const SlamSystem& system, cons
   return text;
 }
 
+double milliseconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+/// Fills the system from --load-map; errors name the file.
+void load_map_into(SlamSystem& system, const std::string& path) {
+  const auto start = std::chrono::steady_clock::now();
+  SavedMap saved = read_map_file(path);
+  const size_t keyframes = saved.map.keyframes.size(), points = saved.map.points.size();
+  try {
+    system.load_map(std::move(saved));
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  std::printf("run: map %s: %zu keyframes, %zu map points, loaded in %.0f ms\n", path.c_str(),
+              keyframes, points, milliseconds_since(start));
+}
+
+/// Writes --save-map (atomically: a failed write leaves no half file).
+void save_map_of(const SlamSystem& system, const std::string& path) {
+  const auto start = std::chrono::steady_clock::now();
+  const SavedMap saved = system.saved_map();
+  const std::string bytes = serialize_map(saved);
+  write_file_atomically(path, bytes);
+  std::printf("run: map saved to %s: %zu keyframes, %zu map points, %.1f MB in %.0f ms\n",
+              path.c_str(), saved.map.keyframes.size(), saved.map.points.size(),
+              static_cast<double>(bytes.size()) / 1e6, milliseconds_since(start));
+}
+
 void run_slam(const RunOptions& o) {
+  if (o.localize && o.load_map.empty()) throw std::runtime_error("--localize needs --load-map");
+  if (!o.load_map.empty() && o.no_relocalization)
+    throw std::runtime_error("--load-map needs the vocabulary: drop --no-relocalization");
   const Settings settings = load_settings(o);
   std::unique_ptr<FrameSource> source = open_source(o, settings);
   cubemap::CameraModel camera = source->camera();
@@ -292,7 +328,9 @@ void run_slam(const RunOptions& o) {
   if (o.no_loop_closing) system_opts.loop_closing.enabled = false;
   // A live camera does not wait for mapping; a recording does when the map runs out.
   system_opts.tracking.wait_for_mapping = !o.realtime;
+  system_opts.localization_only = o.localize;
   SlamSystem system(camera, settings, system_opts);
+  if (!o.load_map.empty()) load_map_into(system, o.load_map);
   char fov_text[32];
   std::snprintf(fov_text, sizeof(fov_text), "%.1f", cubemap::fov_degrees(camera));
   std::cout << "run: frames " << first << ":" << last << ", camera " << cubemap::model_name(camera)
@@ -302,8 +340,10 @@ void run_slam(const RunOptions& o) {
             << system.rig().active_faces().size() << " faces of "
             << system.rig().faces().front().width << " px), metric "
             << residual_metric_name(settings.metric) << ", mapping "
-            << (o.no_mapping_thread ? "in the tracking thread" : "thread") << ", loop closing "
-            << (system.loop_closing() ? "on" : "off") << std::endl;
+            << (o.localize            ? "off (localization)"
+                : o.no_mapping_thread ? "in the tracking thread"
+                                      : "thread")
+            << ", loop closing " << (system.loop_closing() ? "on" : "off") << std::endl;
 
   g_interrupted = 0;
   const auto previous_handler = std::signal(SIGINT, on_interrupt);
@@ -389,6 +429,7 @@ void run_slam(const RunOptions& o) {
           if (r.state == "ok") r.state = "discarded";
       }
       record.event = std::string(event_name(report.tracked.event));
+      if (report.tracked.state != TrackingState::kOk) record.note = report.tracked.note;
       if (worth_a_line) {
         // Losing, regaining and resetting are worth a line of their own.
         progress.finish();
@@ -454,6 +495,7 @@ void run_slam(const RunOptions& o) {
     }
   }
   write_run_outputs(o.out, system, records, extra);
+  if (!o.save_map.empty()) save_map_of(system, o.save_map);
   if (!failure.empty())
     throw std::runtime_error(failure + " (outputs of the frames done are in " + o.out + ")");
 
@@ -521,6 +563,14 @@ void add_run_command(CLI::App& app) {
                 "waits for mapping when its map runs out)");
   cmd->add_flag("--no-loop-closing", o->no_loop_closing,
                 "No loop closing thread (LoopClosing.enabled: false)");
+  cmd->add_option("--save-map", o->save_map,
+                  "Write the final map to this file (also after Ctrl-C or an error)");
+  cmd->add_option("--load-map", o->load_map,
+                  "Start from a map saved by --save-map (same camera, rig and vocabulary); the "
+                  "first frames relocalize in it");
+  cmd->add_flag("--localize", o->localize,
+                "With --load-map: track in the loaded map without changing it (no keyframes, no "
+                "mapping, no loop closing; a lost track relocalizes)");
   cmd->add_option("--write-every", o->write_every,
                   "Rewrite the outputs every N frames (0: only at the end)")
       ->check(CLI::Range(0, 1000000))

@@ -160,6 +160,19 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
   return text;
 }
 
+namespace {
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
 void write_run_outputs(const std::string& folder, const SlamSystem& system,
                        const std::vector<FrameRecord>& frames, const std::string& extra_json) {
   const std::filesystem::path out(folder);
@@ -175,19 +188,22 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameRecord& f = frames[i];
     char line[480];
-    std::snprintf(line, sizeof(line),
-                  "%s\n    {\"index\": %llu, \"t\": %.6f, \"state\": \"%s\", \"event\": \"%s\", "
-                  "\"tracked_points\": "
-                  "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"decode_ms\": %.3f, "
-                  "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f, "
-                  "\"mapping_wait_ms\": %.3f, \"wall_ms\": %.3f, \"cpu_ms\": %.3f, \"rss_mb\": %.1f}",
-                  i ? "," : "", static_cast<unsigned long long>(f.index), f.timestamp,
-                  f.state.c_str(), f.event.c_str(), f.tracked_points, f.keypoints,
-                  f.keyframe ? "true" : "false", 1e3 * f.decode_s, 1e3 * f.timing.remap,
-                  1e3 * f.timing.features, 1e3 * f.timing.tracking, 1e3 * f.timing.mapping_wait,
-                  1e3 * f.wall_s, 1e3 * f.cpu_s,
-                  f.rss_mb);
+    std::snprintf(
+        line, sizeof(line),
+        "%s\n    {\"index\": %llu, \"t\": %.6f, \"state\": \"%s\", \"event\": \"%s\", "
+        "\"tracked_points\": "
+        "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"decode_ms\": %.3f, "
+        "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f, "
+        "\"mapping_wait_ms\": %.3f, \"wall_ms\": %.3f, \"cpu_ms\": %.3f, \"rss_mb\": %.1f}",
+        i ? "," : "", static_cast<unsigned long long>(f.index), f.timestamp, f.state.c_str(),
+        f.event.c_str(), f.tracked_points, f.keypoints, f.keyframe ? "true" : "false",
+        1e3 * f.decode_s, 1e3 * f.timing.remap, 1e3 * f.timing.features, 1e3 * f.timing.tracking,
+        1e3 * f.timing.mapping_wait, 1e3 * f.wall_s, 1e3 * f.cpu_s, f.rss_mb);
     json << line;
+    if (!f.note.empty()) {
+      json.seekp(-1, std::ios_base::cur);  // the record's closing brace
+      json << ", \"note\": " << json_string(f.note) << "}";
+    }
   }
   json << "\n  ]\n}\n";
   write_file_atomically((out / "stats.json").string(), json.str());

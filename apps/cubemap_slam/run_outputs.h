@@ -24,6 +24,7 @@ struct FrameRecord {
   /// CPU time of the whole process (every thread) over that same interval.
   double cpu_s = 0.0;
   double rss_mb = 0.0;  ///< resident memory after the frame
+  std::string note;     ///< why the frame was not tracked, when it was not
 };
 
 

@@ -29,6 +29,7 @@ struct SynthOptions {
   int frames = 0;  // 0: the scenario's length
   double fps = 30.0;
   unsigned seed = 1;
+  int walk = 1;
   std::string calib;
   double fov_degrees = 0.0;
   std::string size;
@@ -102,11 +103,19 @@ cubemap::CameraModel synth_camera(const SynthOptions& o) {
                       0.5 * (height - size.y() * scale));
 }
 
+synth::Scenario make_scenario_or_fail(synth::ScenarioKind kind, const SynthOptions& o) {
+  try {
+    return synth::make_scenario(kind, o.seed, !o.no_photos, o.walk);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("--walk: ") + e.what());
+  }
+}
+
 void run_synth(const SynthOptions& o) {
   const auto kind = synth::scenario_from_name(o.scenario);
   if (!kind) throw std::runtime_error("--scenario: unknown scenario '" + o.scenario + "'");
   const cubemap::CameraModel camera = synth_camera(o);
-  const synth::Scenario scenario = synth::make_scenario(*kind, o.seed, !o.no_photos);
+  const synth::Scenario scenario = make_scenario_or_fail(*kind, o);
   const int frames =
       o.frames > 0 ? o.frames : static_cast<int>(std::floor(scenario.duration_s * o.fps));
   if (!scenario.loops && (frames - 1) / o.fps > scenario.duration_s + 1e-9) {
@@ -166,7 +175,8 @@ void run_synth(const SynthOptions& o) {
     }
     const float gain =
         static_cast<float>(1.0 + o.exposure_variation * std::sin(2 * M_PI * t / 7.0));
-    const uint64_t noise_seed = o.seed * 100000ull + i;
+    // Another walk through the same scene gets its own noise.
+    const uint64_t noise_seed = o.seed * 100000ull + i + 50000ull * (o.walk - 1);
     cv::Mat frame;
     if (in_any(cover, i)) {
       frame = synth::covered_lens_frame(camera, std::max(o.render.noise_sigma, 1.0), noise_seed);
@@ -220,6 +230,10 @@ void add_synth_command(CLI::App& app) {
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of textures, layout and noise")->capture_default_str();
+  cmd->add_option("--walk", o->walk,
+                  "Camera path: 1 (the scenario's); the rooms have a second walk, 2, through "
+                  "the same room (to localize in a map of the first)")
+      ->capture_default_str();
   cmd->add_option("--calib", o->calib,
                   "Camera: any calibration file (OCamCalib, Kalibr, basalt, ORB-SLAM3, OpenCV, "
                   "stella_vslam, CubemapSLAM YAML); default: built-in Lafida cam0");

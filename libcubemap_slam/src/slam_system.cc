@@ -1,13 +1,30 @@
 #include "cubemap_slam/slam_system.h"
 
 #include <chrono>
+#include <sstream>
 #include <stdexcept>
+
+#include "cubemap/camera_models/camera_file.h"
 
 namespace cubemap_slam {
 namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The first line where two texts differ, as "'a' here, 'b' in the map".
+std::string first_difference(const std::string& ours, const std::string& theirs) {
+  std::istringstream a(ours), b(theirs);
+  std::string la, lb;
+  while (true) {
+    const bool more_a = static_cast<bool>(std::getline(a, la));
+    const bool more_b = static_cast<bool>(std::getline(b, lb));
+    if (!more_a && !more_b) return "";
+    if (!more_a) la = "(end)";
+    if (!more_b) lb = "(end)";
+    if (la != lb) return "'" + la + "' here, '" + lb + "' in the map";
+  }
 }
 
 }  // namespace
@@ -67,13 +84,15 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
   if (vocabulary_ && !vocabulary_->empty())
     database_ = std::make_unique<KeyframeDatabase>(*vocabulary_);
   mapper_ = std::make_unique<LocalMapper>(map_, *rig_, options.mapping, database_.get());
-  if (database_ && options.loop_closing.enabled) {
+  if (database_ && options.loop_closing.enabled && !options.localization_only) {
     LoopClosingOptions loop = options.loop_closing;
     loop.correction.noise = options.mapping.noise;
     loop_closer_ = std::make_unique<LoopCloser>(map_, *rig_, *database_, *mapper_, loop);
     mapper_->set_keyframe_listener([this](KeyFrameId kf) { loop_closer_->enqueue(kf); });
   }
-  tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, options.tracking, database_.get());
+  TrackingOptions tracking = options.tracking;
+  tracking.localization_only = options.localization_only;
+  tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, tracking, database_.get());
   if (options.mapping_thread) {
     if (loop_closer_) loop_closer_->start();
     mapper_->start();
@@ -126,6 +145,62 @@ FrameReport SlamSystem::track(PreparedFrame frame, uint64_t index, double timest
   if (report.tracked.event == TrackingEvent::kReset) recorder_.clear();
   recorder_.record(report.tracked);
   return report;
+}
+
+MapProvenance SlamSystem::provenance() const {
+  MapProvenance p;
+  p.camera = cubemap::camera_file_text(camera_);
+  p.rig = rig_signature(*rig_);
+  p.num_faces = static_cast<int>(rig_->faces().size());
+  p.face_size = rig_->faces().front().width;
+  p.num_levels = extractor_->options().num_levels;
+  p.scale_factor = extractor_->options().scale_factor;
+  p.vocabulary_checksum = vocabulary_ ? vocabulary_->checksum() : 0;
+  return p;
+}
+
+SavedMap SlamSystem::saved_map() const { return SavedMap{provenance(), map_.contents()}; }
+
+void SlamSystem::load_map(SavedMap saved) {
+  const MapProvenance ours = provenance();
+  const MapProvenance& theirs = saved.built_with;
+  if (ours.camera != theirs.camera)
+    throw std::invalid_argument("the map was built with another camera: " +
+                                first_difference(ours.camera, theirs.camera));
+  if (ours.rig != theirs.rig || ours.num_faces != theirs.num_faces ||
+      ours.face_size != theirs.face_size)
+    throw std::invalid_argument("the map was built with another rig: " + ours.rig + " here, " +
+                                theirs.rig + " in the map");
+  if (ours.num_levels != theirs.num_levels || ours.scale_factor != theirs.scale_factor) {
+    std::ostringstream s;
+    s << "the map was built with another ORB pyramid: " << ours.num_levels << " levels of "
+      << ours.scale_factor << " here, " << theirs.num_levels << " of " << theirs.scale_factor
+      << " in the map";
+    throw std::invalid_argument(s.str());
+  }
+  if (!database_)
+    throw std::invalid_argument("a loaded map needs a vocabulary to relocalize in it");
+  if (theirs.vocabulary_checksum != 0 && ours.vocabulary_checksum != theirs.vocabulary_checksum) {
+    std::ostringstream s;
+    s << std::hex << "the map was built with another vocabulary: checksum "
+      << ours.vocabulary_checksum << " here, " << theirs.vocabulary_checksum << " in the map";
+    throw std::invalid_argument(s.str());
+  }
+  if (map_.num_keyframes() > 0)
+    throw std::invalid_argument("a map is loaded before the first frame");
+  attach_bearings(saved.map, *rig_);
+  // Words of every keyframe, computed in parallel and added in id order.
+  std::vector<KeyframeWords> words(saved.map.keyframes.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(words.size())), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      const KeyFrame& kf = saved.map.keyframes[i];
+      words[i] =
+          kf.features ? words_of(*vocabulary_, *kf.features, kf.id) : KeyframeWords{kf.id, {}, {}};
+    }
+  });
+  map_.restore(std::move(saved.map));
+  for (KeyframeWords& w : words) database_->add(std::move(w));
+  tracker_->start_in_loaded_map();
 }
 
 void SlamSystem::finish() {

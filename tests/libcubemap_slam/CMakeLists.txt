@@ -43,6 +43,11 @@ gtest_discover_tests(test_libcubemap_slam_relocalization TEST_PREFIX "end_to_end
 
 cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
 
+# Map files: a short rendered walk mapped, saved, loaded and localized in (about 15 s).
+cubemap_slam_add_test(libcubemap_slam/map_file map_file_test.cc)
+target_compile_definitions(test_libcubemap_slam_map_file PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+
 # Loop closing end to end (a rendered block loop and a straight street, about 3 minutes).
 add_executable(test_libcubemap_slam_loop_closing_end_to_end loop_closing_end_to_end_test.cc)
 target_link_libraries(test_libcubemap_slam_loop_closing_end_to_end PRIVATE cubemap::slam GTest::gtest_main)

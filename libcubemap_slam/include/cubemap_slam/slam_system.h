@@ -6,6 +6,7 @@
 
 #include "cubemap/camera_models/camera_model.h"
 #include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/io/map_file.h"
 #include "cubemap_slam/loop/loop_closer.h"
 #include "cubemap_slam/map/map.h"
 #include "cubemap_slam/mapping/local_mapper.h"
@@ -52,6 +53,9 @@ struct SystemOptions {
   /// Loop closing (needs the vocabulary): its own thread with the mapping thread, inside
   /// process() without.
   LoopClosingOptions loop_closing;
+  /// Localization in a loaded map (load_map): tracking only, no keyframes, no mapping, no
+  /// loop closing.
+  bool localization_only = false;
 };
 
 /// The options a Settings file asks for (metrics, ORB, initializer) on top of the defaults.
@@ -74,6 +78,17 @@ class SlamSystem {
   PreparedFrame prepare(const cv::Mat& fisheye_gray) const;
   /// Tracks a prepared frame; frames must come in order.
   FrameReport track(PreparedFrame frame, uint64_t index, double timestamp);
+  /// What this system's maps are built with (camera, rig, ORB pyramid, vocabulary).
+  MapProvenance provenance() const;
+  /// The map as it is, with its provenance (for write_map_file). Call after finish() for the
+  /// final map.
+  SavedMap saved_map() const;
+  /// Starts from a saved map, before the first frame: the map's keypoints get their bearings
+  /// from the rig, the keyframe database is rebuilt from the keyframes' features, and the
+  /// first frames relocalize in the map. Throws std::invalid_argument with a one-line reason
+  /// when the map was built with another camera, rig, pyramid or vocabulary, or when this
+  /// system has no vocabulary to relocalize with.
+  void load_map(SavedMap saved);
   /// Lets local mapping and loop closing finish their queues (and a running global BA) and
   /// stops their threads; rethrows an error of theirs.
   void finish();

@@ -70,7 +70,8 @@ TrajectoryEvaluation evaluate_trajectory(const Trajectory& estimate, const Traje
     from.push_back(estimate[e].world_from_cam.translation);
     to.push_back(groundtruth[g].world_from_cam.translation);
   }
-  ev.alignment = umeyama_alignment(from, to, options.with_scale);
+  ev.alignment = options.fixed_alignment ? *options.fixed_alignment
+                                         : umeyama_alignment(from, to, options.with_scale);
   double sum_squared = 0.0;
   for (size_t k = 0; k < from.size(); ++k) {
     const double error = (to[k] - ev.alignment * from[k]).norm();

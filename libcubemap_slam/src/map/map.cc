@@ -214,6 +214,80 @@ void Map::clear() {
   ++epoch_;
 }
 
+MapContents Map::contents() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  MapContents out;
+  out.next_keyframe_id = next_keyframe_id_;
+  out.next_point_id = next_point_id_;
+  out.keyframes.reserve(keyframes_.size());
+  for (const auto& [id, kf] : keyframes_) out.keyframes.push_back(kf);
+  out.points.reserve(points_.size());
+  for (const auto& [id, p] : points_) out.points.push_back(p);
+  std::sort(out.keyframes.begin(), out.keyframes.end(),
+            [](const KeyFrame& a, const KeyFrame& b) { return a.id < b.id; });
+  std::sort(out.points.begin(), out.points.end(),
+            [](const MapPoint& a, const MapPoint& b) { return a.id < b.id; });
+  return out;
+}
+
+void Map::restore(MapContents contents) {
+  auto fail = [](const std::string& problem) { throw std::invalid_argument(problem); };
+  std::unordered_map<KeyFrameId, KeyFrame> keyframes;
+  for (KeyFrame& kf : contents.keyframes) {
+    if (kf.id >= contents.next_keyframe_id)
+      fail("keyframe " + std::to_string(kf.id) + " is at or past the next keyframe id");
+    kf.points.assign(kf.features ? kf.features->size() : 0, kNoMapPoint);
+    kf.children.clear();
+    const KeyFrameId id = kf.id;
+    if (!keyframes.emplace(id, std::move(kf)).second)
+      fail("keyframe " + std::to_string(id) + " is listed twice");
+  }
+  const auto known = [&](KeyFrameId id) { return keyframes.count(id) > 0; };
+  for (auto& [id, kf] : keyframes) {
+    const std::string name = "keyframe " + std::to_string(id);
+    if (kf.parent) {
+      if (*kf.parent == id || !known(*kf.parent))
+        fail(name + ": its parent " + std::to_string(*kf.parent) + " is not in the map");
+      keyframes.at(*kf.parent).children.insert(id);
+    }
+    for (const auto& [other, weight] : kf.covisibility)
+      if (other == id || !known(other) || weight <= 0)
+        fail(name + ": covisibility with " + std::to_string(other) + " is not valid");
+    for (KeyFrameId other : kf.loop_edges)
+      if (other == id || !known(other))
+        fail(name + ": its loop edge to " + std::to_string(other) + " is not in the map");
+  }
+  std::unordered_map<MapPointId, MapPoint> points;
+  for (MapPoint& p : contents.points) {
+    const std::string name = "map point " + std::to_string(p.id);
+    if (p.id >= contents.next_point_id) fail(name + " is at or past the next point id");
+    if (!known(p.reference)) fail(name + ": its reference keyframe is not in the map");
+    if (p.observations.empty()) fail(name + " has no observation");
+    for (const auto& [kf_id, keypoint] : p.observations) {
+      const auto it = keyframes.find(kf_id);
+      if (it == keyframes.end())
+        fail(name + ": observed by keyframe " + std::to_string(kf_id) + ", not in the map");
+      std::vector<MapPointId>& slots = it->second.points;
+      if (keypoint >= slots.size())
+        fail(name + ": keypoint " + std::to_string(keypoint) + " of keyframe " +
+             std::to_string(kf_id) + " is out of range");
+      if (slots[keypoint] != kNoMapPoint)
+        fail(name + ": keypoint " + std::to_string(keypoint) + " of keyframe " +
+             std::to_string(kf_id) + " already observes a point");
+      slots[keypoint] = p.id;
+    }
+    const MapPointId id = p.id;
+    if (!points.emplace(id, std::move(p)).second) fail(name + " is listed twice");
+  }
+  const std::lock_guard<std::mutex> lock(mutex_);
+  keyframes_ = std::move(keyframes);
+  points_ = std::move(points);
+  retired_.clear();
+  next_keyframe_id_ = contents.next_keyframe_id;
+  next_point_id_ = contents.next_point_id;
+  ++epoch_;
+}
+
 uint64_t Map::epoch() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   return epoch_;

@@ -10,21 +10,13 @@
 #include <string>
 
 #include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/io/binary_io.h"
 
 namespace cubemap_slam {
 namespace {
 
 int distance(const OrbDescriptor& a, const OrbDescriptor& b) {
   return hamming_distance(a.data(), b.data());
-}
-
-uint64_t fnv1a(uint64_t hash, const void* data, size_t size) {
-  const auto* bytes = static_cast<const uint8_t*>(data);
-  for (size_t i = 0; i < size; ++i) {
-    hash ^= bytes[i];
-    hash *= 1099511628211ull;
-  }
-  return hash;
 }
 
 /// The bitwise majority of the descriptors (ties give 0): the k-medians centre under the
@@ -152,15 +144,15 @@ Vocabulary::Vocabulary(int branching, int levels, std::vector<VocabularyNode> no
     }
   }
   if (words_.empty()) throw std::invalid_argument("vocabulary: no words");
-  uint64_t hash = 14695981039346656037ull;
-  hash = fnv1a(hash, &branching_, sizeof(branching_));
-  hash = fnv1a(hash, &levels_, sizeof(levels_));
+  uint64_t hash = kFnv1aStart;
+  hash = fnv1a(&branching_, sizeof(branching_), hash);
+  hash = fnv1a(&levels_, sizeof(levels_), hash);
   for (const VocabularyNode& n : nodes_) {
-    hash = fnv1a(hash, &n.parent, sizeof(n.parent));
+    hash = fnv1a(&n.parent, sizeof(n.parent), hash);
     const uint8_t leaf = n.word != kNoWord;
-    hash = fnv1a(hash, &leaf, 1);
-    hash = fnv1a(hash, n.descriptor.data(), n.descriptor.size());
-    hash = fnv1a(hash, &n.weight, sizeof(n.weight));
+    hash = fnv1a(&leaf, 1, hash);
+    hash = fnv1a(n.descriptor.data(), n.descriptor.size(), hash);
+    hash = fnv1a(&n.weight, sizeof(n.weight), hash);
   }
   checksum_ = hash;
 }

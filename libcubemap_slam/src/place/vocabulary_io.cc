@@ -9,6 +9,7 @@
 
 #include "cubemap/file_format_error.h"
 #include "cubemap_slam/io/atomic_file.h"
+#include "cubemap_slam/io/binary_io.h"
 
 namespace cubemap_slam {
 namespace {
@@ -18,15 +19,6 @@ constexpr uint32_t kVersion = 1;
 constexpr size_t kHeaderBytes = 8 + 4 * 4;
 constexpr size_t kRecordBytes = 4 + 1 + 32 + 8;
 constexpr size_t kMaxNodes = 100'000'000;
-
-uint64_t fnv1a(const char* data, size_t size) {
-  uint64_t hash = 14695981039346656037ull;
-  for (size_t i = 0; i < size; ++i) {
-    hash ^= static_cast<uint8_t>(data[i]);
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
 
 template <typename T>
 void put(std::string& out, const T& value) {

@@ -65,6 +65,22 @@ std::shared_ptr<CameraPath> room_path(double duration) {
   return std::make_shared<CameraPath>(CubicBSpline(control, true), duration / n);
 }
 
+// A second walk through the room: the other way round, on a smaller ellipse off the centre,
+// lower, with more sway (what a later visit of the same place looks like).
+std::shared_ptr<CameraPath> room_second_path(double duration) {
+  std::vector<Eigen::VectorXd> control;
+  const int n = 16;
+  for (int i = 0; i < n; ++i) {
+    const double a = -2 * M_PI * i / n;
+    const Vector3d p(0.3 + 1.5 * std::cos(a), -0.2 + 0.9 * std::sin(a),
+                     1.25 + 0.1 * std::sin(2 * a));
+    const double heading = std::atan2(-0.9 * std::cos(a), 1.5 * std::sin(a));
+    control.push_back(pose_vector(p, heading + 0.5 * std::sin(3 * a), 0.1 * std::sin(4 * a),
+                                  0.06 * std::cos(2 * a)));
+  }
+  return std::make_shared<CameraPath>(CubicBSpline(control, true), duration / n);
+}
+
 // A closed loop through `points`, heading along the local direction of the polygon.
 std::shared_ptr<CameraPath> loop_path(const std::vector<Vector3d>& points, double yaw_offset,
                                       double duration, double wobble) {
@@ -116,7 +132,7 @@ void add_buildings_along(Scene& scene, const Vector3d& a, const Vector3d& b, dou
   }
 }
 
-Scenario room_scenario(ScenarioKind kind, unsigned seed, bool photos) {
+Scenario room_scenario(ScenarioKind kind, unsigned seed, bool photos, int walk) {
   Scenario s{kind, std::make_shared<Scene>(), nullptr, 20.0, true};
   s.scene->textures = load_scene_textures(8, seed, photos);
   std::mt19937 rng(seed);
@@ -137,7 +153,7 @@ Scenario room_scenario(ScenarioKind kind, unsigned seed, bool photos) {
                        true);
     }
   }
-  s.path = room_path(s.duration_s);
+  s.path = walk == 1 ? room_path(s.duration_s) : room_second_path(s.duration_s);
   return s;
 }
 
@@ -246,11 +262,15 @@ std::optional<ScenarioKind> scenario_from_name(std::string_view name) {
   return std::nullopt;
 }
 
-Scenario make_scenario(ScenarioKind kind, unsigned seed, bool use_photographs) {
+Scenario make_scenario(ScenarioKind kind, unsigned seed, bool use_photographs, int walk) {
+  const bool room = kind == ScenarioKind::kRoom || kind == ScenarioKind::kDynamicRoom;
+  if (walk != 1 && !(room && walk == 2))
+    throw std::invalid_argument("walk " + std::to_string(walk) + " is not one of " +
+                                std::string(scenario_name(kind)) + "'s (1; the rooms also have 2)");
   switch (kind) {
     case ScenarioKind::kRoom:
     case ScenarioKind::kDynamicRoom:
-      return room_scenario(kind, seed, use_photographs);
+      return room_scenario(kind, seed, use_photographs, walk);
     case ScenarioKind::kRotation:
       return rotation_scenario(seed, use_photographs);
     case ScenarioKind::kBlockForward:

@@ -80,13 +80,12 @@ void Tracker::follow_map_corrections() {
   motion_.move_last(moved);
 }
 
-void Tracker::reset() {
-  mapper_.reset();  // waits until mapping is idle: nothing touches the map meanwhile
-  {
-    const auto update = map_.hold_for_update();  // nor a loop correction
-    map_.clear();
-  }
-  if (database_) database_->clear();
+void Tracker::start_in_loaded_map() {
+  reset_state();
+  state_ = map_.num_keyframes() > 0 ? TrackingState::kLost : TrackingState::kNotInitialized;
+}
+
+void Tracker::reset_state() {
   initializer_.reset();
   motion_ = MotionModel();
   last_frame_.reset();
@@ -96,6 +95,16 @@ void Tracker::reset() {
   recent_centres_.clear();
   last_anchor_.reset();
   state_ = TrackingState::kNotInitialized;
+}
+
+void Tracker::reset() {
+  mapper_.reset();  // waits until mapping is idle: nothing touches the map meanwhile
+  {
+    const auto update = map_.hold_for_update();  // nor a loop correction
+    map_.clear();
+  }
+  if (database_) database_->clear();
+  reset_state();
 }
 
 TrackedFrame Tracker::initialize(const Frame& input) {
@@ -203,6 +212,25 @@ bool Tracker::track_with_motion_model(Frame& frame, bool across_blackout) {
   return r.success && r.num_inliers >= options_.min_pose_inliers;
 }
 
+bool Tracker::track_from_last_pose(Frame& frame) {
+  if (!last_frame_ || !last_frame_->cam_from_world) return false;
+  const cubemap::Rigid3d& last = *last_frame_->cam_from_world;
+  frame.cam_from_world = last;
+  ProjectionSearchOptions wide = options_.motion_search;
+  wide.radius_px *= 2.0;
+  const size_t found =
+      search_by_projection(frame, last, map_, linked_points(last_frame_->points), rig_, wide);
+  if (found < options_.min_motion_matches) {
+    clear_matches(frame);
+    return false;
+  }
+  const PoseOptimizationResult r =
+      optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose);
+  if (r.success && r.num_inliers >= options_.min_pose_inliers) return true;
+  clear_matches(frame);
+  return false;
+}
+
 bool Tracker::track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& guess) {
   if (!reference_) return false;
   const auto kf = map_.keyframe(*reference_);
@@ -290,7 +318,7 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
 }
 
 void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
-  if (!reference_) return;
+  if (!reference_ || options_.localization_only) return;
   KeyframeSituation s;
   s.tracked_points = frame.num_matched();
   const size_t min_observations = map_.num_keyframes() <= 2 ? 2 : 3;
@@ -335,7 +363,8 @@ TrackedFrame Tracker::track(const Frame& input) {
     return result;
   }
   bool reset_now = false;
-  if (state_ == TrackingState::kLost && map_.num_keyframes() <= options_.reset_keyframes) {
+  if (state_ == TrackingState::kLost && !options_.localization_only &&
+      map_.num_keyframes() <= options_.reset_keyframes) {
     reset();
     reset_now = true;
   }
@@ -380,6 +409,9 @@ TrackedFrame Tracker::track_in_steady_map(const Frame& input) {
         frame.index < *last_relocalization_index_ + options_.frames_after_relocalization;
     bool recovery = false;
     if (motion_.has_velocity()) ok = track_with_motion_model(frame);
+    // Right after a relocalization there is no velocity yet: the last frame's points where
+    // they were (its reference keyframe may have been seen from elsewhere).
+    if (!ok && !motion_.has_velocity() && last_frame_) ok = track_from_last_pose(frame);
     if (!ok && last_frame_) {
       clear_matches(frame);
       ok = track_reference_keyframe(frame, *last_frame_->cam_from_world);
@@ -439,7 +471,8 @@ TrackedFrame Tracker::track_in_steady_map(const Frame& input) {
   TrackedFrame reported = confirm_recovery(std::move(result), recovered);
   // A confirmed recovery becomes a keyframe at once: the map grows again from the place
   // found, while the old points are still matched.
-  if (!reported.earlier.empty() && !reported.new_keyframe) insert_keyframe(*last_frame_, reported);
+  if (!reported.earlier.empty() && !reported.new_keyframe && !options_.localization_only)
+    insert_keyframe(*last_frame_, reported);
   return reported;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,9 @@ struct EvaluationOptions {
   double max_time_difference = 0.01;  ///< seconds
   bool with_scale = true;             ///< 7-DoF alignment (monocular); false: 6-DoF
   double rpe_distance = 1.0;          ///< metres of ground-truth path per RPE pair
+  /// groundtruth_from_estimate given instead of fitted (an estimate in the frame of an
+  /// earlier run's map, placed by that run's alignment).
+  std::optional<Sim3> fixed_alignment;
   void validate() const;
 };
 

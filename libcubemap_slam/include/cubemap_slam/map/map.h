@@ -128,6 +128,17 @@ std::vector<MapPointId> linked_points(const std::vector<MapPointId>& per_keypoin
 /// keypoints with points).
 std::vector<char> linked_mask(const std::vector<MapPointId>& per_keypoint);
 
+/// Everything a Map holds, as plain values (for saving and loading a map): keyframes and
+/// points in ascending ids, and the next ids to hand out. A keyframe's `points` and
+/// `children` follow from the points' observations and the parents, and are rebuilt from
+/// them by Map::restore.
+struct MapContents {
+  std::vector<KeyFrame> keyframes;
+  std::vector<MapPoint> points;
+  KeyFrameId next_keyframe_id = 0;
+  MapPointId next_point_id = 0;
+};
+
 /// The map shared by tracking, local mapping and loop closing: it owns every keyframe
 /// and map point, as tables indexed by ids that are never reused.
 ///
@@ -157,6 +168,16 @@ class Map {
   void remove_keyframe(KeyFrameId kf);
   /// Removes everything, retired keyframes' poses included (a reset); ids are not reused.
   void clear();
+  /// A copy of everything in the map, ascending ids (culled keyframes' poses are not part
+  /// of it).
+  MapContents contents() const;
+  /// Replaces everything by `contents` (a cleared map that holds them; the epoch moves on).
+  /// Each keyframe's per-keypoint points and children are rebuilt from the points'
+  /// observations and the parents. Throws std::invalid_argument, leaving the map as it was,
+  /// when the contents do not hang together: an observation of an unknown keyframe or a
+  /// keypoint out of range or taken twice, a parent, neighbour or loop edge that is not in
+  /// the map, a point's reference that is not, or ids at or past the next ids.
+  void restore(MapContents contents);
   /// How many times clear() ran: work computed on an older map must not be applied.
   uint64_t epoch() const;
 

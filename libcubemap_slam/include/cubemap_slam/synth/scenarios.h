@@ -35,7 +35,10 @@ struct Scenario {
   bool loops = false;       ///< the path may run past duration_s (closed loops)
 };
 
-/// Builds a scenario; `seed` varies textures and layout details.
-Scenario make_scenario(ScenarioKind kind, unsigned seed, bool use_photographs = true);
+/// Builds a scenario; `seed` varies textures and layout details. `walk` picks the camera
+/// path: 1, the built-in one; the rooms have a second walk (2) through the same room, the
+/// other way round on a smaller ellipse (to localize in a map of the first). Throws
+/// std::invalid_argument for a walk the scenario does not have.
+Scenario make_scenario(ScenarioKind kind, unsigned seed, bool use_photographs = true, int walk = 1);
 
 }  // namespace cubemap_slam::synth

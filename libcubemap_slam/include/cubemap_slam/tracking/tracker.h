@@ -86,6 +86,9 @@ struct TrackingOptions {
   /// live camera (`run --realtime`), where ORB-SLAM's rule holds: tracking never waits.
   bool wait_for_mapping = true;
   size_t reset_keyframes = 5;  ///< lost with at most this many keyframes: reset, reinitialize
+  /// Localization in a map made before: no keyframe is made and the map is never reset;
+  /// a lost track relocalizes.
+  bool localization_only = false;
   RelocalizationOptions relocalization;
   TrackingOptions() {
     local_search.radius_px = 4.0;
@@ -137,6 +140,9 @@ class Tracker {
 
   TrackedFrame track(const Frame& frame);
   TrackingState state() const { return state_; }
+  /// The map was filled from a saved one before the first frame: tracking starts lost, so
+  /// the first frames relocalize in it.
+  void start_in_loaded_map();
 
  private:
   TrackedFrame initialize(const Frame& frame);
@@ -151,6 +157,9 @@ class Tracker {
   /// keyframe's neighbourhood is searched besides the last frame's points.
   bool track_with_motion_model(Frame& frame, bool across_blackout = false);
   bool track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& guess);
+  /// The last frame's points searched (in a wide window) from the last frame's pose: the
+  /// first frame after a relocalization, before the motion model has a velocity.
+  bool track_from_last_pose(Frame& frame);
   /// `recovery`: the pose comes from a recovery (or follows a relocalization closely) and
   /// must pass min_recovery_inliers / min_recovery_inlier_ratio, not the everyday bounds.
   bool track_local_map(Frame& frame, bool recovery);
@@ -165,6 +174,8 @@ class Tracker {
   void follow_map_corrections();
   /// Clears the map, the database and the mapper's state; the stream initializes again.
   void reset();
+  /// Forgets every frame before (the tracker's own state only).
+  void reset_state();
   /// Holds a recovered frame back, or releases the held frames once confirmed.
   TrackedFrame confirm_recovery(TrackedFrame result, bool recovered);
   struct PendingRecovery {
@@ -198,7 +209,7 @@ class Tracker {
     double scale = 1.0;
   };
   std::optional<Anchor> last_anchor_;
-  uint64_t seen_corrections_ = 0;  ///< Map::corrections() when last looked at
+  uint64_t seen_corrections_ = 0;             ///< Map::corrections() when last looked at
   std::vector<KeyFrameId> keyframes_to_map_;  ///< inserted by this frame, for the mapper
   bool wait_for_mapping_ = false;  ///< this frame asks to wait for mapping once it is done
 };

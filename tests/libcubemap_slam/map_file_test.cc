@@ -1,0 +1,281 @@
+// Map files: a rendered room mapped, saved, read back and localized in; damaged, truncated,
+// foreign and inconsistent files; maps of another camera or vocabulary.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "cubemap/builtin_cameras.h"
+#include "cubemap/file_format_error.h"
+#include "cubemap_slam/io/binary_io.h"
+#include "cubemap_slam/io/map_file.h"
+#include "cubemap_slam/place/vocabulary_io.h"
+#include "cubemap_slam/slam_system.h"
+#include "cubemap_slam/synth/fisheye_renderer.h"
+#include "cubemap_slam/synth/scenarios.h"
+
+namespace cubemap_slam {
+namespace {
+
+constexpr int kMappedFrames = 45;
+constexpr double kFps = 15.0;
+
+std::shared_ptr<const Vocabulary> vocabulary() {
+  static const auto v =
+      std::make_shared<const Vocabulary>(read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY));
+  return v;
+}
+
+const std::vector<cv::Mat>& room_frames() {
+  static const std::vector<cv::Mat> frames = [] {
+    const synth::Scenario room = synth::make_scenario(synth::ScenarioKind::kRoom, 1, false);
+    synth::RenderOptions fast;
+    fast.supersampling = 1;
+    const synth::FisheyeRenderer renderer(cubemap::lafida_cam0_camera(), fast);
+    const auto pose_at = [&](double t) { return room.path->world_from_cam(t); };
+    std::vector<cv::Mat> out;
+    for (int i = 0; i < kMappedFrames; ++i)
+      out.push_back(renderer.render(*room.scene, pose_at, i / kFps, 1.0f, 500 + i));
+    return out;
+  }();
+  return frames;
+}
+
+SystemOptions options(bool localize) {
+  SystemOptions o = system_options(Settings{}, false);
+  o.vocabulary = vocabulary();
+  o.localization_only = localize;
+  o.loop_closing.enabled = false;
+  return o;
+}
+
+/// The map of the rendered walk, built once.
+const SavedMap& room_map() {
+  static const SavedMap saved = [] {
+    SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(false));
+    for (int i = 0; i < kMappedFrames; ++i) system.process(room_frames()[i], i, i / kFps);
+    system.finish();
+    return system.saved_map();
+  }();
+  return saved;
+}
+
+/// Poses of frames tracked in a loaded map (localization: the map stays as it was).
+std::vector<std::optional<cubemap::Rigid3d>> localize(SavedMap map) {
+  SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(true));
+  system.load_map(std::move(map));
+  std::vector<std::optional<cubemap::Rigid3d>> poses;
+  for (int i = 5; i < kMappedFrames; i += 2) {
+    const FrameReport r = system.process(room_frames()[i], i, i / kFps);
+    for (const TrackedFrame& e : r.tracked.earlier) poses.push_back(e.cam_from_world);
+    if (r.tracked.state == TrackingState::kOk) poses.push_back(r.tracked.cam_from_world);
+  }
+  EXPECT_EQ(system.map().num_keyframes(), room_map().map.keyframes.size());  // unchanged
+  return poses;
+}
+
+/// A hand-made map of two keyframes sharing three points, with the provenance of the
+/// built-in camera's system (for the checks that need no rendered walk).
+SavedMap make_tiny_map() {
+  SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(true));
+  SavedMap s;
+  s.built_with = system.provenance();
+  const int faces = static_cast<int>(system.rig().faces().size());
+  const int width = system.rig().faces().front().width;
+  for (KeyFrameId k = 0; k < 2; ++k) {
+    KeyFrame kf;
+    kf.id = k;
+    kf.frame_index = 10 * k;
+    kf.timestamp = 0.5 * k;
+    kf.cam_from_world.translation = Eigen::Vector3d(0.1 * k, 0.0, 0.0);
+    kf.covisibility[1 - k] = 3;
+    if (k == 1) kf.parent = 0;
+    std::vector<FaceKeypoint> keypoints(4);
+    for (int i = 0; i < 4; ++i) {
+      keypoints[i].face = i % 5;
+      keypoints[i].level = i % 3;
+      keypoints[i].pixel = Eigen::Vector2d(10.0 + i, 20.0 + i);
+    }
+    cv::Mat descriptors(4, 32, CV_8UC1);
+    cv::randu(descriptors, 0, 255);
+    kf.features = std::make_shared<const FrameFeatures>(keypoints, descriptors, faces, width);
+    s.map.keyframes.push_back(kf);
+  }
+  for (MapPointId p = 0; p < 3; ++p) {
+    MapPoint m;
+    m.id = p;
+    m.position = Eigen::Vector3d(0.5 * p, 1.0, 2.0);
+    m.observations = {{0, p}, {1, p}};
+    m.level_distance = 2.0;
+    s.map.points.push_back(m);
+  }
+  s.map.next_keyframe_id = 2;
+  s.map.next_point_id = 3;
+  return s;
+}
+
+SavedMap tiny_map() {
+  static const SavedMap tiny = make_tiny_map();
+  return tiny;
+}
+
+std::string error_of(const std::string& bytes) {
+  try {
+    parse_map(bytes, "map.bin");
+  } catch (const cubemap::FileFormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// The bytes with their checksum made right again (a damaged file that passes it).
+std::string with_checksum(std::string bytes) {
+  const size_t end = bytes.size() - 8;
+  const uint64_t sum = fnv1a(bytes.data(), end);
+  std::memcpy(bytes.data() + end, &sum, 8);
+  return bytes;
+}
+
+TEST(MapFile, RoundTripIsExact) {
+  const SavedMap& saved = room_map();
+  ASSERT_GE(saved.map.keyframes.size(), 5u);
+  ASSERT_GE(saved.map.points.size(), 500u);
+  const std::string bytes = serialize_map(saved);
+  const SavedMap back = parse_map(bytes, "map.bin");
+  EXPECT_EQ(serialize_map(back), bytes);
+  EXPECT_EQ(back.built_with.camera, saved.built_with.camera);
+  EXPECT_EQ(back.built_with.vocabulary_checksum, vocabulary()->checksum());
+  ASSERT_EQ(back.map.keyframes.size(), saved.map.keyframes.size());
+  for (size_t i = 0; i < back.map.keyframes.size(); ++i) {
+    const KeyFrame& a = saved.map.keyframes[i];
+    const KeyFrame& b = back.map.keyframes[i];
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.cam_from_world.rotation.coeffs(), b.cam_from_world.rotation.coeffs());
+    EXPECT_EQ(a.cam_from_world.translation, b.cam_from_world.translation);
+    EXPECT_EQ(a.covisibility, b.covisibility);
+    EXPECT_EQ(a.parent, b.parent);
+    ASSERT_EQ(a.features->size(), b.features->size());
+    EXPECT_EQ(cv::norm(a.features->descriptors(), b.features->descriptors(), cv::NORM_L1), 0.0);
+  }
+  // Bearings come back from the rig exactly as the extractor gave them.
+  SavedMap with_bearings = back;
+  SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(true));
+  attach_bearings(with_bearings.map, system.rig());
+  const auto& k0 = saved.map.keyframes.front().features->keypoints();
+  const auto& k1 = with_bearings.map.keyframes.front().features->keypoints();
+  for (size_t i = 0; i < k0.size(); ++i) ASSERT_EQ(k0[i].bearing, k1[i].bearing) << i;
+  // The rebuilt map links the same points.
+  Map map;
+  map.restore(with_bearings.map);
+  EXPECT_EQ(map.contents().keyframes.front().points, saved.map.keyframes.front().points);
+  EXPECT_EQ(map.num_map_points(), saved.map.points.size());
+}
+
+TEST(MapFile, LoadedMapLocalizesAsTheLiveOne) {
+  // The live map handed over in memory, and the same map through a file.
+  const auto live = localize(room_map());
+  const std::string path = ::testing::TempDir() + "/room_map.bin";
+  write_map_file(path, room_map());
+  const auto loaded = localize(read_map_file(path));
+  std::filesystem::remove(path);
+  ASSERT_GE(live.size(), 15u);  // of 20 frames
+  ASSERT_EQ(loaded.size(), live.size());
+  for (size_t i = 0; i < live.size(); ++i) {
+    ASSERT_TRUE(live[i] && loaded[i]);
+    EXPECT_LT((live[i]->translation - loaded[i]->translation).norm(), 1e-6) << i;
+    EXPECT_LT(live[i]->rotation.angularDistance(loaded[i]->rotation), 1e-6) << i;
+  }
+}
+
+TEST(MapFile, LocalizedPosesAreTheMappedOnes) {
+  // Frames the map was built from, localized in it: where mapping put them.
+  SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(true));
+  system.load_map(room_map());
+  for (int i = 10; i < 30; ++i) system.process(room_frames()[i], i, i / kFps);
+  const Trajectory localized = system.trajectory();
+  ASSERT_GE(localized.size(), 15u);
+  std::map<uint64_t, cubemap::Rigid3d> keyframe_poses;
+  for (const KeyFrame& kf : room_map().map.keyframes)
+    keyframe_poses[kf.frame_index] = kf.cam_from_world.inverse();
+  size_t compared = 0;
+  // Median depth of the map is 1 (the initializer's scale): a centimetre is 1 % of it.
+  for (const StampedPose& p : localized) {
+    const auto it = keyframe_poses.find(static_cast<uint64_t>(std::lround(p.timestamp * kFps)));
+    if (it == keyframe_poses.end()) continue;
+    EXPECT_LT((p.world_from_cam.translation - it->second.translation).norm(), 0.01);
+    ++compared;
+  }
+  EXPECT_GE(compared, 2u);
+}
+
+TEST(MapFile, DamageIsAOneLineError) {
+  const std::string bytes = serialize_map(tiny_map());
+  EXPECT_NE(error_of("").find("not a cubemap_slam map file"), std::string::npos);
+  EXPECT_NE(error_of("# a text file\n").find("not a cubemap_slam map file"), std::string::npos);
+  std::string damaged = bytes;
+  damaged[bytes.size() / 2] ^= 0x40;
+  EXPECT_NE(error_of(damaged).find("checksum mismatch"), std::string::npos);
+  for (size_t cut : {size_t{10}, size_t{30}, bytes.size() / 3, bytes.size() - 1})
+    EXPECT_NE(error_of(bytes.substr(0, cut)).find("truncated"), std::string::npos) << cut;
+  EXPECT_NE(error_of(bytes + "x").find("after the checksum"), std::string::npos);
+  std::string version = bytes;
+  version[8] = 7;
+  EXPECT_NE(error_of(version).find("version 7 is not supported"), std::string::npos);
+  for (const std::string& e : {error_of(damaged), error_of(version)}) {
+    EXPECT_EQ(e.find('\n'), std::string::npos);
+    EXPECT_EQ(e.rfind("map.bin: ", 0), 0u) << e;
+  }
+  EXPECT_THROW(read_map_file("/nonexistent/map.bin"), cubemap::FileFormatError);
+}
+
+TEST(MapFile, InconsistentMapIsRejected) {
+  // Checksums made right: what is wrong inside must be found by the checks of each value.
+  SavedMap saved = tiny_map();
+  saved.map.points.front().observations[999999] = 0;
+  EXPECT_NE(error_of(serialize_map(saved)).find("does not hang together"), std::string::npos);
+  saved = tiny_map();
+  saved.map.points.front().observations.begin()->second = 1u << 30;
+  EXPECT_NE(error_of(serialize_map(saved)).find("out of range"), std::string::npos);
+  saved = tiny_map();
+  saved.map.keyframes.back().parent = 123456;
+  EXPECT_NE(error_of(serialize_map(saved)).find("parent"), std::string::npos);
+  saved = tiny_map();
+  saved.built_with.num_faces = 60;
+  EXPECT_NE(error_of(serialize_map(saved)).find("out of range"), std::string::npos);
+  std::string rotated = serialize_map(tiny_map());
+  // The first keyframe's quaternion starts after the header, texts, provenance and ids.
+  const size_t texts =
+      4 + tiny_map().built_with.camera.size() + 4 + tiny_map().built_with.rig.size();
+  const size_t quaternion = 20 + texts + 3 * 4 + 8 + 8 + 8 + 8 + 4 + 8 + 8 + 8;
+  const double bad = 3.0;
+  std::memcpy(rotated.data() + quaternion, &bad, 8);
+  EXPECT_NE(error_of(with_checksum(rotated)).find("unit quaternion"), std::string::npos);
+  // A keyframe count larger than the file: refused before anything is allocated.
+  std::string counted = serialize_map(tiny_map());
+  const uint32_t huge = 4000000000u;
+  std::memcpy(counted.data() + 20 + texts + 12 + 8 + 8 + 8 + 8, &huge, 4);
+  EXPECT_NE(error_of(with_checksum(counted)).find("more than the file holds"), std::string::npos);
+}
+
+TEST(MapFile, AnotherCameraOrVocabularyIsRefused) {
+  const cubemap::CameraModel other = cubemap::scaled(cubemap::lafida_cam0_camera(), 0.5, 377, 240);
+  SlamSystem other_camera(other, Settings{}, options(true));
+  try {
+    other_camera.load_map(tiny_map());
+    ADD_FAILURE() << "loaded a map of another camera";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("another camera"), std::string::npos) << e.what();
+  }
+  SavedMap foreign = tiny_map();
+  foreign.built_with.vocabulary_checksum ^= 1;
+  SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(true));
+  EXPECT_THROW(system.load_map(foreign), std::invalid_argument);
+  SystemOptions without = options(true);
+  without.vocabulary.reset();
+  SlamSystem no_vocabulary(cubemap::lafida_cam0_camera(), Settings{}, without);
+  EXPECT_THROW(no_vocabulary.load_map(tiny_map()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cubemap_slam
