@@ -17,6 +17,8 @@ packages=(
   libyaml-cpp-dev
   # The Python module (CUBEMAP_BUILD_PYTHON) and its tests.
   python3-dev pybind11-dev python3-numpy python3-pytest
+  # The HTML report inlines Chart.js 3.9 and three.js r111 (MIT; docs/report.md).
+  libjs-chart.js libjs-three
   # Real photographs as textures of the synthetic sequences (one 46 MB package, no
   # dependencies); the renderer falls back to procedural textures without it.
   mate-backgrounds

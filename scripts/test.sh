@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds (the Python module too), and runs the whole test suite with
+# Installs the dependencies (Chromium and Xvfb for the report's and the viewer's tests), builds
+# (the Python module too), and runs the whole test suite with
 # ctest (pytest included); then the unit
 # suite under ASan + UBSan (scripts/asan.sh), the threaded tests under TSan (scripts/tsan.sh)
 # and each fuzz target for 5000 executions on its seeds (scripts/fuzz.sh). Any failure fails.
 # Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install_deps.sh
+# Chromium opens the HTML report, Xvfb gives the live viewer a display (tests/cli).
+bash scripts/install_deps.sh chromium xvfb
 jobs="$(nproc)"
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_BUILD_PYTHON=ON
 cmake --build build-test -j"$jobs"

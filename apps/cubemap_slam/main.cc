@@ -5,10 +5,11 @@
 #include <exception>
 #include <iostream>
 
-#include "cubemap/version.h"
 #include "calib_command.h"
+#include "cubemap/version.h"
 #include "eval_command.h"
 #include "remap_command.h"
+#include "report_command.h"
 #include "run_command.h"
 #include "synth_command.h"
 #include "vocab_command.h"
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   cubemap_cli::add_eval_command(app);
   cubemap_cli::add_vocab_command(app);
   cubemap_cli::add_calib_command(app);
+  cubemap_cli::add_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -27,6 +27,7 @@
 #include "image_files.h"
 #include "memory_usage.h"
 #include "progress.h"
+#include "report_page.h"
 #include "run_outputs.h"
 
 namespace cubemap_cli {
@@ -51,6 +52,7 @@ struct RunOptions {
   bool realtime = false;  ///< track each frame no sooner than its timestamp after the first
   std::string save_map, load_map;
   bool localize = false;  ///< track in the loaded map without mapping
+  bool no_report = false;
 };
 
 /// The vocabulary `run` uses without --vocab: $CUBEMAP_VOCABULARY, the one installed beside
@@ -495,6 +497,15 @@ void run_slam(const RunOptions& o) {
     }
   }
   write_run_outputs(o.out, system, records, extra);
+  if (const auto gt = source->groundtruth())
+    write_tum_trajectory(o.out + "/groundtruth.txt", *gt);  // for the report
+  if (!o.no_report) {
+    try {
+      write_run_report(o.out, "");
+    } catch (const std::exception& e) {
+      std::cerr << "run: warning: no report.html: " << e.what() << std::endl;
+    }
+  }
   if (!o.save_map.empty()) save_map_of(system, o.save_map);
   if (!failure.empty())
     throw std::runtime_error(failure + " (outputs of the frames done are in " + o.out + ")");
@@ -519,9 +530,10 @@ void run_slam(const RunOptions& o) {
                 l.accepted, l.rejected, l.global_bundle_adjustments);
   }
   std::printf(
-      "run: wrote trajectory.txt, trajectory_online.txt, keyframes.txt, map.ply, stats.json%s to "
-      "%s\n",
-      evaluation ? ", evaluation.json, trajectory.png" : "", o.out.c_str());
+      "run: wrote trajectory.txt, trajectory_online.txt, keyframes.txt, map.ply, stats.json%s%s "
+      "to %s\n",
+      evaluation ? ", evaluation.json, trajectory.png" : "", o.no_report ? "" : ", report.html",
+      o.out.c_str());
 }
 
 }  // namespace
@@ -571,6 +583,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--localize", o->localize,
                 "With --load-map: track in the loaded map without changing it (no keyframes, no "
                 "mapping, no loop closing; a lost track relocalizes)");
+  cmd->add_flag("--no-report", o->no_report,
+                "Do not write report.html (cubemap_slam report RUN_DIR writes it later)");
   cmd->add_option("--write-every", o->write_every,
                   "Rewrite the outputs every N frames (0: only at the end)")
       ->check(CLI::Range(0, 1000000))

@@ -184,6 +184,14 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
   json << "{\n  \"totals\": {" << run_totals_json(system, frames) << "},\n  "
        << loop_closing_json(system);
   if (!extra_json.empty()) json << ",\n  " << extra_json;
+  json << ",\n  \"mapping_keyframe_ms\": [";
+  const std::vector<double> keyframe_seconds = system.mapping_stats().keyframe_seconds;
+  for (size_t i = 0; i < keyframe_seconds.size(); ++i) {
+    char ms[32];
+    std::snprintf(ms, sizeof(ms), "%s%.3f", i ? ", " : "", 1e3 * keyframe_seconds[i]);
+    json << ms;
+  }
+  json << "]";
   json << ",\n  \"per_frame\": [";
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameRecord& f = frames[i];

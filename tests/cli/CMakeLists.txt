@@ -40,3 +40,9 @@ add_test(NAME cli/map
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/map_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/map_work ${PROJECT_SOURCE_DIR}/fuzz/corpus/vocabulary/k3_l2.cmvoc)
 set_tests_properties(cli/map PROPERTIES TIMEOUT 600 LABELS end_to_end)
+add_executable(screenshot_check screenshot_check.cc)
+target_link_libraries(screenshot_check PRIVATE opencv_imgcodecs opencv_core)
+add_test(NAME cli/report
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/report_work $<TARGET_FILE:screenshot_check>)
+set_tests_properties(cli/report PROPERTIES TIMEOUT 600 LABELS end_to_end)
