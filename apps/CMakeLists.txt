@@ -40,6 +40,7 @@ add_executable(cubemap_slam_cli
   cubemap_slam/vocab_command.cc
   cubemap_slam/calib_command.cc
   cubemap_slam/report_command.cc
+  cubemap_slam/live_viewer.cc
   cubemap_slam/report_page.cc
   ${report_scripts_cc}
 )
@@ -47,7 +48,8 @@ set_target_properties(cubemap_slam_cli PROPERTIES OUTPUT_NAME cubemap_slam)
 target_include_directories(cubemap_slam_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cubemap_slam)
 target_link_libraries(cubemap_slam_cli PRIVATE cubemap::cubemap cubemap::slam CLI11::CLI11
                                                nlohmann_json::nlohmann_json
-                                               opencv_imgcodecs opencv_imgproc opencv_videoio)
+                                               opencv_imgcodecs opencv_imgproc opencv_videoio
+                                               opencv_highgui ${CMAKE_DL_LIBS})
 # The default vocabulary of `run`: found beside the installed tool, else in the source tree.
 target_compile_definitions(cubemap_slam_cli PRIVATE
   CUBEMAP_SOURCE_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc"

@@ -7,8 +7,9 @@
 # Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# Chromium opens the HTML report, Xvfb gives the live viewer a display (tests/cli).
-bash scripts/install_deps.sh chromium xvfb
+# Chromium opens the HTML report, Xvfb gives the live viewer a display and xdotool its keys
+# (tests/cli).
+bash scripts/install_deps.sh chromium xvfb xdotool
 jobs="$(nproc)"
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_BUILD_PYTHON=ON
 cmake --build build-test -j"$jobs"

@@ -25,6 +25,7 @@
 #include "cubemap_slam/slam_system.h"
 #include "frame_source.h"
 #include "image_files.h"
+#include "live_viewer.h"
 #include "memory_usage.h"
 #include "progress.h"
 #include "report_page.h"
@@ -53,6 +54,7 @@ struct RunOptions {
   std::string save_map, load_map;
   bool localize = false;  ///< track in the loaded map without mapping
   bool no_report = false;
+  bool viewer = false;
 };
 
 /// The vocabulary `run` uses without --vocab: $CUBEMAP_VOCABULARY, the one installed beside
@@ -201,6 +203,7 @@ struct LoadedFrame {
   double timestamp = 0.0;
   double decode_s = 0.0;
   std::string format;                     ///< what the file held ("8-bit gray", ...)
+  cv::Mat image;                          ///< the frame (for the viewer)
   std::optional<PreparedFrame> prepared;  ///< empty: the frame is skipped, `error` says why
   std::string error;
   bool end_of_stream = false;  ///< the source ended before this frame: so does the run
@@ -215,6 +218,7 @@ LoadedFrame load_and_prepare(FrameSource& source, const SlamSystem& system, size
     frame.decode_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     frame.format = image.format;
+    frame.image = image.image;
     frame.prepared = system.prepare(image.image);
   } catch (const EndOfStream& e) {
     frame.end_of_stream = true;
@@ -309,6 +313,28 @@ void save_map_of(const SlamSystem& system, const std::string& path) {
               static_cast<double>(bytes.size()) / 1e6, milliseconds_since(start));
 }
 
+ViewerFrame viewer_frame(const FrameRecord& record, const FrameReport& report, cv::Mat image) {
+  ViewerFrame v;
+  v.index = record.index;
+  v.fisheye = std::move(image);
+  v.state = record.state;
+  v.frame_ms = 1e3 * (record.decode_s + record.timing.total());
+  v.tracked_points = record.tracked_points;
+  if (report.tracked.cam_from_world)
+    v.centre = report.tracked.cam_from_world->inverse().translation;
+  const std::vector<uint8_t>& states = report.tracked.keypoint_states;
+  if (report.features) {
+    const auto& keypoints = report.features->keypoints();
+    v.keypoints.reserve(keypoints.size());
+    for (size_t i = 0; i < keypoints.size(); ++i) {
+      v.keypoints.push_back({keypoints[i].face, static_cast<float>(keypoints[i].pixel.x()),
+                             static_cast<float>(keypoints[i].pixel.y()),
+                             i < states.size() ? states[i] : kKeypointFree});
+    }
+  }
+  return v;
+}
+
 void run_slam(const RunOptions& o) {
   if (o.localize && o.load_map.empty()) throw std::runtime_error("--localize needs --load-map");
   if (!o.load_map.empty() && o.no_relocalization)
@@ -347,6 +373,11 @@ void run_slam(const RunOptions& o) {
                                       : "thread")
             << ", loop closing " << (system.loop_closing() ? "on" : "off") << std::endl;
 
+  // The viewer draws in its own thread; without a display it says so and the run goes on.
+  std::unique_ptr<LiveViewer> viewer =
+      o.viewer ? LiveViewer::open(camera, system.rig(), system.map()) : nullptr;
+  double viewer_ms = 0.0;  // the tracking thread's share of the viewer: handing frames over
+  size_t viewer_frames = 0;
   g_interrupted = 0;
   const auto previous_handler = std::signal(SIGINT, on_interrupt);
   std::vector<FrameRecord> records;
@@ -460,6 +491,14 @@ void run_slam(const RunOptions& o) {
       }
       report_loops();
       progress.update(i + 1 - first, progress_detail(record, system, events, loops_reported));
+      if (viewer) {
+        const auto handing = std::chrono::steady_clock::now();
+        viewer->publish(viewer_frame(record, report, loaded.image));
+        viewer_ms += milliseconds_since(handing);
+        ++viewer_frames;
+        viewer->wait_while_paused();
+        if (viewer->quit_requested()) g_interrupted = 1;  // as Ctrl-C: the outputs are written
+      }
       if (o.write_every > 0 && records.size() % o.write_every == 0)
         write_run_outputs(o.out, system, records, events.json());
     }
@@ -471,6 +510,11 @@ void run_slam(const RunOptions& o) {
   std::signal(SIGINT, previous_handler);
   progress.finish();
   if (g_interrupted) std::cerr << "run: interrupted; writing what was done" << std::endl;
+  if (viewer && viewer_frames > 0) {
+    std::printf("run: viewer: %.3f ms per frame on the tracking thread (drawing has its own)\n",
+                viewer_ms / viewer_frames);
+  }
+  viewer.reset();  // the window closes
 
   std::string extra = events.json();
   const Trajectory estimate = system.trajectory();
@@ -583,6 +627,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--localize", o->localize,
                 "With --load-map: track in the loaded map without changing it (no keyframes, no "
                 "mapping, no loop closing; a lost track relocalizes)");
+  cmd->add_flag("--viewer", o->viewer,
+                "A live window: the cube cross with the frame's features, the map from above, "
+                "the tracking state (space: pause, s: step, q: quit and write the outputs)");
   cmd->add_flag("--no-report", o->no_report,
                 "Do not write report.html (cubemap_slam report RUN_DIR writes it later)");
   cmd->add_option("--write-every", o->write_every,

@@ -137,6 +137,7 @@ FrameReport SlamSystem::track(PreparedFrame frame, uint64_t index, double timest
   report.timing.remap = frame.remap;
   report.timing.features = frame.features_s;
   report.keypoints = frame.features ? frame.features->size() : 0;
+  report.features = frame.features;
   const auto start = std::chrono::steady_clock::now();
   report.tracked = tracker_->track(Frame(index, timestamp, std::move(frame.features)));
   report.timing.tracking = seconds_since(start);

@@ -46,3 +46,7 @@ add_test(NAME cli/report
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/report_work $<TARGET_FILE:screenshot_check>)
 set_tests_properties(cli/report PROPERTIES TIMEOUT 600 LABELS end_to_end)
+add_test(NAME cli/viewer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/viewer_work $<TARGET_FILE:screenshot_check>)
+set_tests_properties(cli/viewer PROPERTIES TIMEOUT 600 LABELS end_to_end)

@@ -40,6 +40,7 @@ struct FrameReport {
   TrackedFrame tracked;
   FrameTiming timing;
   size_t keypoints = 0;
+  std::shared_ptr<const FrameFeatures> features;  ///< the frame's (tracked.keypoint_states')
 };
 
 struct SystemOptions {

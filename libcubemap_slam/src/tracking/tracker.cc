@@ -250,8 +250,12 @@ bool Tracker::track_local_map(Frame& frame, bool recovery) {
   std::vector<MapPointId> visible = linked_points(frame.points);
   search_by_projection(frame, *frame.cam_from_world, map_, local.points, rig_,
                        options_.local_search, &visible);
+  const std::vector<char> searched = linked_mask(frame.points);
   const PoseOptimizationResult r =
       optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose);
+  last_outliers_.assign(frame.points.size(), 0);
+  for (size_t i = 0; i < frame.points.size(); ++i)
+    last_outliers_[i] = searched[i] && frame.points[i] == kNoMapPoint;
   // A pose not yet confirmed leaves the points' statistics alone.
   if (!pending_ && !recovery) map_.add_tracking_counts(visible, linked_points(frame.points));
   const size_t min_inliers =
@@ -458,6 +462,13 @@ TrackedFrame Tracker::track_in_steady_map(const Frame& input) {
   if (!pending_ && !recovered) decide_keyframe(frame, result);
   result.cam_from_world = frame.cam_from_world;
   result.tracked_points = frame.num_matched();
+  result.keypoint_states.assign(frame.points.size(), kKeypointFree);
+  for (size_t i = 0; i < frame.points.size(); ++i) {
+    if (frame.points[i] != kNoMapPoint)
+      result.keypoint_states[i] = kKeypointMatched;
+    else if (i < last_outliers_.size() && last_outliers_[i])
+      result.keypoint_states[i] = kKeypointOutlier;
+  }
   last_anchor_.reset();
   if (reference_) {
     if (const auto ref = map_.keyframe_placement(*reference_)) {

@@ -120,7 +120,12 @@ struct TrackedFrame {
   double mapping_wait_s = 0.0;
   /// Set when relocalization was attempted on this frame.
   std::optional<RelocalizationResult> relocalization;
+  /// Per keypoint, on a tracked frame (for a viewer): kKeypointMatched to a map point,
+  /// kKeypointOutlier (matched by the local map's search, cut by the pose optimisation), or
+  /// kKeypointFree (not matched: where new points may come from). Empty when not tracked.
+  std::vector<uint8_t> keypoint_states;
 };
+inline constexpr uint8_t kKeypointFree = 0, kKeypointMatched = 1, kKeypointOutlier = 2;
 
 /// The tracking thread's logic (ORB-SLAM's Tracking, cut into units): initialization from
 /// the stream, then per frame the constant-velocity model with a projection search across
@@ -201,6 +206,7 @@ class Tracker {
   /// Camera centres of the last tracked frames with their times (for the top speed).
   std::deque<std::pair<double, Eigen::Vector3d>> recent_centres_;
   double last_local_map_ratio_ = 0.0;  ///< inliers / points in view of the last local map
+  std::vector<char> last_outliers_;    ///< per keypoint, cut by the last local map's optimisation
   /// The last tracked frame's reference keyframe, its pose relative to it and the
   /// reference's correction scale then.
   struct Anchor {
