@@ -9,11 +9,16 @@ bash scripts/install_deps.sh
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g1" \
   -DCUBEMAP_SANITIZE=address,undefined \
   -DCUBEMAP_BUILD_BENCHMARKS=OFF
-cmake --build build-asan -j"$(nproc)"
+# Only what the sanitized tests run: the unit test binaries and the tool (the CLI tests and the
+# leak check), not the end-to-end binaries, the CLI tests' helpers or the benchmarks.
+targets=$(cmake --build build-asan --target help | sed -n 's/^\.\.\. \(test_[a-z0-9_]*\)$/\1/p' |
+  grep -v -E '^test_libcubemap_slam_(slam_system|relocalization|loop_closing_end_to_end)$')
+# shellcheck disable=SC2086
+cmake --build build-asan -j"$(nproc)" --target cubemap_slam_cli $targets
 ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" \
-  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE end_to_end
+  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE end_to_end -E '_NOT_BUILT$'
 # The command-line tool end to end under LeakSanitizer: a short threaded run (tracking, the
 # mapping and loop closing threads) must exit without a leak report.
 work="build-asan/leak_check"

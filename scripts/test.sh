@@ -11,7 +11,9 @@ cd "$(dirname "$0")/.."
 # (tests/cli).
 bash scripts/install_deps.sh chromium xvfb xdotool
 jobs="$(nproc)"
-cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_BUILD_PYTHON=ON
+# The benchmarks are not built here (no test runs them; docs/benchmarks.md says how).
+cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_BUILD_PYTHON=ON \
+  -DCUBEMAP_BUILD_BENCHMARKS=OFF
 cmake --build build-test -j"$jobs"
 ctest --test-dir build-test --output-on-failure -j"$jobs"
 bash scripts/asan.sh
