@@ -17,7 +17,7 @@ constexpr size_t kHeaderBytes = 8 + 4 + 8;
 constexpr size_t kDescriptorBytes = 32;
 constexpr size_t kMaxTextBytes = 1 << 20;
 // The smallest records, for bounding counts by what the file can hold.
-constexpr size_t kKeypointBytes = 1 + 1 + 16 + 8 + kDescriptorBytes;
+constexpr size_t kKeypointBytes = 1 + 1 + 16 + 4 + kDescriptorBytes;
 constexpr size_t kKeyframeBytes = 8 + 8 + 8 + 56 + 8 + 1 + 4 + 4 + 4;
 constexpr size_t kPointBytes = 8 + 24 + 8 + kDescriptorBytes + 4 + 4 + 8 + 16 + 4;
 
@@ -69,7 +69,6 @@ void put_keyframe(BinaryWriter& w, const KeyFrame& kf) {
     w.put<double>(k.pixel.x());
     w.put<double>(k.pixel.y());
     w.put<float>(k.angle);
-    w.put<float>(k.response);
   }
   for (size_t i = 0; i < n; ++i) w.put_bytes(kf.features->descriptor(i), kDescriptorBytes);
 }
@@ -108,9 +107,7 @@ KeyFrame get_keyframe(BinaryReader& r, const MapProvenance& p) {
     if ((k.pixel.array().abs() > 2.0 * p.face_size).any())
       r.fail_at(at, "a keypoint's pixel lies off its face");
     k.angle = r.get<float>("a keypoint's angle");
-    k.response = r.get<float>("a keypoint's response");
-    if (!std::isfinite(k.angle) || !std::isfinite(k.response))
-      r.fail_at(at, "a keypoint's angle or response is not a finite number");
+    if (!std::isfinite(k.angle)) r.fail_at(at, "a keypoint's angle is not a finite number");
   }
   cv::Mat descriptors(static_cast<int>(n), static_cast<int>(kDescriptorBytes), CV_8UC1);
   if (n > 0) r.get_bytes(descriptors.data, n * kDescriptorBytes, "the keypoints' descriptors");
@@ -160,12 +157,14 @@ MapPoint get_point(BinaryReader& r, const MapProvenance& provenance) {
 }
 
 std::string read_whole_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the map file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw cubemap::FileFormatError(path, 0, "cannot read the map file");
-  return buffer.str();
+  const std::streamoff size = in.tellg();
+  std::string bytes(size > 0 ? static_cast<size_t>(size) : 0, '\0');
+  in.seekg(0);
+  if (size < 0 || !in.read(bytes.data(), size))
+    throw cubemap::FileFormatError(path, 0, "cannot read the map file");
+  return bytes;
 }
 
 }  // namespace
@@ -184,6 +183,11 @@ std::string rig_signature(const Rig& rig) {
 
 std::string serialize_map(const SavedMap& saved) {
   BinaryWriter w;
+  size_t estimate = 1024 + saved.map.points.size() * (kPointBytes + 5 * 12);
+  for (const KeyFrame& kf : saved.map.keyframes)
+    estimate += kKeyframeBytes + 12 * kf.covisibility.size() +
+                (kf.features ? kf.features->size() * kKeypointBytes : 0);
+  w.bytes().reserve(estimate);
   w.put_bytes(kMagic, 8);
   w.put<uint32_t>(kVersion);
   w.put<uint64_t>(0);  // the payload size, set below
@@ -269,8 +273,7 @@ SavedMap parse_map(const std::string& bytes, const std::string& name) {
   if (r.remaining() != 0) r.fail("unexpected bytes after the map points");
   // The links, checked the way the map will take them.
   try {
-    Map check;
-    check.restore(m);
+    Map::check_contents(m);
   } catch (const std::invalid_argument& e) {
     throw cubemap::FileFormatError(name, 0,
                                    std::string("the map does not hang together: ") + e.what());

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <unordered_set>
 
 namespace cubemap_slam {
 
@@ -230,54 +231,75 @@ MapContents Map::contents() const {
   return out;
 }
 
-void Map::restore(MapContents contents) {
+void Map::check_contents(const MapContents& contents) {
   auto fail = [](const std::string& problem) { throw std::invalid_argument(problem); };
-  std::unordered_map<KeyFrameId, KeyFrame> keyframes;
-  for (KeyFrame& kf : contents.keyframes) {
+  const auto keyframe_name = [](KeyFrameId id) { return "keyframe " + std::to_string(id); };
+  // Per keyframe: its index, and which keypoints a point observes already.
+  std::unordered_map<KeyFrameId, size_t> index;
+  std::vector<std::vector<char>> taken(contents.keyframes.size());
+  for (size_t i = 0; i < contents.keyframes.size(); ++i) {
+    const KeyFrame& kf = contents.keyframes[i];
     if (kf.id >= contents.next_keyframe_id)
-      fail("keyframe " + std::to_string(kf.id) + " is at or past the next keyframe id");
+      fail(keyframe_name(kf.id) + " is at or past the next keyframe id");
+    if (!index.emplace(kf.id, i).second) fail(keyframe_name(kf.id) + " is listed twice");
+    taken[i].assign(kf.features ? kf.features->size() : 0, 0);
+  }
+  const auto known = [&](KeyFrameId id) { return index.count(id) > 0; };
+  for (const KeyFrame& kf : contents.keyframes) {
+    if (kf.parent && (*kf.parent == kf.id || !known(*kf.parent)))
+      fail(keyframe_name(kf.id) + ": its parent " + std::to_string(*kf.parent) +
+           " is not in the map");
+    for (const auto& [other, weight] : kf.covisibility)
+      if (other == kf.id || !known(other) || weight <= 0)
+        fail(keyframe_name(kf.id) + ": covisibility with " + std::to_string(other) +
+             " is not valid");
+    for (KeyFrameId other : kf.loop_edges)
+      if (other == kf.id || !known(other))
+        fail(keyframe_name(kf.id) + ": its loop edge to " + std::to_string(other) +
+             " is not in the map");
+  }
+  std::unordered_set<MapPointId> seen;
+  for (const MapPoint& p : contents.points) {
+    const auto name = [&] { return "map point " + std::to_string(p.id); };
+    if (p.id >= contents.next_point_id) fail(name() + " is at or past the next point id");
+    if (!seen.insert(p.id).second) fail(name() + " is listed twice");
+    if (!known(p.reference)) fail(name() + ": its reference keyframe is not in the map");
+    if (p.observations.empty()) fail(name() + " has no observation");
+    for (const auto& [kf_id, keypoint] : p.observations) {
+      const auto it = index.find(kf_id);
+      if (it == index.end())
+        fail(name() + ": observed by keyframe " + std::to_string(kf_id) + ", not in the map");
+      std::vector<char>& slots = taken[it->second];
+      if (keypoint >= slots.size())
+        fail(name() + ": keypoint " + std::to_string(keypoint) + " of keyframe " +
+             std::to_string(kf_id) + " is out of range");
+      if (slots[keypoint])
+        fail(name() + ": keypoint " + std::to_string(keypoint) + " of keyframe " +
+             std::to_string(kf_id) + " already observes a point");
+      slots[keypoint] = 1;
+    }
+  }
+}
+
+void Map::restore(MapContents contents) {
+  check_contents(contents);
+  std::unordered_map<KeyFrameId, KeyFrame> keyframes;
+  keyframes.reserve(contents.keyframes.size());
+  for (KeyFrame& kf : contents.keyframes) {
     kf.points.assign(kf.features ? kf.features->size() : 0, kNoMapPoint);
     kf.children.clear();
     const KeyFrameId id = kf.id;
-    if (!keyframes.emplace(id, std::move(kf)).second)
-      fail("keyframe " + std::to_string(id) + " is listed twice");
+    keyframes.emplace(id, std::move(kf));
   }
-  const auto known = [&](KeyFrameId id) { return keyframes.count(id) > 0; };
-  for (auto& [id, kf] : keyframes) {
-    const std::string name = "keyframe " + std::to_string(id);
-    if (kf.parent) {
-      if (*kf.parent == id || !known(*kf.parent))
-        fail(name + ": its parent " + std::to_string(*kf.parent) + " is not in the map");
-      keyframes.at(*kf.parent).children.insert(id);
-    }
-    for (const auto& [other, weight] : kf.covisibility)
-      if (other == id || !known(other) || weight <= 0)
-        fail(name + ": covisibility with " + std::to_string(other) + " is not valid");
-    for (KeyFrameId other : kf.loop_edges)
-      if (other == id || !known(other))
-        fail(name + ": its loop edge to " + std::to_string(other) + " is not in the map");
-  }
+  for (auto& [id, kf] : keyframes)
+    if (kf.parent) keyframes.at(*kf.parent).children.insert(id);
   std::unordered_map<MapPointId, MapPoint> points;
+  points.reserve(contents.points.size());
   for (MapPoint& p : contents.points) {
-    const std::string name = "map point " + std::to_string(p.id);
-    if (p.id >= contents.next_point_id) fail(name + " is at or past the next point id");
-    if (!known(p.reference)) fail(name + ": its reference keyframe is not in the map");
-    if (p.observations.empty()) fail(name + " has no observation");
-    for (const auto& [kf_id, keypoint] : p.observations) {
-      const auto it = keyframes.find(kf_id);
-      if (it == keyframes.end())
-        fail(name + ": observed by keyframe " + std::to_string(kf_id) + ", not in the map");
-      std::vector<MapPointId>& slots = it->second.points;
-      if (keypoint >= slots.size())
-        fail(name + ": keypoint " + std::to_string(keypoint) + " of keyframe " +
-             std::to_string(kf_id) + " is out of range");
-      if (slots[keypoint] != kNoMapPoint)
-        fail(name + ": keypoint " + std::to_string(keypoint) + " of keyframe " +
-             std::to_string(kf_id) + " already observes a point");
-      slots[keypoint] = p.id;
-    }
+    for (const auto& [kf_id, keypoint] : p.observations)
+      keyframes.at(kf_id).points[keypoint] = p.id;
     const MapPointId id = p.id;
-    if (!points.emplace(id, std::move(p)).second) fail(name + " is listed twice");
+    points.emplace(id, std::move(p));
   }
   const std::lock_guard<std::mutex> lock(mutex_);
   keyframes_ = std::move(keyframes);

@@ -36,10 +36,11 @@ std::string rig_signature(const Rig& rig);
 /// The payload: the provenance (camera text, rig signature, faces, face size, levels, scale
 /// factor, vocabulary checksum), the next keyframe and point ids, the keyframes (id, frame
 /// index, timestamp, cam_from_world as q and t, correction scale, parent, covisibility
-/// weights, loop edges, keypoints as face, level, pixel, angle, response, and their 32-byte
+/// weights, loop edges, keypoints as face, level, pixel and angle, and their 32-byte
 /// descriptors) and the map points (id, position, reference keyframe, descriptor, level,
 /// face, level distance, tracking counts, observations as keyframe and keypoint). Bearings are
-/// not stored: the rig gives them back (attach_bearings), bit for bit as extraction did.
+/// not stored: the rig gives them back (attach_bearings), bit for bit as extraction did; nor
+/// are the keypoints' FAST responses (extraction's alone: they read back as 0).
 /// Written atomically (write_file_atomically).
 std::string serialize_map(const SavedMap& map);
 void write_map_file(const std::string& path, const SavedMap& map);

@@ -178,6 +178,8 @@ class Map {
   /// keypoint out of range or taken twice, a parent, neighbour or loop edge that is not in
   /// the map, a point's reference that is not, or ids at or past the next ids.
   void restore(MapContents contents);
+  /// The checks of restore alone (what a map file's reader runs before handing it over).
+  static void check_contents(const MapContents& contents);
   /// How many times clear() ran: work computed on an older map must not be applied.
   uint64_t epoch() const;
 
