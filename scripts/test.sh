@@ -7,9 +7,10 @@
 # Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# Chromium opens the HTML report, Xvfb gives the live viewer a display and xdotool its keys
+# Chromium opens the HTML report, Xvfb (with xauth, which xvfb-run needs and apt only
+# recommends) gives the live viewer a display and xdotool its keys
 # (tests/cli).
-bash scripts/install_deps.sh chromium xvfb xdotool
+bash scripts/install_deps.sh chromium fonts-liberation xvfb xauth xdotool
 jobs="$(nproc)"
 # The benchmarks are not built here (no test runs them; docs/benchmarks.md says how).
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCUBEMAP_BUILD_PYTHON=ON \
