@@ -70,6 +70,11 @@ std::string default_vocabulary_path() {
   return CUBEMAP_SOURCE_VOCABULARY;
 }
 
+double milliseconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
 std::shared_ptr<const Vocabulary> load_vocabulary(const RunOptions& o) {
   if (o.no_relocalization) return nullptr;
   const std::string path = o.vocab.empty() ? default_vocabulary_path() : o.vocab;
@@ -80,10 +85,8 @@ std::shared_ptr<const Vocabulary> load_vocabulary(const RunOptions& o) {
   }
   const auto start = std::chrono::steady_clock::now();
   auto vocabulary = std::make_shared<const Vocabulary>(read_vocabulary(path));
-  std::cout
-      << "run: vocabulary " << path << ": " << vocabulary->num_words() << " words, read in "
-      << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count()
-      << " ms" << std::endl;
+  std::cout << "run: vocabulary " << path << ": " << vocabulary->num_words() << " words, read in "
+            << milliseconds_since(start) << " ms" << std::endl;
   return vocabulary;
 }
 
@@ -281,11 +284,6 @@ std::string progress_detail(const FrameRecord& f, const SlamSystem& system, cons
                 system.map().num_map_points(), 1e3 * (f.decode_s + f.timing.total()), events.lost,
                 events.relocalized, events.resets, loops);
   return text;
-}
-
-double milliseconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
 }
 
 /// Fills the system from --load-map; errors name the file.

@@ -1,5 +1,7 @@
 #include "cubemap_slam/io/binary_io.h"
 
+#include <fstream>
+
 namespace cubemap_slam {
 
 uint64_t fnv1a(const void* data, size_t size, uint64_t hash) {
@@ -9,6 +11,17 @@ uint64_t fnv1a(const void* data, size_t size, uint64_t hash) {
     hash *= 1099511628211ull;
   }
   return hash;
+}
+
+std::string read_whole_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the " + what);
+  const std::streamoff size = in.tellg();
+  std::string bytes(size > 0 ? static_cast<size_t>(size) : 0, '\0');
+  in.seekg(0);
+  if (size < 0 || !in.read(bytes.data(), size))
+    throw cubemap::FileFormatError(path, 0, "cannot read the " + what);
+  return bytes;
 }
 
 std::string BinaryReader::get_string(const char* what, size_t max_size) {

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "cubemap_slam/io/atomic_file.h"
@@ -156,17 +155,6 @@ MapPoint get_point(BinaryReader& r, const MapProvenance& provenance) {
   return p;
 }
 
-std::string read_whole_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the map file");
-  const std::streamoff size = in.tellg();
-  std::string bytes(size > 0 ? static_cast<size_t>(size) : 0, '\0');
-  in.seekg(0);
-  if (size < 0 || !in.read(bytes.data(), size))
-    throw cubemap::FileFormatError(path, 0, "cannot read the map file");
-  return bytes;
-}
-
 }  // namespace
 
 std::string rig_signature(const Rig& rig) {
@@ -281,7 +269,9 @@ SavedMap parse_map(const std::string& bytes, const std::string& name) {
   return saved;
 }
 
-SavedMap read_map_file(const std::string& path) { return parse_map(read_whole_file(path), path); }
+SavedMap read_map_file(const std::string& path) {
+  return parse_map(read_whole_file(path, "map file"), path);
+}
 
 void attach_bearings(MapContents& map, const Rig& rig) {
   for (KeyFrame& kf : map.keyframes) {

@@ -32,15 +32,6 @@ T get(const std::string& in, size_t offset) {
   return value;
 }
 
-std::string read_whole_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw cubemap::FileFormatError(path, 0, "cannot open the vocabulary file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw cubemap::FileFormatError(path, 0, "cannot read the vocabulary file");
-  return buffer.str();
-}
-
 [[noreturn]] void fail_at(const std::string& name, size_t offset, const std::string& problem) {
   throw cubemap::FileFormatError(name, 0, "at byte " + std::to_string(offset) + ": " + problem);
 }
@@ -120,7 +111,7 @@ Vocabulary parse_vocabulary(const std::string& bytes, const std::string& name) {
 }
 
 Vocabulary read_vocabulary(const std::string& path) {
-  return parse_vocabulary(read_whole_file(path), path);
+  return parse_vocabulary(read_whole_file(path, "vocabulary file"), path);
 }
 
 Vocabulary parse_dbow2_text(const std::string& text, const std::string& name) {

@@ -14,6 +14,10 @@ inline constexpr uint64_t kFnv1aStart = 14695981039346656037ull;
 /// files and of a vocabulary).
 uint64_t fnv1a(const void* data, size_t size, uint64_t hash = kFnv1aStart);
 
+/// The whole of a file, read in one piece; cubemap::FileFormatError "<path>: cannot open the
+/// <what>" (or "cannot read") when it cannot.
+std::string read_whole_file(const std::string& path, const std::string& what);
+
 /// Appends little-endian values to a byte string (the machine's order; we build for x86-64
 /// and ARM64, both little-endian).
 class BinaryWriter {
