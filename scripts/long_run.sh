@@ -57,5 +57,14 @@ first=$(awk '$1 >= 1000 && $1 < 2000 { print $2 }' "$work/frames.txt" | median_o
 last=$(awk -v f="$frames" '$1 >= f - 1000 { print $2 }' "$work/frames.txt" | median_of)
 echo "long_run: median ms per frame, frames 1000-2000: $first; last 1000: $last" \
   "(ratio $(awk -v a="$first" -v b="$last" 'BEGIN { printf "%.3f", b / a }'))"
+# Local mapping's time per keyframe, by the frame that became the keyframe (both lists are
+# in insertion order).
+grep -o '"index": [0-9]*, [^}]*"keyframe": true' "$stats" | sed 's/"index": \([0-9]*\).*/\1/' \
+  >"$work/keyframe_frames.txt"
+grep -o '"mapping_keyframe_ms": \[[^]]*\]' "$stats" | sed 's/.*\[//; s/\]//' | tr ',' '\n' |
+  tr -d ' ' | grep . | paste "$work/keyframe_frames.txt" - >"$work/keyframe_ms.txt"
+kf_first=$(awk '$1 >= 1000 && $1 < 2000 { print $2 }' "$work/keyframe_ms.txt" | median_of)
+kf_last=$(awk -v f="$frames" '$1 >= f - 1000 { print $2 }' "$work/keyframe_ms.txt" | median_of)
+echo "long_run: median local mapping ms per keyframe, frames 1000-2000: $kf_first; last 1000: $kf_last"
 echo "long_run: $(grep -o '"keyframes": [0-9]*' "$stats" | head -n 1), $(grep -o '"map_points": [0-9]*' "$stats" | head -n 1), $(grep -o '"peak_rss_mb": [0-9.]*' "$stats")"
 echo "long_run: wrote docs/long_run.svg"

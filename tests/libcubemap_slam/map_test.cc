@@ -116,6 +116,56 @@ TEST(Map, FuseObservationLinksOrMergesIntoTheBetterObservedPoint) {
   EXPECT_EQ(views[0].id, seen_twice);
 }
 
+TEST(Map, StrongestObserversAndTheirNeighbours) {
+  Map map;
+  std::vector<KeyFrameId> kfs;
+  for (int k = 0; k < 4; ++k)
+    kfs.push_back(map.add_keyframe(k, k, cubemap::Rigid3d(), features(100)));
+  // Points 0-4 seen by kf0 and kf1, points 0-2 by kf2 and by kf3 too.
+  std::vector<MapPointId> points;
+  for (size_t i = 0; i < 5; ++i) {
+    points.push_back(map.add_map_point(Eigen::Vector3d::Zero(), kfs[0]));
+    map.add_observation(points.back(), kfs[0], i);
+    map.add_observation(points.back(), kfs[1], i);
+    if (i < 3) {
+      map.add_observation(points.back(), kfs[3], i);
+      map.add_observation(points.back(), kfs[2], i);
+    }
+  }
+  for (KeyFrameId kf : kfs) map.update_connections(kf, 1);
+  EXPECT_EQ(map.observers_of(points, {kfs[0]}), (std::vector<KeyFrameId>{1, 2, 3}));
+  // Two of them: kf1 sees five, kf2 and kf3 three each (the tie goes to the lower id).
+  EXPECT_EQ(map.observers_of(points, {kfs[0]}, 2), (std::vector<KeyFrameId>{1, 2}));
+  EXPECT_EQ(map.observers_of(points, {kfs[1]}, 1), (std::vector<KeyFrameId>{0}));
+  EXPECT_TRUE(map.observers_of(points, {}, 0).empty());
+  // Neighbours of several keyframes at once: each one's best, in the order asked.
+  std::vector<KeyFrameId> expected;
+  for (KeyFrameId kf : {kfs[2], kfs[0]})
+    for (KeyFrameId n : map.best_covisible(kf, 2)) expected.push_back(n);
+  EXPECT_EQ(map.best_covisible_of({kfs[2], 99, kfs[0]}, 2), expected);
+  EXPECT_EQ(map.best_covisible(kfs[0], 2), (std::vector<KeyFrameId>{1, 2}));
+}
+
+TEST(Map, PointsOfAreDistinctAndAscending) {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(0, 0, cubemap::Rigid3d(), features(300));
+  const KeyFrameId b = map.add_keyframe(1, 1, cubemap::Rigid3d(), features(300));
+  std::vector<MapPointId> dense, sparse;
+  for (size_t i = 0; i < 300; ++i) {
+    const MapPointId p = map.add_map_point(Eigen::Vector3d::Zero(), a);
+    // a: every point, in the reverse order of their ids; b: every 100th.
+    map.add_observation(p, a, 299 - i);
+    if (i % 100 == 0) {
+      map.add_observation(p, b, i / 100);
+      sparse.push_back(p);
+    }
+    dense.push_back(p);
+  }
+  EXPECT_EQ(map.points_of({a, b}), dense);   // many ids over a short range
+  EXPECT_EQ(map.points_of({b, b}), sparse);  // few ids far apart
+  EXPECT_TRUE(map.points_of({}).empty());
+}
+
 TEST(Map, RemovedKeyframePoseFollowsItsParent) {
   Map map;
   const cubemap::Rigid3d p0(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0));

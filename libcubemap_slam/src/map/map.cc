@@ -2,11 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <unordered_set>
 
 namespace cubemap_slam {
+namespace {
+
+/// The distinct ids of `ids`, ascending: a bitmap over their range where that is small
+/// against their number (a local map's points, listed once per observing keyframe), a sort
+/// otherwise.
+std::vector<uint64_t> distinct_ascending(std::vector<uint64_t> ids) {
+  if (ids.empty()) return ids;
+  const auto [lo, hi] = std::minmax_element(ids.begin(), ids.end());
+  const uint64_t first = *lo;
+  const uint64_t words = (*hi - first) / 64 + 1;
+  if (words > 4 * ids.size()) {
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    return ids;
+  }
+  std::vector<uint64_t> bits(words, 0);
+  for (uint64_t id : ids) bits[(id - first) / 64] |= uint64_t{1} << ((id - first) % 64);
+  ids.clear();
+  for (uint64_t w = 0; w < words; ++w)
+    for (uint64_t b = bits[w]; b != 0; b &= b - 1)
+      ids.push_back(first + 64 * w + static_cast<uint64_t>(__builtin_ctzll(b)));
+  return ids;
+}
+
+}  // namespace
 
 int TrackingPointView::predicted_level(double distance, double scale_factor, int num_levels) const {
   if (!(distance > 0.0) || !(level_distance > 0.0)) return level;
@@ -192,6 +218,23 @@ std::vector<KeyFrameId> Map::best_covisible(KeyFrameId id, size_t n) const {
   std::sort(ranked.begin(), ranked.end());
   std::vector<KeyFrameId> best;
   for (size_t i = 0; i < ranked.size() && i < n; ++i) best.push_back(ranked[i].second);
+  return best;
+}
+
+std::vector<KeyFrameId> Map::best_covisible_of(const std::vector<KeyFrameId>& kfs, size_t n) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<KeyFrameId> best;
+  std::vector<std::pair<int, KeyFrameId>> ranked;
+  for (KeyFrameId id : kfs) {
+    const auto it = keyframes_.find(id);
+    if (it == keyframes_.end()) continue;
+    ranked.clear();
+    for (const auto& [neighbour, weight] : it->second.covisibility)
+      ranked.emplace_back(-weight, neighbour);
+    const auto end = ranked.begin() + static_cast<std::ptrdiff_t>(std::min(n, ranked.size()));
+    std::partial_sort(ranked.begin(), end, ranked.end());
+    for (auto r = ranked.begin(); r != end; ++r) best.push_back(r->second);
+  }
   return best;
 }
 
@@ -588,9 +631,7 @@ std::vector<MapPointId> Map::points_of(const std::vector<KeyFrameId>& kfs) const
     for (MapPointId p : it->second.points)
       if (p != kNoMapPoint) ids.push_back(p);
   }
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  return ids;
+  return distinct_ascending(std::move(ids));
 }
 
 double Map::share_observed_elsewhere(KeyFrameId id, int min_observers) const {
@@ -626,27 +667,40 @@ size_t Map::num_points_with_observations(KeyFrameId id, size_t min_observations)
 
 std::map<KeyFrameId, int> Map::observation_counts(const std::vector<MapPointId>& points) const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  std::map<KeyFrameId, int> counts;
+  std::vector<KeyFrameId> observers;
   for (MapPointId p : points) {
     const auto it = points_.find(p);
     if (it == points_.end()) continue;
-    for (const auto& [kf, keypoint] : it->second.observations) ++counts[kf];
+    for (const auto& [kf, keypoint] : it->second.observations) observers.push_back(kf);
+  }
+  std::sort(observers.begin(), observers.end());
+  std::map<KeyFrameId, int> counts;
+  for (size_t i = 0; i < observers.size();) {
+    size_t j = i;
+    while (j < observers.size() && observers[j] == observers[i]) ++j;
+    counts.emplace_hint(counts.end(), observers[i], static_cast<int>(j - i));
+    i = j;
   }
   return counts;
 }
 
 std::vector<KeyFrameId> Map::observers_of(const std::vector<MapPointId>& points,
-                                          const std::vector<KeyFrameId>& exclude) const {
-  const std::lock_guard<std::mutex> lock(mutex_);
+                                          const std::vector<KeyFrameId>& exclude,
+                                          size_t max_count) const {
+  const std::map<KeyFrameId, int> counts = observation_counts(points);
   const std::set<KeyFrameId> excluded(exclude.begin(), exclude.end());
-  std::set<KeyFrameId> found;
-  for (MapPointId p : points) {
-    const auto it = points_.find(p);
-    if (it == points_.end()) continue;
-    for (const auto& [kf, keypoint] : it->second.observations)
-      if (!excluded.count(kf)) found.insert(kf);
+  std::vector<std::pair<int, KeyFrameId>> ranked;  // most observing first, then lower ids
+  for (const auto& [kf, count] : counts)
+    if (!excluded.count(kf)) ranked.emplace_back(-count, kf);
+  if (ranked.size() > max_count) {
+    std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(max_count),
+                      ranked.end());
+    ranked.resize(max_count);
   }
-  return {found.begin(), found.end()};
+  std::vector<KeyFrameId> found;
+  for (const auto& [count, kf] : ranked) found.push_back(kf);
+  std::sort(found.begin(), found.end());
+  return found;
 }
 
 void Map::set_keyframe_pose(KeyFrameId id, const cubemap::Rigid3d& cam_from_world) {

@@ -79,9 +79,8 @@ void LocalMapper::interrupt_bundle() {
 void LocalMapper::wait_until_accepting() {
   std::unique_lock<std::mutex> lock(mutex_);
   if (!thread_.joinable()) return;
-  changed_.wait(lock, [&] {
-    return (queue_.empty() && !processing_ && !paused_) || stopping_ || error_;
-  });
+  changed_.wait(
+      lock, [&] { return (queue_.empty() && !processing_ && !paused_) || stopping_ || error_; });
   if (error_) std::rethrow_exception(error_);
 }
 
@@ -204,10 +203,12 @@ void LocalMapper::process(KeyFrameId kf) {
   done.fusion_seconds = lap_seconds(mark);
 
   // Local BA: the keyframe and its best covisible ones move; the other observers of their
-  // points hold, and so does the first keyframe (the gauge).
+  // points hold (those sharing most of them, up to max_fixed_keyframes), and so does the
+  // first keyframe (the gauge).
   std::vector<KeyFrameId> free = map_.best_covisible(kf, options_.bundle_neighbours);
   free.push_back(kf);
-  std::vector<KeyFrameId> fixed = map_.observers_of(map_.points_of(free), free);
+  std::vector<KeyFrameId> fixed =
+      map_.observers_of(map_.points_of(free), free, options_.max_fixed_keyframes);
   if (const auto first = std::find(free.begin(), free.end(), KeyFrameId{0}); first != free.end()) {
     free.erase(first);
     fixed.push_back(0);

@@ -25,9 +25,9 @@ LocalMap build_local_map(const Map& map, const Frame& frame, std::optional<KeyFr
     if (!local.reference) local.reference = fallback;
     add(*fallback);
   }
-  const std::vector<KeyFrameId> first_ring = local.keyframes;
-  for (KeyFrameId kf : first_ring)
-    for (KeyFrameId n : map.best_covisible(kf, options.neighbours_per_keyframe)) add(n);
+  if (chosen.size() < options.max_keyframes)
+    for (KeyFrameId n : map.best_covisible_of(local.keyframes, options.neighbours_per_keyframe))
+      add(n);
   local.points = map.points_of(local.keyframes);
   return local;
 }

@@ -224,6 +224,8 @@ class Map {
   void update_connections(KeyFrameId kf, int min_shared = 15);
   /// Up to n neighbours with the largest weights, best first.
   std::vector<KeyFrameId> best_covisible(KeyFrameId kf, size_t n) const;
+  /// best_covisible of each listed keyframe in turn, concatenated (duplicates kept).
+  std::vector<KeyFrameId> best_covisible_of(const std::vector<KeyFrameId>& kfs, size_t n) const;
 
   std::optional<KeyFrame> keyframe(KeyFrameId kf) const;
   /// Whether kf is in the map now (not removed, never cleared).
@@ -250,9 +252,11 @@ class Map {
   size_t num_points_with_observations(KeyFrameId kf, size_t min_observations) const;
   /// Per keyframe, how many of the listed points it observes.
   std::map<KeyFrameId, int> observation_counts(const std::vector<MapPointId>& points) const;
-  /// The keyframes (not in `exclude`) that observe any of the listed points, ascending.
+  /// The keyframes (not in `exclude`) that observe any of the listed points, ascending; of
+  /// more than max_count, the max_count observing most of them (ties to the lower id).
   std::vector<KeyFrameId> observers_of(const std::vector<MapPointId>& points,
-                                       const std::vector<KeyFrameId>& exclude) const;
+                                       const std::vector<KeyFrameId>& exclude,
+                                       size_t max_count = std::numeric_limits<size_t>::max()) const;
   void set_keyframe_pose(KeyFrameId kf, const cubemap::Rigid3d& cam_from_world);
   void set_map_point_position(MapPointId point, const Eigen::Vector3d& position);
   std::vector<KeyFrameId> keyframe_ids() const;   ///< ascending

@@ -26,6 +26,11 @@ struct LocalMappingOptions {
   size_t triangulation_neighbours = 20;  ///< covisible keyframes new points are made with
   size_t fusion_neighbours = 10;         ///< covisible keyframes fused with (plus their best 5)
   size_t bundle_neighbours = 20;         ///< covisible keyframes free in local BA
+  /// Keyframes held fixed in local BA: the other observers of the free keyframes' points
+  /// that share most of them, at most this many. ORB-SLAM holds them all; on ground mapped
+  /// lap after lap they grow with the laps (100 on a small block's eighth lap), and the
+  /// BA's time with them.
+  size_t max_fixed_keyframes = 30;
   bool cull_keyframes = true;
   FeatureNoise noise;
   PointCreationOptions creation;
