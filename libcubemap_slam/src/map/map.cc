@@ -209,16 +209,7 @@ void Map::update_connections(KeyFrameId id, int min_shared) {
 }
 
 std::vector<KeyFrameId> Map::best_covisible(KeyFrameId id, size_t n) const {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  const auto it = keyframes_.find(id);
-  if (it == keyframes_.end()) return {};
-  std::vector<std::pair<int, KeyFrameId>> ranked;
-  for (const auto& [neighbour, weight] : it->second.covisibility)
-    ranked.emplace_back(-weight, neighbour);
-  std::sort(ranked.begin(), ranked.end());
-  std::vector<KeyFrameId> best;
-  for (size_t i = 0; i < ranked.size() && i < n; ++i) best.push_back(ranked[i].second);
-  return best;
+  return best_covisible_of({id}, n);
 }
 
 std::vector<KeyFrameId> Map::best_covisible_of(const std::vector<KeyFrameId>& kfs, size_t n) const {

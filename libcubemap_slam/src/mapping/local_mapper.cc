@@ -79,8 +79,9 @@ void LocalMapper::interrupt_bundle() {
 void LocalMapper::wait_until_accepting() {
   std::unique_lock<std::mutex> lock(mutex_);
   if (!thread_.joinable()) return;
-  changed_.wait(
-      lock, [&] { return (queue_.empty() && !processing_ && !paused_) || stopping_ || error_; });
+  changed_.wait(lock, [&] {
+    return (queue_.empty() && !processing_ && !paused_) || stopping_ || error_;
+  });
   if (error_) std::rethrow_exception(error_);
 }
 
