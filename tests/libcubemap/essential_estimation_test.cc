@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "cubemap/pose_recovery.h"
+#include "cubemap/ransac.h"
 #include "test_support/two_view_scene.h"
 
 namespace cubemap {
@@ -101,6 +104,19 @@ TEST(EssentialRansacDeterminism, SameSeedSameResult) {
   EXPECT_EQ(a.stats.iterations, b.stats.iterations);
   EXPECT_EQ(a.inliers, b.inliers);
   EXPECT_EQ((a.model.essential - b.model.essential).norm(), 0.0);
+}
+
+TEST(RansacIterations, StandardFormulaAndItsLimits) {
+  // log(1 - 0.99) / log(1 - 0.5^5) = 145.05: 146 samples of five at half inliers.
+  EXPECT_EQ(ransac_iterations_needed(0.5, 5, 0.99), 146);
+  EXPECT_EQ(ransac_iterations_needed(1.0, 5, 0.99), 0);
+  const int most = std::numeric_limits<int>::max();
+  EXPECT_EQ(ransac_iterations_needed(0.0, 5, 0.99), most);
+  // An all-inlier probability of 1e-45 (1 - p rounds to 1) and a confidence of 1: no end,
+  // and no float-to-int overflow on the way (a UBSan finding).
+  EXPECT_EQ(ransac_iterations_needed(1e-9, 5, 0.99), most);
+  EXPECT_EQ(ransac_iterations_needed(0.5, 5, 1.0), most);
+  EXPECT_EQ(ransac_iterations_needed(0.5, 5, 0.0), 0);
 }
 
 TEST(EssentialRansacDegenerate, FewOrIdenticalMatchesFailCleanly) {

@@ -45,8 +45,10 @@ inline int ransac_iterations_needed(double inlier_ratio, size_t sample_size, dou
   const double all_inliers = std::pow(inlier_ratio, static_cast<double>(sample_size));
   if (all_inliers >= 1.0) return 0;
   if (all_inliers <= 0.0) return std::numeric_limits<int>::max();
-  const double n = std::log(1.0 - confidence) / std::log(1.0 - all_inliers);
-  return n > 1e9 ? std::numeric_limits<int>::max() : static_cast<int>(std::ceil(n));
+  // log1p: an all-inlier probability below 1e-16 would round 1 - p to 1, a zero denominator.
+  const double n = std::log1p(-confidence) / std::log1p(-all_inliers);
+  if (!(n <= 1e9)) return std::numeric_limits<int>::max();  // also a confidence of 1 (inf)
+  return n <= 0.0 ? 0 : static_cast<int>(std::ceil(n));
 }
 
 /// Whether an estimator offers local optimization (LO-RANSAC, Chum et al. 2003):
