@@ -73,15 +73,21 @@ cv::Mat procedural_texture(int size, unsigned seed) {
     texture += fine * (40.0 * std::pow(cells / 4.0, -0.2));
   }
   texture += 128.0;
-  // Shapes with sharp corners at many sizes: corners for every pyramid level.
+  // Shapes with sharp corners at many sizes: corners for every pyramid level. One draw per
+  // statement, so that every compiler makes the same texture (the order is the one GCC gave
+  // the draws that were once arguments of one call: the last argument first).
   for (int i = 0; i < size; ++i) {
     const double extent = size * (0.004 + 0.07 * std::pow(unit(rng), 3.0));
-    const cv::Point2f c(static_cast<float>(unit(rng) * size), static_cast<float>(unit(rng) * size));
+    const double cy = unit(rng) * size;
+    const double cx = unit(rng) * size;
+    const cv::Point2f c(static_cast<float>(cx), static_cast<float>(cy));
     const cv::Scalar value(30 + 200 * unit(rng));
     if (unit(rng) < 0.5) {
+      const double angle_degrees = unit(rng) * 180;
+      const double aspect = 0.4 + unit(rng);
       const cv::RotatedRect box(
-          c, cv::Size2f(static_cast<float>(extent), static_cast<float>(extent * (0.4 + unit(rng)))),
-          static_cast<float>(unit(rng) * 180));
+          c, cv::Size2f(static_cast<float>(extent), static_cast<float>(extent * aspect)),
+          static_cast<float>(angle_degrees));
       cv::Point2f corners[4];
       box.points(corners);
       std::vector<cv::Point> polygon(corners, corners + 4);
