@@ -343,7 +343,9 @@ void run_slam(const RunOptions& o) {
   if (!settings.camera_file.empty() && !o.dataset.empty())
     camera = load_camera_file(settings.camera_file);
   if (source->size() == 0) throw std::runtime_error("the sequence holds no frames");
-  const auto [first, last] = frame_range(o.frames, source->size());
+  // Not a structured binding: a lambda below captures first, which C++17 does not allow.
+  const std::pair<size_t, size_t> range = frame_range(o.frames, source->size());
+  const size_t first = range.first, last = range.second;
   std::string fov_source;
   std::tie(camera, fov_source) =
       camera_with_lens_fov(camera, o.fov > 0.0 ? o.fov : settings.camera_fov_degrees,
