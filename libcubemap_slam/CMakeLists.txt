@@ -65,6 +65,13 @@ add_library(cubemap_slam
   src/tracking/tracker.cc
 )
 add_library(cubemap::slam ALIAS cubemap_slam)
+# Under ThreadSanitizer the renderer of the synthetic sequences is left uninstrumented: it
+# makes the threaded end-to-end tests' input on one thread, shares nothing with the SLAM
+# threads, and would otherwise be most of those tests' time (scripts/tsan.sh).
+if(CUBEMAP_SANITIZE MATCHES "thread")
+  set_source_files_properties(src/synth/fisheye_renderer.cc src/synth/scene.cc
+                              src/synth/texture.cc PROPERTIES COMPILE_OPTIONS -fno-sanitize=thread)
+endif()
 set_target_properties(cubemap_slam PROPERTIES EXPORT_NAME slam)
 target_include_directories(cubemap_slam PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

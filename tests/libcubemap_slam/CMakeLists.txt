@@ -4,6 +4,21 @@ function(cubemap_slam_add_test name)
   target_link_libraries(${target} PRIVATE cubemap::slam)
 endfunction()
 
+# cubemap_slam_add_end_to_end(name source timeout_s): a test binary run on rendered sequences,
+# label end_to_end (the ThreadSanitizer build runs its threaded tests: scripts/tsan.sh), with
+# the default vocabulary; it includes only test_support's headers.
+function(cubemap_slam_add_end_to_end name source timeout)
+  set(target test_libcubemap_slam_${name})
+  add_executable(${target} ${source})
+  target_link_libraries(${target} PRIVATE cubemap::slam GTest::gtest_main)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${target} PRIVATE
+    CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+  cubemap_enable_warnings(${target})
+  gtest_discover_tests(${target} TEST_PREFIX "end_to_end/"
+                       DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT ${timeout})
+endfunction()
+
 cubemap_slam_add_test(libcubemap_slam/trajectory_evaluation trajectory_evaluation_test.cc)
 cubemap_slam_add_test(libcubemap_slam/dataset dataset_test.cc)
 cubemap_slam_add_test(libcubemap_slam/fisheye_renderer fisheye_renderer_test.cc)
@@ -20,26 +35,15 @@ cubemap_slam_add_test(libcubemap_slam/settings settings_test.cc)
 cubemap_slam_add_test(libcubemap_slam/tracking_units tracking_units_test.cc)
 cubemap_slam_add_test(libcubemap_slam/local_mapping local_mapping_test.cc)
 
-# End to end on rendered sequences (about a minute); label end_to_end, which the
-# ThreadSanitizer build runs (scripts/tsan.sh).
-add_executable(test_libcubemap_slam_slam_system slam_system_test.cc)
-target_link_libraries(test_libcubemap_slam_slam_system PRIVATE cubemap::slam GTest::gtest_main)
-cubemap_enable_warnings(test_libcubemap_slam_slam_system)
-gtest_discover_tests(test_libcubemap_slam_slam_system TEST_PREFIX "end_to_end/"
-                     DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 900)
+# End to end on rendered sequences (about a minute).
+cubemap_slam_add_end_to_end(slam_system slam_system_test.cc 900)
 
 cubemap_slam_add_test(libcubemap_slam/place_recognition place_recognition_test.cc)
 target_compile_definitions(test_libcubemap_slam_place_recognition PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
 # Relocalization end to end (rendered room walks with a gap, a covered lens, another scene).
-add_executable(test_libcubemap_slam_relocalization relocalization_test.cc)
-target_link_libraries(test_libcubemap_slam_relocalization PRIVATE cubemap::slam GTest::gtest_main)
-target_compile_definitions(test_libcubemap_slam_relocalization PRIVATE
-  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
-cubemap_enable_warnings(test_libcubemap_slam_relocalization)
-gtest_discover_tests(test_libcubemap_slam_relocalization TEST_PREFIX "end_to_end/"
-                     DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 900)
+cubemap_slam_add_end_to_end(relocalization relocalization_test.cc 900)
 
 cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
 
@@ -49,10 +53,4 @@ target_compile_definitions(test_libcubemap_slam_map_file PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
 # Loop closing end to end (a rendered block loop and a straight street, about 3 minutes).
-add_executable(test_libcubemap_slam_loop_closing_end_to_end loop_closing_end_to_end_test.cc)
-target_link_libraries(test_libcubemap_slam_loop_closing_end_to_end PRIVATE cubemap::slam GTest::gtest_main)
-target_compile_definitions(test_libcubemap_slam_loop_closing_end_to_end PRIVATE
-  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
-cubemap_enable_warnings(test_libcubemap_slam_loop_closing_end_to_end)
-gtest_discover_tests(test_libcubemap_slam_loop_closing_end_to_end TEST_PREFIX "end_to_end/"
-                     DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT 1200)
+cubemap_slam_add_end_to_end(loop_closing_end_to_end loop_closing_end_to_end_test.cc 1200)

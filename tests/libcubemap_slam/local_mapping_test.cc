@@ -14,11 +14,12 @@
 #include "cubemap_slam/mapping/point_creation.h"
 #include "cubemap_slam/mapping/point_fusion.h"
 #include "cubemap_slam/trajectory_recorder.h"
+#include "test_support/sanitizers.h"
 
 namespace cubemap_slam {
 namespace {
 
-#if defined(__SANITIZE_THREAD__)
+#if defined(CUBEMAP_THREAD_SANITIZER)
 // OpenCV's TBB workers are not instrumented, so ThreadSanitizer cannot see their
 // synchronisation: under it, OpenCV runs on the calling thread.
 const bool kOpenCvOnCallingThread = (cv::setNumThreads(0), true);

@@ -15,13 +15,14 @@
 #include "cubemap_slam/slam_system.h"
 #include "cubemap_slam/synth/fisheye_renderer.h"
 #include "cubemap_slam/synth/scenarios.h"
+#include "test_support/sanitizers.h"
 
 namespace cubemap_slam {
 namespace {
 
 constexpr double kFps = 15.0;  // 0.33 m between frames at the blocks' 5 m/s
 
-#if defined(__SANITIZE_THREAD__)
+#if defined(CUBEMAP_THREAD_SANITIZER)
 // OpenCV on the calling thread: its TBB pool is not instrumented (its hand-offs look like races).
 const bool kOpenCvOnCallingThread = (cv::setNumThreads(0), true);
 #endif
@@ -42,7 +43,7 @@ Sequence render(synth::ScenarioKind kind, size_t max_frames) {
   const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
   const synth::Scenario scenario = synth::make_scenario(kind, 1);
   synth::RenderOptions options;
-#if defined(__SANITIZE_THREAD__)
+#if defined(CUBEMAP_THREAD_SANITIZER)
   options.supersampling = 1;  // ThreadSanitizer makes everything about ten times slower
 #endif
   const synth::FisheyeRenderer renderer(camera, options);
@@ -121,7 +122,7 @@ void expect_true_loops(const RunResult& r, const Sequence& s) {
   }
 }
 
-#if !defined(__SANITIZE_THREAD__)
+#if !defined(CUBEMAP_THREAD_SANITIZER)
 TEST(LoopClosingEndToEnd, ClosesTheBlockLoopAndHalvesTheError) {
   const Sequence& s = small_block();
   const RunResult without = run(s, false, false);

@@ -15,6 +15,7 @@
 #include "cubemap_slam/slam_system.h"
 #include "cubemap_slam/synth/fisheye_renderer.h"
 #include "cubemap_slam/synth/scenarios.h"
+#include "test_support/sanitizers.h"
 
 namespace cubemap_slam {
 namespace {
@@ -135,7 +136,7 @@ class Relocalization : public ::testing::Test {
 RunResult* Relocalization::baseline_ = nullptr;
 Trajectory Relocalization::render_groundtruth_;
 
-#if !defined(__SANITIZE_THREAD__)
+#if !defined(CUBEMAP_THREAD_SANITIZER)
 TEST_F(Relocalization, AfterAGapTheCameraIsFoundAgainAtAMappedPlace) {
   // 5 s of walk, 1 s of frames missing, then the camera is back where it was at 1 s.
   auto shots = walk(0, 150, 0.0);
@@ -182,7 +183,7 @@ TEST_F(Relocalization, CoveredLensAndAnotherSceneGiveNoPoseAndTrackingComesBack)
 }
 #endif
 
-#if !defined(__SANITIZE_THREAD__)
+#if !defined(CUBEMAP_THREAD_SANITIZER)
 TEST(RelocalizationYoungMap, LostRightAfterInitializationResetsAndInitializesAgain) {
   // 0.4 s of the room (a map of 5 keyframes), then another scene for good.
   auto shots = walk(0, 12, 0.0);
@@ -215,7 +216,7 @@ TEST(RelocalizationYoungMap, LostRightAfterInitializationResetsAndInitializesAga
 // With the mapping thread: local mapping writes the keyframe database while tracking reads
 // it to relocalize. The test the ThreadSanitizer build runs (scripts/tsan.sh).
 TEST(RelocalizationThreaded, AfterAGapWithTheMappingThread) {
-#if defined(__SANITIZE_THREAD__)
+#if defined(CUBEMAP_THREAD_SANITIZER)
   cv::setNumThreads(0);  // OpenCV on the calling thread: its TBB pool is not instrumented
 #endif
   // 3 s of walk, 0.3 s in another scene (relocalization tried while mapping works), then

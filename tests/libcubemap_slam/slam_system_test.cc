@@ -7,17 +7,18 @@
 #include "cubemap_slam/slam_system.h"
 #include "cubemap_slam/synth/fisheye_renderer.h"
 #include "cubemap_slam/synth/scenarios.h"
+#include "test_support/sanitizers.h"
 
 namespace cubemap_slam {
 namespace {
 
-#if defined(__SANITIZE_THREAD__)
+#if defined(CUBEMAP_THREAD_SANITIZER)
 // OpenCV's TBB workers are not instrumented, so ThreadSanitizer cannot see their
 // synchronisation: under it, OpenCV runs on the calling thread.
 const bool kOpenCvOnCallingThread = (cv::setNumThreads(0), true);
 #endif
 
-#if defined(__SANITIZE_THREAD__)
+#if defined(CUBEMAP_THREAD_SANITIZER)
 constexpr int kFrames = 60;  // ThreadSanitizer runs everything about ten times slower
 #else
 constexpr int kFrames = 150;
@@ -82,7 +83,7 @@ void expect_issue_bounds(const RunResult& r, size_t frames) {
             << " m, " << r.keyframes << " keyframes" << std::endl;
 }
 
-#if !defined(__SANITIZE_THREAD__)
+#if !defined(CUBEMAP_THREAD_SANITIZER)
 TEST(SlamSystem, SynchronousRunOnTheRoomIsAccurate) {
   const Sequence sequence = render(synth::ScenarioKind::kRoom, kFrames);
   const RunResult first = run(sequence, false);
