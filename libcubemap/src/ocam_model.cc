@@ -19,7 +19,10 @@ constexpr int kMaxImageSide = 100000;
 constexpr double kFitTargetErrorPx = 0.005;
 constexpr int kMinFitDegree = 5;
 constexpr int kMaxFitDegree = 16;
-constexpr int kFitSamples = 2000;
+constexpr int kFitSamples = 2000;  // where a fitted inverse polynomial's error is measured
+// Where it is fitted: the curve is smooth, so a few hundred samples give the same polynomial
+// as the 2000 for an eighth of the work (a QR of samples x degree per degree tried).
+constexpr int kFitLeastSquaresSamples = 250;
 
 std::string degrees_text(double radians) {
   std::ostringstream out;
@@ -155,10 +158,10 @@ void OcamModel::fit_inverse_poly_if_needed() {
 
   // Least squares of rho against the elevation alpha over the field of view; exact pairs come
   // from the forward polynomial, so no root finding is needed.
-  Eigen::VectorXd alphas(kFitSamples + 1);
-  Eigen::VectorXd rhos(kFitSamples + 1);
-  for (int k = 0; k <= kFitSamples; ++k) {
-    rhos(k) = max_radius_ * k / kFitSamples;
+  Eigen::VectorXd alphas(kFitLeastSquaresSamples + 1);
+  Eigen::VectorXd rhos(kFitLeastSquaresSamples + 1);
+  for (int k = 0; k <= kFitLeastSquaresSamples; ++k) {
+    rhos(k) = max_radius_ * k / kFitLeastSquaresSamples;
     alphas(k) = std::atan2(evaluate_polynomial(params_.unproject_poly, rhos(k)), rhos(k));
   }
   std::vector<double> best;
