@@ -131,7 +131,9 @@ TEST(EssentialRansacDegenerate, FewOrIdenticalMatchesFailCleanly) {
       options.solver = solver;
       options.ransac.max_iterations = 200;
       const EssentialResult result = estimate_essential(few, *metric, options);
-      if (n < 5 || (n < 8 && solver == EssentialSolver::kEightPoint)) EXPECT_FALSE(result.success);
+      if (n < 5 || (n < 8 && solver == EssentialSolver::kEightPoint)) {
+        EXPECT_FALSE(result.success);
+      }
       EXPECT_TRUE(result.model.essential.allFinite());
       const PoseRecoveryResult pose =
           recover_pose(result.model.essential, few, result.inliers, faces);

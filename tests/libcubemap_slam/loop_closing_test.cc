@@ -23,6 +23,13 @@ Eigen::Quaterniond rotation(const Eigen::Vector3d& axis_angle) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis_angle / angle));
 }
 
+// The scenes below take one draw per statement, so that every compiler makes the same ones
+// (in the order GCC gave the draws when they were the arguments of one call).
+Eigen::Vector3d gaussian_vector(std::normal_distribution<double>& g, std::mt19937& rng) {
+  const double z = g(rng), y = g(rng), x = g(rng);
+  return Eigen::Vector3d(x, y, z);
+}
+
 // The feature of a camera-frame point on the cube face it falls on, with pixel noise.
 FaceObservation observe(const Eigen::Vector3d& in_cam, const cubemap::FaceViews& faces,
                         std::mt19937& rng, double noise_px) {
@@ -31,7 +38,8 @@ FaceObservation observe(const Eigen::Vector3d& in_cam, const cubemap::FaceViews&
   FaceObservation o;
   o.face = faces[m.face];
   o.face.project(in_cam, &o.pixel);
-  o.pixel += noise_px * Eigen::Vector2d(g(rng), g(rng));
+  const double dy = g(rng), dx = g(rng);
+  o.pixel += noise_px * Eigen::Vector2d(dx, dy);
   o.bearing = o.face.unproject(o.pixel);
   return o;
 }
@@ -48,12 +56,12 @@ TEST(SimilarityRefinement, ConvergesFromAPerturbedStartAndFlagsOutliers) {
     std::vector<char> outlier;
     for (int i = 0; i < 120; ++i) {
       SimilarityMatch m;
-      m.point1 = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * depth(rng);
+      const double distance = depth(rng);
+      m.point1 = gaussian_vector(g, rng).normalized() * distance;
       m.point2 = truth * m.point1;
       const bool bad = unit(rng) < 0.2;
       m.observation1 = observe(m.point1, faces, rng, 0.5);
-      m.observation2 =
-          observe(bad ? Eigen::Vector3d(g(rng), g(rng), g(rng)) : m.point2, faces, rng, 0.5);
+      m.observation2 = observe(bad ? gaussian_vector(g, rng) : m.point2, faces, rng, 0.5);
       matches.push_back(m);
       outlier.push_back(bad);
     }
@@ -87,7 +95,8 @@ TEST(SimilarityRefinement, AScaleTheReprojectionsCannotSeeIsCaughtByTheDepths) {
   std::vector<SimilarityMatch> matches;
   for (int i = 0; i < 150; ++i) {
     SimilarityMatch m;
-    m.point1 = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * depth(rng);
+    const double distance = depth(rng);
+    m.point1 = gaussian_vector(g, rng).normalized() * distance;
     m.point2 = truth * m.point1;
     m.observation1 = observe(m.point1, faces, rng, 0.5);
     m.observation2 = observe(m.point2, faces, rng, 0.5);
