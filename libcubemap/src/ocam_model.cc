@@ -20,8 +20,9 @@ constexpr double kFitTargetErrorPx = 0.005;
 constexpr int kMinFitDegree = 5;
 constexpr int kMaxFitDegree = 16;
 constexpr int kFitSamples = 2000;  // where a fitted inverse polynomial's error is measured
-// Where it is fitted: the curve is smooth, so a few hundred samples give the same polynomial
-// as the 2000 for an eighth of the work (a QR of samples x degree per degree tried).
+// Where it is fitted: the curve is smooth, so a few hundred samples fit as well as the 2000
+// (the same degree and no larger error on the shared calibrations) for an eighth of the work
+// (a QR of samples x degree per degree tried).
 constexpr int kFitLeastSquaresSamples = 250;
 
 std::string degrees_text(double radians) {
