@@ -15,6 +15,7 @@ add_library(cubemap_readers STATIC
   ${cubemap_src}/camera_models/kannala_brandt.cc ${cubemap_src}/camera_models/radial_tangential.cc
   ${slam_src}/optim/residual_metric.cc
   ${slam_src}/io/atomic_file.cc ${slam_src}/io/dataset.cc ${slam_src}/io/gray_image.cc
+  ${slam_src}/io/image_header.cc
   ${slam_src}/io/text_records.cc ${slam_src}/io/tum_trajectory.cc ${slam_src}/settings.cc
   ${slam_src}/rig.cc ${slam_src}/place/vocabulary.cc ${slam_src}/place/vocabulary_io.cc
   ${slam_src}/features/hamming_distance.cc

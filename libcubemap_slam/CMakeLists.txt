@@ -26,6 +26,7 @@ add_library(cubemap_slam
   src/io/map_file.cc
   src/io/dataset.cc
   src/io/gray_image.cc
+  src/io/image_header.cc
   src/io/text_records.cc
   src/io/tum_trajectory.cc
   src/map/map.cc

@@ -9,6 +9,7 @@
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap/file_format_error.h"
+#include "cubemap_slam/io/image_header.h"
 
 namespace cubemap_slam {
 namespace {
@@ -139,6 +140,57 @@ TEST(GrayImage, BytesOfAnotherFormatAreRefusedNotDecoded) {
   const std::string pgm = "P5\n2 2\n255\n\x01\x02\x03\x04";
   const GrayImage small = decode_gray_image(std::vector<uchar>(pgm.begin(), pgm.end()), "f.pgm");
   EXPECT_EQ(small.image.at<uint8_t>(1, 1), 4);
+}
+
+// The size each frame format declares is read from its header without decoding.
+TEST(GrayImage, DeclaredSizeIsReadFromEachFormatsHeader) {
+  const cv::Mat frame(23, 37, CV_8UC1, cv::Scalar(90));
+  for (const char* extension : {".png", ".jpg", ".bmp", ".pgm", ".tiff", ".webp"}) {
+    std::vector<uchar> bytes;
+    ASSERT_TRUE(cv::imencode(extension, frame, bytes)) << extension;
+    const auto size = declared_image_size(bytes);
+    ASSERT_TRUE(size.has_value()) << extension;
+    EXPECT_EQ(size->width, 37u) << extension;
+    EXPECT_EQ(size->height, 23u) << extension;
+  }
+  // Lossless WebP stores the size in other bits than lossy WebP.
+  std::vector<uchar> lossless;
+  ASSERT_TRUE(cv::imencode(".webp", frame, lossless, {cv::IMWRITE_WEBP_QUALITY, 101}));
+  ASSERT_GE(lossless.size(), 16u);
+  EXPECT_EQ(std::string(lossless.begin() + 12, lossless.begin() + 16), "VP8L");
+  ASSERT_TRUE(declared_image_size(lossless).has_value());
+  EXPECT_EQ(declared_image_size(lossless)->width, 37u);
+  EXPECT_EQ(declared_image_size({'P', '5', ' ', '#', 'c', '\n', '4', ' ', '6'})->height, 6u);
+  EXPECT_FALSE(declared_image_size({0xFF, 0xD8, 0xFF, 0xD9}).has_value());
+  EXPECT_FALSE(declared_image_size({'G', 'I', 'F', '8'}).has_value());
+}
+
+// Found by the gray_image fuzzer: a 50-byte JPEG whose header declares 55551 x 18770 pixels
+// made the decoder allocate 3 GB. Such frames are refused from their header.
+TEST(GrayImage, FramesDeclaringMorePixelsThanAnyCameraAreRefusedBeforeDecoding) {
+  const std::vector<uchar> jpeg = {
+      0xFF, 0xD8, 0xFF, 0xE0, 0x00, 0x0B, 0x08, 0x09, 0xF4, 0x0A, 0x0A, 0x0A, 0x0A,
+      0x0A, 0x0A, 0x0A, 0xFF, 0xC0, 0x00, 0x11, 0x08, 0xD8, 0xFF, 0x49, 0x52, 0x03,
+      0x01, 0x22, 0x00, 0x02, 0x11, 0x01, 0x03, 0x11, 0x00, 0x00, 0xFF, 0xDA, 0x00,
+      0x0C, 0x03, 0x01, 0x00, 0x02, 0x11, 0x03, 0x11, 0x00, 0xFF, 0xD9};
+  try {
+    decode_gray_image(jpeg, "frame.jpg");
+    FAIL();
+  } catch (const ImageFileError& e) {
+    EXPECT_EQ(e.reason(), "the header declares 18770 x 55551 pixels, more than any camera's frame");
+  }
+  // A PNG declaring 40000 x 4: a side over the limit.
+  std::vector<uchar> png;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(4, 4, CV_8UC1, cv::Scalar(0)), png));
+  png[18] = 0x9C, png[19] = 0x40;  // width 40000
+  EXPECT_THROW(decode_gray_image(png, "frame.png"), ImageFileError);
+  png[18] = 0x00, png[19] = 0x00;  // width 0
+  try {
+    decode_gray_image(png, "frame.png");
+    FAIL();
+  } catch (const ImageFileError& e) {
+    EXPECT_EQ(e.reason(), "the header declares an empty image");
+  }
 }
 
 // Frames a run skips one by one: the folder still opens.

@@ -24,11 +24,16 @@ class ImageFileError : public std::runtime_error {
   std::string reason_;
 };
 
+/// The largest frame read: files declaring more (a side over 32768 pixels, or over 2^26
+/// pixels, 8192 x 8192) are refused from their header, before the decoder allocates for them.
+inline constexpr unsigned long long kMaxFrameSide = 32768;
+inline constexpr unsigned long long kMaxFramePixels = 1ull << 26;
+
 /// Reads an image file as 8-bit gray: colour (BGR or BGRA) becomes its luminance, 16 bits
 /// are scaled to 8. PNG, JPEG, TIFF, BMP, PNM and WebP files only (told by their first
 /// bytes; OpenCV's other decoders are not for frames, and some abort on a malformed file).
-/// Throws ImageFileError when the file is missing, empty, of another format, cut short, not
-/// decodable, or of an unsupported pixel type.
+/// Throws ImageFileError when the file is missing, empty, of another format, cut short, larger
+/// than kMaxFramePixels, not decodable, or of an unsupported pixel type.
 GrayImage read_gray_image(const std::string& path);
 /// The same for a file's bytes already read; `name` is the file errors name.
 GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& name);
