@@ -266,8 +266,14 @@ std::vector<CameraModel> read_kalibr(const std::string& path, const YAML::Node& 
     if (!entry.first.IsScalar()) continue;
     const std::string key = entry.first.Scalar();
     if (key.size() > 3 && key.compare(0, 3, "cam") == 0 &&
-        key.find_first_not_of("0123456789", 3) == std::string::npos)
+        key.find_first_not_of("0123456789", 3) == std::string::npos) {
+      if (key.size() > 3 + 4) {
+        const int line = entry.first.Mark().line;
+        throw FileFormatError(path, line >= 0 ? line + 1 : 0,
+                              key + ": camera numbers have at most 4 digits");
+      }
       cameras[std::stoi(key.substr(3))] = {key, entry.second};
+    }
   }
   std::vector<CameraModel> out;
   for (const auto& [n, named] : cameras) {
