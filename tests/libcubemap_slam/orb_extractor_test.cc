@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
+#include <random>
 #include <set>
 
 #include "cubemap/builtin_cameras.h"
@@ -129,6 +132,47 @@ TEST(DescriptorMatching, HammingAndRotationConsistency) {
   EXPECT_TRUE(keep[0]);
   EXPECT_FALSE(keep[7]);
   EXPECT_FALSE(keep[8]);
+}
+
+// The grid's radius search finds exactly what a scan of every keypoint finds, for faces
+// with 16-pixel cells and for faces so large that the cells are wider, and for query pixels
+// off the face or not finite.
+TEST(FrameFeatures, RadiusSearchFindsWhatAFullScanFinds) {
+  std::mt19937 rng(7);
+  for (const int face_size : {100, 700, 5000}) {
+    std::uniform_real_distribution<double> coordinate(-5.0, face_size + 5.0);
+    std::vector<FaceKeypoint> keypoints(3000);
+    for (size_t i = 0; i < keypoints.size(); ++i) {
+      keypoints[i].face = static_cast<int>(i % 3);
+      keypoints[i].level = static_cast<int>(i % 4);
+      const double x = coordinate(rng);
+      const double y = coordinate(rng);
+      keypoints[i].pixel = Eigen::Vector2d(x, y);
+    }
+    const FrameFeatures features(keypoints, cv::Mat(3000, 32, CV_8UC1, cv::Scalar(0)), 3,
+                                 face_size);
+    for (int query = 0; query < 200; ++query) {
+      const int face = query % 3;
+      const double x = coordinate(rng);
+      const double y = coordinate(rng);
+      const Eigen::Vector2d pixel(x, y);
+      const double radius = query % 2 ? 8.0 : 0.1 * face_size;
+      std::vector<size_t> expected;
+      for (size_t i = 0; i < keypoints.size(); ++i)
+        if (keypoints[i].face == face && keypoints[i].level >= 1 && keypoints[i].level <= 2 &&
+            (keypoints[i].pixel - pixel).squaredNorm() <= radius * radius)
+          expected.push_back(i);
+      std::vector<size_t> found = features.in_radius(face, pixel, radius, 1, 2);
+      std::sort(found.begin(), found.end());
+      EXPECT_EQ(found, expected) << "face size " << face_size << ", query " << query;
+    }
+    EXPECT_TRUE(features.in_radius(0, Eigen::Vector2d(-1e300, 1e300), 5.0).empty());
+    EXPECT_TRUE(features.in_radius(0, Eigen::Vector2d(NAN, 10.0), 5.0).empty());
+    EXPECT_TRUE(features.in_radius(3, Eigen::Vector2d(10.0, 10.0), 5.0).empty());
+    EXPECT_EQ(features.in_radius(0, Eigen::Vector2d(0.5 * face_size, 0.5 * face_size), 1e300)
+                  .size(),
+              1000u);
+  }
 }
 
 }  // namespace

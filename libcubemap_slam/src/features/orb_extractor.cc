@@ -31,31 +31,53 @@ FrameFeatures::FrameFeatures(std::vector<FaceKeypoint> keypoints, cv::Mat descri
                              int num_faces, int face_size)
     : keypoints_(std::move(keypoints)),
       descriptors_(std::move(descriptors)),
-      face_size_(face_size) {
-  cells_ = (face_size + kGridCell - 1) / kGridCell;
-  grid_.assign(num_faces, std::vector<std::vector<size_t>>(cells_ * cells_));
+      face_size_(face_size),
+      num_faces_(std::max(num_faces, 0)) {
+  cells_ = std::clamp((face_size + kMinGridCell - 1) / kMinGridCell, 1, kMaxGridCells);
+  cell_px_ = std::max(1, (face_size + cells_ - 1) / cells_);
+  const size_t per_face = static_cast<size_t>(cells_) * cells_;
+  std::vector<uint32_t> cell_of(keypoints_.size());
+  cell_begin_.assign(num_faces_ * per_face + 1, 0);
   for (size_t i = 0; i < keypoints_.size(); ++i) {
     const FaceKeypoint& k = keypoints_[i];
-    const int cx = std::clamp(static_cast<int>(k.pixel.x() / kGridCell), 0, cells_ - 1);
-    const int cy = std::clamp(static_cast<int>(k.pixel.y() / kGridCell), 0, cells_ - 1);
-    grid_[k.face][cy * cells_ + cx].push_back(i);
+    if (k.face < 0 || k.face >= num_faces_) {
+      cell_of[i] = UINT32_MAX;
+      continue;
+    }
+    const int cx = std::clamp(static_cast<int>(k.pixel.x() / cell_px_), 0, cells_ - 1);
+    const int cy = std::clamp(static_cast<int>(k.pixel.y() / cell_px_), 0, cells_ - 1);
+    cell_of[i] = static_cast<uint32_t>(k.face * per_face + cy * cells_ + cx);
+    ++cell_begin_[cell_of[i] + 1];
   }
+  for (size_t c = 1; c < cell_begin_.size(); ++c) cell_begin_[c] += cell_begin_[c - 1];
+  cell_items_.resize(cell_begin_.back());
+  std::vector<uint32_t> next(cell_begin_.begin(), cell_begin_.end() - 1);
+  for (size_t i = 0; i < keypoints_.size(); ++i)
+    if (cell_of[i] != UINT32_MAX) cell_items_[next[cell_of[i]]++] = static_cast<uint32_t>(i);
 }
 
 std::vector<size_t> FrameFeatures::in_radius(int face, const Eigen::Vector2d& pixel, double radius,
                                              int min_level, int max_level) const {
   std::vector<size_t> found;
-  if (face < 0 || face >= static_cast<int>(grid_.size()) || cells_ == 0) return found;
-  const int x0 = std::max(0, static_cast<int>(std::floor((pixel.x() - radius) / kGridCell)));
-  const int x1 =
-      std::min(cells_ - 1, static_cast<int>(std::floor((pixel.x() + radius) / kGridCell)));
-  const int y0 = std::max(0, static_cast<int>(std::floor((pixel.y() - radius) / kGridCell)));
-  const int y1 =
-      std::min(cells_ - 1, static_cast<int>(std::floor((pixel.y() + radius) / kGridCell)));
+  if (face < 0 || face >= num_faces_ || cell_begin_.empty()) return found;
+  const double cell = cell_px_;
+  const double x_low = std::floor((pixel.x() - radius) / cell);
+  const double x_high = std::floor((pixel.x() + radius) / cell);
+  const double y_low = std::floor((pixel.y() - radius) / cell);
+  const double y_high = std::floor((pixel.y() + radius) / cell);
+  if (!(x_high >= 0 && y_high >= 0 && x_low < cells_ && y_low < cells_)) return found;
+  const double last = cells_ - 1;
+  const int x0 = static_cast<int>(std::max(0.0, x_low));
+  const int x1 = static_cast<int>(std::min(last, x_high));
+  const int y0 = static_cast<int>(std::max(0.0, y_low));
+  const int y1 = static_cast<int>(std::min(last, y_high));
   const double r2 = radius * radius;
+  const size_t face_cells = static_cast<size_t>(face) * cells_ * cells_;
   for (int cy = y0; cy <= y1; ++cy) {
     for (int cx = x0; cx <= x1; ++cx) {
-      for (size_t i : grid_[face][cy * cells_ + cx]) {
+      const size_t c = face_cells + static_cast<size_t>(cy) * cells_ + cx;
+      for (uint32_t n = cell_begin_[c]; n < cell_begin_[c + 1]; ++n) {
+        const size_t i = cell_items_[n];
         const FaceKeypoint& k = keypoints_[i];
         if (k.level < min_level || k.level > max_level) continue;
         if ((k.pixel - pixel).squaredNorm() <= r2) found.push_back(i);

@@ -38,7 +38,8 @@ struct FaceKeypoint {
 };
 
 /// The features of one frame: keypoints, their ORB descriptors (row i, 32 bytes), and a grid
-/// per face for radius searches.
+/// per face for radius searches (16-pixel cells, at most 64 x 64 cells per face: its memory
+/// does not grow with the face size).
 class FrameFeatures {
  public:
   FrameFeatures() = default;
@@ -58,12 +59,18 @@ class FrameFeatures {
                                 int min_level = 0, int max_level = 1000) const;
 
  private:
-  static constexpr int kGridCell = 16;
+  static constexpr int kMinGridCell = 16;
+  static constexpr int kMaxGridCells = 64;
   std::vector<FaceKeypoint> keypoints_;
   cv::Mat descriptors_;
   int face_size_ = 0;
-  int cells_ = 0;
-  std::vector<std::vector<std::vector<size_t>>> grid_;  ///< [face][cell] -> keypoint indices
+  int num_faces_ = 0;
+  int cells_ = 0;      ///< cells per face side
+  int cell_px_ = 1;    ///< a cell's side in pixels
+  /// The keypoints of cell c (face-major, then row-major) are cell_items_[cell_begin_[c] ..
+  /// cell_begin_[c + 1]).
+  std::vector<uint32_t> cell_begin_;
+  std::vector<uint32_t> cell_items_;
 };
 
 /// ORB on rig faces (Rublee et al. 2011, with ORB-SLAM's spreading; OpenCV's descriptor, so
