@@ -174,8 +174,9 @@ TEST(CameraFile, ErrorsNameTheFileTheLineAndTheKey) {
             std::string::npos);
   // Found by the camera_file fuzzer: a Kalibr camera key whose number is beyond an int's
   // range escaped as std::out_of_range.
-  EXPECT_EQ(error_of("many.yaml", "cam0:\n  camera_model: ds\ncam55555555555555555555:\n"
-                                  "  camera_model: eucm\n"),
+  EXPECT_EQ(error_of("many.yaml",
+                     "cam0:\n  camera_model: ds\ncam55555555555555555555:\n"
+                     "  camera_model: eucm\n"),
             (std::filesystem::temp_directory_path() / "many.yaml").string() +
                 ":3: cam55555555555555555555: camera numbers have at most 4 digits");
   EXPECT_NE(error_of("nothing.txt", "hello\n").find("nothing.txt"), std::string::npos);

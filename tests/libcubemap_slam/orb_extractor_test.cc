@@ -169,9 +169,9 @@ TEST(FrameFeatures, RadiusSearchFindsWhatAFullScanFinds) {
     EXPECT_TRUE(features.in_radius(0, Eigen::Vector2d(-1e300, 1e300), 5.0).empty());
     EXPECT_TRUE(features.in_radius(0, Eigen::Vector2d(NAN, 10.0), 5.0).empty());
     EXPECT_TRUE(features.in_radius(3, Eigen::Vector2d(10.0, 10.0), 5.0).empty());
-    EXPECT_EQ(features.in_radius(0, Eigen::Vector2d(0.5 * face_size, 0.5 * face_size), 1e300)
-                  .size(),
-              1000u);
+    EXPECT_EQ(
+        features.in_radius(0, Eigen::Vector2d(0.5 * face_size, 0.5 * face_size), 1e300).size(),
+        1000u);
   }
 }
 

@@ -117,7 +117,7 @@ std::optional<DeclaredImageSize> tiff_size(const Bytes& b) {
     if (!has(b, entry, 12)) return std::nullopt;
     const std::uint64_t tag = read(entry, 2);
     const std::uint64_t type = read(entry + 2, 2);
-    if (tag != 256 && tag != 257) continue;  // ImageWidth, ImageLength
+    if (tag != 256 && tag != 257) continue;           // ImageWidth, ImageLength
     if (type != 3 && type != 4) return std::nullopt;  // SHORT or LONG
     (tag == 256 ? width : height) = read(entry + 8, type == 3 ? 2 : 4);
   }

@@ -65,8 +65,8 @@ class FrameFeatures {
   cv::Mat descriptors_;
   int face_size_ = 0;
   int num_faces_ = 0;
-  int cells_ = 0;      ///< cells per face side
-  int cell_px_ = 1;    ///< a cell's side in pixels
+  int cells_ = 0;    ///< cells per face side
+  int cell_px_ = 1;  ///< a cell's side in pixels
   /// The keypoints of cell c (face-major, then row-major) are cell_items_[cell_begin_[c] ..
   /// cell_begin_[c + 1]).
   std::vector<uint32_t> cell_begin_;
