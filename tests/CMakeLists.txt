@@ -17,13 +17,21 @@ target_compile_definitions(cubemap_test_support PRIVATE
   CUBEMAP_DEFAULT_SHARED_DATA="${CUBEMAP_SHARED_DATA_DIR}")
 target_link_libraries(cubemap_test_support PUBLIC cubemap::cubemap GTest::gtest Ceres::ceres)
 
-# cubemap_add_test(module/name source...): one test binary per source file.
+# cubemap_add_test(module/name [ONE_PROCESS] source...): one test binary per source file, each
+# of its tests a ctest test; ONE_PROCESS: the whole binary is one ctest test (named module/name),
+# for tests that share what is costly to build (a rendered sequence, a map), made once per
+# process.
 function(cubemap_add_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "ONE_PROCESS" "" "")
   string(REPLACE "/" "_" target "test_${name}")
-  add_executable(${target} ${ARGN})
+  add_executable(${target} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${target} PRIVATE cubemap_test_support GTest::gtest_main)
   cubemap_enable_warnings(${target})
-  gtest_discover_tests(${target} TEST_PREFIX "${name}/" DISCOVERY_TIMEOUT 60)
+  if(arg_ONE_PROCESS)
+    add_test(NAME ${name} COMMAND ${target})
+  else()
+    gtest_discover_tests(${target} TEST_PREFIX "${name}/" DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 # Every test of a sanitized build carries its sanitizers as a label (ctest -L sanitize:...).

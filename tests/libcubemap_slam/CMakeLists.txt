@@ -48,7 +48,8 @@ cubemap_slam_add_end_to_end(relocalization relocalization_test.cc 900)
 cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
 
 # Map files: a short rendered walk mapped, saved, loaded and localized in (about 15 s).
-cubemap_slam_add_test(libcubemap_slam/map_file map_file_test.cc)
+# One process: its tests share one rendered walk and the map built from it.
+cubemap_slam_add_test(libcubemap_slam/map_file ONE_PROCESS map_file_test.cc)
 target_compile_definitions(test_libcubemap_slam_map_file PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
