@@ -29,6 +29,7 @@ function(cubemap_add_test name)
   cubemap_enable_warnings(${target})
   if(arg_ONE_PROCESS)
     add_test(NAME ${name} COMMAND ${target})
+    set_tests_properties(${name} PROPERTIES COST 100)  # started before the single tests
   else()
     gtest_discover_tests(${target} TEST_PREFIX "${name}/" DISCOVERY_TIMEOUT 60)
   endif()

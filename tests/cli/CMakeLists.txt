@@ -35,7 +35,7 @@ set_tests_properties(cli/calib PROPERTIES TIMEOUT 300)
 add_test(NAME cli/models
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/models_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/models_work)
-set_tests_properties(cli/models PROPERTIES TIMEOUT 900 LABELS end_to_end)
+set_tests_properties(cli/models PROPERTIES TIMEOUT 900 COST 900 LABELS end_to_end)
 add_test(NAME cli/map
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/map_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/map_work ${PROJECT_SOURCE_DIR}/fuzz/corpus/vocabulary/k3_l2.cmvoc)

@@ -15,8 +15,10 @@ function(cubemap_slam_add_end_to_end name source timeout)
   target_compile_definitions(${target} PRIVATE
     CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
   cubemap_enable_warnings(${target})
-  gtest_discover_tests(${target} TEST_PREFIX "end_to_end/"
-                       DISCOVERY_TIMEOUT 60 PROPERTIES LABELS end_to_end TIMEOUT ${timeout})
+  # COST: ctest -j starts the costliest tests first (a clean build has no timings yet), so that
+  # a long test does not start last and run alone.
+  gtest_discover_tests(${target} TEST_PREFIX "end_to_end/" DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS end_to_end TIMEOUT ${timeout} COST ${timeout})
 endfunction()
 
 cubemap_slam_add_test(libcubemap_slam/trajectory_evaluation trajectory_evaluation_test.cc)
