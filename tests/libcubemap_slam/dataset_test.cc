@@ -179,6 +179,19 @@ TEST(GrayImage, FramesDeclaringMorePixelsThanAnyCameraAreRefusedBeforeDecoding) 
   } catch (const ImageFileError& e) {
     EXPECT_EQ(e.reason(), "the header declares 18770 x 55551 pixels, more than any camera's frame");
   }
+  // Found next: a PPM whose numbers end in bytes other than whitespace ("5655[65555\v"),
+  // which OpenCV's reader skips; read the same way here.
+  const std::string ppm = "P6\n\n5655[65555\x0b" "556\n";
+  EXPECT_EQ(declared_image_size(std::vector<uchar>(ppm.begin(), ppm.end()))->height, 65555u);
+  EXPECT_THROW(decode_gray_image(std::vector<uchar>(ppm.begin(), ppm.end()), "f.ppm"),
+               ImageFileError);
+  // A header that gives no size is refused too: a decoder might read one.
+  try {
+    decode_gray_image({'P', '5', ' ', 'x'}, "f.pgm");
+    FAIL();
+  } catch (const ImageFileError& e) {
+    EXPECT_EQ(e.reason(), "the header gives no image size");
+  }
   // A PNG declaring 40000 x 4: a side over the limit.
   std::vector<uchar> png;
   ASSERT_TRUE(cv::imencode(".png", cv::Mat(4, 4, CV_8UC1, cv::Scalar(0)), png));

@@ -63,15 +63,17 @@ GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& 
   if (!known_frame_format(bytes))
     throw ImageFileError(path, "not a PNG, JPEG, TIFF, BMP, PNM or WebP image");
   if (cut_short(bytes)) throw ImageFileError(path, "the file is cut short");
-  if (const auto size = declared_image_size(bytes)) {
-    if (size->width == 0 || size->height == 0)
-      throw ImageFileError(path, "the header declares an empty image");
-    if (size->width > kMaxFrameSide || size->height > kMaxFrameSide ||
-        size->width * size->height > kMaxFramePixels)
-      throw ImageFileError(path, "the header declares " + std::to_string(size->width) + " x " +
-                                     std::to_string(size->height) +
-                                     " pixels, more than any camera's frame");
-  }
+  // The decoders allocate what the header declares: too large a frame is refused first, and so
+  // is a header that gives no size (a decoder may read one where this does not).
+  const auto size = declared_image_size(bytes);
+  if (!size) throw ImageFileError(path, "the header gives no image size");
+  if (size->width == 0 || size->height == 0)
+    throw ImageFileError(path, "the header declares an empty image");
+  if (size->width > kMaxFrameSide || size->height > kMaxFrameSide ||
+      size->width * size->height > kMaxFramePixels)
+    throw ImageFileError(path, "the header declares " + std::to_string(size->width) + " x " +
+                                   std::to_string(size->height) +
+                                   " pixels, more than any camera's frame");
   cv::Mat decoded;
   try {
     decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);

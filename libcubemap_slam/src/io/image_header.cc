@@ -72,7 +72,7 @@ std::optional<DeclaredImageSize> bmp_size(const Bytes& b) {
   const std::uint64_t header_size = little_endian(b, 14, 4);
   if (header_size == 12 && has(b, 18, 4))  // BITMAPCOREHEADER: 16-bit width and height
     return DeclaredImageSize{little_endian(b, 18, 2), little_endian(b, 20, 2)};
-  if (header_size < 40 || !has(b, 18, 8)) return std::nullopt;
+  if (header_size < 36 || !has(b, 18, 8)) return std::nullopt;
   const auto width = static_cast<std::int32_t>(little_endian(b, 18, 4));
   const auto height = static_cast<std::int32_t>(little_endian(b, 22, 4));  // < 0: top-down
   const auto magnitude = [](std::int32_t v) {
@@ -83,7 +83,8 @@ std::optional<DeclaredImageSize> bmp_size(const Bytes& b) {
 }
 
 std::optional<DeclaredImageSize> pnm_size(const Bytes& b) {
-  // "P5", then width and height as decimal numbers between whitespace and '#' comments.
+  // "P5", then width and height as decimal numbers, each ended by one byte, between whitespace
+  // and '#' comments.
   size_t at = 2;
   std::uint64_t numbers[2] = {0, 0};
   for (std::uint64_t& number : numbers) {
@@ -98,6 +99,7 @@ std::optional<DeclaredImageSize> pnm_size(const Bytes& b) {
       if (digits == 12) return std::nullopt;
       number = number * 10 + (b[at] - '0');
     }
+    ++at;  // the byte that ends a number is skipped, whatever it is, as OpenCV's reader does
   }
   return DeclaredImageSize{numbers[0], numbers[1]};
 }
