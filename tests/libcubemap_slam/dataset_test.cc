@@ -181,7 +181,9 @@ TEST(GrayImage, FramesDeclaringMorePixelsThanAnyCameraAreRefusedBeforeDecoding) 
   }
   // Found next: a PPM whose numbers end in bytes other than whitespace ("5655[65555\v"),
   // which OpenCV's reader skips; read the same way here.
-  const std::string ppm = "P6\n\n5655[65555\x0b" "556\n";
+  const std::string ppm =
+      "P6\n\n5655[65555\x0b"
+      "556\n";
   EXPECT_EQ(declared_image_size(std::vector<uchar>(ppm.begin(), ppm.end()))->height, 65555u);
   EXPECT_THROW(decode_gray_image(std::vector<uchar>(ppm.begin(), ppm.end()), "f.ppm"),
                ImageFileError);
