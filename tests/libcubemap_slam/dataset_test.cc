@@ -136,6 +136,22 @@ TEST(GrayImage, BytesOfAnotherFormatAreRefusedNotDecoded) {
   }
   const std::vector<uchar> jpeg2000 = {0x00, 0x00, 0x00, 0x0C, 'j', 'P', ' ', ' ', 0x0D, 0x0A};
   EXPECT_THROW(decode_gray_image(jpeg2000, "frame.jp2"), ImageFileError);
+  // Bytes OpenCV's GDAL decoder would claim ("DTED" at 140) once the decoder of the format
+  // their first bytes name declines them: GDAL read them from a temporary file and printed
+  // its errors. And first bytes that only begin a signature as OpenCV checks it.
+  std::vector<uchar> webp_then_dted = {'R', 'I', 'F', 'F', 200, 0, 0, 0, 'W', 'E', 'B', 'P'};
+  webp_then_dted.resize(208, 0);
+  std::copy_n("DTED", 4, webp_then_dted.begin() + 140);
+  for (const std::vector<uchar>& bytes :
+       {webp_then_dted, std::vector<uchar>{0x89, 'P', 'N', 'G', 0, 0, 0, 0, 'I', 'E', 'N', 'D'},
+        std::vector<uchar>{'P', '5', '5', ' ', '5', ' ', '9'}}) {
+    try {
+      decode_gray_image(bytes, "frame.png");
+      ADD_FAILURE() << bytes.size() << " bytes decoded";
+    } catch (const ImageFileError& e) {
+      EXPECT_EQ(e.reason(), "not a PNG, JPEG, TIFF, BMP, PNM or WebP image");
+    }
+  }
   // A PGM is a frame format.
   const std::string pgm = "P5\n2 2\n255\n\x01\x02\x03\x04";
   const GrayImage small = decode_gray_image(std::vector<uchar>(pgm.begin(), pgm.end()), "f.pgm");

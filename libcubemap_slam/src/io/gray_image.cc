@@ -1,6 +1,7 @@
 #include "cubemap_slam/io/gray_image.h"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -24,17 +25,31 @@ bool ends_near(const std::vector<uchar>& bytes, std::initializer_list<uchar> mar
   return std::search(from, bytes.end(), marker.begin(), marker.end()) != bytes.end();
 }
 
-// The formats a frame may come in, by their first bytes: PNG, JPEG, TIFF, BMP, PGM/PPM/PBM
-// and WebP. OpenCV would also try its other decoders (DICOM, JPEG 2000, OpenEXR, ...), some of
-// which abort the process or print to the terminal on a malformed file.
+// The formats a frame may come in, by their first bytes as OpenCV's own decoders check them:
+// PNG, JPEG, TIFF, BMP, PGM/PPM/PBM and WebP. OpenCV would also try its other decoders (DICOM,
+// JPEG 2000, OpenEXR, ...), some of which abort the process or print to the terminal on a
+// malformed file.
 bool known_frame_format(const std::vector<uchar>& bytes) {
-  if (starts_with(bytes, {0x89, 'P', 'N', 'G'}) || starts_with(bytes, {0xFF, 0xD8, 0xFF}) ||
-      starts_with(bytes, {'I', 'I', 0x2A, 0x00}) || starts_with(bytes, {'M', 'M', 0x00, 0x2A}) ||
-      starts_with(bytes, {'B', 'M'}))
+  if (starts_with(bytes, {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'}) ||
+      starts_with(bytes, {0xFF, 0xD8, 0xFF}) || starts_with(bytes, {'I', 'I', 0x2A, 0x00}) ||
+      starts_with(bytes, {'M', 'M', 0x00, 0x2A}) || starts_with(bytes, {'B', 'M'}))
     return true;
-  if (bytes.size() >= 2 && bytes[0] == 'P' && bytes[1] >= '1' && bytes[1] <= '6') return true;
+  if (bytes.size() >= 3 && bytes[0] == 'P' && bytes[1] >= '1' && bytes[1] <= '6' &&
+      std::isspace(bytes[2]))
+    return true;
   return bytes.size() >= 12 && starts_with(bytes, {'R', 'I', 'F', 'F'}) &&
          std::equal(bytes.begin() + 8, bytes.begin() + 12, "WEBP");
+}
+
+// Whether OpenCV's DICOM (GDCM) or GDAL decoder would claim the bytes: they look for "DICM"
+// at offset 128 and "DTED" at 140, and imdecode hands the bytes to them when the decoder of
+// the format the first bytes name declines (a damaged WebP header, say). GDCM aborts on a
+// malformed file; GDAL reads hundreds of formats from a temporary file and prints its errors.
+bool claimed_by_a_non_frame_decoder(const std::vector<uchar>& bytes) {
+  const auto holds = [&](size_t at, const char* tag) {
+    return bytes.size() >= at + 4 && std::equal(tag, tag + 4, bytes.begin() + at);
+  };
+  return holds(128, "DICM") || holds(140, "DTED");
 }
 
 // A PNG or JPEG file cut short (a copy or a recording interrupted): the decoders would
@@ -60,7 +75,7 @@ GrayImage read_gray_image(const std::string& path) {
 
 GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& path) {
   if (bytes.empty()) throw ImageFileError(path, "the file is empty");
-  if (!known_frame_format(bytes))
+  if (!known_frame_format(bytes) || claimed_by_a_non_frame_decoder(bytes))
     throw ImageFileError(path, "not a PNG, JPEG, TIFF, BMP, PNM or WebP image");
   if (cut_short(bytes)) throw ImageFileError(path, "the file is cut short");
   // The decoders allocate what the header declares: too large a frame is refused first, and so
