@@ -16,10 +16,30 @@ targets=$(cmake --build build-asan --target help | sed -n 's/^\.\.\. \(test_[a-z
   grep -v -E '^test_libcubemap_slam_(slam_system|relocalization|loop_closing_end_to_end)$')
 # shellcheck disable=SC2086
 cmake --build build-asan -j"$(nproc)" --target cubemap_slam_cli $targets
-ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1" \
-UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" \
-  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE end_to_end -E '_NOT_BUILT$'
+unit_tests() {
+  ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1" \
+  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+  LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" \
+    ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE end_to_end -E '_NOT_BUILT$' "$@"
+}
+# LeakSanitizer's tracer now and then crashes at exit, after a test has passed ("Tracer caught
+# signal 11 ... LeakSanitizer has encountered a fatal error": a fault of the runtime seen in
+# many projects, google/sanitizers#1353). When every failed test is a passed GoogleTest with
+# that crash and no sanitizer report, those tests run once more; anything else fails here.
+only_tracer_crashes() {
+  awk '
+    /^[0-9]+\/[0-9]+ Testing: / { name = $3; passed = crash = report = 0 }
+    /^\[  PASSED  \] / { passed = 1 }
+    /^Tracer caught signal/ { crash = 1 }
+    /ERROR: (AddressSanitizer|LeakSanitizer: detected)|runtime error:|^\[  FAILED  \]/ { report = 1 }
+    /^Test Failed\./ { failed++; if (!(passed && crash && !report)) other = 1; else list = list " " name }
+    END { if (failed == 0 || other) exit 1; print "asan: LeakSanitizer'"'"'s tracer crashed at the exit of" list "; once more:" }
+  ' build-asan/Testing/Temporary/LastTest.log
+}
+if ! unit_tests; then
+  only_tracer_crashes || exit 1
+  unit_tests --rerun-failed
+fi
 # The command-line tool end to end under LeakSanitizer: a short threaded run (tracking, the
 # mapping and loop closing threads) must exit without a leak report.
 work="build-asan/leak_check"
