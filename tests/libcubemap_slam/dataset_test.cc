@@ -181,6 +181,29 @@ TEST(GrayImage, DeclaredSizeIsReadFromEachFormatsHeader) {
   EXPECT_FALSE(declared_image_size({'G', 'I', 'F', '8'}).has_value());
 }
 
+// Formats are told by their signatures as OpenCV's decoders check them, once for the check and
+// the header read alike: a part of a signature is not enough.
+TEST(GrayImage, FormatIsToldByTheWholeSignature) {
+  const cv::Mat frame(5, 7, CV_8UC1, cv::Scalar(90));
+  const std::pair<const char*, ImageFormat> encodings[] = {
+      {".png", ImageFormat::kPng}, {".jpg", ImageFormat::kJpeg}, {".tiff", ImageFormat::kTiff},
+      {".bmp", ImageFormat::kBmp}, {".pgm", ImageFormat::kPnm},  {".webp", ImageFormat::kWebp}};
+  for (const auto& [extension, format] : encodings) {
+    std::vector<uchar> bytes;
+    ASSERT_TRUE(cv::imencode(extension, frame, bytes)) << extension;
+    EXPECT_EQ(image_format(bytes), format) << extension;
+  }
+  std::vector<uchar> png;
+  ASSERT_TRUE(cv::imencode(".png", frame, png));
+  png[5] = 'x';  // "\x89PNG\r" and a wrong byte: not a PNG, and no size read from it
+  EXPECT_FALSE(image_format(png).has_value());
+  EXPECT_FALSE(declared_image_size(png).has_value());
+  EXPECT_FALSE(image_format({'P', '5', 'x', '4', ' ', '6'}).has_value());
+  EXPECT_FALSE(declared_image_size({'P', '5', 'x', '4', ' ', '6'}).has_value());
+  EXPECT_FALSE(image_format({0xFF, 0xD8, 0x00}).has_value());
+  EXPECT_FALSE(image_format({}).has_value());
+}
+
 // Found by the gray_image fuzzer: a 50-byte JPEG whose header declares 55551 x 18770 pixels
 // made the decoder allocate 3 GB. Such frames are refused from their header.
 TEST(GrayImage, FramesDeclaringMorePixelsThanAnyCameraAreRefusedBeforeDecoding) {

@@ -1,7 +1,6 @@
 #include "cubemap_slam/io/gray_image.h"
 
 #include <algorithm>
-#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -14,31 +13,11 @@
 namespace cubemap_slam {
 namespace {
 
-bool starts_with(const std::vector<uchar>& bytes, std::initializer_list<uchar> prefix) {
-  return bytes.size() >= prefix.size() && std::equal(prefix.begin(), prefix.end(), bytes.begin());
-}
-
 // Whether `marker` occurs within the last `window` bytes.
 bool ends_near(const std::vector<uchar>& bytes, std::initializer_list<uchar> marker,
                size_t window) {
   const auto from = bytes.end() - static_cast<std::ptrdiff_t>(std::min(window, bytes.size()));
   return std::search(from, bytes.end(), marker.begin(), marker.end()) != bytes.end();
-}
-
-// The formats a frame may come in, by their first bytes as OpenCV's own decoders check them:
-// PNG, JPEG, TIFF, BMP, PGM/PPM/PBM and WebP. OpenCV would also try its other decoders (DICOM,
-// JPEG 2000, OpenEXR, ...), some of which abort the process or print to the terminal on a
-// malformed file.
-bool known_frame_format(const std::vector<uchar>& bytes) {
-  if (starts_with(bytes, {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'}) ||
-      starts_with(bytes, {0xFF, 0xD8, 0xFF}) || starts_with(bytes, {'I', 'I', 0x2A, 0x00}) ||
-      starts_with(bytes, {'M', 'M', 0x00, 0x2A}) || starts_with(bytes, {'B', 'M'}))
-    return true;
-  if (bytes.size() >= 3 && bytes[0] == 'P' && bytes[1] >= '1' && bytes[1] <= '6' &&
-      std::isspace(bytes[2]))
-    return true;
-  return bytes.size() >= 12 && starts_with(bytes, {'R', 'I', 'F', 'F'}) &&
-         std::equal(bytes.begin() + 8, bytes.begin() + 12, "WEBP");
 }
 
 // Whether OpenCV's DICOM (GDCM) or GDAL decoder would claim the bytes: they look for "DICM"
@@ -54,9 +33,9 @@ bool claimed_by_a_non_frame_decoder(const std::vector<uchar>& bytes) {
 
 // A PNG or JPEG file cut short (a copy or a recording interrupted): the decoders would
 // print their own complaints, and a JPEG decoder fills the missing rows with gray.
-bool cut_short(const std::vector<uchar>& bytes) {
-  if (starts_with(bytes, {0x89, 'P', 'N', 'G'})) return !ends_near(bytes, {'I', 'E', 'N', 'D'}, 16);
-  if (starts_with(bytes, {0xFF, 0xD8})) return !ends_near(bytes, {0xFF, 0xD9}, 64);
+bool cut_short(const std::vector<uchar>& bytes, ImageFormat format) {
+  if (format == ImageFormat::kPng) return !ends_near(bytes, {'I', 'E', 'N', 'D'}, 16);
+  if (format == ImageFormat::kJpeg) return !ends_near(bytes, {0xFF, 0xD9}, 64);
   return false;
 }
 
@@ -75,12 +54,15 @@ GrayImage read_gray_image(const std::string& path) {
 
 GrayImage decode_gray_image(const std::vector<uchar>& bytes, const std::string& path) {
   if (bytes.empty()) throw ImageFileError(path, "the file is empty");
-  if (!known_frame_format(bytes) || claimed_by_a_non_frame_decoder(bytes))
+  // Only the formats of frames: OpenCV would also try its other decoders (DICOM, JPEG 2000,
+  // OpenEXR, ...), some of which abort the process or print to the terminal on a malformed file.
+  const auto format = image_format(bytes);
+  if (!format || claimed_by_a_non_frame_decoder(bytes))
     throw ImageFileError(path, "not a PNG, JPEG, TIFF, BMP, PNM or WebP image");
-  if (cut_short(bytes)) throw ImageFileError(path, "the file is cut short");
+  if (cut_short(bytes, *format)) throw ImageFileError(path, "the file is cut short");
   // The decoders allocate what the header declares: too large a frame is refused first, and so
   // is a header that gives no size (a decoder may read one where this does not).
-  const auto size = declared_image_size(bytes);
+  const auto size = declared_image_size(bytes, *format);
   if (!size) throw ImageFileError(path, "the header gives no image size");
   if (size->width == 0 || size->height == 0)
     throw ImageFileError(path, "the header declares an empty image");

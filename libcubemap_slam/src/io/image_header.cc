@@ -142,14 +142,39 @@ std::optional<DeclaredImageSize> webp_size(const Bytes& b) {
 
 }  // namespace
 
-std::optional<DeclaredImageSize> declared_image_size(const Bytes& b) {
-  if (starts_with(b, "\x89PNG", 4)) return png_size(b);
-  if (starts_with(b, "\xFF\xD8", 2)) return jpeg_size(b);
-  if (starts_with(b, "II\x2A\x00", 4) || starts_with(b, "MM\x00\x2A", 4)) return tiff_size(b);
-  if (starts_with(b, "BM", 2)) return bmp_size(b);
-  if (b.size() >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return pnm_size(b);
-  if (starts_with(b, "RIFF", 4) && starts_with(b, "WEBP", 4, 8)) return webp_size(b);
+std::optional<ImageFormat> image_format(const Bytes& b) {
+  if (starts_with(b, "\x89PNG\r\n\x1A\n", 8)) return ImageFormat::kPng;
+  if (starts_with(b, "\xFF\xD8\xFF", 3)) return ImageFormat::kJpeg;
+  if (starts_with(b, "II\x2A\x00", 4) || starts_with(b, "MM\x00\x2A", 4)) return ImageFormat::kTiff;
+  if (starts_with(b, "BM", 2)) return ImageFormat::kBmp;
+  if (has(b, 0, 3) && b[0] == 'P' && b[1] >= '1' && b[1] <= '6' && std::isspace(b[2]))
+    return ImageFormat::kPnm;
+  if (starts_with(b, "RIFF", 4) && starts_with(b, "WEBP", 4, 8)) return ImageFormat::kWebp;
   return std::nullopt;
+}
+
+std::optional<DeclaredImageSize> declared_image_size(const Bytes& b, ImageFormat format) {
+  switch (format) {
+    case ImageFormat::kPng:
+      return png_size(b);
+    case ImageFormat::kJpeg:
+      return jpeg_size(b);
+    case ImageFormat::kTiff:
+      return tiff_size(b);
+    case ImageFormat::kBmp:
+      return bmp_size(b);
+    case ImageFormat::kPnm:
+      return pnm_size(b);
+    case ImageFormat::kWebp:
+      return webp_size(b);
+  }
+  return std::nullopt;
+}
+
+std::optional<DeclaredImageSize> declared_image_size(const Bytes& b) {
+  const auto format = image_format(b);
+  if (!format) return std::nullopt;
+  return declared_image_size(b, *format);
 }
 
 }  // namespace cubemap_slam
