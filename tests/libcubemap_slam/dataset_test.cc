@@ -35,6 +35,7 @@ class DatasetTest : public ::testing::Test {
     }
     write_dataset_files(dir_.string(), camera, frames_, &gt);
   }
+  void TearDown() override { fs::remove_all(dir_); }
 
   std::string error_of_open() const {
     try {
