@@ -2,12 +2,15 @@
 # The long run of docs/results.md: a rendered small_block sequence of 6000 frames (30 fps,
 # 7.8 laps of the 128 m block, 200 s), run as `cubemap_slam run` runs it (mapping and loop
 # closing threads), then the time per frame and the resident memory over the run drawn as
-# docs/long_run.svg. Takes about 10 minutes on two cores.
-#   scripts/long_run.sh [WORK_FOLDER (default /tmp/cubemap_long_run)]
+# docs/long_run.svg. Takes about 5 minutes on two cores (2 to render, 2 to run); FRAMES=N
+# renders N frames instead and draws docs/long_run_N.svg.
+#   [FRAMES=N] scripts/long_run.sh [WORK_FOLDER (default /tmp/cubemap_long_run)]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work="${1:-/tmp/cubemap_long_run}"
 frames="${FRAMES:-6000}"
+plot=docs/long_run.svg
+[ "$frames" = 6000 ] || plot="docs/long_run_$frames.svg"
 cli=build/apps/cubemap_slam
 [ -x "$cli" ] || { echo "long_run: build first (cmake --build build)"; exit 1; }
 if [ ! -s "$work/sequence/images.txt" ]; then
@@ -50,7 +53,7 @@ awk -v frames="$frames" '
     printf "\"/>\n<polyline fill=\"none\" stroke=\"#c0392b\" stroke-width=\"1.5\" points=\"";
     for (i = 1; i <= NR; i++) printf "%.1f,%.1f ", L + pw * x[i] / frames, T + ph - ph * r[i] / rmax;
     printf "\"/>\n</svg>\n";
-  }' "$work/curve.txt" >docs/long_run.svg
+  }' "$work/curve.txt" >"$plot"
 median_of() { sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
 # The map is built after the first lap (768 frames): the first thousand after it, the last.
 first=$(awk '$1 >= 1000 && $1 < 2000 { print $2 }' "$work/frames.txt" | median_of)
@@ -67,4 +70,4 @@ kf_first=$(awk '$1 >= 1000 && $1 < 2000 { print $2 }' "$work/keyframe_ms.txt" | 
 kf_last=$(awk -v f="$frames" '$1 >= f - 1000 { print $2 }' "$work/keyframe_ms.txt" | median_of)
 echo "long_run: median local mapping ms per keyframe, frames 1000-2000: $kf_first; last 1000: $kf_last"
 echo "long_run: $(grep -o '"keyframes": [0-9]*' "$stats" | head -n 1), $(grep -o '"map_points": [0-9]*' "$stats" | head -n 1), $(grep -o '"peak_rss_mb": [0-9.]*' "$stats")"
-echo "long_run: wrote docs/long_run.svg"
+echo "long_run: wrote $plot"
