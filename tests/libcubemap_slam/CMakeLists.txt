@@ -21,6 +21,13 @@ function(cubemap_slam_add_end_to_end name source timeout)
                        PROPERTIES LABELS end_to_end TIMEOUT ${timeout} COST ${timeout})
 endfunction()
 
+# Hand-built views (world points with random descriptors, their exact projections) for the
+# units' tests.
+add_library(cubemap_slam_test_views STATIC support/synthetic_views.cc)
+target_include_directories(cubemap_slam_test_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cubemap_slam_test_views PUBLIC cubemap::slam)
+cubemap_enable_warnings(cubemap_slam_test_views)
+
 cubemap_slam_add_test(libcubemap_slam/trajectory_evaluation trajectory_evaluation_test.cc)
 cubemap_slam_add_test(libcubemap_slam/dataset dataset_test.cc)
 cubemap_slam_add_test(libcubemap_slam/fisheye_renderer fisheye_renderer_test.cc)
@@ -36,6 +43,7 @@ cubemap_slam_add_test(libcubemap_slam/settings settings_test.cc)
 
 cubemap_slam_add_test(libcubemap_slam/tracking_units tracking_units_test.cc)
 cubemap_slam_add_test(libcubemap_slam/local_mapping local_mapping_test.cc)
+target_link_libraries(test_libcubemap_slam_local_mapping PRIVATE cubemap_slam_test_views)
 
 # End to end on rendered sequences (about a minute).
 cubemap_slam_add_end_to_end(slam_system slam_system_test.cc 900)
@@ -48,6 +56,11 @@ target_compile_definitions(test_libcubemap_slam_place_recognition PRIVATE
 cubemap_slam_add_end_to_end(relocalization relocalization_test.cc 900)
 
 cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
+# Loop detection, verification and closing on a hand-built map of a circular walk.
+cubemap_slam_add_test(libcubemap_slam/loop_units loop_units_test.cc)
+target_link_libraries(test_libcubemap_slam_loop_units PRIVATE cubemap_slam_test_views)
+target_compile_definitions(test_libcubemap_slam_loop_units PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
 # Map files: a short rendered walk mapped, saved, loaded and localized in (about 15 s).
 # One process: its tests share one rendered walk and the map built from it.

@@ -14,6 +14,7 @@
 #include "cubemap_slam/mapping/point_creation.h"
 #include "cubemap_slam/mapping/point_fusion.h"
 #include "cubemap_slam/trajectory_recorder.h"
+#include "support/synthetic_views.h"
 #include "test_support/sanitizers.h"
 
 namespace cubemap_slam {
@@ -25,65 +26,15 @@ namespace {
 const bool kOpenCvOnCallingThread = (cv::setNumThreads(0), true);
 #endif
 
-using Descriptor = std::array<uint8_t, 32>;
-
-struct World {
-  std::vector<Eigen::Vector3d> points;
-  std::vector<Descriptor> descriptors;
-};
-
-World random_world(size_t n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::uniform_int_distribution<int> byte(0, 255);
-  World w;
-  while (w.points.size() < n) {
-    // A shell 3 to 6 m around the origin: every face sees some.
-    Eigen::Vector3d d(u(rng), u(rng), u(rng));
-    if (d.norm() < 0.2 || d.norm() > 1.0) continue;
-    w.points.push_back(d.normalized() * (3.0 + 1.5 * (u(rng) + 1.0)));
-    Descriptor desc;
-    for (auto& b : desc) b = static_cast<uint8_t>(byte(rng));
-    w.descriptors.push_back(desc);
-  }
-  return w;
-}
-
-/// The features a camera at cam_from_world sees of `world` (exact pixels, level 0), and
-/// which world point each keypoint is.
-std::shared_ptr<const FrameFeatures> observe(const Rig& rig, const World& world,
-                                             const cubemap::Rigid3d& cam_from_world,
-                                             std::vector<size_t>* point_of_keypoint) {
-  std::vector<FaceKeypoint> keypoints;
-  cv::Mat descriptors(0, 32, CV_8UC1);
-  point_of_keypoint->clear();
-  for (size_t i = 0; i < world.points.size(); ++i) {
-    const Eigen::Vector3d bearing = (cam_from_world * world.points[i]).normalized();
-    const auto at = rig.locate(bearing);
-    if (!at) continue;
-    FaceKeypoint k;
-    k.face = at->face;
-    k.pixel = at->pixel;
-    k.bearing = rig.faces()[k.face].unproject(k.pixel);
-    keypoints.push_back(k);
-    descriptors.push_back(
-        cv::Mat(1, 32, CV_8UC1, const_cast<uint8_t*>(world.descriptors[i].data())));
-    point_of_keypoint->push_back(i);
-  }
-  return std::make_shared<const FrameFeatures>(std::move(keypoints), descriptors,
-                                               static_cast<int>(rig.faces().size()),
-                                               rig.faces().front().width);
-}
-
-cubemap::Rigid3d camera_at(const Eigen::Vector3d& centre, double yaw) {
-  const Eigen::Quaterniond world_from_cam(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()));
-  return cubemap::Rigid3d(world_from_cam, centre).inverse();
-}
+using test::camera_at;
+using test::observe;
+using test::World;
 
 class LocalMappingTest : public ::testing::Test {
  protected:
   LocalMappingTest()
-      : rig_(Rig::cube(cubemap::lafida_cam0_camera(), 400, 24)), world_(random_world(800, 7)) {}
+      : rig_(Rig::cube(cubemap::lafida_cam0_camera(), 400, 24)),
+        world_(test::random_shell_world(800, 7)) {}
 
   KeyFrameId add_keyframe(const cubemap::Rigid3d& pose, std::vector<size_t>* truth) {
     auto features = observe(rig_, world_, pose, truth);
