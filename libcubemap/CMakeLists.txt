@@ -27,6 +27,7 @@ add_library(cubemap
   src/camera_models/camera_file.cc
   src/camera_models/camera_model.cc
   src/camera_models/kannala_brandt.cc
+  src/camera_models/model_comparison.cc
   src/camera_models/model_fitting.cc
   src/camera_models/radial_tangential.cc
 )

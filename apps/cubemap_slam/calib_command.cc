@@ -7,6 +7,7 @@
 
 #include "camera_loading.h"
 #include "cubemap/camera_models/camera_file.h"
+#include "cubemap/camera_models/model_comparison.h"
 #include "cubemap/camera_models/model_fitting.h"
 #include "cubemap_slam/io/atomic_file.h"
 
@@ -57,6 +58,31 @@ void run_convert(const ConvertOptions& o) {
   std::cout << "calib convert: wrote " << o.out << "\n";
 }
 
+struct CompareOptions {
+  std::string a, b;
+  size_t camera_a = 0, camera_b = 0;
+};
+
+void run_compare(const CompareOptions& o) {
+  const cubemap::CameraModel a = load_camera_file(o.a, 0.0, o.camera_a);
+  const cubemap::CameraModel b = load_camera_file(o.b, 0.0, o.camera_b);
+  const cubemap::CameraComparison c = [&] {
+    try {
+      return cubemap::compare_cameras(a, b);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(o.a + " and " + o.b + ": " + e.what());
+    }
+  }();
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "calib compare: %s (%s) and %s (%s): RMS %.4f px, max %.4f px over %zu pixels up "
+                "to %.1f deg; roll %.4f deg",
+                o.a.c_str(), std::string(cubemap::model_name(a)).c_str(), o.b.c_str(),
+                std::string(cubemap::model_name(b)).c_str(), c.rms_px, c.max_px, c.pixels,
+                c.up_to_deg, c.roll_deg);
+  std::cout << line << "\n";
+}
+
 }  // namespace
 
 void add_calib_command(CLI::App& app) {
@@ -82,6 +108,18 @@ void add_calib_command(CLI::App& app) {
                    "(default: the file's)")
       ->check(CLI::Range(10.0, 360.0));
   convert->callback([o]() { run_convert(*o); });
+
+  auto c = std::make_shared<CompareOptions>();
+  CLI::App* compare = calib->add_subcommand(
+      "compare",
+      "Compare two calibrations of one camera (a conversion with its source, say): every 4th "
+      "pixel that both give a ray, through one and back through the other after the roll "
+      "that aligns them; prints the RMS and largest pixel distance");
+  compare->add_option("--a", c->a, "First calibration file")->required();
+  compare->add_option("--b", c->b, "Second calibration file")->required();
+  compare->add_option("--cam-a", c->camera_a, "Camera of the first file")->capture_default_str();
+  compare->add_option("--cam-b", c->camera_b, "Camera of the second file")->capture_default_str();
+  compare->callback([c]() { run_compare(*c); });
 }
 
 }  // namespace cubemap_cli

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # `cubemap_slam calib convert`: a rendered sequence's OCamCalib camera (190 degrees) to
 # Kannala-Brandt and on to double sphere and back to OCamCalib, each fit's figures, and the
-# errors.
+# errors; `calib compare`: each written file against the source, pixel by pixel (a check that
+# does not take the fitter's word for its RMS). Bounds at most 3x the figures measured (beside
+# each).
 set -u
 cli="$1"; work="$2"
 rm -rf "$work"; mkdir -p "$work"
@@ -13,15 +15,29 @@ calib="$work/room/calib_results.txt"
 check "synth writes a camera" test -s "$calib"
 check "convert to kb" "$cli" calib convert --from "$calib" --to kb --out "$work/kb.yaml" \
   >"$work/kb.txt"
-check "kb: RMS within 0.1 px" at_most "$(rms "$work/kb.txt")" 0.1
+check "kb: RMS within 0.1 px" at_most "$(rms "$work/kb.txt")" 0.1  # 0.063
 check "kb: says up to where it holds" grep -q "within 0.1 px up to [0-9.]* deg" "$work/kb.txt"
 check "kb: a Kalibr file" grep -q "distortion_model: equidistant" "$work/kb.yaml"
 check "kb: keeps the field of view" grep -q "# field of view (degrees): 190" "$work/kb.yaml"
 check "kb to ds" "$cli" calib convert --from "$work/kb.yaml" --to ds --out "$work/ds.yaml" \
   >"$work/ds.txt"
-check "ds: RMS within 1 px" at_most "$(rms "$work/ds.txt")" 1.0
+check "ds: RMS within 1 px" at_most "$(rms "$work/ds.txt")" 1.0  # 0.38
 check "ds back to ocam" "$cli" calib convert --from "$work/ds.yaml" --to ocam \
   --out "$work/back.txt" >"$work/back_out.txt"
+compare() {  # compare FILE: calib compare of the source with FILE, its output in FILE.compare
+  "$cli" calib compare --a "$calib" --b "$1" >"$1.compare" 2>&1
+}
+check "compare: kb.yaml against the source" compare "$work/kb.yaml"
+check "compare: kb.yaml within 0.1 px" at_most "$(rms "$work/kb.yaml.compare")" 0.1  # 0.061
+check "compare: the roll the conversion said" \
+  grep -q "roll -0.20[0-9]* deg" "$work/kb.yaml.compare"
+check "compare: the whole lens" grep -q "up to 95.0 deg" "$work/kb.yaml.compare"
+check "compare: ds.yaml against the source" compare "$work/ds.yaml"
+check "compare: ds.yaml within 1 px" at_most "$(rms "$work/ds.yaml.compare")" 1.0  # 0.45
+check "compare: back.txt against the source" compare "$work/back.txt"
+check "compare: back to OCamCalib within 1 px" at_most "$(rms "$work/back.txt.compare")" 1.0  # 0.42
+expect_error "compare: a missing file" "none.yaml: cannot open the camera file" \
+  calib compare --a "$calib" --b "$work/none.yaml"
 check "ocam: a calib_results.txt that run reads" "$cli" calib convert --from "$work/back.txt" \
   --to eucm --out "$work/eucm.yaml" >/dev/null
 check "--fov narrows the fit" "$cli" calib convert --from "$calib" --fov 120 --to kb \
