@@ -107,8 +107,11 @@ TEST(LadybugTwoView, TriangulatedCornersLandOnTheBoard) {
                  std::to_string(median) + " " + std::to_string(worst));
 }
 
-// The board is planar: E-RANSAC explains the correspondences, but a plane admits two
-// essential-matrix decompositions that fit, so its rotation is not asserted; it is reported.
+// The board is planar: a plane admits more than one essential matrix that explains every
+// correspondence, so E-RANSAC's rotation may be another than the board poses give. What holds:
+// the estimate explains the data, and so does the true pose (the ambiguity is the scene's, not
+// a failure of the metric); how many pairs come out with another rotation is a figure the
+// test keeps from growing.
 TEST(LadybugTwoView, EssentialRansacExplainsTheDataButPlanarScenesAreAmbiguous) {
   CUBEMAP_REQUIRE_SHARED_DATA(data);
   const FaceViews faces = cube_face_views(CubeGeometry(650));
@@ -121,6 +124,11 @@ TEST(LadybugTwoView, EssentialRansacExplainsTheDataButPlanarScenesAreAmbiguous) 
     const EssentialResult result = estimate_essential(pair.correspondences, *metric, options);
     ASSERT_TRUE(result.success);
     EXPECT_GE(result.stats.inlier_ratio, 0.9) << pair.i << "-" << pair.j;
+    const EpipolarModel truth = epipolar_model_from_pose(pair.cam_j_from_cam_i);
+    size_t true_inliers = 0;
+    for (const BearingCorrespondence& c : pair.correspondences)
+      true_inliers += metric->is_inlier(truth, c);
+    EXPECT_GE(true_inliers, 0.9 * pair.correspondences.size()) << pair.i << "-" << pair.j;
     double best = 180.0;
     for (const Rigid3d& pose : decompose_essential(result.model.essential)) {
       best = std::min(best, rotation_angle_between(pose.rotation, pair.cam_j_from_cam_i.rotation));
@@ -133,6 +141,8 @@ TEST(LadybugTwoView, EssentialRansacExplainsTheDataButPlanarScenesAreAmbiguous) 
   RecordProperty("pairs", pairs);
   RecordProperty("pairs_with_rotation_off_by_more_than_5_deg", wrong_rotation);
   RecordProperty("worst_rotation_error_deg", std::to_string(worst_rotation_deg));
+  EXPECT_EQ(pairs, 28);           // images 1-8, every pair
+  EXPECT_LE(wrong_rotation, 23);  // measured: 23 of 28 (worst 82.8 deg), seed 3
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "cubemap/bearing_correspondence.h"
@@ -290,14 +291,22 @@ TEST(EssentialGraph, HoldsTheLoopKeyframeAndMeasuresOldEdgesFromUncorrectedPoses
   EXPECT_TRUE(eg.graph.fixed[0]);
   EXPECT_NEAR(eg.graph.poses[3].scale, 1.1, 1e-12);
   // The loop link is measured from the start poses, the tree edge 2-3 from the old ones.
-  for (const PoseGraphEdge& e : eg.graph.edges) {
-    if (e.from == 0 && e.to == 3) {
-      EXPECT_NEAR(e.to_from_from.scale, 1.1, 1e-12);
+  // Each edge is found whichever way it was written (an edge read backwards is the inverse).
+  const auto edge = [&](int from, int to) -> std::optional<Similarity3d> {
+    for (const PoseGraphEdge& e : eg.graph.edges) {
+      if (e.from == from && e.to == to) return e.to_from_from;
+      if (e.from == to && e.to == from) return e.to_from_from.inverse();
     }
-    if (e.from == 2 && e.to == 3) {
-      EXPECT_NEAR(e.to_from_from.translation.x(), -1.0, 1e-12);
-    }
-  }
+    return std::nullopt;
+  };
+  const std::optional<Similarity3d> loop_link = edge(0, 3), tree_edge = edge(2, 3);
+  ASSERT_TRUE(loop_link.has_value());
+  ASSERT_TRUE(tree_edge.has_value());
+  EXPECT_NEAR(loop_link->scale, 1.1, 1e-12);
+  EXPECT_NEAR(tree_edge->translation.x(), -1.0, 1e-12);
+  EXPECT_NEAR(tree_edge->scale, 1.0, 1e-12);
+  for (const auto& [from, to] : {std::pair{0, 1}, std::pair{1, 2}})
+    EXPECT_TRUE(edge(from, to).has_value()) << from << "-" << to;
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap/file_format_error.h"
+#include "cubemap_slam/eval/trajectory_evaluation.h"
 #include "cubemap_slam/io/binary_io.h"
 #include "cubemap_slam/io/map_file.h"
 #include "cubemap_slam/place/vocabulary_io.h"
@@ -188,25 +189,35 @@ TEST(MapFile, LoadedMapLocalizesAsTheLiveOne) {
   }
 }
 
-TEST(MapFile, LocalizedPosesAreTheMappedOnes) {
-  // Frames the map was built from, localized in it: where mapping put them.
+Trajectory room_groundtruth() {
+  const synth::Scenario room = synth::make_scenario(synth::ScenarioKind::kRoom, 1, false);
+  Trajectory truth;
+  for (int i = 0; i < kMappedFrames; ++i)
+    truth.push_back({i / kFps, room.path->world_from_cam(i / kFps)});
+  return truth;
+}
+
+TEST(MapFile, LocalizedPosesAreWhereTheCameraWas) {
+  // Frames of the walk localized in its map, placed in the ground truth's frame by the
+  // alignment of the map's keyframes to it (the map's own frame and scale, not fitted to the
+  // localized poses): the poses the map gives are where the camera truly was.
   SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(true));
   system.load_map(room_map());
   for (int i = 10; i < 30; ++i) system.process(room_frames()[i], i, i / kFps);
   const Trajectory localized = system.trajectory();
   ASSERT_GE(localized.size(), 15u);
-  std::map<uint64_t, cubemap::Rigid3d> keyframe_poses;
+  Trajectory keyframes;
   for (const KeyFrame& kf : room_map().map.keyframes)
-    keyframe_poses[kf.frame_index] = kf.cam_from_world.inverse();
-  size_t compared = 0;
-  // Median depth of the map is 1 (the initializer's scale): a centimetre is 1 % of it.
-  for (const StampedPose& p : localized) {
-    const auto it = keyframe_poses.find(static_cast<uint64_t>(std::lround(p.timestamp * kFps)));
-    if (it == keyframe_poses.end()) continue;
-    EXPECT_LT((p.world_from_cam.translation - it->second.translation).norm(), 0.01);
-    ++compared;
-  }
-  EXPECT_GE(compared, 2u);
+    keyframes.push_back({kf.timestamp, kf.cam_from_world.inverse()});
+  const Trajectory truth = room_groundtruth();
+  EvaluationOptions in_map_frame;
+  in_map_frame.fixed_alignment = evaluate_trajectory(keyframes, truth).alignment;
+  const TrajectoryEvaluation e = evaluate_trajectory(localized, truth, in_map_frame);
+  std::cout << "localized " << e.matched << " frames: ATE " << 1e3 * e.ate_rmse << " mm, max "
+            << 1e3 * e.ate_max << " mm over " << e.path_length << " m\n";
+  EXPECT_EQ(e.matched, localized.size());
+  EXPECT_LT(e.ate_rmse, 0.0025);  // measured: 0.97 mm over the 0.76 m walked
+  EXPECT_LT(e.ate_max, 0.004);    // 1.47 mm
 }
 
 TEST(MapFile, DamageIsAOneLineError) {

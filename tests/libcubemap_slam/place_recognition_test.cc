@@ -239,7 +239,7 @@ TEST_F(VocabularyFiles, DamagedTruncatedAndForeignFilesGiveOneLineErrors) {
   }
 }
 
-TEST(VocabularyFilesShipped, TheDefaultVocabularyLoadsQuickly) {
+TEST(VocabularyFilesShipped, TheDefaultVocabularyHasTenThousandWordsInFourLevels) {
   const auto start = std::chrono::steady_clock::now();
   const Vocabulary v = read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY);
   const double seconds =
