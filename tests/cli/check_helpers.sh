@@ -27,8 +27,24 @@ finish_checks() {
 json_number() {
   sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1
 }
-# at_least A B / at_most A B: numbers compared (awk, so decimals work).
-at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= b) }'; }
-at_most() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
+# is_number A: A is a finite decimal number (not empty, no text, no nan or inf).
+is_number() { [[ "$1" =~ ^[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$ ]]; }
+# numbers A B: both are numbers; says which is not (a missing key, file or value) otherwise.
+numbers() {
+  is_number "$1" && is_number "$2" && return 0
+  echo "  not a number: '$1' or '$2'" >&2
+  return 1
+}
+# at_least A B / at_most A B: numbers compared (awk, so decimals work); fails where either is
+# not a number.
+at_least() { numbers "$1" "$2" && awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 >= b + 0) }'; }
+at_most() { numbers "$1" "$2" && awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
+# same_text A B: A and B are equal and not empty (two commands that both found nothing do not
+# agree).
+same_text() {
+  [ -n "$1" ] && [ "$1" = "$2" ] && return 0
+  echo "  differ or empty: '$1' and '$2'" >&2
+  return 1
+}
 # poses FILE: the poses of a TUM trajectory (lines that are no comment).
 poses() { grep -vc '^#' "$1"; }

@@ -44,7 +44,7 @@ for f in 20 25 30 35 45 50; do
   check "stats: frame $f skipped" test "$(state_of $f)" = skipped
 done
 check "stats: the colour frame tracked" test "$(state_of 40)" = ok
-check "stats: a black frame not tracked" test "$(state_of 100)" != ok
+check "stats: a black frame not tracked ($(state_of 100))" grep -q -x "lost\|not-initialized" <<<"$(state_of 100)"
 check "tracking comes back after the black" at_least "$(awk '$1 >= 130 && $2 == "ok"' "$work/states.txt" | wc -l)" 40
 check "trajectory: one pose per tracked frame" test "$(poses "$work/faults/trajectory.txt")" -eq "$(grep -c ' ok$' "$work/states.txt")"
 check "trajectory evaluates" "$cli" eval --est "$work/faults/trajectory.txt" --gt "$work/room/groundtruth.txt" \

@@ -29,12 +29,12 @@ tracked=$(json_number "$work/out2/stats.json" tracked_percent)
 check "95 % of the second walk localized ($tracked %)" at_least "$tracked" 95
 check "no keyframe inserted" test "$(json_number "$work/out2/stats.json" keyframes_inserted)" = 0
 map_keyframes() { grep -o '"keyframes": [0-9]*' "$1" | head -n 1; }  # the totals' (the first)
-check "the map's keyframes unchanged" test "$(map_keyframes "$work/out2/stats.json")" = \
+check "the map's keyframes unchanged" same_text "$(map_keyframes "$work/out2/stats.json")" \
   "$(map_keyframes "$work/out1/stats.json")"
 # ATE of the second walk placed by the first run's alignment (its SE3 and the map's scale).
-"$cli" eval --est "$work/out2/trajectory.txt" --gt "$work/walk2/groundtruth.txt" \
-  --align-est "$work/out1/trajectory.txt" --align-gt "$work/walk1/groundtruth.txt" \
-  --json "$work/in_map.json" >/dev/null 2>&1
+check "eval in the first map's frame" "$cli" eval --est "$work/out2/trajectory.txt" \
+  --gt "$work/walk2/groundtruth.txt" --align-est "$work/out1/trajectory.txt" \
+  --align-gt "$work/walk1/groundtruth.txt" --json "$work/in_map.json" >/dev/null 2>&1
 ate=$(json_number "$work/in_map.json" ate_rmse_percent_of_path)
 check "ATE in the first map's frame ($ate % of the path) below 1 %" at_most "$ate" 1.0
 own=$("$cli" eval --est "$work/out2/trajectory.txt" --gt "$work/walk2/groundtruth.txt" \

@@ -12,8 +12,8 @@ check "synth with faults" "$cli" synth --scenario room --frames 70 --supersampli
   --drop 10:15 --cover 30:40 --kidnap 50:55 --teleport 60:0.5 --out "$work/faults" >/dev/null 2>&1
 check "dropped frames are not listed" test "$(grep -vc '^#' "$work/faults/images.txt")" -eq 65
 check "no ground truth for the other scene" test "$(poses "$work/faults/groundtruth.txt")" -eq 60
-check "the jump goes back along the path" test "$(sed -n 's/^2\.000000000 //p' "$work/faults/groundtruth.txt" | cut -d' ' -f1)" \
-  = "$(sed -n 's/^0\.500000000 //p' "$work/faults/groundtruth.txt" | cut -d' ' -f1)"
+check "the jump goes back along the path" same_text "$(sed -n 's/^2\.000000000 //p' "$work/faults/groundtruth.txt" | cut -d' ' -f1)" \
+  "$(sed -n 's/^0\.500000000 //p' "$work/faults/groundtruth.txt" | cut -d' ' -f1)"
 expect_error "bad --cover range" "--cover" synth --scenario room --frames 10 --cover 5:2 --out "$work/x"
 expect_error "bad --teleport" "--teleport" synth --scenario room --frames 10 --teleport 5 --out "$work/x"
 expect_error "unknown kidnap scene" "kidnap-scenario" synth --scenario room --frames 10 \

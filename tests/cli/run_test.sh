@@ -54,20 +54,28 @@ check "a broken image is skipped" "$cli" run --dataset "$work/broken" --out "$wo
 check "warning names the image" grep -q "warning: skipping frame 30.*000030.png" "$work/broken_err.txt"
 check "skipped frame in stats" grep -q '"state": "skipped"' "$work/broken_out/stats.json"
 
-# Ctrl-C: the run stops and still writes complete outputs of what it did.
-"$cli" run --dataset "$work/room" --out "$work/interrupted" >/dev/null 2>"$work/int_err.txt" &
+# Ctrl-C: a paced run (--realtime: 60 frames take 2 s) is interrupted once 20 frames are done;
+# it stops there and still writes complete outputs of what it did.
+"$cli" run --dataset "$work/room" --out "$work/interrupted" --realtime --write-every 10 \
+  >/dev/null 2>"$work/int_err.txt" &
 pid=$!
-for _ in $(seq 1 100); do
-  grep -q "run: " "$work/int_err.txt" 2>/dev/null && break
+for _ in $(seq 1 300); do  # the periodic stats.json of frame 20 (at most 30 s)
+  at_least "$(json_number "$work/interrupted/stats.json" frames 2>/dev/null)" 20 2>/dev/null && break
   sleep 0.1
 done
-sleep 2
 kill -INT "$pid"
 wait "$pid"
 check "interrupted run exits cleanly" test $? -eq 0
-check "interrupted run writes stats" test -s "$work/interrupted/stats.json"
+check "interrupted run says so" grep -q "run: interrupted; writing what was done" "$work/int_err.txt"
+interrupted_frames="$(json_number "$work/interrupted/stats.json" frames)"
+check "interrupted run stopped mid-way ($interrupted_frames of 60 frames)" at_most "$interrupted_frames" 50
+check "interrupted run: its frames in the final stats" at_least "$interrupted_frames" 20
+check "interrupted run: a record per frame done" \
+  test "$(grep -c '"state"' "$work/interrupted/stats.json")" -eq "$interrupted_frames"
 check "interrupted run writes a readable trajectory" "$cli" eval --est "$work/interrupted/trajectory.txt" \
   --gt "$work/room/groundtruth.txt" >/dev/null
+check "interrupted run: poses up to where it stopped" at_most "$(poses "$work/interrupted/trajectory.txt")" \
+  "$interrupted_frames"
 check "no partial files left" test -z "$(ls "$work/interrupted" | grep partial)"
 
 expect_error "missing dataset" "images.txt\|no such\|cannot" run --dataset "$work/nowhere" --out "$work/x"
