@@ -52,6 +52,13 @@ target_link_libraries(end_to_end_benchmark PRIVATE cubemap::slam benchmark::benc
 target_compile_definitions(end_to_end_benchmark PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 cubemap_enable_warnings(end_to_end_benchmark)
+if(CUBEMAP_BUILD_TESTS)
+  # 40 frames: the documented --frames option, the system's threads and the counters.
+  add_test(NAME benchmarks/end_to_end_smoke COMMAND end_to_end_benchmark --frames 40)
+  set_tests_properties(benchmarks/end_to_end_smoke PROPERTIES TIMEOUT 300)
+  add_test(NAME benchmarks/end_to_end_rejects_bad_frames COMMAND end_to_end_benchmark --frames 1)
+  set_tests_properties(benchmarks/end_to_end_rejects_bad_frames PROPERTIES WILL_FAIL TRUE)
+endif()
 
 add_executable(loop_closing_benchmark loop_closing_benchmark.cc)
 target_link_libraries(loop_closing_benchmark PRIVATE cubemap::slam benchmark::benchmark)

@@ -11,8 +11,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <iostream>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
+#include <string>
+#include <vector>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/eval/trajectory_evaluation.h"
@@ -28,7 +32,7 @@ namespace {
 
 using namespace cubemap_slam;
 
-constexpr int kFrames = 300;
+int g_frames = 300;  ///< --frames N
 constexpr double kFps = 30.0;
 
 const std::vector<cv::Mat>& frames() {
@@ -36,7 +40,7 @@ const std::vector<cv::Mat>& frames() {
     const synth::Scenario s = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
     const synth::FisheyeRenderer renderer(cubemap::lafida_cam0_camera());
     std::vector<cv::Mat> out;
-    for (int i = 0; i < kFrames; ++i) {
+    for (int i = 0; i < g_frames; ++i) {
       out.push_back(renderer.render(
           *s.scene, [&](double t) { return s.path->world_from_cam(t); }, i / kFps, 1.0f,
           static_cast<uint64_t>(i)));
@@ -49,7 +53,7 @@ const std::vector<cv::Mat>& frames() {
 Trajectory groundtruth() {
   const synth::Scenario s = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
   Trajectory poses;
-  for (int i = 0; i < kFrames; ++i) poses.push_back({i / kFps, s.path->world_from_cam(i / kFps)});
+  for (int i = 0; i < g_frames; ++i) poses.push_back({i / kFps, s.path->world_from_cam(i / kFps)});
   return poses;
 }
 
@@ -115,7 +119,8 @@ void BM_EndToEnd(benchmark::State& state) {
   state.counters["keyframe_cpu_ms"] = keyframe_cpu_ms;
   state.counters["tracked_percent"] = 100.0 * tracked / images.size();
   state.counters["ate_percent"] = ate_percent;
-  state.SetLabel("room, 300 frames, 754x480, 2000 features, mapping + loop closing threads");
+  state.SetLabel("room, " + std::to_string(g_frames) +
+                 " frames, 754x480, 2000 features, mapping + loop closing threads");
 }
 BENCHMARK(BM_EndToEnd)->Iterations(1)->Unit(benchmark::kMillisecond);
 
@@ -142,4 +147,34 @@ BENCHMARK(BM_PeerProxyOrbOnFisheye)->Iterations(1)->Unit(benchmark::kMillisecond
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// --frames N (our own option, taken out before Google Benchmark reads the rest): the length of
+// the rendered sequence, 2 to 1200 frames.
+int main(int argc, char** argv) {
+  std::vector<char*> rest = {argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool joined = arg.rfind("--frames=", 0) == 0;
+    if (arg != "--frames" && !joined) {
+      rest.push_back(argv[i]);
+      continue;
+    }
+    if (!joined && i + 1 == argc) {
+      std::cerr << "end_to_end_benchmark: --frames needs a number\n";
+      return 2;
+    }
+    const std::string value = joined ? arg.substr(9) : argv[++i];
+    char* end = nullptr;
+    const long n = std::strtol(value.c_str(), &end, 10);
+    if (value.empty() || *end != '\0' || n < 2 || n > 1200) {
+      std::cerr << "end_to_end_benchmark: --frames " << value << ": expected 2 to 1200 frames\n";
+      return 2;
+    }
+    g_frames = static_cast<int>(n);
+  }
+  int rest_count = static_cast<int>(rest.size());
+  benchmark::Initialize(&rest_count, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(rest_count, rest.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

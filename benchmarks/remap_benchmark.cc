@@ -1,5 +1,7 @@
 // Remap time per fisheye frame to five 650 x 650 cube faces: our fixed-point run-length LUT
-// against cv::remap with float maps (and with OpenCV's own fixed-point maps), one thread.
+// against OpenCV's cv::remap used as fast as it goes: fixed-point maps (cv::convertMaps),
+// every sample inside the frame and the pixels outside the lens masked after (and the same
+// with float maps). One thread.
 //   build/benchmarks/remap_benchmark
 #include <benchmark/benchmark.h>
 
@@ -39,18 +41,32 @@ cv::Mat test_frame(const OcamModel& cam, int type) {
 
 struct FloatMaps {
   std::vector<cv::Mat> x, y;
+  std::vector<cv::Mat> outside;  ///< per face, 255 where no sample of the frame is seen
 };
 
+// A face pixel is outside when its ray misses the lens (NaN) or lands off the frame. Its
+// sample points at the frame's centre, which keeps every sample on OpenCV's fast path (a
+// sample off the frame takes its border path, ~3x slower); the outside is masked after.
 FloatMaps float_maps(const OcamModel& cam) {
   const cubemap::CubeGeometry cube(kFaceSize);
+  const float w = static_cast<float>(cam.width()), h = static_cast<float>(cam.height());
   FloatMaps maps;
   for (CubeFace face : cubemap::faces_for_field_of_view(cam.max_angle())) {
     cv::Mat positions = cubemap::compute_source_positions(cam, cube.padded_face_view(face));
-    cv::patchNaNs(positions, -1.0);  // outside: sampled as the constant border
+    cv::Mat outside(positions.size(), CV_8UC1, cv::Scalar(0));
+    for (int r = 0; r < positions.rows; ++r) {
+      for (int c = 0; c < positions.cols; ++c) {
+        cv::Vec2f& p = positions.at<cv::Vec2f>(r, c);
+        if (p[0] >= 0.0f && p[0] <= w - 1.0f && p[1] >= 0.0f && p[1] <= h - 1.0f) continue;
+        outside.at<uint8_t>(r, c) = 255;  // (NaN fails every comparison)
+        p = cv::Vec2f(0.5f * w, 0.5f * h);
+      }
+    }
     std::vector<cv::Mat> xy;
     cv::split(positions, xy);
     maps.x.push_back(xy[0]);
     maps.y.push_back(xy[1]);
+    maps.outside.push_back(outside);
   }
   return maps;
 }
@@ -86,12 +102,15 @@ void BM_OpenCvRemapFloatMaps(benchmark::State& state) {
   for (auto _ : state) {
     for (size_t i = 0; i < maps.x.size(); ++i) {
       cv::remap(frame, faces[i], maps.x[i], maps.y[i], cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+      faces[i].setTo(0, maps.outside[i]);
     }
     benchmark::DoNotOptimize(faces[0].data);
   }
   set_labels(state, cam, static_cast<int>(state.range(1)));
 }
 
+// The fastest fair use of OpenCV: fixed-point maps, every sample inside the frame, then the
+// outside set to 0 as ours writes it.
 void BM_OpenCvRemapFixedPointMaps(benchmark::State& state) {
   cv::setNumThreads(1);
   const OcamModel& cam = camera(static_cast<int>(state.range(0)));
@@ -106,6 +125,7 @@ void BM_OpenCvRemapFixedPointMaps(benchmark::State& state) {
   for (auto _ : state) {
     for (size_t i = 0; i < maps.x.size(); ++i) {
       cv::remap(frame, faces[i], map1[i], map2[i], cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+      faces[i].setTo(0, maps.outside[i]);
     }
     benchmark::DoNotOptimize(faces[0].data);
   }

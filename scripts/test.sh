@@ -4,7 +4,8 @@
 # ctest (pytest included); then the unit
 # suite under ASan + UBSan (scripts/asan.sh), the threaded tests under TSan (scripts/tsan.sh)
 # and each fuzz target for 5000 executions on its seeds (scripts/fuzz.sh). Any failure fails.
-# Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent.
+# Tests that need ../shared/data (or $CUBEMAP_SHARED_DATA) skip when it is absent, and fail
+# when CUBEMAP_SHARED_DATA is set but a test cannot find it there (.ci/run sets it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # Chromium opens the HTML report, Xvfb (with xauth, which xvfb-run needs and apt only
@@ -12,10 +13,11 @@ cd "$(dirname "$0")/.."
 # (tests/cli).
 bash scripts/install_deps.sh chromium fonts-liberation xvfb xauth xdotool
 jobs="$(nproc)"
-# The benchmarks are not built here (no test runs them; docs/benchmarks.md says how). -g1
-# (line tables: a failure's stack still names lines) compiles in 30 % less time than -g.
+# The benchmarks are built: their smoke tests (benchmarks/*_smoke) run each once, no time
+# asserted. -g1 (line tables: a failure's stack still names lines) compiles in 30 % less time
+# than -g.
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
-  -DCUBEMAP_BUILD_PYTHON=ON -DCUBEMAP_BUILD_BENCHMARKS=OFF
+  -DCUBEMAP_BUILD_PYTHON=ON -DCUBEMAP_BUILD_BENCHMARKS=ON
 cmake --build build-test -j"$jobs"
 ctest --test-dir build-test --output-on-failure -j"$jobs"
 bash scripts/asan.sh
