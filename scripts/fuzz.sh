@@ -25,13 +25,22 @@ limit+=(-seed="${FUZZ_SEED:-0}")
 for t in "${targets[@]}"; do
   corpus="build-fuzz/corpus/$t"
   mkdir -p "$corpus" "build-fuzz/findings/$t"
-  cp -n fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true
+  seeds=(fuzz/corpus/"$t"/*)
+  if [ ! -f "${seeds[0]}" ]; then
+    echo "fuzz: $t: no seed corpus in fuzz/corpus/$t"
+    exit 1
+  fi
+  cp "${seeds[@]}" "$corpus"/  # beside what earlier runs kept there
+  # -max_len: 8 KB, or the largest seed (the calibration JSONs are 11-15 KB: cut to 8 KB they
+  # are invalid files and the fuzzer never starts from a whole one).
+  max_len=$(stat -c %s "${seeds[@]}" | sort -n | tail -n 1)
+  [ "$max_len" -gt 8192 ] || max_len=8192
   log="build-fuzz/fuzz_$t.log"
   # -timeout: a single input taking 10 s is a finding (a parser that hangs; a loaded machine
   # stretches a millisecond input well past one second).
   if ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
      "build-fuzz/fuzz/fuzz_$t" "$corpus" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 \
-       -max_len=8192 -print_final_stats=1 -artifact_prefix="build-fuzz/findings/$t/" \
+       -max_len="$max_len" -print_final_stats=1 -artifact_prefix="build-fuzz/findings/$t/" \
        >"$log" 2>&1; then
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
     speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log")

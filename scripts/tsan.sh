@@ -21,5 +21,5 @@ cmake --build build-tsan -j"$(nproc)" --target test_libcubemap_slam_map \
 # calling thread (its TBB pool is not instrumented); tests/tsan.supp lists what libraries
 # built without TSan report.
 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
-  ctest --test-dir build-tsan --output-on-failure -j"$(nproc)" \
+  ctest --test-dir build-tsan --output-on-failure --no-tests=error -j"$(nproc)" \
     -R "libcubemap_slam/map/|map_update_gate|ordered_prefetcher|local_mapping|Threaded|OwnThread"

@@ -65,6 +65,8 @@ if [ -d "$data/real/ladybug" ]; then
   expect_error "wrong image size" "Ladybug3.png: image is 754x480, the camera is 1024x768" \
     remap --calib "$data/calib/ladybug_fisheye.txt" "$work/inputs" --out "$work/ladybug2"
   check "keeps outputs written before the failure" test -s "$work/ladybug2/Ladybug1_cross.png"
+elif [ -n "${CUBEMAP_SHARED_DATA:-}" ]; then
+  check "CUBEMAP_SHARED_DATA ($CUBEMAP_SHARED_DATA) holds real/ladybug" false
 else
   echo "shared data not found: skipping the real-image checks"
 fi

@@ -24,8 +24,12 @@ def reference(tmp_path):
 
 @pytest.fixture
 def shared_data():
-    """The shared reference data folder; the test skips when it is absent."""
-    folder = os.environ.get("CUBEMAP_SHARED_DATA") or os.environ.get("CUBEMAP_SHARED_DATA_DEFAULT")
-    if not folder or not os.path.isdir(folder):
+    """The shared reference data folder; the test skips when it is absent, and fails when
+    CUBEMAP_SHARED_DATA names a folder without it (CI sets it where the folder exists)."""
+    required = os.environ.get("CUBEMAP_SHARED_DATA")
+    folder = required or os.environ.get("CUBEMAP_SHARED_DATA_DEFAULT")
+    if not folder or not os.path.isdir(os.path.join(folder, "calib")):
+        if required:
+            pytest.fail(f"CUBEMAP_SHARED_DATA={required} holds no calib/ folder")
         pytest.skip("shared reference data not found; set CUBEMAP_SHARED_DATA")
     return folder

@@ -12,4 +12,9 @@ std::optional<std::string> shared_data_dir() {
   return dir;
 }
 
+bool shared_data_required() {
+  const char* env = std::getenv("CUBEMAP_SHARED_DATA");
+  return env && *env;
+}
+
 }  // namespace cubemap_test
