@@ -21,9 +21,9 @@ function(cubemap_slam_add_end_to_end name source timeout)
                        PROPERTIES LABELS end_to_end TIMEOUT ${timeout} COST ${timeout})
 endfunction()
 
-# Hand-built views (world points with random descriptors, their exact projections) for the
-# units' tests.
-add_library(cubemap_slam_test_views STATIC support/synthetic_views.cc)
+# Hand-built views (world points with random descriptors, their exact projections) and the
+# circle walk's map built from them, for the units' tests.
+add_library(cubemap_slam_test_views STATIC support/synthetic_views.cc support/circle_walk.cc)
 target_include_directories(cubemap_slam_test_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cubemap_slam_test_views PUBLIC cubemap::slam)
 cubemap_enable_warnings(cubemap_slam_test_views)
@@ -60,6 +60,11 @@ cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
 cubemap_slam_add_test(libcubemap_slam/loop_units loop_units_test.cc)
 target_link_libraries(test_libcubemap_slam_loop_units PRIVATE cubemap_slam_test_views)
 target_compile_definitions(test_libcubemap_slam_loop_units PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+# Relocalization on the same hand-built map.
+cubemap_slam_add_test(libcubemap_slam/relocalizer relocalizer_test.cc)
+target_link_libraries(test_libcubemap_slam_relocalizer PRIVATE cubemap_slam_test_views)
+target_compile_definitions(test_libcubemap_slam_relocalizer PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
 # Map files: a short rendered walk mapped, saved, loaded and localized in (about 15 s).

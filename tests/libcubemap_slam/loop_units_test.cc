@@ -1,20 +1,11 @@
-// Loop detection, verification and closing on a hand-built map. A walk once around a circle of
-// radius 5 m between two walls of points (each with its own random descriptor), a keyframe
-// every 0.49 m, the map drifting over the far side (4 % in scale, 1.5 deg in yaw and 0.33 m),
-// then six keyframes past the start; from about 50 deg before it the camera sees the start's
-// place again, through new map points, as a tracker that did not recognise it makes them. Variants
-// put at the far side of the circle a look-alike of the start (its points turned half way round:
-// the same facade elsewhere) or the start's words on other structure.
+// Loop detection, verification and closing on the hand-built circle walk
+// (support/circle_walk.h): the start seen again after a drifting round, a look-alike of the
+// start across the circle, the start's words on other structure.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <cmath>
 #include <iostream>
 #include <optional>
-#include <random>
-#include <unordered_map>
 
-#include "cubemap/builtin_cameras.h"
 #include "cubemap/similarity3.h"
 #include "cubemap_slam/loop/loop_closer.h"
 #include "cubemap_slam/loop/loop_detector.h"
@@ -22,153 +13,25 @@
 #include "cubemap_slam/mapping/local_mapper.h"
 #include "cubemap_slam/place/keyframe_database.h"
 #include "cubemap_slam/place/vocabulary_io.h"
-#include "support/synthetic_views.h"
+#include "support/circle_walk.h"
 
 namespace cubemap_slam {
 namespace {
 
 using cubemap::Rigid3d;
 using cubemap::Similarity3d;
-using test::World;
+using test::CircleWalk;
+using test::FarSide;
+using test::kAround;
+using test::kKeyframes;
 
-enum class FarSide { kOwn, kLookAlike, kSameWordsOtherShape };
-
-constexpr int kAround = 64;   // keyframes once around
-constexpr int kRevisits = 6;  // keyframes past the start
-constexpr int kKeyframes = kAround + kRevisits;
-constexpr double kRadius = 5.0;
-constexpr double kSightM = 4.5;  // how far a keyframe sees
-constexpr int kReuse = 12;       // a point is tracked again up to this many keyframes later
-
-double wrapped(double angle) { return std::remainder(angle, 2 * M_PI); }
-
-// Points between walls 2.5-3.5 m and 6.5-7.5 m from the centre, 2 m above to 1 m below the
-// camera (y down).
-World walled_circle(FarSide far, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  World w;
-  for (int i = 0; i < 1600; ++i) {
-    const double r = (i % 2 ? 6.5 : 2.5) + unit(rng);
-    const double phi = 2 * M_PI * unit(rng);
-    const double y = -2.0 + 3.0 * unit(rng);
-    w.points.emplace_back(r * std::cos(phi), y, r * std::sin(phi));
-    w.descriptors.push_back(test::random_descriptor(rng));
-  }
-  if (far == FarSide::kOwn) return w;
-  std::vector<size_t> near_start, far_side;
-  for (size_t i = 0; i < w.points.size(); ++i) {
-    const double phi = std::atan2(w.points[i].z(), w.points[i].x());
-    if (std::abs(wrapped(phi)) < 0.9) near_start.push_back(i);
-    if (std::abs(wrapped(phi - M_PI)) < 0.9) far_side.push_back(i);
-  }
-  if (far == FarSide::kSameWordsOtherShape) {
-    for (size_t k = 0; k < std::min(near_start.size(), far_side.size()); ++k)
-      w.descriptors[far_side[k]] = w.descriptors[near_start[k]];
-    return w;
-  }
-  World look_alike;  // the far side's own points out, the start's turned by 180 deg in
-  for (size_t i = 0; i < w.points.size(); ++i) {
-    if (std::count(far_side.begin(), far_side.end(), i)) continue;
-    look_alike.points.push_back(w.points[i]);
-    look_alike.descriptors.push_back(w.descriptors[i]);
-  }
-  for (size_t i : near_start) {
-    look_alike.points.emplace_back(-w.points[i].x(), w.points[i].y(), -w.points[i].z());
-    look_alike.descriptors.push_back(w.descriptors[i]);
-  }
-  return look_alike;
-}
-
-const std::shared_ptr<const Vocabulary>& default_vocabulary() {
-  static const auto v =
-      std::make_shared<const Vocabulary>(read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY));
+const Vocabulary& default_vocabulary() {
+  static const Vocabulary v = read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY);
   return v;
 }
 
-/// The walk, keyframe by keyframe, into a map and its database.
-class CircleWalk {
- public:
-  explicit CircleWalk(FarSide far = FarSide::kOwn)
-      : rig(Rig::cube(cubemap::lafida_cam0_camera(), 400, 24)),
-        database(*default_vocabulary()),
-        world_(walled_circle(far, 5)) {}
-
-  /// Keyframe i where the camera truly is; the revisits run 0.15 m outside the first round.
-  static Rigid3d true_pose(int i) {
-    const double theta = 2 * M_PI * i / kAround;
-    const double r = kRadius + (i >= kAround ? 0.15 : 0.0);
-    return test::camera_at(Eigen::Vector3d(r * std::cos(theta), 0, r * std::sin(theta)), -theta);
-  }
-  static Eigen::Vector3d true_centre(int i) { return true_pose(i).inverse().translation; }
-  /// The map's world from the true world at keyframe i: the drift accumulated by then. It
-  /// builds up over the far side of the circle (keyframes 24-40) and holds before and after,
-  /// so that the map near the start and near the revisits is consistent in itself, as bundle
-  /// adjustment leaves a map: 4 % in scale, 1.5 deg in yaw and 0.33 m by the end.
-  static Similarity3d drift(int i) {
-    const double x = std::clamp((i - 24) / 16.0, 0.0, 1.0), f = x * x * (3 - 2 * x);
-    return Similarity3d(1.0 + 0.04 * f,
-                        Eigen::Quaterniond(Eigen::AngleAxisd(0.026 * f, Eigen::Vector3d::UnitY())),
-                        f * Eigen::Vector3d(0.25, 0.05, -0.2));
-  }
-  /// The first keyframe past half the circle that sees 30 points the start's keyframes (0-5)
-  /// saw first: where the start's place comes into view again (-1 before).
-  int first_revisit() const { return first_revisit_; }
-
-  /// Adds the next keyframe: posed and with its points where the drifted map has them, its
-  /// points those it tracked again (made up to kReuse keyframes before) or new ones.
-  KeyFrameId add_next() {
-    const int i = next_++;
-    const Rigid3d truth = true_pose(i);
-    const Similarity3d d = drift(i);
-    std::vector<size_t> seen;
-    const auto features = test::observe(rig, world_, truth, &seen, kSightM);
-    size_t start_points = 0;  // seen first by the start's keyframes (0-5)
-    const Rigid3d estimate = (Similarity3d(truth) * d.inverse()).rigid_pose();
-    const KeyFrameId kf = map.add_keyframe(i, 0.5 * i, estimate, features);
-    for (size_t k = 0; k < seen.size(); ++k) {
-      const auto first = first_made_.emplace(seen[k], i).first;
-      start_points += first->second <= 5 && i >= kAround / 2;
-      const auto made = made_.find(seen[k]);
-      if (made != made_.end() && i - made->second.second <= kReuse &&
-          map.map_point(made->second.first)) {
-        map.add_observation(made->second.first, kf, k);
-        continue;
-      }
-      const MapPointId p = map.add_map_point(d * world_.points[seen[k]], kf);
-      map.add_observation(p, kf, k);
-      made_[seen[k]] = {p, i};
-    }
-    if (first_revisit_ < 0 && start_points >= 30) first_revisit_ = i;
-    map.update_connections(kf);
-    database.add_keyframe(kf, *features);
-    return kf;
-  }
-  void add_all() {
-    while (next_ < kKeyframes) add_next();
-  }
-
-  Rig rig;
-  Map map;
-  KeyframeDatabase database;
-
- private:
-  World world_;
-  int next_ = 0, first_revisit_ = -1;
-  std::unordered_map<size_t, std::pair<MapPointId, int>> made_;  ///< world point -> (point, maker)
-  std::unordered_map<size_t, int> first_made_;  ///< world point -> the keyframe that first saw it
-};
-
-/// RMS distance (m) of keyframes [0, last] from where they truly are.
-double centre_rms(const Map& map, int last) {
-  double sum = 0.0;
-  for (int i = 0; i <= last; ++i)
-    sum += (map.keyframe_pose(i)->inverse().translation - CircleWalk::true_centre(i)).squaredNorm();
-  return std::sqrt(sum / (last + 1));
-}
-
 TEST(LoopDetector, ProposesTheStartOnceThreeRevisitsAgreeAndNothingBefore) {
-  CircleWalk walk;
+  CircleWalk walk(default_vocabulary());
   LoopDetector detector(walk.map, walk.database);
   std::optional<int> first;
   std::vector<KeyFrameId> candidates;
@@ -189,7 +52,7 @@ TEST(LoopDetector, ProposesTheStartOnceThreeRevisitsAgreeAndNothingBefore) {
 }
 
 TEST(LoopDetector, NothingInASmallMapSoonAfterALoopOrWithoutEnoughConsistency) {
-  CircleWalk walk;
+  CircleWalk walk(default_vocabulary());
   LoopDetectionOptions small_map, consistent;
   small_map.min_map_keyframes = kKeyframes + 1;
   consistent.min_consistency = 20;  // more keyframes in a row than see the start again
@@ -214,7 +77,7 @@ TEST(LoopDetector, NothingInASmallMapSoonAfterALoopOrWithoutEnoughConsistency) {
 }
 
 TEST(LoopMatching, VerifiesTheRevisitAndMeasuresTheDrift) {
-  CircleWalk walk;
+  CircleWalk walk(default_vocabulary());
   walk.add_all();
   const int kf = kAround + 2, loop_kf = 2;  // the same place, 0.15 m apart
   const LoopMatchAttempt attempt =
@@ -252,7 +115,7 @@ std::string rejection(const CircleWalk& walk, int kf, KeyFrameId candidate,
 }
 
 TEST(LoopMatching, EachReasonToRejectACandidate) {
-  CircleWalk walk;
+  CircleWalk walk(default_vocabulary());
   walk.add_all();
   EXPECT_EQ(rejection(walk, kAround + 2, 2), "");
   EXPECT_EQ(rejection(walk, kAround + 2, 34), "few word matches");  // the far side
@@ -265,13 +128,13 @@ TEST(LoopMatching, EachReasonToRejectACandidate) {
   EXPECT_EQ(rejection(walk, kAround + 2, 2, strict_drift), "beyond drift");
 
   // The start's words on the far side's own structure: words match, no similarity explains them.
-  CircleWalk same_words(FarSide::kSameWordsOtherShape);
+  CircleWalk same_words(default_vocabulary(), FarSide::kSameWordsOtherShape);
   same_words.add_all();
   EXPECT_EQ(rejection(same_words, kAround / 2, 0), "no Sim(3)");
 }
 
 TEST(LoopMatching, ALookAlikePlaceVerifiesButIsRefusedAsBeyondDrift) {
-  CircleWalk walk(FarSide::kLookAlike);
+  CircleWalk walk(default_vocabulary(), FarSide::kLookAlike);
   walk.add_all();
   // Keyframe 32 at the far side sees the start's facade as keyframe 0 saw it: the similarity
   // between them verifies, and would move keyframe 32 by 10 m across the circle, half of the
@@ -304,7 +167,7 @@ ClosedWalk close_the_walk(CircleWalk& walk) {
   ClosedWalk r;
   for (int i = 0; i < kKeyframes; ++i) {
     const KeyFrameId kf = walk.add_next();
-    r.rms_before = centre_rms(walk.map, i);
+    r.rms_before = test::centre_rms(walk.map, i);
     r.points_before = walk.map.num_map_points();
     closer.enqueue(kf);
     if (closer.stats().accepted > 0) {
@@ -314,12 +177,12 @@ ClosedWalk close_the_walk(CircleWalk& walk) {
   }
   closer.finish();
   r.stats = closer.stats();
-  if (r.closed_at >= 0) r.rms_after = centre_rms(walk.map, r.closed_at);
+  if (r.closed_at >= 0) r.rms_after = test::centre_rms(walk.map, r.closed_at);
   return r;
 }
 
 TEST(LoopCloser, ClosesTheLoopOnceAndPullsTheDriftBack) {
-  CircleWalk walk;
+  CircleWalk walk(default_vocabulary());
   const ClosedWalk r = close_the_walk(walk);
   ASSERT_EQ(r.stats.accepted, 1u);
   std::cout << "closed at keyframe " << r.closed_at << " with " << r.stats.loops[0].loop_keyframe
@@ -343,7 +206,7 @@ TEST(LoopCloser, ClosesTheLoopOnceAndPullsTheDriftBack) {
 }
 
 TEST(LoopCloser, ALookAlikePlaceIsRefusedAndTheRealLoopStillCloses) {
-  CircleWalk walk(FarSide::kLookAlike);
+  CircleWalk walk(default_vocabulary(), FarSide::kLookAlike);
   const ClosedWalk r = close_the_walk(walk);
   ASSERT_EQ(r.stats.rejections.count("beyond drift"), 1u);  // the look-alike was proposed
   ASSERT_EQ(r.stats.accepted, 1u);

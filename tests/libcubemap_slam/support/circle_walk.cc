@@ -1,0 +1,92 @@
+#include "circle_walk.h"
+
+#include <random>
+
+#include "cubemap/builtin_cameras.h"
+
+namespace cubemap_slam::test {
+namespace {
+
+double wrapped(double angle) { return std::remainder(angle, 2 * M_PI); }
+
+}  // namespace
+
+// Points between walls 2.5-3.5 m and 6.5-7.5 m from the centre, 2 m above to 1 m below the
+// camera (y down).
+World walled_circle(FarSide far, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  World w;
+  for (int i = 0; i < 1600; ++i) {
+    const double r = (i % 2 ? 6.5 : 2.5) + unit(rng);
+    const double phi = 2 * M_PI * unit(rng);
+    const double y = -2.0 + 3.0 * unit(rng);
+    w.points.emplace_back(r * std::cos(phi), y, r * std::sin(phi));
+    w.descriptors.push_back(random_descriptor(rng));
+  }
+  if (far == FarSide::kOwn) return w;
+  std::vector<size_t> near_start, far_side;
+  for (size_t i = 0; i < w.points.size(); ++i) {
+    const double phi = std::atan2(w.points[i].z(), w.points[i].x());
+    if (std::abs(wrapped(phi)) < 0.9) near_start.push_back(i);
+    if (std::abs(wrapped(phi - M_PI)) < 0.9) far_side.push_back(i);
+  }
+  if (far == FarSide::kSameWordsOtherShape) {
+    for (size_t k = 0; k < std::min(near_start.size(), far_side.size()); ++k)
+      w.descriptors[far_side[k]] = w.descriptors[near_start[k]];
+    return w;
+  }
+  World look_alike;  // the far side's own points out, the start's turned by 180 deg in
+  for (size_t i = 0; i < w.points.size(); ++i) {
+    if (std::count(far_side.begin(), far_side.end(), i)) continue;
+    look_alike.points.push_back(w.points[i]);
+    look_alike.descriptors.push_back(w.descriptors[i]);
+  }
+  for (size_t i : near_start) {
+    look_alike.points.emplace_back(-w.points[i].x(), w.points[i].y(), -w.points[i].z());
+    look_alike.descriptors.push_back(w.descriptors[i]);
+  }
+  return look_alike;
+}
+
+CircleWalk::CircleWalk(const Vocabulary& vocabulary, FarSide far)
+    : rig(Rig::cube(cubemap::lafida_cam0_camera(), 400, 24)),
+      database(vocabulary),
+      world_(walled_circle(far, 5)) {}
+
+KeyFrameId CircleWalk::add_next() {
+  const int i = next_++;
+  const cubemap::Rigid3d truth = true_pose(i);
+  const cubemap::Similarity3d d = drift(i);
+  std::vector<size_t> seen;
+  const auto features = observe(rig, world_, truth, &seen, kSightM);
+  size_t start_points = 0;  // seen first by the start's keyframes (0-5)
+  const cubemap::Rigid3d estimate = (cubemap::Similarity3d(truth) * d.inverse()).rigid_pose();
+  const KeyFrameId kf = map.add_keyframe(i, 0.5 * i, estimate, features);
+  for (size_t k = 0; k < seen.size(); ++k) {
+    const auto first = first_made_.emplace(seen[k], i).first;
+    start_points += first->second <= 5 && i >= kAround / 2;
+    const auto made = made_.find(seen[k]);
+    if (made != made_.end() && i - made->second.second <= kReuse &&
+        map.map_point(made->second.first)) {
+      map.add_observation(made->second.first, kf, k);
+      continue;
+    }
+    const MapPointId p = map.add_map_point(d * world_.points[seen[k]], kf);
+    map.add_observation(p, kf, k);
+    made_[seen[k]] = {p, i};
+  }
+  if (first_revisit_ < 0 && start_points >= 30) first_revisit_ = i;
+  map.update_connections(kf);
+  database.add_keyframe(kf, *features);
+  return kf;
+}
+
+double centre_rms(const Map& map, int last) {
+  double sum = 0.0;
+  for (int i = 0; i <= last; ++i)
+    sum += (map.keyframe_pose(i)->inverse().translation - CircleWalk::true_centre(i)).squaredNorm();
+  return std::sqrt(sum / (last + 1));
+}
+
+}  // namespace cubemap_slam::test

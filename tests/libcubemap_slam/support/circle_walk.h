@@ -1,0 +1,83 @@
+#pragma once
+// A hand-built map for the units of tracking and loop closing: a walk once around a circle of
+// radius 5 m between two walls of points (each with its own random descriptor), a keyframe
+// every 0.49 m, the map drifting over the far side (4 % in scale, 1.5 deg in yaw and 0.33 m),
+// then six keyframes past the start; from about 50 deg before it the camera sees the start's
+// place again, through new map points, as a tracker that did not recognise it makes them.
+// Variants put at the far side a look-alike of the start (its points turned half way round:
+// the same facade elsewhere) or the start's words on other structure.
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+#include <utility>
+
+#include "cubemap/similarity3.h"
+#include "cubemap_slam/map/map.h"
+#include "cubemap_slam/place/keyframe_database.h"
+#include "cubemap_slam/rig.h"
+#include "synthetic_views.h"
+
+namespace cubemap_slam::test {
+
+enum class FarSide { kOwn, kLookAlike, kSameWordsOtherShape };
+
+inline constexpr int kAround = 64;   ///< keyframes once around
+inline constexpr int kRevisits = 6;  ///< keyframes past the start
+inline constexpr int kKeyframes = kAround + kRevisits;
+inline constexpr double kRadius = 5.0;
+inline constexpr double kSightM = 4.5;  ///< how far a keyframe sees
+inline constexpr int kReuse = 12;  ///< a point is tracked again up to this many keyframes later
+
+/// The walls' points, with the far side as `far` says.
+World walled_circle(FarSide far, unsigned seed);
+
+/// The walk, keyframe by keyframe, into a map and its database.
+class CircleWalk {
+ public:
+  /// `vocabulary` must outlive the walk (its database keeps it).
+  explicit CircleWalk(const Vocabulary& vocabulary, FarSide far = FarSide::kOwn);
+
+  /// Keyframe i where the camera truly is; the revisits run 0.15 m outside the first round.
+  static cubemap::Rigid3d true_pose(int i) {
+    const double theta = 2 * M_PI * i / kAround;
+    const double r = kRadius + (i >= kAround ? 0.15 : 0.0);
+    return test::camera_at(Eigen::Vector3d(r * std::cos(theta), 0, r * std::sin(theta)), -theta);
+  }
+  static Eigen::Vector3d true_centre(int i) { return true_pose(i).inverse().translation; }
+  /// The map's world from the true world at keyframe i: the drift accumulated by then. It
+  /// builds up over the far side of the circle (keyframes 24-40) and holds before and after,
+  /// so that the map near the start and near the revisits is consistent in itself, as bundle
+  /// adjustment leaves a map: 4 % in scale, 1.5 deg in yaw and 0.33 m by the end.
+  static cubemap::Similarity3d drift(int i) {
+    const double x = std::clamp((i - 24) / 16.0, 0.0, 1.0), f = x * x * (3 - 2 * x);
+    return cubemap::Similarity3d(
+        1.0 + 0.04 * f, Eigen::Quaterniond(Eigen::AngleAxisd(0.026 * f, Eigen::Vector3d::UnitY())),
+        f * Eigen::Vector3d(0.25, 0.05, -0.2));
+  }
+  /// The first keyframe past half the circle that sees 30 points the start's keyframes (0-5)
+  /// saw first: where the start's place comes into view again (-1 before).
+  int first_revisit() const { return first_revisit_; }
+
+  /// Adds the next keyframe: posed and with its points where the drifted map has them, its
+  /// points those it tracked again (made up to kReuse keyframes before) or new ones.
+  KeyFrameId add_next();
+  void add_all() {
+    while (next_ < kKeyframes) add_next();
+  }
+  const World& world() const { return world_; }
+
+  Rig rig;
+  Map map;
+  KeyframeDatabase database;
+
+ private:
+  World world_;
+  int next_ = 0, first_revisit_ = -1;
+  std::unordered_map<size_t, std::pair<MapPointId, int>> made_;  ///< world point -> (point, maker)
+  std::unordered_map<size_t, int> first_made_;  ///< world point -> the keyframe that first saw it
+};
+
+/// RMS distance (m) of keyframes [0, last] of the walk's map from where they truly are.
+double centre_rms(const Map& map, int last);
+
+}  // namespace cubemap_slam::test
