@@ -61,6 +61,11 @@ cubemap_slam_add_test(libcubemap_slam/loop_units loop_units_test.cc)
 target_link_libraries(test_libcubemap_slam_loop_units PRIVATE cubemap_slam_test_views)
 target_compile_definitions(test_libcubemap_slam_loop_units PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+# The tracker's states on the same hand-built map.
+cubemap_slam_add_test(libcubemap_slam/tracker tracker_test.cc)
+target_link_libraries(test_libcubemap_slam_tracker PRIVATE cubemap_slam_test_views)
+target_compile_definitions(test_libcubemap_slam_tracker PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 # Relocalization on the same hand-built map.
 cubemap_slam_add_test(libcubemap_slam/relocalizer relocalizer_test.cc)
 target_link_libraries(test_libcubemap_slam_relocalizer PRIVATE cubemap_slam_test_views)
