@@ -18,7 +18,9 @@ check "synth" test -s "$work/room/images.txt"
 cp -r "$work/room" "$work/damaged"
 check "faults injected" "$kit" inject "$work/damaged"
 
-"$cli" run --dataset "$work/damaged" --out "$work/faults" --write-every 25 \
+# Without the mapping thread: the run is the same every time, so its ATE bound can sit near
+# the figure measured (the threaded path is the kill -9 run's below, and the unit tests').
+"$cli" run --dataset "$work/damaged" --out "$work/faults" --write-every 25 --no-mapping-thread \
   >"$work/faults_out.txt" 2>"$work/faults_err.txt"
 check "the damaged run exits cleanly" test $? -eq 0
 for f in 20 25 30 35 45 50; do
@@ -49,7 +51,7 @@ check "tracking comes back after the black" at_least "$(awk '$1 >= 130 && $2 == 
 check "trajectory: one pose per tracked frame" test "$(poses "$work/faults/trajectory.txt")" -eq "$(grep -c ' ok$' "$work/states.txt")"
 check "trajectory evaluates" "$cli" eval --est "$work/faults/trajectory.txt" --gt "$work/room/groundtruth.txt" \
   --json "$work/faults_eval.json" >/dev/null
-check "ATE within 2 % of the path" at_most "$(json_number "$work/faults_eval.json" ate_rmse_percent_of_path)" 2.0
+check "ATE within 0.6 % of the path" at_most "$(json_number "$work/faults_eval.json" ate_rmse_percent_of_path)" 0.6  # 0.226
 check "map.ply header matches its points" test "$(sed -n 's/^element vertex //p' "$work/faults/map.ply")" \
   -eq "$(($(wc -l <"$work/faults/map.ply") - $(grep -n end_header "$work/faults/map.ply" | cut -d: -f1)))"
 

@@ -15,7 +15,7 @@ expect_error "a walk the scenario does not have" "--walk: walk 2 is not one of s
 
 # Map the first walk and save the map.
 check "map the first walk" "$cli" run --dataset "$work/walk1" --out "$work/out1" \
-  --save-map "$work/room.cmmap" --no-loop-closing >"$work/run1.txt" 2>&1
+  --save-map "$work/room.cmmap" --no-loop-closing --no-mapping-thread >"$work/run1.txt" 2>&1
 check "the map is written" test -s "$work/room.cmmap"
 check "the save is reported" grep -q "map saved to $work/room.cmmap: [0-9]* keyframes" "$work/run1.txt"
 check "no partial file is left" test ! -e "$work/room.cmmap.partial"
@@ -36,7 +36,7 @@ check "eval in the first map's frame" "$cli" eval --est "$work/out2/trajectory.t
   --gt "$work/walk2/groundtruth.txt" --align-est "$work/out1/trajectory.txt" \
   --align-gt "$work/walk1/groundtruth.txt" --json "$work/in_map.json" >/dev/null 2>&1
 ate=$(json_number "$work/in_map.json" ate_rmse_percent_of_path)
-check "ATE in the first map's frame ($ate % of the path) below 1 %" at_most "$ate" 1.0
+check "ATE in the first map's frame ($ate % of the path) below 0.25 %" at_most "$ate" 0.25  # 0.084
 own=$("$cli" eval --est "$work/out2/trajectory.txt" --gt "$work/walk2/groundtruth.txt" \
   --json "$work/own.json" >/dev/null 2>&1; json_number "$work/own.json" ate_rmse_percent_of_path)
 echo "second walk: $tracked % localized, ATE $ate % of the path in the first map's frame ($own % aligned on its own)"

@@ -20,7 +20,7 @@ check "stats: 60 frames" test "$(json_number "$work/out/stats.json" frames)" -eq
 check "stats: tracked frames" at_least "$(json_number "$work/out/stats.json" tracked_frames)" 57
 check "stats: per-stage time" test -n "$(json_number "$work/out/stats.json" median_features_ms)"
 check "stats: one record per frame" test "$(grep -c '"state"' "$work/out/stats.json")" -eq 60
-check "ATE within 1 % of the path" at_most "$(json_number "$work/out/evaluation.json" ate_rmse_percent_of_path)" 1.0
+check "ATE within 0.3 % of the path" at_most "$(json_number "$work/out/evaluation.json" ate_rmse_percent_of_path)" 0.3  # 0.114
 check "map.ply header matches its points" test "$(sed -n 's/^element vertex //p' "$work/out/map.ply")" \
   -eq "$(awk 'f {n++} /^end_header/ {f=1} END {print n}' "$work/out/map.ply")"
 check "online trajectory: a pose per tracked frame" test "$(poses "$work/out/trajectory_online.txt")" -eq "$(poses "$work/out/trajectory.txt")"

@@ -14,14 +14,14 @@ check "video of 90 frames" test "$("$kit" write "$work/room" "$work/room.avi" 30
 calib="$work/room/calib_results.txt"
 
 check "run on the video" "$cli" run --video "$work/room.avi" --calib "$calib" --out "$work/out" \
-  >"$work/run.txt" 2>"$work/run_err.txt"
+  --no-mapping-thread >"$work/run.txt" 2>"$work/run_err.txt"
 check "stats: 90 frames" test "$(json_number "$work/out/stats.json" frames)" -eq 90
 check "stats: tracked frames" at_least "$(json_number "$work/out/stats.json" tracked_frames)" 85
 check "frame i at i / 30 s" at_most "$(last_time "$work/out/trajectory.txt")" 2.97
 check "eval against the rendered ground truth" "$cli" eval --est "$work/out/trajectory.txt" \
   --gt "$work/room/groundtruth.txt" --json "$work/eval.json" >/dev/null
-check "ATE within 1 % of the path" \
-  at_most "$(json_number "$work/eval.json" ate_rmse_percent_of_path)" 1.0
+check "ATE within 0.24 % of the path" \
+  at_most "$(json_number "$work/eval.json" ate_rmse_percent_of_path)" 0.24  # 0.081
 check "no warning on a whole video" test -z "$(grep 'warning' "$work/run_err.txt")"
 
 check "--fps overrides the container's rate" "$cli" run --video "$work/room.avi" --calib "$calib" \

@@ -19,7 +19,7 @@ void expect_oracle_reproduced(const std::string& calib, const std::string& oracl
   const OcamModel model = read_ocam_model(calib);
   const cubemap_test::Oracle oracle = cubemap_test::read_oracle(oracle_csv);
   ASSERT_GT(oracle.rows.size(), 150u);
-  int cam2world = 0, world2cam = 0;
+  int cam2world = 0, world2cam = 0, exact_compared = 0;
   for (const auto& row : oracle.rows) {
     SCOPED_TRACE(row.kind + " row " + std::to_string(row.row) + " col " + std::to_string(row.col));
     const Eigen::Vector3d ray = cubemap_test::toolbox_to_camera(row.ray);
@@ -40,11 +40,13 @@ void expect_oracle_reproduced(const std::string& calib, const std::string& oracl
       if (model.in_field_of_view(ray)) {
         const Eigen::Vector2d exact = model.project_unchecked(ray, ProjectionMethod::kExact);
         EXPECT_LT((exact - pixel).norm(), 0.1);
+        ++exact_compared;
       }
     }
   }
   EXPECT_EQ(cam2world, 81);
   EXPECT_EQ(world2cam, 88);
+  EXPECT_GE(exact_compared, world2cam / 2);  // the exact projection was compared at all
   // main.cpp's example world2cam(100, 200, -300).
   const Eigen::Vector2d example =
       model.project_unchecked(cubemap_test::toolbox_to_camera(Eigen::Vector3d(100, 200, -300)));

@@ -137,6 +137,13 @@ RunResult* Relocalization::baseline_ = nullptr;
 Trajectory Relocalization::render_groundtruth_;
 
 #if !defined(CUBEMAP_THREAD_SANITIZER)
+// The baseline every case below is held to, itself bounded: the cases' relative bounds mean
+// nothing if it grows.
+TEST_F(Relocalization, TheUninterruptedWalkIsTrackedAccurately) {
+  EXPECT_EQ(baseline_->estimate.size(), 240u);
+  EXPECT_LT(baseline_->evaluation.ate_rmse, 0.003);  // measured: 1.11 mm (0.0225 % of 4.93 m)
+}
+
 TEST_F(Relocalization, AfterAGapTheCameraIsFoundAgainAtAMappedPlace) {
   // 5 s of walk, 1 s of frames missing, then the camera is back where it was at 1 s.
   auto shots = walk(0, 150, 0.0);
@@ -148,6 +155,7 @@ TEST_F(Relocalization, AfterAGapTheCameraIsFoundAgainAtAMappedPlace) {
   EXPECT_LE(back, 182);  // the first frames back
   EXPECT_GE(tracked_within(r.estimate, 6.0, 8.0), 57u);
   EXPECT_EQ(std::count(r.events.begin(), r.events.end(), TrackingEvent::kReset), 0);
+  // Measured: 1.01 mm against the baseline's 1.11 mm.
   EXPECT_LE(r.evaluation.ate_rmse, 1.5 * baseline_->evaluation.ate_rmse + 1e-3);
 }
 
@@ -176,9 +184,10 @@ TEST_F(Relocalization, CoveredLensAndAnotherSceneGiveNoPoseAndTrackingComesBack)
   const double uncovered = ate_before(baseline_->estimate, render_groundtruth_, 6.0);
   std::cout << "ATE to 6 s: " << covered << " m, uncovered " << uncovered << " m\n";
   // (1 mm of slack: 0.02 % of the path, the run-to-run spread of millimetre-level errors.)
+  // Measured: 1.38 mm against 1.02 mm uncovered.
   EXPECT_LE(covered, 1.5 * uncovered + 1e-3);
   // After the other scene the camera comes back 0.6 m beyond where the map ended: all of it
-  // stays within 2.5 x of the uncovered walk.
+  // stays within 2.5 x of the uncovered walk (measured: 1.53 mm against 1.11 mm).
   EXPECT_LE(r.evaluation.ate_rmse, 2.5 * baseline_->evaluation.ate_rmse + 1e-3);
 }
 #endif
@@ -229,7 +238,11 @@ TEST(RelocalizationThreaded, AfterAGapWithTheMappingThread) {
   EXPECT_EQ(tracked_within(r.estimate, 3.0, 3.33), 0u);
   EXPECT_GE(std::count(r.events.begin(), r.events.end(), TrackingEvent::kRelocalized), 1);
   EXPECT_GE(tracked_within(r.estimate, 3.33, 4.34), 25u);
-  EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 1.0);
+#if defined(CUBEMAP_THREAD_SANITIZER)
+  EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 1.0);  // threads ten times slower
+#else
+  EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 0.08);  // measured: 0.028 %
+#endif
 }
 
 }  // namespace

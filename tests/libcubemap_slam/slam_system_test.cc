@@ -71,10 +71,10 @@ RunResult run(const Sequence& sequence, bool mapping_thread, RigKind rig = RigKi
   return r;
 }
 
-void expect_issue_bounds(const RunResult& r, size_t frames) {
-  // The issue's bounds: at least 95 % of the frames tracked, ATE RMSE within 1 % of the path.
+/// At least 95 % of the frames tracked, and the ATE within `max_ate_percent` of the path.
+void expect_accurate(const RunResult& r, size_t frames, double max_ate_percent) {
   EXPECT_GE(r.tracked, 0.95 * frames);
-  EXPECT_LE(r.evaluation.ate_rmse_percent_of_path, 1.0)
+  EXPECT_LE(r.evaluation.ate_rmse_percent_of_path, max_ate_percent)
       << "ATE " << r.evaluation.ate_rmse << " m over " << r.evaluation.path_length << " m";
   EXPECT_GT(r.evaluation.path_length, 0.5);  // the camera did move
   EXPECT_GE(r.keyframes, 3u);
@@ -87,7 +87,8 @@ void expect_issue_bounds(const RunResult& r, size_t frames) {
 TEST(SlamSystem, SynchronousRunOnTheRoomIsAccurate) {
   const Sequence sequence = render(synth::ScenarioKind::kRoom, kFrames);
   const RunResult first = run(sequence, false);
-  expect_issue_bounds(first, kFrames);
+  // Measured 0.0348 % (deterministic): the bound, under 2x it, fails on a doubled error.
+  expect_accurate(first, kFrames, 0.06);
   // Without the mapping thread the run is deterministic.
   const RunResult second = run(sequence, false);
   EXPECT_EQ(first.tracked, second.tracked);
@@ -100,7 +101,11 @@ TEST(SlamSystem, SynchronousRunOnTheRoomIsAccurate) {
 // build runs (ctest -L end_to_end in a -DCUBEMAP_SANITIZE=thread build).
 TEST(SlamSystem, ThreadedRunOnFastRotationsIsAccurate) {
   const Sequence sequence = render(synth::ScenarioKind::kRotation, kFrames);
-  expect_issue_bounds(run(sequence, true), kFrames);
+#if defined(CUBEMAP_THREAD_SANITIZER)
+  expect_accurate(run(sequence, true), kFrames, 1.0);  // 60 frames: see scripts/tsan.sh
+#else
+  expect_accurate(run(sequence, true), kFrames, 0.35);  // measured 0.124-0.136 % (threads vary)
+#endif
 }
 
 }  // namespace
