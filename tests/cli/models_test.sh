@@ -30,6 +30,9 @@ check "the OCamCalib dataset" test -s "$work/ocam/calib_results.txt"
 track ocam
 reference="$(ate ocam)"
 echo "ocam: ATE $reference % of the path"
+# The reference the other models are held to, bounded itself (measured 0.060 %; the others
+# 0.053-0.061, 0.88-1.02x of it).
+check "ocam: ATE within 0.18 % of the path" at_most "$reference" 0.18
 for model in kb ds eucm ucm; do
   check "$model: converted" "$cli" calib convert --from "$work/ocam/calib_results.txt" --to "$model" \
     --out "$work/$model.yaml" >/dev/null
@@ -52,5 +55,5 @@ YAML
 render pinhole --calib "$work/pinhole.yaml"
 track pinhole
 echo "pinhole-radtan: ATE $(ate pinhole) % of the path"
-check "pinhole: ATE within 1 % of the path" at_most "$(ate pinhole)" 1.0
+check "pinhole: ATE within 0.3 % of the path" at_most "$(ate pinhole)" 0.3  # 0.100
 finish_checks
