@@ -40,13 +40,24 @@ if ! unit_tests; then
   only_tracer_crashes || exit 1
   unit_tests --rerun-failed
 fi
-# The command-line tool end to end under LeakSanitizer: a short threaded run (tracking, the
-# mapping and loop closing threads) must exit without a leak report.
-work="build-asan/leak_check"
+# The command-line tool end to end under all three sanitizers: the small city block at 15
+# frames/s with a jump 3 s back along the path at frame 120 (a relocalization) and its loop
+# closed at the end (then a global BA), with the mapping and loop closing threads. It must
+# exit without a report, and must have relocalized and closed the loop (else it tested less
+# than it says).
+work="build-asan/end_to_end"
 rm -rf "$work"
-build-asan/apps/cubemap_slam synth --scenario room --frames 40 --supersampling 1 --out "$work/room" \
-  >/dev/null
+build-asan/apps/cubemap_slam synth --scenario small_block --fps 15 --supersampling 1 \
+  --teleport 120:5 --frames 490 --out "$work/block" >/dev/null
 ASAN_OPTIONS="detect_leaks=1" LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" \
-  build-asan/apps/cubemap_slam run --dataset "$work/room" --out "$work/out" >"$work/run.txt" 2>&1 ||
-  { echo "asan: the leak check run failed:"; tail -n 30 "$work/run.txt"; exit 1; }
-echo "asan: a 40-frame threaded run exits without a leak or an error report"
+  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+  build-asan/apps/cubemap_slam run --dataset "$work/block" --out "$work/out" >"$work/run.txt" 2>&1 ||
+  { echo "asan: the end-to-end run failed:"; tail -n 30 "$work/run.txt"; exit 1; }
+relocalized=$(sed -n 's/^run: lost .* relocalized \([0-9]*\),.*/\1/p' "$work/run.txt")
+closed=$(sed -n 's/^run: loops detected [0-9]*, closed \([0-9]*\),.*/\1/p' "$work/run.txt")
+if [ "${relocalized:-0}" -lt 1 ] || [ "${closed:-0}" -lt 1 ]; then
+  echo "asan: the end-to-end run relocalized '${relocalized}' times and closed '${closed}' loops (needs 1 each):"
+  tail -n 8 "$work/run.txt"
+  exit 1
+fi
+echo "asan: 490 threaded frames (relocalized $relocalized, $closed loop closed) without a leak or an error report"
