@@ -67,6 +67,9 @@ struct RunResult {
   Trajectory estimate;
   TrajectoryEvaluation evaluation;
   std::vector<TrackingEvent> events;
+  /// Relocalizations confirmed whose pose place recognition found (the keyframe database
+  /// and the relocalizer), not reference-keyframe matching from the last pose.
+  size_t by_place_recognition = 0;
 };
 
 RunResult run(const Sequence& s, bool mapping_thread = false) {
@@ -80,6 +83,9 @@ RunResult run(const Sequence& s, bool mapping_thread = false) {
   for (size_t i = 0; i < s.images.size(); ++i) {
     const FrameReport report = system.process(s.images[i], s.indices[i], s.times[i]);
     r.events.push_back(report.tracked.event);
+    const auto& relocalization = report.tracked.relocalization;
+    r.by_place_recognition += report.tracked.event == TrackingEvent::kRelocalized &&
+                              relocalization && relocalization->success;
     if (report.tracked.event != TrackingEvent::kNone)
       std::cout << "frame " << s.indices[i] << ": " << event_name(report.tracked.event) << " "
                 << report.tracked.note << "\n";
@@ -154,6 +160,8 @@ TEST_F(Relocalization, AfterAGapTheCameraIsFoundAgainAtAMappedPlace) {
   EXPECT_GE(back, 180);
   EXPECT_LE(back, 182);  // the first frames back
   EXPECT_GE(tracked_within(r.estimate, 6.0, 8.0), 57u);
+  // (Here the tracker finds the camera again without losing it: the local map's search from
+  // the reference keyframe. Place recognition is what the threaded case below must use.)
   EXPECT_EQ(std::count(r.events.begin(), r.events.end(), TrackingEvent::kReset), 0);
   // Measured: 1.01 mm against the baseline's 1.11 mm.
   EXPECT_LE(r.evaluation.ate_rmse, 1.5 * baseline_->evaluation.ate_rmse + 1e-3);
@@ -237,6 +245,7 @@ TEST(RelocalizationThreaded, AfterAGapWithTheMappingThread) {
   EXPECT_EQ(tracked_within(r.estimate, 0.0, 3.0), 90u);
   EXPECT_EQ(tracked_within(r.estimate, 3.0, 3.33), 0u);
   EXPECT_GE(std::count(r.events.begin(), r.events.end(), TrackingEvent::kRelocalized), 1);
+  EXPECT_GE(r.by_place_recognition, 1u);
   EXPECT_GE(tracked_within(r.estimate, 3.33, 4.34), 25u);
 #if defined(CUBEMAP_THREAD_SANITIZER)
   EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 1.0);  // threads ten times slower
