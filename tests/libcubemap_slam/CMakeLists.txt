@@ -26,6 +26,8 @@ endfunction()
 add_library(cubemap_slam_test_views STATIC support/synthetic_views.cc support/circle_walk.cc)
 target_include_directories(cubemap_slam_test_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cubemap_slam_test_views PUBLIC cubemap::slam)
+target_compile_definitions(cubemap_slam_test_views PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 cubemap_enable_warnings(cubemap_slam_test_views)
 
 cubemap_slam_add_test(libcubemap_slam/trajectory_evaluation trajectory_evaluation_test.cc)
@@ -59,18 +61,12 @@ cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
 # Loop detection, verification and closing on a hand-built map of a circular walk.
 cubemap_slam_add_test(libcubemap_slam/loop_units loop_units_test.cc)
 target_link_libraries(test_libcubemap_slam_loop_units PRIVATE cubemap_slam_test_views)
-target_compile_definitions(test_libcubemap_slam_loop_units PRIVATE
-  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 # The tracker's states on the same hand-built map.
 cubemap_slam_add_test(libcubemap_slam/tracker tracker_test.cc)
 target_link_libraries(test_libcubemap_slam_tracker PRIVATE cubemap_slam_test_views)
-target_compile_definitions(test_libcubemap_slam_tracker PRIVATE
-  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 # Relocalization on the same hand-built map.
 cubemap_slam_add_test(libcubemap_slam/relocalizer relocalizer_test.cc)
 target_link_libraries(test_libcubemap_slam_relocalizer PRIVATE cubemap_slam_test_views)
-target_compile_definitions(test_libcubemap_slam_relocalizer PRIVATE
-  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
 # Map files: a short rendered walk mapped, saved, loaded and localized in (about 15 s).
 # One process: its tests share one rendered walk and the map built from it.

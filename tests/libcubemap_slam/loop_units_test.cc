@@ -12,7 +12,6 @@
 #include "cubemap_slam/loop/loop_matching.h"
 #include "cubemap_slam/mapping/local_mapper.h"
 #include "cubemap_slam/place/keyframe_database.h"
-#include "cubemap_slam/place/vocabulary_io.h"
 #include "support/circle_walk.h"
 
 namespace cubemap_slam {
@@ -21,14 +20,10 @@ namespace {
 using cubemap::Rigid3d;
 using cubemap::Similarity3d;
 using test::CircleWalk;
+using test::default_vocabulary;
 using test::FarSide;
 using test::kAround;
 using test::kKeyframes;
-
-const Vocabulary& default_vocabulary() {
-  static const Vocabulary v = read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY);
-  return v;
-}
 
 TEST(LoopDetector, ProposesTheStartOnceThreeRevisitsAgreeAndNothingBefore) {
   CircleWalk walk(default_vocabulary());

@@ -9,7 +9,6 @@
 #include <memory>
 
 #include "cubemap_slam/map/frame.h"
-#include "cubemap_slam/place/vocabulary_io.h"
 #include "cubemap_slam/tracking/relocalization.h"
 #include "support/circle_walk.h"
 
@@ -17,21 +16,8 @@ namespace cubemap_slam {
 namespace {
 
 using test::CircleWalk;
+using test::default_vocabulary;
 using test::FarSide;
-
-constexpr int kMapped = 25;  // keyframes 0-24: the drift starts after
-
-const Vocabulary& default_vocabulary() {
-  static const Vocabulary v = read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY);
-  return v;
-}
-
-/// A camera `along` keyframe spacings around the circle, `outward` metres off it.
-cubemap::Rigid3d pose_at(double along, double outward = 0.0) {
-  const double theta = 2 * M_PI * along / test::kAround;
-  const double r = test::kRadius + outward;
-  return test::camera_at(Eigen::Vector3d(r * std::cos(theta), 0, r * std::sin(theta)), -theta);
-}
 
 struct Found {
   RelocalizationResult result;
@@ -62,13 +48,13 @@ Found relocalize(const CircleWalk& walk, const cubemap::Rigid3d& truth, double s
 
 std::unique_ptr<CircleWalk> mapped_walk(FarSide far = FarSide::kOwn) {
   auto walk = std::make_unique<CircleWalk>(default_vocabulary(), far);
-  for (int i = 0; i < kMapped; ++i) walk->add_next();
+  for (int i = 0; i < test::kUndrifted; ++i) walk->add_next();
   return walk;
 }
 
 TEST(Relocalizer, FindsAFrameBetweenMappedKeyframesWhereItIs) {
   const auto walk = mapped_walk();
-  const Found f = relocalize(*walk, pose_at(10.5, 0.1), test::kSightM);
+  const Found f = relocalize(*walk, test::circle_pose(10.5, 0.1), test::kSightM);
   ASSERT_TRUE(f.result.success) << f.result.reason;
   EXPECT_GE(f.result.keyframe, 8u);
   EXPECT_LE(f.result.keyframe, 13u);
@@ -80,11 +66,11 @@ TEST(Relocalizer, NoPoseWhereNothingIsMappedOrTheViewIsTooThin) {
   const auto walk = mapped_walk();
   // Far round the circle: a few mapped points across the inner wall (26 inliers at best),
   // fewer than min_inliers.
-  const Found unmapped = relocalize(*walk, pose_at(45.0), test::kSightM);
+  const Found unmapped = relocalize(*walk, test::circle_pose(45.0), test::kSightM);
   EXPECT_FALSE(unmapped.result.success);
   EXPECT_NE(unmapped.result.reason.find("no candidate verified"), std::string::npos);
   // A mapped place seen only within 1.6 m: too few points to accept a pose.
-  const Found thin = relocalize(*walk, pose_at(10.5), 1.6);
+  const Found thin = relocalize(*walk, test::circle_pose(10.5), 1.6);
   EXPECT_FALSE(thin.result.success);
   EXPECT_GE(thin.result.candidates, 1u);  // proposed, then refused
 }
@@ -96,7 +82,7 @@ TEST(Relocalizer, ALookAlikeOfTheStartVerifiesAsTheStart) {
   // evidence (TrackingOptions::reach_factor), and loop closing bounds the correction
   // (LoopMatchOptions::max_correction_ratio).
   const auto walk = mapped_walk(FarSide::kLookAlike);
-  const cubemap::Rigid3d far_side = pose_at(test::kAround / 2);
+  const cubemap::Rigid3d far_side = test::circle_pose(test::kAround / 2);
   const Found f = relocalize(*walk, far_side, test::kSightM);
   ASSERT_TRUE(f.result.success) << f.result.reason;
   EXPECT_LE(f.result.keyframe, 3u);

@@ -9,7 +9,6 @@
 #include <memory>
 
 #include "cubemap_slam/mapping/local_mapper.h"
-#include "cubemap_slam/place/vocabulary_io.h"
 #include "cubemap_slam/tracking/tracker.h"
 #include "support/circle_walk.h"
 
@@ -17,21 +16,8 @@ namespace cubemap_slam {
 namespace {
 
 using test::CircleWalk;
+using test::default_vocabulary;
 using test::FarSide;
-
-constexpr int kMapped = 25;  // keyframes 0-24: the drift starts after
-
-const Vocabulary& default_vocabulary() {
-  static const Vocabulary v = read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY);
-  return v;
-}
-
-/// A camera `along` keyframe spacings (0.49 m) around the circle.
-cubemap::Rigid3d pose_at(double along) {
-  const double theta = 2 * M_PI * along / test::kAround;
-  return test::camera_at(
-      Eigen::Vector3d(test::kRadius * std::cos(theta), 0, test::kRadius * std::sin(theta)), -theta);
-}
 
 /// The walk's map up to keyframe 24, a tracker started in it, and frames to feed it.
 class TrackerOnTheWalk {
@@ -39,7 +25,7 @@ class TrackerOnTheWalk {
   explicit TrackerOnTheWalk(FarSide far = FarSide::kOwn)
       : walk_(default_vocabulary(), far),
         built_([&] {
-          for (int i = 0; i < kMapped; ++i) walk_.add_next();
+          for (int i = 0; i < test::kUndrifted; ++i) walk_.add_next();
           return true;
         }()),
         mapper_(walk_.map, walk_.rig),
@@ -51,8 +37,9 @@ class TrackerOnTheWalk {
   TrackedFrame track(double along, double sight_m = test::kSightM, double dt = 0.1) {
     std::vector<size_t> seen;
     time_ += dt;
-    const Frame frame(index_++, time_,
-                      test::observe(walk_.rig, walk_.world(), pose_at(along), &seen, sight_m));
+    const Frame frame(
+        index_++, time_,
+        test::observe(walk_.rig, walk_.world(), test::circle_pose(along), &seen, sight_m));
     TrackedFrame t = tracker_.track(frame);
     std::cout << "frame " << frame.index << " at " << along << ": " << state_name(t.state) << " "
               << event_name(t.event) << " " << t.note;
@@ -64,7 +51,9 @@ class TrackerOnTheWalk {
   /// Distance (m) of a tracked pose from the truth at `along` (the map's frame is the true one
   /// up to keyframe 24).
   static double error_m(const TrackedFrame& t, double along) {
-    return (t.cam_from_world->inverse().translation - pose_at(along).inverse().translation).norm();
+    return (t.cam_from_world->inverse().translation -
+            test::circle_pose(along).inverse().translation)
+        .norm();
   }
 
  private:

@@ -3,6 +3,7 @@
 #include <random>
 
 #include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/place/vocabulary_io.h"
 
 namespace cubemap_slam::test {
 namespace {
@@ -47,6 +48,17 @@ World walled_circle(FarSide far, unsigned seed) {
     look_alike.descriptors.push_back(w.descriptors[i]);
   }
   return look_alike;
+}
+
+cubemap::Rigid3d circle_pose(double along, double outward) {
+  const double theta = 2 * M_PI * along / kAround;
+  const double r = kRadius + outward;
+  return camera_at(Eigen::Vector3d(r * std::cos(theta), 0, r * std::sin(theta)), -theta);
+}
+
+const Vocabulary& default_vocabulary() {
+  static const Vocabulary v = read_vocabulary(CUBEMAP_DEFAULT_VOCABULARY);
+  return v;
 }
 
 CircleWalk::CircleWalk(const Vocabulary& vocabulary, FarSide far)

@@ -27,9 +27,18 @@ inline constexpr int kKeyframes = kAround + kRevisits;
 inline constexpr double kRadius = 5.0;
 inline constexpr double kSightM = 4.5;  ///< how far a keyframe sees
 inline constexpr int kReuse = 12;  ///< a point is tracked again up to this many keyframes later
+/// Keyframes 0-24 come before the drift: up to there the map's frame is the true one.
+inline constexpr int kUndrifted = 25;
 
 /// The walls' points, with the far side as `far` says.
 World walled_circle(FarSide far, unsigned seed);
+
+/// A camera on the walk's circle, `along` keyframe spacings (0.49 m) from the start and
+/// `outward` metres outside it, looking along the way.
+cubemap::Rigid3d circle_pose(double along, double outward = 0.0);
+
+/// The project's default vocabulary (data/vocabulary), read once.
+const Vocabulary& default_vocabulary();
 
 /// The walk, keyframe by keyframe, into a map and its database.
 class CircleWalk {
@@ -38,18 +47,14 @@ class CircleWalk {
   explicit CircleWalk(const Vocabulary& vocabulary, FarSide far = FarSide::kOwn);
 
   /// Keyframe i where the camera truly is; the revisits run 0.15 m outside the first round.
-  static cubemap::Rigid3d true_pose(int i) {
-    const double theta = 2 * M_PI * i / kAround;
-    const double r = kRadius + (i >= kAround ? 0.15 : 0.0);
-    return test::camera_at(Eigen::Vector3d(r * std::cos(theta), 0, r * std::sin(theta)), -theta);
-  }
+  static cubemap::Rigid3d true_pose(int i) { return circle_pose(i, i >= kAround ? 0.15 : 0.0); }
   static Eigen::Vector3d true_centre(int i) { return true_pose(i).inverse().translation; }
   /// The map's world from the true world at keyframe i: the drift accumulated by then. It
   /// builds up over the far side of the circle (keyframes 24-40) and holds before and after,
   /// so that the map near the start and near the revisits is consistent in itself, as bundle
   /// adjustment leaves a map: 4 % in scale, 1.5 deg in yaw and 0.33 m by the end.
   static cubemap::Similarity3d drift(int i) {
-    const double x = std::clamp((i - 24) / 16.0, 0.0, 1.0), f = x * x * (3 - 2 * x);
+    const double x = std::clamp((i - (kUndrifted - 1)) / 16.0, 0.0, 1.0), f = x * x * (3 - 2 * x);
     return cubemap::Similarity3d(
         1.0 + 0.04 * f, Eigen::Quaterniond(Eigen::AngleAxisd(0.026 * f, Eigen::Vector3d::UnitY())),
         f * Eigen::Vector3d(0.25, 0.05, -0.2));
