@@ -64,6 +64,9 @@ target_link_libraries(test_libcubemap_slam_loop_units PRIVATE cubemap_slam_test_
 # The tracker's states on the same hand-built map.
 cubemap_slam_add_test(libcubemap_slam/tracker tracker_test.cc)
 target_link_libraries(test_libcubemap_slam_tracker PRIVATE cubemap_slam_test_views)
+# The local map, keyframe matching and the stream initializer on the same hand-built map.
+cubemap_slam_add_test(libcubemap_slam/tracking_map_units tracking_map_units_test.cc)
+target_link_libraries(test_libcubemap_slam_tracking_map_units PRIVATE cubemap_slam_test_views)
 # Relocalization on the same hand-built map.
 cubemap_slam_add_test(libcubemap_slam/relocalizer relocalizer_test.cc)
 target_link_libraries(test_libcubemap_slam_relocalizer PRIVATE cubemap_slam_test_views)
