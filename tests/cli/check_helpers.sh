@@ -29,7 +29,8 @@ json_number() {
 }
 # is_number A: A is a finite decimal number (not empty, no text, no nan or inf).
 is_number() { [[ "$1" =~ ^[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$ ]]; }
-# numbers A B: both are numbers; says which is not (a missing key, file or value) otherwise.
+# numbers A B: both are numbers; otherwise prints both values (a missing key, file or value
+# shows as empty) and fails.
 numbers() {
   is_number "$1" && is_number "$2" && return 0
   echo "  not a number: '$1' or '$2'" >&2
