@@ -52,7 +52,10 @@ add_library(cubemap_slam
   src/optim/pose_optimization.cc
   src/optim/residual_metric.cc
   src/optim/similarity_refinement.cc
+  src/synth/camera_effects.cc
   src/synth/fisheye_renderer.cc
+  src/synth/random_scenes.cc
+  src/synth/random_sequence.cc
   src/synth/scenarios.cc
   src/synth/scene.cc
   src/synth/smooth_trajectory.cc

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -10,9 +11,13 @@
 
 #include "camera_loading.h"
 #include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/io/atomic_file.h"
 #include "cubemap_slam/io/dataset.h"
+#include "cubemap_slam/synth/camera_effects.h"
 #include "cubemap_slam/synth/fisheye_renderer.h"
+#include "cubemap_slam/synth/random_sequence.h"
 #include "cubemap_slam/synth/scenarios.h"
+#include "cubemap_slam/synth/texture.h"
 #include "image_files.h"
 #include "progress.h"
 
@@ -36,7 +41,14 @@ struct SynthOptions {
   std::string out;
   synth::RenderOptions render;
   double exposure_variation = 0.0;
+  std::vector<std::string> gain_steps;  // "T:F[:SETTLE]"
+  double gamma = 1.0;
+  int jpeg_quality = 0;
   bool no_photos = false;
+  // --random: the sequence, effects and frame rate drawn from this seed; the options given
+  // explicitly (counted by CLI11) override what was drawn.
+  std::optional<unsigned> random;
+  std::function<bool(const char*)> given;
   // Faults for relocalization tests, frame ranges "A:B" (half open).
   std::vector<std::string> drop, cover, kidnap;
   std::string kidnap_scenario;
@@ -67,6 +79,24 @@ bool in_any(const std::vector<FrameRange>& ranges, int i) {
   for (const FrameRange& r : ranges)
     if (r.contains(i)) return true;
   return false;
+}
+
+std::vector<synth::GainStep> parse_gain_steps(const std::vector<std::string>& texts) {
+  std::vector<synth::GainStep> steps;
+  for (const std::string& t : texts) {
+    synth::GainStep g;
+    char extra = 0;
+    const int n =
+        std::sscanf(t.c_str(), "%lf:%lf:%lf%c", &g.time_s, &g.factor, &g.settle_s, &extra);
+    if ((n != 2 && n != 3) || g.time_s < 0.0 || g.factor <= 0.0 || g.settle_s <= 0.0) {
+      throw std::runtime_error(
+          "--gain-step: expected TIME:FACTOR[:SETTLE] (seconds, factor > 0, "
+          "settle > 0 s), got '" +
+          t + "'");
+    }
+    steps.push_back(g);
+  }
+  return steps;
 }
 
 // The camera moved by dv pixels down in its image (the centre of the model's image).
@@ -111,27 +141,81 @@ synth::Scenario make_scenario_or_fail(synth::ScenarioKind kind, const SynthOptio
   }
 }
 
+// What a run renders: a built-in scenario or a random sequence, and the camera's effects.
+struct SynthPlan {
+  std::string name;
+  synth::Scenario scenario;
+  synth::RenderOptions render;
+  synth::ExposureSchedule exposure;
+  double gamma = 1.0;
+  int jpeg_quality = 0;
+  double fps = 30.0;
+  std::string sequence_json;  // the random sequence's description (sequence.json)
+};
+
+SynthPlan plan_synth(const SynthOptions& o) {
+  SynthPlan plan;
+  const auto given = [&](const char* option) { return o.given && o.given(option); };
+  if (o.random) {
+    const synth::RandomSequence r = synth::make_random_sequence(
+        *o.random, o.no_photos ? std::vector<std::string>{} : synth::texture_pool_files());
+    plan.name = "random " + std::to_string(*o.random);
+    plan.scenario = r.scenario;
+    plan.render = r.render;
+    plan.exposure = r.effects.exposure;
+    plan.gamma = r.effects.gamma;
+    plan.jpeg_quality = r.effects.jpeg_quality;
+    plan.fps = r.fps;
+    plan.sequence_json = synth::random_sequence_json(r);
+  } else {
+    const auto kind = synth::scenario_from_name(o.scenario);
+    if (!kind) throw std::runtime_error("--scenario: unknown scenario '" + o.scenario + "'");
+    plan.name = o.scenario;
+    plan.scenario = make_scenario_or_fail(*kind, o);
+    plan.render = o.render;
+    plan.fps = o.fps;
+  }
+  // Explicit options override a random sequence's draw (and set a scenario's effects).
+  if (!o.random || given("--fps")) plan.fps = o.fps;
+  if (!o.random || given("--supersampling")) plan.render.supersampling = o.render.supersampling;
+  if (!o.random || given("--noise")) plan.render.noise_sigma = o.render.noise_sigma;
+  if (!o.random || given("--vignetting")) plan.render.vignetting = o.render.vignetting;
+  if (!o.random || given("--motion-blur"))
+    plan.render.motion_blur_samples = o.render.motion_blur_samples;
+  if (!o.random || given("--exposure-time")) plan.render.exposure_s = o.render.exposure_s;
+  if (!o.random || given("--rolling-shutter"))
+    plan.render.rolling_shutter_s = o.render.rolling_shutter_s;
+  if (!o.random || given("--exposure-variation")) {
+    plan.exposure.wave_amplitude = o.exposure_variation;
+    plan.exposure.wave_period_s = 7.0;
+  }
+  if (!o.random || given("--gain-step")) plan.exposure.steps = parse_gain_steps(o.gain_steps);
+  if (!o.random || given("--gamma")) plan.gamma = o.gamma;
+  if (!o.random || given("--jpeg-quality")) plan.jpeg_quality = o.jpeg_quality;
+  plan.render.validate();
+  return plan;
+}
+
 void run_synth(const SynthOptions& o) {
-  const auto kind = synth::scenario_from_name(o.scenario);
-  if (!kind) throw std::runtime_error("--scenario: unknown scenario '" + o.scenario + "'");
   const cubemap::CameraModel camera = synth_camera(o);
-  const synth::Scenario scenario = make_scenario_or_fail(*kind, o);
+  const SynthPlan plan = plan_synth(o);
+  const synth::Scenario& scenario = plan.scenario;
+  const double fps = plan.fps;
   const int frames =
-      o.frames > 0 ? o.frames : static_cast<int>(std::floor(scenario.duration_s * o.fps));
-  if (!scenario.loops && (frames - 1) / o.fps > scenario.duration_s + 1e-9) {
-    throw std::runtime_error("--frames: scenario '" + o.scenario + "' lasts " +
+      o.frames > 0 ? o.frames : static_cast<int>(std::floor(scenario.duration_s * fps));
+  if (!scenario.loops && (frames - 1) / fps > scenario.duration_s + 1e-9) {
+    throw std::runtime_error("--frames: " + plan.name + " lasts " +
                              std::to_string(scenario.duration_s) + " s, " + std::to_string(frames) +
-                             " frames at " + std::to_string(o.fps) + " fps do not fit");
+                             " frames at " + std::to_string(fps) + " fps do not fit");
   }
   const std::vector<FrameRange> drop = parse_ranges(o.drop, "--drop");
   const std::vector<FrameRange> cover = parse_ranges(o.cover, "--cover");
   const std::vector<FrameRange> kidnap = parse_ranges(o.kidnap, "--kidnap");
   std::optional<synth::Scenario> elsewhere;
   if (!kidnap.empty()) {
+    const bool in_room = !o.random && o.scenario == "room";
     const std::string other =
-        !o.kidnap_scenario.empty()
-            ? o.kidnap_scenario
-            : (*kind == synth::ScenarioKind::kRoom ? "block_forward" : "room");
+        !o.kidnap_scenario.empty() ? o.kidnap_scenario : (in_room ? "block_forward" : "room");
     const auto other_kind = synth::scenario_from_name(other);
     if (!other_kind)
       throw std::runtime_error("--kidnap-scenario: unknown scenario '" + other + "'");
@@ -149,15 +233,17 @@ void run_synth(const SynthOptions& o) {
   }
   // The time along the path of frame i (after a teleport, the path goes on from elsewhere).
   const auto path_time = [&](int i) {
-    const double t = i / o.fps;
-    return teleport_frame >= 0 && i >= teleport_frame ? teleport_time + (i - teleport_frame) / o.fps
+    const double t = i / fps;
+    return teleport_frame >= 0 && i >= teleport_frame ? teleport_time + (i - teleport_frame) / fps
                                                       : t;
   };
   const fs::path out(o.out);
   ensure_directory(out / "images");
-  const synth::FisheyeRenderer renderer(camera, o.render);
-  std::cout << "synth: scenario " << o.scenario << ", " << frames << " frames at " << o.fps
-            << " fps, camera " << cubemap::model_name(camera) << " "
+  const synth::FisheyeRenderer renderer(camera, plan.render);
+  if (!plan.sequence_json.empty())
+    write_file_atomically((out / "sequence.json").string(), plan.sequence_json + "\n");
+  std::cout << "synth: " << (o.random ? "" : "scenario ") << plan.name << ", " << frames
+            << " frames at " << fps << " fps, camera " << cubemap::model_name(camera) << " "
             << cubemap::image_size(camera).x() << "x" << cubemap::image_size(camera).y() << " ("
             << cubemap::fov_degrees(camera) << " deg), " << scenario.scene->quads.size()
             << " surfaces, " << scenario.scene->textures.size() << " textures" << std::endl;
@@ -168,18 +254,18 @@ void run_synth(const SynthOptions& o) {
   const auto pose_at = [path](double t) { return path->world_from_cam(t); };
   Progress progress("synth", static_cast<size_t>(frames));
   for (int i = 0; i < frames; ++i) {
-    const double t = i / o.fps;
+    const double t = i / fps;
     if (in_any(drop, i)) {
       progress.update(static_cast<size_t>(i + 1));
       continue;  // a gap in the stream: neither image nor ground truth
     }
-    const float gain =
-        static_cast<float>(1.0 + o.exposure_variation * std::sin(2 * M_PI * t / 7.0));
+    const float gain = static_cast<float>(plan.exposure.gain(t));
     // Another walk through the same scene gets its own noise.
-    const uint64_t noise_seed = o.seed * 100000ull + i + 50000ull * (o.walk - 1);
+    const uint64_t noise_seed =
+        (o.random ? *o.random : o.seed) * 100000ull + i + 50000ull * (o.walk - 1);
     cv::Mat frame;
     if (in_any(cover, i)) {
-      frame = synth::covered_lens_frame(camera, std::max(o.render.noise_sigma, 1.0), noise_seed);
+      frame = synth::covered_lens_frame(camera, std::max(plan.render.noise_sigma, 1.0), noise_seed);
     } else if (in_any(kidnap, i)) {
       const auto other_path = elsewhere->path;
       const double u = std::fmod(t, elsewhere->duration_s);
@@ -192,9 +278,19 @@ void run_synth(const SynthOptions& o) {
       frame = renderer.render(
           *scenario.scene, [&](double x) { return pose_at(x - shift); }, t, gain, noise_seed);
     }
+    if (plan.gamma != 1.0) frame = synth::apply_gamma(frame, plan.gamma);
     char name[32];
-    std::snprintf(name, sizeof(name), "images/%06d.png", i);
-    write_image_atomically(out / name, frame);
+    std::snprintf(name, sizeof(name), plan.jpeg_quality > 0 ? "images/%06d.jpg" : "images/%06d.png",
+                  i);
+    if (plan.jpeg_quality > 0) {
+      std::vector<uchar> bytes;
+      synth::jpeg_round_trip(frame, plan.jpeg_quality, &bytes);
+      write_file_atomically(
+          (out / name).string(),
+          std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    } else {
+      write_image_atomically(out / name, frame);
+    }
     listed.push_back({t, name, 0});
     // Frames of another scene have no pose in this one.
     if (!in_any(kidnap, i)) groundtruth.push_back({t, pose_at(path_time(i))});
@@ -256,6 +352,27 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("--exposure-variation", o->exposure_variation,
                   "Relative brightness change over time (0: constant)")
       ->check(CLI::Range(0.0, 0.9));
+  cmd->add_option("--exposure-time", o->render.exposure_s,
+                  "Time the motion blur's poses span, seconds")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--rolling-shutter", o->render.rolling_shutter_s,
+                  "Rolling shutter: seconds from the top row's exposure to the bottom row's "
+                  "(0: global shutter; ground truth is the middle row's pose)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--gain-step", o->gain_steps,
+                  "TIME:FACTOR[:SETTLE]: an abrupt exposure change at TIME s that auto exposure "
+                  "brings back over SETTLE s (default 0.5); repeatable");
+  cmd->add_option("--gamma", o->gamma, "Response curve 255 (v / 255)^GAMMA (1: linear)")
+      ->check(CLI::Range(0.1, 10.0));
+  cmd->add_option("--jpeg-quality", o->jpeg_quality,
+                  "Store the frames as JPEG of this quality (0: PNG, lossless)")
+      ->check(CLI::Range(0, 100));
+  cmd->add_option("--random", o->random,
+                  "Render a random sequence drawn from this seed (scene, path, mounting, speed, "
+                  "frame rate, camera effects; sequence.json says what was drawn); options "
+                  "given explicitly override the draw")
+      ->excludes("--scenario")
+      ->excludes("--walk");
   cmd->add_flag("--no-photos", o->no_photos, "Procedural textures only");
   cmd->add_option("--drop", o->drop, "Frames A:B left out of the sequence (a gap); repeatable");
   cmd->add_option("--cover", o->cover, "Frames A:B of a covered lens (uniform dark); repeatable");
@@ -272,6 +389,7 @@ void add_synth_command(CLI::App& app) {
       "(calib_results.txt for OCamCalib, a Kalibr camera.yaml for other models); the lists are "
       "rewritten every 25 frames, so an interrupted "
       "run leaves a valid shorter dataset.");
+  o->given = [cmd](const char* option) { return cmd->count(option) > 0; };
   cmd->callback([o]() { run_synth(*o); });
 }
 

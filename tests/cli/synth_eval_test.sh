@@ -22,6 +22,26 @@ check "remap reads the written camera" "$cli" remap --calib "$work/room/calib_re
   --face-size 128 "$work/room/images/000000.png" --out "$work/cube" >/dev/null 2>&1
 check "synthetic field of view kept" grep -q "field of view (degrees): 190" "$work/room/calib_results.txt"
 
+# A random sequence: its draw in sequence.json, the same bytes for the same seed, an explicit
+# option over the draw, JPEG frames where asked.
+check "synth --random" "$cli" synth --random 7 --frames 3 --size 377x240 --out "$work/r7" >/dev/null 2>&1
+check "sequence.json names the seed" grep -q '"seed": 7,' "$work/r7/sequence.json"
+check "sequence.json says whether it revisits" grep -q '"revisits": ' "$work/r7/sequence.json"
+check "3 frames listed" test "$(grep -vc '^#' "$work/r7/images.txt")" -eq 3
+"$cli" synth --random 7 --frames 3 --size 377x240 --out "$work/r7b" >/dev/null 2>&1
+check "random: same seed, same sequence.json" cmp -s "$work/r7/sequence.json" "$work/r7b/sequence.json"
+first_image() { grep -v '^#' "$1/images.txt" | sed -n '3s/^[^ ]* //p'; }
+check "random: same seed, same images" cmp -s "$work/r7/$(first_image "$work/r7")" "$work/r7b/$(first_image "$work/r7b")"
+"$cli" synth --random 8 --frames 3 --size 377x240 --out "$work/r8" >/dev/null 2>&1
+differ() { ! cmp -s "$1" "$2"; }
+check "random: another seed, another draw" differ "$work/r7/sequence.json" "$work/r8/sequence.json"
+check "random: --jpeg-quality over the draw" "$cli" synth --random 7 --frames 2 --size 377x240 \
+  --jpeg-quality 80 --out "$work/r7j" >/dev/null 2>&1
+check "JPEG frames listed" grep -q 'images/000001.jpg' "$work/r7j/images.txt"
+check "JPEG frames written" test -s "$work/r7j/images/000001.jpg"
+expect_error "random excludes scenario" "excludes" synth --random 3 --scenario room --out "$work/x"
+expect_error "bad gain step" "expected TIME:FACTOR" synth --gain-step 3 --frames 1 --out "$work/x"
+
 # Ground truth against itself: zero error; a scaled copy: zero after Sim3, not after SE3.
 check "eval writes json and plot" "$cli" eval --est "$work/room/groundtruth.txt" \
   --gt "$work/room/groundtruth.txt" --json "$work/self.json" --plot "$work/self.png" >/dev/null

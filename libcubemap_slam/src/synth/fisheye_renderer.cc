@@ -14,6 +14,8 @@ void RenderOptions::validate() const {
   if (noise_sigma < 0.0) throw std::invalid_argument("noise sigma must not be negative");
   if (motion_blur_samples < 1) throw std::invalid_argument("motion blur samples must be >= 1");
   if (exposure_s < 0.0) throw std::invalid_argument("exposure time must not be negative");
+  if (rolling_shutter_s < 0.0)
+    throw std::invalid_argument("rolling shutter readout time must not be negative");
 }
 
 FisheyeRenderer::FisheyeRenderer(const cubemap::CameraModel& camera, const RenderOptions& options)
@@ -62,21 +64,33 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
                                 const std::function<cubemap::Rigid3d(double)>& world_from_cam,
                                 double time, float exposure_gain, uint64_t noise_seed) const {
   const int blur = options_.motion_blur_samples;
-  std::vector<Scene::Snapshot> snapshots;
-  std::vector<cubemap::Rigid3d> poses;
-  for (int b = 0; b < blur; ++b) {
-    const double t = blur == 1 ? time : time + options_.exposure_s * ((b + 0.5) / blur - 0.5);
-    poses.push_back(world_from_cam(t));
-    snapshots.push_back(scene.snapshot(t, poses.back().translation));
-  }
   const Eigen::Vector2i size = cubemap::image_size(camera_);
   const int width = size.x(), height = size.y();
+  // The blur samples' poses and snapshots at one instant (a row's, or the frame's).
+  struct Exposure {
+    std::vector<Scene::Snapshot> snapshots;
+    std::vector<Eigen::Matrix3f> rotations;
+  };
+  const auto expose = [&](double at) {
+    Exposure e;
+    for (int b = 0; b < blur; ++b) {
+      const double t = blur == 1 ? at : at + options_.exposure_s * ((b + 0.5) / blur - 0.5);
+      const cubemap::Rigid3d pose = world_from_cam(t);
+      e.rotations.push_back(pose.rotation_matrix().cast<float>());
+      e.snapshots.push_back(scene.snapshot(t, pose.translation));
+    }
+    return e;
+  };
+  const bool rolling = options_.rolling_shutter_s > 0.0 && height > 1;
+  const Exposure global = rolling ? Exposure{} : expose(time);
   cv::Mat frame(height, width, CV_8UC1);
   const float weight = 1.0f / (samples_per_pixel_ * blur);
   cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
-    std::vector<Eigen::Matrix3f> rotations;
-    for (const auto& pose : poses) rotations.push_back(pose.rotation_matrix().cast<float>());
     for (int v = rows.start; v < rows.end; ++v) {
+      const Exposure row_exposure =
+          rolling ? expose(time + options_.rolling_shutter_s * (v / (height - 1.0) - 0.5))
+                  : Exposure{};
+      const Exposure& e = rolling ? row_exposure : global;
       std::mt19937_64 rng(noise_seed * 1000003ull + static_cast<uint64_t>(v));
       std::normal_distribution<float> noise(0.0f, static_cast<float>(options_.noise_sigma));
       uint8_t* out = frame.ptr<uint8_t>(v);
@@ -91,9 +105,9 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
         for (int b = 0; b < blur; ++b) {
           for (int s = 0; s < samples_per_pixel_; ++s) {
             const Eigen::Vector3d direction =
-                (rotations[b] * rays_[p * samples_per_pixel_ + s]).cast<double>();
+                (e.rotations[b] * rays_[p * samples_per_pixel_ + s]).cast<double>();
             RayHit hit;
-            sum += snapshots[b].cast(direction, angular_size_[p], &hints[b], &hit)
+            sum += e.snapshots[b].cast(direction, angular_size_[p], &hints[b], &hit)
                        ? hit.intensity
                        : scene.sky_intensity;
           }

@@ -1,6 +1,7 @@
 #include "cubemap_slam/synth/texture.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/features2d.hpp>
@@ -15,6 +16,22 @@ namespace {
 constexpr int kMaxTextureSide = 1024;
 constexpr int kFastThreshold = 20;
 constexpr double kMinCornersPerMegapixel = 2000.0;
+
+// Enough corners for ORB: soft close-ups (bokeh) and flat artwork make featureless walls.
+bool has_corners(const cv::Mat& gray) {
+  static const cv::Ptr<cv::FastFeatureDetector> fast =
+      cv::FastFeatureDetector::create(kFastThreshold);
+  std::vector<cv::KeyPoint> corners;
+  fast->detect(gray, corners);
+  return corners.size() * 1e6 / gray.total() >= kMinCornersPerMegapixel;
+}
+
+bool is_picture(const fs::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".jpg" || ext == ".jpeg" || ext == ".png";
+}
 }  // namespace
 
 Texture::Texture(const cv::Mat& gray) {
@@ -57,6 +74,64 @@ float Texture::sample(double u, double v, double footprint) const {
 }
 
 std::vector<std::string> photograph_folders() { return {"/usr/share/backgrounds/mate/nature"}; }
+
+std::vector<std::string> texture_pool_folders() {
+  return {"/usr/share/backgrounds", "/usr/share/desktop-base"};
+}
+
+std::vector<std::string> texture_pool_files() {
+  std::vector<std::string> files;
+  for (const std::string& folder : texture_pool_folders()) {
+    std::error_code error;
+    if (!fs::is_directory(folder, error)) continue;
+    for (auto it = fs::recursive_directory_iterator(
+             folder, fs::directory_options::skip_permission_denied, error);
+         !error && it != fs::recursive_directory_iterator(); it.increment(error)) {
+      if (it->is_regular_file(error) && is_picture(it->path()))
+        files.push_back(it->path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  return files;
+}
+
+std::vector<Texture> random_scene_textures(const std::vector<std::string>& files, int count,
+                                           std::mt19937& rng, int procedural_side) {
+  std::vector<Texture> textures;
+  std::vector<size_t> order(files.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), rng);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const cv::Ptr<cv::CLAHE> clahe = cv::createCLAHE(3.0, cv::Size(8, 8));
+  // Each photograph gives up to three crops; one pass over the shuffled files at most.
+  for (size_t k = 0; k < order.size() && static_cast<int>(textures.size()) < count; ++k) {
+    cv::Mat photo = cv::imread(files[order[k]], cv::IMREAD_GRAYSCALE);
+    if (photo.empty() || std::min(photo.cols, photo.rows) < 256) continue;
+    const int crops = 1 + static_cast<int>(unit(rng) * 3.0);
+    for (int c = 0; c < crops && static_cast<int>(textures.size()) < count; ++c) {
+      const double share = 0.5 + 0.5 * unit(rng);  // side: half to all, a quarter of the area up
+      const int w = std::max(128, static_cast<int>(photo.cols * share));
+      const int h = std::max(128, static_cast<int>(photo.rows * share));
+      const int x = static_cast<int>(unit(rng) * (photo.cols - w));
+      const int y = static_cast<int>(unit(rng) * (photo.rows - h));
+      cv::Mat gray = photo(cv::Rect(x, y, w, h)).clone();
+      const double scale = static_cast<double>(kMaxTextureSide) / std::max(gray.cols, gray.rows);
+      if (scale < 1.0) cv::resize(gray, gray, cv::Size(), scale, scale, cv::INTER_AREA);
+      const int turns = static_cast<int>(unit(rng) * 4.0);
+      if (turns > 0) cv::rotate(gray, gray, turns - 1);  // 90 cw, 180, 90 ccw
+      if (unit(rng) < 0.5) cv::flip(gray, gray, 1);
+      clahe->apply(gray, gray);
+      const double contrast = 0.6 + 0.6 * unit(rng), brightness = -30.0 + 60.0 * unit(rng);
+      gray.convertTo(gray, CV_8U, contrast, 128.0 * (1.0 - contrast) + brightness);
+      if (!has_corners(gray)) break;  // this photograph is too soft: the next one
+      textures.emplace_back(gray);
+    }
+  }
+  for (int i = 0; static_cast<int>(textures.size()) < count; ++i)
+    textures.emplace_back(procedural_texture(procedural_side, static_cast<unsigned>(rng())));
+  return textures;
+}
 
 cv::Mat procedural_texture(int size, unsigned seed) {
   std::mt19937 rng(seed);
@@ -115,17 +190,13 @@ std::vector<Texture> load_scene_textures(int count, unsigned seed, bool use_phot
     }
     std::sort(files.begin(), files.end());
     const cv::Ptr<cv::CLAHE> clahe = cv::createCLAHE(3.0, cv::Size(8, 8));
-    const cv::Ptr<cv::FastFeatureDetector> fast = cv::FastFeatureDetector::create(kFastThreshold);
     for (const fs::path& file : files) {
       cv::Mat gray = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
       if (gray.empty()) continue;
       const double scale = static_cast<double>(kMaxTextureSide) / std::max(gray.cols, gray.rows);
       if (scale < 1.0) cv::resize(gray, gray, cv::Size(), scale, scale, cv::INTER_AREA);
       clahe->apply(gray, gray);
-      // Soft close-ups (bokeh) make featureless walls: keep the photographs with corners.
-      std::vector<cv::KeyPoint> corners;
-      fast->detect(gray, corners);
-      if (corners.size() * 1e6 / gray.total() < kMinCornersPerMegapixel) continue;
+      if (!has_corners(gray)) continue;
       textures.emplace_back(gray);
     }
   }

@@ -16,6 +16,10 @@ struct RenderOptions {
   double noise_sigma = 1.5;     ///< Gaussian sensor noise, gray levels
   int motion_blur_samples = 1;  ///< poses averaged over the exposure (1: no blur)
   double exposure_s = 0.015;    ///< exposure time spanned by the blur samples
+  /// Rolling shutter: the time from the top row's exposure to the bottom row's (0: a global
+  /// shutter). Row v is exposed at time + rolling_shutter_s * (v / (rows - 1) - 0.5), so the
+  /// frame's time is its middle row's.
+  double rolling_shutter_s = 0.0;
   void validate() const;
 };
 

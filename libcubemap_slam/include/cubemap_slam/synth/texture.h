@@ -1,6 +1,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,24 @@ std::vector<Texture> load_scene_textures(int count, unsigned seed, bool use_phot
 
 /// The folders searched for photographs.
 std::vector<std::string> photograph_folders();
+
+/// The folders of the random sequences' texture pool: every photograph Debian's wallpaper
+/// packages put under /usr/share/backgrounds (mate-, gnome-, ukui-, sway-, lomiri-...) and
+/// /usr/share/desktop-base. Never /usr/share/wallpapers: plasma-workspace-wallpapers' photographs
+/// trained the default vocabulary.
+std::vector<std::string> texture_pool_folders();
+
+/// Every .jpg / .jpeg / .png under those folders (recursively), sorted.
+std::vector<std::string> texture_pool_files();
+
+/// `count` textures for a random scene, each a random crop (a quarter to all of the picture)
+/// of a random photograph of `files`, turned by a multiple of 90 degrees, perhaps mirrored,
+/// with a random contrast and brightness; photographs with few corners (soft close-ups,
+/// flat artwork) are passed over. Procedural textures fill up what the files cannot give.
+/// Deterministic for the generator's state and the files. `procedural_side`: the size of the
+/// procedural ones (small ones make quick tests; they draw the same numbers).
+std::vector<Texture> random_scene_textures(const std::vector<std::string>& files, int count,
+                                           std::mt19937& rng, int procedural_side = 1024);
 
 /// A procedural texture of size x size texels.
 cv::Mat procedural_texture(int size, unsigned seed);

@@ -1,0 +1,207 @@
+#!/usr/bin/env python3
+"""The population table: figures of every run of a population and their distribution.
+
+    population_table.py DATA_DIR RUNS_DIR [--seeds S1,S2,...] [--label TEXT] [--json FILE]
+
+DATA_DIR/<seed>/ holds each rendered sequence (sequence.json, groundtruth.txt), RUNS_DIR/<seed>/
+its run (stats.json, trajectory.txt, evaluation.json). Prints markdown: a row per sequence,
+then the distribution. Definitions (docs/results.md, "Random population"):
+- tracked %: frames tracked from the first tracked frame on, of all frames from there;
+- longest loss: the longest stretch of untracked frames after initialization, seconds;
+- a closed loop is true when the ground truth puts its two frames' cameras within
+  max(1 m, min(3 m, 5 % of one lap)) of each other; a revisiting sequence has its loop closed
+  when a true loop joins a frame of the revisit to one of the first visit;
+- a relocalization is wrong when its pose, in the frame of the trajectory tracked over the
+  3 s before the loss (Sim(3)-aligned to the truth there), is more than min(0.5 m, 5 % of the
+  path) from the truth.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+
+def read_tum(path):
+    poses = {}
+    if not os.path.exists(path):
+        return poses
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            v = [float(x) for x in line.split()]
+            poses[round(v[0], 6)] = np.array(v[1:4])
+    return poses
+
+
+def umeyama(src, dst):
+    """s, R, t with dst ~ s R src + t (least squares)."""
+    mu_s, mu_d = src.mean(0), dst.mean(0)
+    xs, xd = src - mu_s, dst - mu_d
+    cov = xd.T @ xs / len(src)
+    u, d, vt = np.linalg.svd(cov)
+    s_fix = np.eye(3)
+    if np.linalg.det(u) * np.linalg.det(vt) < 0:
+        s_fix[2, 2] = -1
+    r = u @ s_fix @ vt
+    var = (xs ** 2).sum() / len(src)
+    scale = np.trace(np.diag(d) @ s_fix) / var if var > 0 else 1.0
+    return scale, r, mu_d - scale * r @ mu_s
+
+
+def percentile(values, p):
+    if not values:
+        return float("nan")
+    v = sorted(values)
+    k = (len(v) - 1) * p / 100.0
+    lo, hi = math.floor(k), math.ceil(k)
+    return v[lo] + (v[hi] - v[lo]) * (k - lo)
+
+
+def evaluate(data_dir, run_dir):
+    seq = json.load(open(os.path.join(data_dir, "sequence.json")))
+    truth = read_tum(os.path.join(data_dir, "groundtruth.txt"))
+    row = {"seed": seq["seed"], "seq": seq}
+    stats_path = os.path.join(run_dir, "stats.json")
+    if not os.path.exists(stats_path):
+        row["failed"] = True
+        return row
+    stats = json.load(open(stats_path))
+    frames = stats["per_frame"]
+    times = [round(f["t"], 6) for f in frames]
+    ok = [f["state"] == "ok" for f in frames]
+    first = next((i for i, o in enumerate(ok) if o), None)
+    fps = seq["fps"]
+    if first is None:
+        row.update(tracked=0.0, longest_loss_s=seq["duration_s"], init_s=float("nan"))
+    else:
+        after = ok[first:]
+        row["tracked"] = 100.0 * sum(after) / len(after)
+        row["init_s"] = first / fps
+        longest = run = 0
+        for o in after:
+            run = 0 if o else run + 1
+            longest = max(longest, run)
+        row["longest_loss_s"] = longest / fps
+    ev_path = os.path.join(run_dir, "evaluation.json")
+    if os.path.exists(ev_path):
+        ev = json.load(open(ev_path))
+        row["ate_percent"] = ev.get("ate_rmse_percent_of_path")
+        row["ate_m"] = ev.get("ate", {}).get("rmse")
+        row["path_m"] = ev.get("path_length_m")
+    lap_m = seq["speed_mps"] * seq["loop_time_s"]
+    near = max(1.0, min(3.0, 0.05 * lap_m))
+    by_index = {i: truth.get(t) for i, t in enumerate(times)}
+    loops = stats.get("loop_closing", {}).get("loops", [])
+    true_loops = false_loops = 0
+    closed = False
+    again = seq.get("revisit", {}).get("again_s", [1e9, 1e9])
+    for lp in loops:
+        a, b = by_index.get(lp["frame"]), by_index.get(lp["loop_frame"])
+        if a is None or b is None:
+            continue
+        if np.linalg.norm(a - b) <= near:
+            true_loops += 1
+            if lp["frame"] / fps >= again[0] - 1.0:
+                closed = True
+        else:
+            false_loops += 1
+    row.update(loops_expected=1 if seq["revisits"] else 0, loop_closed=closed,
+               true_loops=true_loops, false_loops=false_loops)
+    # Relocalizations, judged in the frame of the track before the loss.
+    online = read_tum(os.path.join(run_dir, "trajectory_online.txt"))
+    path_m = row.get("path_m") or 1.0
+    wrong = relocs = 0
+    for i, f in enumerate(frames):
+        if f["event"] != "relocalized":
+            continue
+        relocs += 1
+        last_ok = max((k for k in range(i) if ok[k] and times[k] in online and times[k] in truth),
+                      default=None)
+        if last_ok is None:
+            continue
+        window = [k for k in range(max(0, last_ok - int(3 * fps)), last_ok + 1)
+                  if ok[k] and times[k] in online and times[k] in truth]
+        if len(window) < 8 or times[i] not in online or times[i] not in truth:
+            continue
+        src = np.array([online[times[k]] for k in window])
+        dst = np.array([truth[times[k]] for k in window])
+        s, r, t = umeyama(src, dst)
+        err = np.linalg.norm(s * r @ online[times[i]] + t - truth[times[i]])
+        if err > min(0.5, 0.05 * path_m):
+            wrong += 1
+    row.update(relocalizations=relocs, wrong_relocalizations=wrong)
+    totals = stats.get("totals", {})
+    row["frame_ms"] = totals.get("median_frame_ms")
+    row["cpu_ms"] = totals.get("cpu_ms_per_frame")
+    return row
+
+
+def fmt(v, digits=3):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    return f"{v:.{digits}f}"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("data")
+    ap.add_argument("runs")
+    ap.add_argument("--label", default="")
+    ap.add_argument("--seeds", help="comma-separated (default: every sequence in DATA_DIR)")
+    ap.add_argument("--json", help="also write the rows here")
+    a = ap.parse_args()
+    seeds = ([int(x) for x in a.seeds.split(",") if x] if a.seeds else
+             sorted(int(d) for d in os.listdir(a.data) if d.isdigit()))
+    seeds = [s for s in seeds if os.path.exists(os.path.join(a.data, str(s), "sequence.json"))]
+    rows = [evaluate(os.path.join(a.data, str(s)), os.path.join(a.runs, str(s))) for s in seeds]
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump([{k: v for k, v in r.items() if k != "seq"} for r in rows], f, indent=1)
+    if a.label:
+        print(f"**{a.label}**\n")
+    print("| seed | scene | mounting | pitch, roll ° | m/s | peak °/s | fps | s | effects | "
+          "tracked % | longest loss s | ATE % of path | loop (expected) | false loops | "
+          "relocalized (wrong) | ms/frame |")
+    print("|" + "---|" * 16)
+    for r in rows:
+        q = r["seq"]
+        e = q["effects"]
+        effects = ",".join(n for n, on in [
+            ("wave", e["exposure_wave"] > 0), ("steps", len(e["gain_steps"]) > 0),
+            ("gamma", e["gamma"] != 1), ("blur", e["motion_blur_samples"] > 1),
+            ("rs", e["rolling_shutter_s"] > 0), ("jpeg", e["jpeg_quality"] > 0)] if on) or "-"
+        if r.get("failed"):
+            print(f"| {r['seed']} | {q['environment']} | {q['mounting']} | | | | | | {effects} | "
+                  "run failed | | | | | | |")
+            continue
+        loop = ("yes" if r["loop_closed"] else "**no**") if r["loops_expected"] else "(none)"
+        print(f"| {r['seed']} | {q['environment']} | {q['mounting']} | "
+              f"{q['pitch_deg']:.0f}, {q['roll_deg']:.0f} | {q['speed_mps']:.1f} | "
+              f"{q['peak_turn_rate_deg_s']:.0f} | {q['fps']:.0f} | {q['duration_s']:.0f} | {effects} | "
+              f"{fmt(r['tracked'], 1)} | {fmt(r['longest_loss_s'], 1)} | {fmt(r.get('ate_percent'))} | "
+              f"{loop} | {r['false_loops']} | {r['relocalizations']} ({r['wrong_relocalizations']}) | "
+              f"{fmt(r.get('frame_ms'), 1)} |")
+    done = [r for r in rows if not r.get("failed")]
+    ate = [r["ate_percent"] for r in done if r.get("ate_percent") is not None]
+    tracked = [r["tracked"] for r in done]
+    expected = [r for r in done if r["loops_expected"]]
+    print()
+    print(f"{len(rows)} sequences ({len(rows) - len(done)} runs failed): "
+          f"tracked % median {fmt(percentile(tracked, 50), 1)}, worst {fmt(min(tracked, default=float('nan')), 1)}, "
+          f"{sum(t >= 99.0 for t in tracked)} of {len(done)} at >= 99 %; "
+          f"lost > 1 s in {sum(r['longest_loss_s'] > 1.0 for r in done)}; "
+          f"ATE % of path median {fmt(percentile(ate, 50))}, p90 {fmt(percentile(ate, 90))}, "
+          f"worst {fmt(max(ate, default=float('nan')))}; "
+          f"loops closed {sum(r['loop_closed'] for r in expected)} of {len(expected)}; "
+          f"false loops {sum(r['false_loops'] for r in done)}; "
+          f"relocalizations {sum(r['relocalizations'] for r in done)} "
+          f"(wrong {sum(r['wrong_relocalizations'] for r in done)}); "
+          f"median ms/frame {fmt(percentile([r['frame_ms'] for r in done if r.get('frame_ms')], 50), 1)}.")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
