@@ -25,8 +25,7 @@ void run_convert(const ConvertOptions& o) {
   if (!cubemap::parse_fit_target(o.to, &target))
     throw std::runtime_error("--to " + o.to + ": expected ocam, kb, ds, eucm or ucm");
   const cubemap::CameraModel source = load_camera_file(o.from, o.fov, o.camera);
-  if (const auto* ocam = std::get_if<cubemap::OcamModel>(&source);
-      o.fov <= 0.0 && ocam && ocam->fov_from_image_extent()) {
+  if (o.fov <= 0.0 && cubemap::fov_from_image_extent(source)) {
     std::cout << "calib convert: note: " << o.from
               << " gives no field of view: fitted up to where the image corners reach; give "
                  "--fov for the lens'\n";

@@ -239,8 +239,9 @@ constexpr size_t kFieldOfViewFrames = 10;
 constexpr size_t kFieldOfViewSearch = 300;
 
 /// The camera with the lens' field of view: --fov, else Camera.fov, else the camera file's,
-/// else, for an OCamCalib file, which has none (where the polynomial reaches in the image
-/// corners is no lens' edge), the lens circle detected on the first lit frames. Returns the
+/// else, for a file that has none (OCamCalib, Kalibr, basalt, ORB-SLAM3...: where the model
+/// reaches in the image corners is no lens' edge), the lens circle detected on the first lit
+/// frames. Returns the
 /// camera and how its field of view was chosen, for the run's first line.
 std::pair<cubemap::CameraModel, std::string> camera_with_lens_fov(
     const cubemap::CameraModel& camera, double requested, const std::string& requested_by,
@@ -252,8 +253,7 @@ std::pair<cubemap::CameraModel, std::string> camera_with_lens_fov(
       throw std::runtime_error("field of view " + requested_by + ": " + e.what());
     }
   }
-  const auto* ocam = std::get_if<cubemap::OcamModel>(&camera);
-  if (ocam == nullptr || !ocam->fov_from_image_extent()) return {camera, "from the camera file"};
+  if (!cubemap::fov_from_image_extent(camera)) return {camera, "from the camera file"};
   std::vector<cv::Mat> frames;
   const cubemap::LensFieldOfViewOptions detection;
   for (size_t i = first;
@@ -267,8 +267,8 @@ std::pair<cubemap::CameraModel, std::string> camera_with_lens_fov(
       // An unreadable frame is reported when the run reaches it.
     }
   }
-  if (const auto fov = cubemap::detect_lens_field_of_view(*ocam, frames, detection)) {
-    return {cubemap::with_fov_degrees(*ocam, *fov),
+  if (const auto fov = cubemap::detect_lens_field_of_view(camera, frames, detection)) {
+    return {cubemap::with_fov_degrees(camera, *fov),
             "detected from the lens circle in " + std::to_string(frames.size()) + " frames"};
   }
   return {camera, "from the image corners: no lens circle in the first lit frames"};

@@ -15,11 +15,12 @@ void LensFieldOfViewOptions::validate() const {
   }
 }
 
-std::optional<double> detect_lens_field_of_view(const OcamModel& camera,
+std::optional<double> detect_lens_field_of_view(const CameraModel& camera,
                                                 const std::vector<cv::Mat>& frames,
                                                 const LensFieldOfViewOptions& options) {
   options.validate();
-  const int width = camera.width(), height = camera.height();
+  const Eigen::Vector2i size = image_size(camera);
+  const int width = size.x(), height = size.y();
   cv::Mat brightest = cv::Mat::zeros(height, width, CV_8UC1);
   size_t used = 0;
   for (const cv::Mat& frame : frames) {
@@ -35,18 +36,25 @@ std::optional<double> detect_lens_field_of_view(const OcamModel& camera,
   // Which of the sectors around the axis each ring has pixels in (how much of it is seen).
   constexpr int kSectors = 72;
   std::vector<std::bitset<kSectors>> seen(bins);
-  const double limit = camera.max_angle();
+  // Pixels and lit pixels per ring and sector (a lens circle the image cuts at its corners).
+  std::vector<int> sector_pixels(static_cast<size_t>(bins) * kSectors, 0),
+      sector_lit(static_cast<size_t>(bins) * kSectors, 0);
+  const double limit = field_of_view_half_angle(camera);
   for (int v = 0; v < height; ++v) {
     const uint8_t* row = brightest.ptr<uint8_t>(v);
     for (int u = 0; u < width; ++u) {
-      const Eigen::Vector3d ray = camera.unproject(Eigen::Vector2d(u, v));
+      Eigen::Vector3d ray;
+      if (!unproject(camera, Eigen::Vector2d(u, v), &ray) || !(ray.norm() > 0.0)) continue;
       const double angle = std::acos(std::clamp(ray.normalized().z(), -1.0, 1.0));
       if (angle > limit + 1e-9) continue;
       const int b = std::min(bins - 1, static_cast<int>(angle / bin));
       const double around = std::atan2(ray.y(), ray.x()) + M_PI;
-      seen[b].set(std::min(kSectors - 1, static_cast<int>(around / (2.0 * M_PI) * kSectors)));
+      const int sector = std::min(kSectors - 1, static_cast<int>(around / (2.0 * M_PI) * kSectors));
+      seen[b].set(sector);
       ++pixels[b];
       lit[b] += row[u] > options.dark_level;
+      ++sector_pixels[static_cast<size_t>(b) * kSectors + sector];
+      sector_lit[static_cast<size_t>(b) * kSectors + sector] += row[u] > options.dark_level;
     }
   }
   auto lit_ring = [&](int b) {
@@ -69,10 +77,24 @@ std::optional<double> detect_lens_field_of_view(const OcamModel& camera,
     for (int k = b + 1; k < std::min(bins, b + run); ++k)
       if (lit_ring(k)) dark_after = false;
     if (!dark_after) continue;
-    // A lens circle the image shows only in its corners is no edge to go by (dark scene
-    // there looks the same).
-    if (seen[b].count() < options.min_ring_coverage * kSectors) return std::nullopt;
-    return 2.0 * b * options.bin_degrees;
+    if (seen[b].count() >= options.min_ring_coverage * kSectors)
+      return 2.0 * b * options.bin_degrees;
+    // A lens circle the image shows only in its corners (a lens wider than the image's
+    // inscribed circle): an edge only when it is seen in all four quadrants around the axis
+    // and dark in every sector there, from this ring through the next degrees; dark scene
+    // in a corner or two looks otherwise.
+    std::bitset<4> quadrants;
+    bool dark_everywhere = true;
+    for (int k = b; k < std::min(bins, b + run); ++k) {
+      for (int sector = 0; sector < kSectors; ++sector) {
+        const size_t at = static_cast<size_t>(k) * kSectors + sector;
+        if (sector_pixels[at] == 0) continue;
+        quadrants.set(sector * 4 / kSectors);
+        if (sector_lit[at] >= options.min_lit_share * sector_pixels[at]) dark_everywhere = false;
+      }
+    }
+    if (quadrants.all() && dark_everywhere) return 2.0 * b * options.bin_degrees;
+    return std::nullopt;
   }
   return std::nullopt;
 }

@@ -43,6 +43,18 @@ for model in kb ds eucm ucm; do
   check "$model: ATE within 1.5x of the OCamCalib run's" at_most "$(ate "$model")" "$(awk -v r="$reference" 'BEGIN { print 1.5 * r }')"
 done
 
+# Kalibr files carry no field of view (ours keep it in a comment line): without the line, every
+# model's cone runs to the image corners, and the run reads the lens circle off the frames.
+for model in kb ds eucm ucm; do
+  cp -r "$work/$model" "$work/${model}_nofov"
+  sed -i '/field of view/d' "$work/${model}_nofov/camera.yaml"
+  "$cli" run --dataset "$work/${model}_nofov" --out "$work/out_${model}_nofov" --frames 0:5 \
+    --no-mapping-thread >"$work/run_${model}_nofov.txt" 2>&1
+  fov=$(sed -n 's/.*field of view \([0-9.]*\) deg (detected from the lens circle.*/\1/p' "$work/run_${model}_nofov.txt" | head -n 1)
+  check "$model without the line: the lens circle detected (got '$fov')" at_least "$fov" 189.5
+  check "$model without the line: 190 degrees (got '$fov')" at_most "$fov" 190.5
+done
+
 # A pinhole sees 123 degrees, not 190: the same room, tracked, its ATE reported.
 cat > "$work/pinhole.yaml" <<'YAML'
 cam0:

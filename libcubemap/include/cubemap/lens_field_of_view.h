@@ -4,7 +4,7 @@
 #include <optional>
 #include <vector>
 
-#include "cubemap/ocam_model.h"
+#include "cubemap/camera_models/camera_model.h"
 
 namespace cubemap {
 
@@ -21,15 +21,17 @@ struct LensFieldOfViewOptions {
 
 /// The lens' field of view read off its frames: outside the image circle a fisheye's pixels
 /// stay dark. Pixels are grouped in rings by the angle of their ray off the optical axis
-/// (through `camera`'s polynomial, over all the image: the field of view the image corners
-/// reach); the edge is the first ring, going outward, whose lit share (pixels brighter than
-/// the dark level in any of `frames`) falls below the threshold and stays below for the next
-/// degrees, and that ring is in the image a quarter of the way around the axis or more (else
-/// dark scene in the image corners could pass for it). Returns the full field of view in
-/// degrees, or nothing when no edge is in the image (the image lies inside the lens circle)
-/// or the frames are dark around the axis. Frames:
-/// 8-bit gray of the camera's size (others are ignored).
-std::optional<double> detect_lens_field_of_view(const OcamModel& camera,
+/// (through `camera`'s model, any of them, over all the image: the cone the image corners
+/// reach, where fov_from_image_extent says the file gave no field of view). The edge is the
+/// first ring, going outward, whose lit share (pixels brighter than the dark level in any of
+/// `frames`) falls below the threshold and stays below for the next degrees, where that ring
+/// is in the image a quarter of the way around the axis or more, or, for a lens circle the
+/// image cuts at its corners (TUM-VI's), in all four quadrants around the axis and dark in
+/// every part of it seen (else dark scene in the image corners could pass for it). Returns
+/// the full field of view in degrees, or nothing when no edge is in the image (the image lies
+/// inside the lens circle) or the frames are dark around the axis. Frames: 8-bit gray of the
+/// camera's size (others are ignored).
+std::optional<double> detect_lens_field_of_view(const CameraModel& camera,
                                                 const std::vector<cv::Mat>& frames,
                                                 const LensFieldOfViewOptions& options = {});
 

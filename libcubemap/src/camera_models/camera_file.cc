@@ -215,6 +215,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     m.k1 = d[0], m.k2 = d[1], m.k3 = d[2], m.k4 = d[3];
     m.width = size.x(), m.height = size.y();
     m.max_angle = kannala_brandt_half_angle(m);
+    m.fov_from_image_extent = true;
     return m;
   }
   if (model == "pinhole" && (distortion == "radtan" || distortion == "none")) {
@@ -226,6 +227,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     m.distortion = radial_tangential(d);
     m.width = size.x(), m.height = size.y();
     m.max_angle = pinhole_half_angle(m);
+    m.fov_from_image_extent = true;
     return m;
   }
   if (model == "omni" && (distortion == "radtan" || distortion == "none")) {
@@ -237,6 +239,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     m.distortion = radial_tangential(d);
     m.width = size.x(), m.height = size.y();
     m.max_angle = corner_half_angle(m);
+    m.fov_from_image_extent = true;
     return m;
   }
   if (model == "ds" && distortion == "none") {
@@ -246,6 +249,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     m.xi = k[0], m.alpha = k[1], m.fx = k[2], m.fy = k[3], m.cx = k[4], m.cy = k[5];
     m.width = size.x(), m.height = size.y();
     m.max_angle = corner_half_angle(m);
+    m.fov_from_image_extent = true;
     return m;
   }
   if (model == "eucm" && distortion == "none") {
@@ -255,6 +259,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
     m.alpha = k[0], m.beta = k[1], m.fx = k[2], m.fy = k[3], m.cx = k[4], m.cy = k[5];
     m.width = size.x(), m.height = size.y();
     m.max_angle = corner_half_angle(m);
+    m.fov_from_image_extent = true;
     return m;
   }
   return std::nullopt;
@@ -352,12 +357,14 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
       m.k1 = number("k1"), m.k2 = number("k2"), m.k3 = number("k3"), m.k4 = number("k4");
       m.width = width, m.height = height;
       m.max_angle = kannala_brandt_half_angle(m);
+      m.fov_from_image_extent = true;
       out.push_back(m);
     } else if (type == "ds") {
       DoubleSphereModel m;
       m.fx = fx, m.fy = fy, m.cx = cx, m.cy = cy, m.xi = number("xi"), m.alpha = number("alpha");
       m.width = width, m.height = height;
       m.max_angle = corner_half_angle(m);
+      m.fov_from_image_extent = true;
       out.push_back(m);
     } else if (type == "eucm") {
       ExtendedUnifiedModel m;
@@ -365,6 +372,7 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
       m.alpha = number("alpha"), m.beta = number("beta");
       m.width = width, m.height = height;
       m.max_angle = corner_half_angle(m);
+      m.fov_from_image_extent = true;
       out.push_back(m);
     } else if (type == "ucm") {
       // basalt's alpha form, u = fx x / (alpha d + (1 - alpha) z): xi = alpha / (1 - alpha)
@@ -376,12 +384,14 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
       m.cx = cx, m.cy = cy;
       m.width = width, m.height = height;
       m.max_angle = corner_half_angle(m);
+      m.fov_from_image_extent = true;
       out.push_back(m);
     } else if (type == "pinhole") {
       PinholeRadtanModel m;
       m.fx = fx, m.fy = fy, m.cx = cx, m.cy = cy;
       m.width = width, m.height = height;
       m.max_angle = pinhole_half_angle(m);
+      m.fov_from_image_extent = true;
       out.push_back(m);
     } else {
       fail(where + ".camera_type", "'" + type + "' is not supported (kb4, ds, eucm, ucm, pinhole)");
@@ -399,6 +409,7 @@ KannalaBrandtModel kannala_brandt(const Eigen::Vector4d& k, const Eigen::Vector4
   m.k1 = d[0], m.k2 = d[1], m.k3 = d[2], m.k4 = d[3];
   m.width = width, m.height = height;
   m.max_angle = kannala_brandt_half_angle(m);
+  m.fov_from_image_extent = true;
   return m;
 }
 
@@ -433,6 +444,7 @@ CameraModel read_orbslam3(const YamlSection& file) {
     if (file.has(prefix + "k3")) m.distortion.k3 = number("k3");
     m.width = width, m.height = height;
     m.max_angle = pinhole_half_angle(m);
+    m.fov_from_image_extent = true;
     return m;
   }
   file.fail(file.at("Camera.type"), "Camera.type",
@@ -472,6 +484,7 @@ CameraModel read_stella(const YamlSection& camera) {
     m.distortion.k3 = camera.has("k3") ? camera.number("k3") : 0.0;
     m.width = width, m.height = height;
     m.max_angle = pinhole_half_angle(m);
+    m.fov_from_image_extent = true;
     return m;
   }
   camera.fail(camera.at("model"), "model",

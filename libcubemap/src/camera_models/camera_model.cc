@@ -94,11 +94,24 @@ CameraModel with_field_of_view(CameraModel camera, double half_angle) {
   }
   std::visit(
       [&](auto& m) {
-        if constexpr (!std::is_same_v<std::decay_t<decltype(m)>, OcamModel>)
+        if constexpr (!std::is_same_v<std::decay_t<decltype(m)>, OcamModel>) {
           m.max_angle = half_angle;
+          m.fov_from_image_extent = false;
+        }
       },
       camera);
   return camera;
+}
+
+bool fov_from_image_extent(const CameraModel& camera) {
+  return std::visit(
+      [](const auto& m) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(m)>, OcamModel>)
+          return m.fov_from_image_extent();
+        else
+          return m.fov_from_image_extent;
+      },
+      camera);
 }
 
 CameraModel with_fov_degrees(const CameraModel& camera, double fov_degrees) {

@@ -56,6 +56,11 @@ double field_of_view_half_angle(const CameraModel& camera);
 /// model refuses it (OCamCalib: beyond the polynomial's calibrated range).
 CameraModel with_fov_degrees(const CameraModel& camera, double fov_degrees);
 
+/// Whether the camera's cone is where its image corners reach rather than the lens' field of
+/// view (its file gave none: OCamCalib, Kalibr, basalt, ORB-SLAM3, OpenCV and stella_vslam
+/// files carry no field of view): detect_lens_field_of_view reads the lens' off its frames.
+bool fov_from_image_extent(const CameraModel& camera);
+
 /// The full field of view in degrees: twice field_of_view_half_angle.
 double fov_degrees(const CameraModel& camera);
 

@@ -19,6 +19,9 @@ struct ExtendedUnifiedModel {
   double alpha = 0.5, beta = 1.0;
   int width = 0, height = 0;
   double max_angle = 3.141592653589793;  ///< an extra cone (radians) on top of the model's own
+  /// The cone above is where the image corners reach, not the lens' own field of view (the
+  /// file gave none): detect_lens_field_of_view can read that off the frames.
+  bool fov_from_image_extent = false;
 
   /// The model's own bound: rays whose z / d is above this project.
   double min_z_over_d() const {

@@ -21,6 +21,9 @@ struct KannalaBrandtModel {
   int width = 0, height = 0;
   /// Half angle of the field-of-view cone around +z (radians); rays beyond it do not project.
   double max_angle = 1.5707963267948966;
+  /// The cone above is where the image corners reach, not the lens' own field of view (the
+  /// file gave none): detect_lens_field_of_view can read that off the frames.
+  bool fov_from_image_extent = false;
 
   static constexpr double kUnprojectTolerance = 1e-12;  ///< on theta, radians
 

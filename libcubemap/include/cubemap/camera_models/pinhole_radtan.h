@@ -17,6 +17,9 @@ struct PinholeRadtanModel {
   RadialTangential distortion;
   int width = 0, height = 0;
   double max_angle = 1.5707963267948966;  ///< half angle (radians), below 90 degrees in effect
+  /// The cone above is where the image corners reach, not the lens' own field of view (the
+  /// file gave none): detect_lens_field_of_view can read that off the frames.
+  bool fov_from_image_extent = false;
 
   template <typename T>
   Eigen::Matrix<T, 2, 1> project_unchecked(const Eigen::Matrix<T, 3, 1>& p) const {

@@ -23,6 +23,9 @@ struct UnifiedModel {
   RadialTangential distortion;
   int width = 0, height = 0;
   double max_angle = 3.141592653589793;  ///< an extra cone (radians) on top of the model's own
+  /// The cone above is where the image corners reach, not the lens' own field of view (the
+  /// file gave none): detect_lens_field_of_view can read that off the frames.
+  bool fov_from_image_extent = false;
 
   /// The model's own bound on zs = z / |p|.
   double min_cos_angle() const { return xi > 0.0 ? -std::min(xi, 1.0 / xi) : 0.0; }
