@@ -204,9 +204,10 @@ void run_synth(const SynthOptions& o) {
   const int frames =
       o.frames > 0 ? o.frames : static_cast<int>(std::floor(scenario.duration_s * fps));
   if (!scenario.loops && (frames - 1) / fps > scenario.duration_s + 1e-9) {
-    throw std::runtime_error("--frames: " + plan.name + " lasts " +
-                             std::to_string(scenario.duration_s) + " s, " + std::to_string(frames) +
-                             " frames at " + std::to_string(fps) + " fps do not fit");
+    throw std::runtime_error(
+        "--frames: " + (o.random ? plan.name : "scenario '" + o.scenario + "'") + " lasts " +
+        std::to_string(scenario.duration_s) + " s, " + std::to_string(frames) + " frames at " +
+        std::to_string(fps) + " fps do not fit");
   }
   const std::vector<FrameRange> drop = parse_ranges(o.drop, "--drop");
   const std::vector<FrameRange> cover = parse_ranges(o.cover, "--cover");
