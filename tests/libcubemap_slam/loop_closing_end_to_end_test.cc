@@ -42,10 +42,10 @@ struct Sequence {
 Sequence render(synth::ScenarioKind kind, size_t max_frames) {
   const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
   const synth::Scenario scenario = synth::make_scenario(kind, 1);
+  // One ray per pixel: a quarter of the rendering time, most of these tests' (the textures
+  // are mip-filtered to the ray footprint, so the frames do not alias).
   synth::RenderOptions options;
-#if defined(CUBEMAP_THREAD_SANITIZER)
-  options.supersampling = 1;  // ThreadSanitizer makes everything about ten times slower
-#endif
+  options.supersampling = 1;
   const synth::FisheyeRenderer renderer(camera, options);
   Sequence s;
   s.revisit_s = scenario.loops ? scenario.duration_s / 1.15 : 1e9;
@@ -70,6 +70,7 @@ struct RunResult {
   size_t tracked = 0;
   LoopClosingStats loops;
   double longest_tracking_s = 0.0;
+  size_t relocalizations = 0;
   size_t mapping_waits = 0;  ///< frames after which tracking waited for mapping
   double mapping_wait_s = 0.0;
 };
@@ -89,6 +90,7 @@ RunResult run(const Sequence& s, bool loop_closing, bool threads) {
     r.mapping_waits += report.timing.mapping_wait > 0.0;
     r.mapping_wait_s += report.timing.mapping_wait;
     const TrackedFrame& t = report.tracked;
+    r.relocalizations += t.event == TrackingEvent::kRelocalized;
     if (t.event != TrackingEvent::kNone || t.state == TrackingState::kLost)
       std::cout << "frame " << i << ": " << state_name(t.state) << " "
                 << event_name(t.event) << " " << t.note << "\n";
@@ -139,12 +141,16 @@ TEST(LoopClosingEndToEnd, ClosesTheBlockLoopAndHalvesTheError) {
   EXPECT_GT(with.online_evaluation.ate_rmse, with.final_evaluation.ate_rmse);
 }
 
-TEST(LoopClosingEndToEnd, NoLoopOnAStreetWithoutRevisit) {
-  const Sequence s = render(synth::ScenarioKind::kStraight, 300);  // 20 s, 160 m
+// A street without a revisit whose first 80 m of buildings stand again, the same, 110 m on:
+// look-alike places, neither a loop nor a place to relocalize at.
+TEST(LoopClosingEndToEnd, NoLoopOnAStreetWithoutRevisitNotEvenAtItsTwinFacades) {
+  const Sequence s = render(synth::ScenarioKind::kTwinStreet, 300);  // 20 s, 160 m
   const RunResult r = run(s, true, false);
   EXPECT_EQ(r.tracked, s.images.size());
   EXPECT_GT(r.loops.keyframes, 50u);  // detection looked at every keyframe
   EXPECT_EQ(r.loops.accepted, 0u);
+  EXPECT_EQ(r.relocalizations, 0u);
+  RecordProperty("loops_detected", std::to_string(r.loops.detected));
 }
 #endif
 
@@ -156,7 +162,7 @@ TEST(LoopClosingEndToEnd, ClosesTheLoopInItsOwnThreadWhileTrackingGoesOn) {
   EXPECT_EQ(r.tracked, s.images.size());
   ASSERT_GE(r.loops.accepted, 1u);
   expect_true_loops(r, s);
-  EXPECT_LT(r.final_evaluation.ate_rmse_percent_of_path, 0.1);
+  EXPECT_LT(r.final_evaluation.ate_rmse_percent_of_path, 0.1);  // measured: 0.041 %
   // Longest tracking step (a time: reported, not asserted; docs/results.md has the figures).
   RecordProperty("longest_tracking_ms", std::to_string(1e3 * r.longest_tracking_s));
 }

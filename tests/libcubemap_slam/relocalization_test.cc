@@ -39,7 +39,9 @@ Sequence render(const std::vector<std::pair<uint64_t, Shot>>& shots) {
   const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
   const synth::Scenario room = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
   const synth::Scenario other = synth::make_scenario(synth::ScenarioKind::kBlockForward, 8);
-  const synth::FisheyeRenderer renderer(camera);
+  synth::RenderOptions options;
+  options.supersampling = 1;  // one ray per pixel: a quarter of the rendering time
+  const synth::FisheyeRenderer renderer(camera, options);
   Sequence s;
   for (const auto& [index, shot] : shots) {
     const double t = index / kFps;
@@ -147,7 +149,7 @@ Trajectory Relocalization::render_groundtruth_;
 // nothing if it grows.
 TEST_F(Relocalization, TheUninterruptedWalkIsTrackedAccurately) {
   EXPECT_EQ(baseline_->estimate.size(), 240u);
-  EXPECT_LT(baseline_->evaluation.ate_rmse, 0.003);  // measured: 1.11 mm (0.0225 % of 4.93 m)
+  EXPECT_LT(baseline_->evaluation.ate_rmse, 0.006);  // measured: 2.41 mm (0.0489 % of 4.93 m)
 }
 
 TEST_F(Relocalization, AfterAGapTheCameraIsFoundAgainAtAMappedPlace) {
@@ -195,7 +197,7 @@ TEST_F(Relocalization, CoveredLensAndAnotherSceneGiveNoPoseAndTrackingComesBack)
   // Measured: 1.38 mm against 1.02 mm uncovered.
   EXPECT_LE(covered, 1.5 * uncovered + 1e-3);
   // After the other scene the camera comes back 0.6 m beyond where the map ended: all of it
-  // stays within 2.5 x of the uncovered walk (measured: 1.53 mm against 1.11 mm).
+  // stays within 2.5 x of the uncovered walk (measured: 2.50 mm against 2.41 mm).
   EXPECT_LE(r.evaluation.ate_rmse, 2.5 * baseline_->evaluation.ate_rmse + 1e-3);
 }
 #endif
@@ -250,7 +252,7 @@ TEST(RelocalizationThreaded, AfterAGapWithTheMappingThread) {
 #if defined(CUBEMAP_THREAD_SANITIZER)
   EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 1.0);  // threads ten times slower
 #else
-  EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 0.08);  // measured: 0.028 %
+  EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 0.08);  // measured: 0.035 %
 #endif
 }
 

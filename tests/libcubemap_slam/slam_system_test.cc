@@ -33,7 +33,9 @@ struct Sequence {
 Sequence render(synth::ScenarioKind kind, int frames) {
   const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
   const synth::Scenario scenario = synth::make_scenario(kind, 1);
-  const synth::FisheyeRenderer renderer(camera);
+  synth::RenderOptions options;
+  options.supersampling = 1;  // one ray per pixel: a quarter of the rendering time
+  const synth::FisheyeRenderer renderer(camera, options);
   const auto pose_at = [&](double t) { return scenario.path->world_from_cam(t); };
   Sequence s;
   for (int i = 0; i < frames; ++i) {
@@ -87,8 +89,9 @@ void expect_accurate(const RunResult& r, size_t frames, double max_ate_percent) 
 TEST(SlamSystem, SynchronousRunOnTheRoomIsAccurate) {
   const Sequence sequence = render(synth::ScenarioKind::kRoom, kFrames);
   const RunResult first = run(sequence, false);
-  // Measured 0.0348 % (deterministic): the bound, under 2x it, fails on a doubled error.
-  expect_accurate(first, kFrames, 0.06);
+  // Measured 0.0514 % (deterministic; one ray per pixel): the bound, under 2x it, fails on a
+  // doubled error.
+  expect_accurate(first, kFrames, 0.1);
   // Without the mapping thread the run is deterministic.
   const RunResult second = run(sequence, false);
   EXPECT_EQ(first.tracked, second.tracked);
@@ -104,7 +107,8 @@ TEST(SlamSystem, ThreadedRunOnFastRotationsIsAccurate) {
 #if defined(CUBEMAP_THREAD_SANITIZER)
   expect_accurate(run(sequence, true), kFrames, 1.0);  // 60 frames: see scripts/tsan.sh
 #else
-  expect_accurate(run(sequence, true), kFrames, 0.35);  // measured 0.124-0.136 % (threads vary)
+  // Measured 0.189 % (one ray per pixel; 0.124-0.136 % in three runs with four: threads vary).
+  expect_accurate(run(sequence, true), kFrames, 0.35);
 #endif
 }
 

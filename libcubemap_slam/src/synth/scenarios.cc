@@ -227,6 +227,25 @@ Scenario straight_scenario(unsigned seed, bool photos) {
   return s;
 }
 
+// The straight street's path and ground; buildings along [-110, -30] m, the same ones again
+// along [0, 80] m (110 m on), others between and after.
+Scenario twin_street_scenario(unsigned seed, bool photos) {
+  Scenario s = straight_scenario(seed, photos);
+  s.kind = ScenarioKind::kTwinStreet;
+  s.scene->quads.resize(1);  // the ground only
+  std::mt19937 rng(seed + 1);
+  add_buildings_along(*s.scene, Vector3d(-110, 0, 0), Vector3d(-30, 0, 0), 6.0, rng, true);
+  const size_t twins = s.scene->quads.size();
+  for (size_t i = 1; i < twins; ++i) {
+    TexturedQuad copy = s.scene->quads[i];
+    copy.origin.x() += 110.0;
+    s.scene->add_quad(copy);
+  }
+  add_buildings_along(*s.scene, Vector3d(-30, 0, 0), Vector3d(0, 0, 0), 6.0, rng, true);
+  add_buildings_along(*s.scene, Vector3d(80, 0, 0), Vector3d(110, 0, 0), 6.0, rng, true);
+  return s;
+}
+
 }  // namespace
 
 std::string_view scenario_name(ScenarioKind kind) {
@@ -245,6 +264,8 @@ std::string_view scenario_name(ScenarioKind kind) {
       return "straight";
     case ScenarioKind::kSmallBlock:
       return "small_block";
+    case ScenarioKind::kTwinStreet:
+      return "twin_street";
   }
   return "";
 }
@@ -252,7 +273,7 @@ std::string_view scenario_name(ScenarioKind kind) {
 std::vector<ScenarioKind> all_scenarios() {
   return {ScenarioKind::kRoom,         ScenarioKind::kDynamicRoom, ScenarioKind::kRotation,
           ScenarioKind::kBlockForward, ScenarioKind::kBlockLeft,   ScenarioKind::kStraight,
-          ScenarioKind::kSmallBlock};
+          ScenarioKind::kSmallBlock,   ScenarioKind::kTwinStreet};
 }
 
 std::optional<ScenarioKind> scenario_from_name(std::string_view name) {
@@ -279,6 +300,8 @@ Scenario make_scenario(ScenarioKind kind, unsigned seed, bool use_photographs, i
       return block_scenario(kind, seed, use_photographs);
     case ScenarioKind::kStraight:
       return straight_scenario(seed, use_photographs);
+    case ScenarioKind::kTwinStreet:
+      return twin_street_scenario(seed, use_photographs);
   }
   throw std::invalid_argument("unknown scenario");
 }

@@ -20,6 +20,9 @@ enum class ScenarioKind {
   kBlockLeft,     ///< the same, camera facing left (Cube-L)
   kStraight,      ///< a straight street (the metric comparison)
   kSmallBlock,    ///< a 40 x 24 m block once around and past the start (a quick loop)
+  /// The straight street with its first 80 m of buildings repeated exactly 110 m further on:
+  /// look-alike places that are not the same (no loop, no relocalization between them).
+  kTwinStreet,
 };
 
 std::string_view scenario_name(ScenarioKind kind);
