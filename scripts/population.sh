@@ -42,6 +42,8 @@ for seed in "${list[@]}"; do
       echo "population: the run of $seed failed (see $out.log)" >&2
   fi
 done
-python3 scripts/population_table.py "$work/data" "$work/runs/$label" --label "$label" \
+# Debian's python3 (python3-numpy), not a user's own first on the PATH.
+py=/usr/bin/python3; [ -x "$py" ] || py=python3
+"$py" scripts/population_table.py "$work/data" "$work/runs/$label" --label "$label" \
   --seeds "$(IFS=,; echo "${list[*]}")" \
   --json "$work/${set_name}_$label.json" | tee "$work/${set_name}_$label.md"

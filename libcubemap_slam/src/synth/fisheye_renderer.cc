@@ -71,24 +71,24 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
     std::vector<Scene::Snapshot> snapshots;
     std::vector<Eigen::Matrix3f> rotations;
   };
-  const auto expose = [&](double at) {
+  const auto expose = [&](double at, bool whole_frame) {
     Exposure e;
     for (int b = 0; b < blur; ++b) {
       const double t = blur == 1 ? at : at + options_.exposure_s * ((b + 0.5) / blur - 0.5);
       const cubemap::Rigid3d pose = world_from_cam(t);
       e.rotations.push_back(pose.rotation_matrix().cast<float>());
-      e.snapshots.push_back(scene.snapshot(t, pose.translation));
+      e.snapshots.push_back(scene.snapshot(t, pose.translation, whole_frame));
     }
     return e;
   };
   const bool rolling = options_.rolling_shutter_s > 0.0 && height > 1;
-  const Exposure global = rolling ? Exposure{} : expose(time);
+  const Exposure global = rolling ? Exposure{} : expose(time, true);
   cv::Mat frame(height, width, CV_8UC1);
   const float weight = 1.0f / (samples_per_pixel_ * blur);
   cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
       const Exposure row_exposure =
-          rolling ? expose(time + options_.rolling_shutter_s * (v / (height - 1.0) - 0.5))
+          rolling ? expose(time + options_.rolling_shutter_s * (v / (height - 1.0) - 0.5), false)
                   : Exposure{};
       const Exposure& e = rolling ? row_exposure : global;
       std::mt19937_64 rng(noise_seed * 1000003ull + static_cast<uint64_t>(v));

@@ -36,7 +36,8 @@ void Scene::add_box(const Eigen::Vector3d& c, const Eigen::Vector3d& h, double y
   if (with_bottom) face(lo, y, x, 2 * h.y(), 2 * h.x());  // bottom
 }
 
-Scene::Snapshot Scene::snapshot(double time, const Eigen::Vector3d& viewpoint) const {
+Scene::Snapshot Scene::snapshot(double time, const Eigen::Vector3d& viewpoint,
+                                bool accelerate) const {
   Snapshot s;
   s.viewpoint_ = viewpoint;
   s.box_min_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
@@ -83,7 +84,87 @@ Scene::Snapshot Scene::snapshot(double time, const Eigen::Vector3d& viewpoint) c
   std::sort(
       s.planes_.begin(), s.planes_.end(),
       [](const Snapshot::Plane& a, const Snapshot::Plane& b) { return a.nearest < b.nearest; });
+  // Bounding spheres of the rectangles, relative to the viewpoint: the centre is at
+  // (size_u / 2 - viewpoint_u) axis_u + (size_v / 2 - viewpoint_v) axis_v + distance normal.
+  std::vector<double> radii;
+  std::vector<Eigen::Vector3d> centres;
+  for (const Snapshot::Plane& p : s.planes_) {
+    centres.push_back((0.5 * p.size_u - p.viewpoint_u) * p.axis_u +
+                      (0.5 * p.size_v - p.viewpoint_v) * p.axis_v + p.distance * p.normal);
+    radii.push_back(0.5 * std::hypot(p.size_u, p.size_v));
+  }
+  if (accelerate) s.build_bins(radii, centres);
   return s;
+}
+
+int Scene::Snapshot::bin_of(const Eigen::Vector3d& d) {
+  const Eigen::Vector3d a = d.cwiseAbs();
+  int axis = 0;
+  if (a.y() > a(axis)) axis = 1;
+  if (a.z() > a(axis)) axis = 2;
+  const int face = 2 * axis + (d(axis) < 0.0 ? 1 : 0);
+  const double u = d((axis + 1) % 3) / a(axis), v = d((axis + 2) % 3) / a(axis);
+  const auto cell = [](double x) {
+    return std::clamp(static_cast<int>((x + 1.0) * 0.5 * kBinSide), 0, kBinSide - 1);
+  };
+  return (face * kBinSide + cell(u)) * kBinSide + cell(v);
+}
+
+void Scene::Snapshot::build_bins(const std::vector<double>& radii,
+                                 const std::vector<Eigen::Vector3d>& centres) {
+  constexpr size_t kMinPlanes = 24;  // fewer: every ray tests them all
+  if (planes_.size() < kMinPlanes) return;
+  bins_.assign(6 * kBinSide * kBinSide, {});
+  // Each plane's cone: its centre's direction and half angle (everywhere when the viewpoint
+  // lies within its bounding sphere).
+  std::vector<Eigen::Vector3d> axes(planes_.size());
+  std::vector<double> cos_half(planes_.size()), sin_half(planes_.size()), half(planes_.size());
+  std::vector<char> everywhere(planes_.size(), 0);
+  for (size_t k = 0; k < planes_.size(); ++k) {
+    const double distance = centres[k].norm();
+    axes[k] = centres[k] / std::max(distance, 1e-12);
+    if (!(distance > radii[k] * 1.0001)) {
+      everywhere[k] = 1;
+      continue;
+    }
+    sin_half[k] = radii[k] / distance;
+    cos_half[k] = std::sqrt(1.0 - sin_half[k] * sin_half[k]);
+    half[k] = std::asin(sin_half[k]);
+  }
+  for (int face = 0; face < 6; ++face) {
+    const int axis = face / 2;
+    const double sign = face % 2 ? -1.0 : 1.0;
+    const auto direction = [&](double u, double v) {
+      Eigen::Vector3d d;
+      d(axis) = sign;
+      d((axis + 1) % 3) = u;
+      d((axis + 2) % 3) = v;
+      return d.normalized();
+    };
+    for (int i = 0; i < kBinSide; ++i) {
+      for (int j = 0; j < kBinSide; ++j) {
+        const double u0 = -1.0 + 2.0 * i / kBinSide, u1 = -1.0 + 2.0 * (i + 1) / kBinSide;
+        const double v0 = -1.0 + 2.0 * j / kBinSide, v1 = -1.0 + 2.0 * (j + 1) / kBinSide;
+        // The cell's directions lie within its corners' greatest angle from its centre
+        // (a little more, for rounding).
+        const Eigen::Vector3d centre = direction(0.5 * (u0 + u1), 0.5 * (v0 + v1));
+        double reach = 0.0;
+        for (const Eigen::Vector3d& corner :
+             {direction(u0, v0), direction(u0, v1), direction(u1, v0), direction(u1, v1)})
+          reach = std::max(reach, std::acos(std::clamp(corner.dot(centre), -1.0, 1.0)));
+        reach += 1e-4;
+        const double cos_reach = std::cos(reach), sin_reach = std::sin(reach);
+        std::vector<int>& list = bins_[(face * kBinSide + i) * kBinSide + j];
+        for (size_t k = 0; k < planes_.size(); ++k) {
+          // Within reach when the angle to the cone's axis is at most half angle + reach:
+          // cos(angle) >= cos(half + reach), or always where half + reach passes pi.
+          const double cos_sum = cos_half[k] * cos_reach - sin_half[k] * sin_reach;
+          const bool wide = everywhere[k] || half[k] + reach >= M_PI;
+          if (wide || axes[k].dot(centre) >= cos_sum) list.push_back(static_cast<int>(k));
+        }
+      }
+    }
+  }
 }
 
 bool Scene::Snapshot::lands_inside(const Plane& p, const Eigen::Vector3d& direction, double t,
@@ -118,7 +199,11 @@ bool Scene::Snapshot::cast(const Eigen::Vector3d& direction, double angular_size
     if (d > 1e-12) exit = std::min(exit, (box_max_(axis) - viewpoint_(axis)) / d);
     if (d < -1e-12) exit = std::min(exit, (box_min_(axis) - viewpoint_(axis)) / d);
   }
-  for (int k = 0; k < n; ++k) {
+  // Only the planes whose cones take in the ray's bin, where the bins were built.
+  const std::vector<int>* listed = bins_.empty() ? nullptr : &bins_[bin_of(direction)];
+  const int count = listed ? static_cast<int>(listed->size()) : n;
+  for (int i = 0; i < count; ++i) {
+    const int k = listed ? (*listed)[i] : i;
     const Plane& p = planes_[k];
     if (p.nearest >= best || p.nearest > exit) break;  // the rest are farther still
     if (k == best_index) continue;

@@ -72,10 +72,20 @@ class Scene {
     /// Whether viewpoint + t * direction (in front) lies on p's rectangle, and where (a, b).
     bool lands_inside(const Plane& p, const Eigen::Vector3d& direction, double t, double* a,
                       double* b) const;
+    /// The bin of a direction: a cube map of kBinSide x kBinSide cells per face.
+    static int bin_of(const Eigen::Vector3d& direction);
+    /// Lists per bin of the planes a ray in that bin may hit (every plane whose bounding cone
+    /// from the viewpoint comes within the bin's), nearest first; empty for few planes.
+    void build_bins(const std::vector<double>& radii, const std::vector<Eigen::Vector3d>& centres);
+    static constexpr int kBinSide = 8;
     std::vector<Plane> planes_;                      ///< nearest first
     Eigen::Vector3d box_min_, box_max_, viewpoint_;  ///< bounds of all planes
+    std::vector<std::vector<int>> bins_;
   };
-  Snapshot snapshot(double time, const Eigen::Vector3d& viewpoint) const;
+  /// `accelerate`: also sort the planes into bins by the directions they may be seen in
+  /// (the same hits, fewer planes tried per ray; worth its cost for a whole frame, not for
+  /// one row of a rolling shutter).
+  Snapshot snapshot(double time, const Eigen::Vector3d& viewpoint, bool accelerate = true) const;
 };
 
 }  // namespace cubemap_slam::synth
