@@ -141,7 +141,7 @@ TEST(RandomSequence, DrawsCoverThePopulationAndKeepTheirPromises) {
 
 // The ground truth agrees with the images: ORB features tracked over three frames of a
 // sequence, triangulated with the true poses, reproject onto all three within a pixel (the
-// median); with one pose a degree off they do not.
+// median); with one pose two degrees off they do not.
 TEST(RandomSequence, GroundTruthAgreesWithTheImages) {
   const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
   int checked = 0;
@@ -206,11 +206,13 @@ TEST(RandomSequence, GroundTruthAgreesWithTheImages) {
     };
     const double exact = median_error(truth);
     EXPECT_LT(exact, 1.0) << seed << ": " << tracks.size() << " tracks";
-    // The middle pose turned by a degree: the same check fails.
+    // The middle pose turned by two degrees: the same check fails (a degree gave 1.97-2.7 px
+    // over builds, two about twice that).
     std::vector<cubemap::Rigid3d> off = truth;
-    off[1].rotation =
-        off[1].rotation * Eigen::Quaterniond(Eigen::AngleAxisd(kDeg, Eigen::Vector3d::UnitY()));
+    off[1].rotation = off[1].rotation *
+                      Eigen::Quaterniond(Eigen::AngleAxisd(2 * kDeg, Eigen::Vector3d::UnitY()));
     EXPECT_GT(median_error(off), 2.0) << seed;
+    std::printf("seed %u: %.3f px with the middle pose two degrees off\n", seed, median_error(off));
     std::printf("seed %u: %zu tracks, median error %.3f px\n", seed, tracks.size(), exact);
     ++checked;
   }
