@@ -92,14 +92,7 @@ void add_random_room(Scene& scene, const RoomLayout& r, std::mt19937& rng) {
   const double texel = uniform(rng, 0.008, 0.018);
   auto quad = [&](const Vector3d& o, const Vector3d& u, const Vector3d& v, double su, double sv,
                   float gain, float offset) {
-    TexturedQuad q;
-    q.origin = o;
-    q.axis_u = u;
-    q.axis_v = v;
-    q.size_u = su;
-    q.size_v = sv;
-    q.texture = pick(rng);
-    q.texel_size = texel;
+    TexturedQuad q = textured_rectangle(o, u, v, su, sv, pick(rng), texel);
     q.gain = gain;
     q.offset = offset;
     scene.add_quad(q);

@@ -26,15 +26,7 @@ void add_room(Scene& scene, std::mt19937& rng) {
   const int n = texture_count(scene);
   std::uniform_int_distribution<int> pick(0, n - 1);
   auto wall = [&](const Vector3d& o, const Vector3d& u, const Vector3d& v, double su, double sv) {
-    TexturedQuad q;
-    q.origin = o;
-    q.axis_u = u;
-    q.axis_v = v;
-    q.size_u = su;
-    q.size_v = sv;
-    q.texture = pick(rng);
-    q.texel_size = kWallTexel;
-    scene.add_quad(q);
+    scene.add_quad(textured_rectangle(o, u, v, su, sv, pick(rng), kWallTexel));
   };
   const double hx = 4.0, hy = 3.0, h = 3.0;
   wall(Vector3d(-hx, -hy, 0), Vector3d::UnitX(), Vector3d::UnitY(), 2 * hx, 2 * hy);  // floor

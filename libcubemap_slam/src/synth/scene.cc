@@ -7,20 +7,27 @@
 
 namespace cubemap_slam::synth {
 
+TexturedQuad textured_rectangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& axis_u,
+                                const Eigen::Vector3d& axis_v, double size_u, double size_v,
+                                int texture, double texel_size) {
+  TexturedQuad q;
+  q.origin = origin;
+  q.axis_u = axis_u;
+  q.axis_v = axis_v;
+  q.size_u = size_u;
+  q.size_v = size_v;
+  q.texture = texture;
+  q.texel_size = texel_size;
+  return q;
+}
+
 void Scene::add_box(const Eigen::Vector3d& c, const Eigen::Vector3d& h, double yaw, int texture,
                     double texel_size, int motion, bool with_bottom, float gain) {
   const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d x = r.col(0), y = r.col(1), z = r.col(2);
   auto face = [&](const Eigen::Vector3d& corner, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
                   double su, double sv) {
-    TexturedQuad q;
-    q.origin = corner;
-    q.axis_u = u;
-    q.axis_v = v;
-    q.size_u = su;
-    q.size_v = sv;
-    q.texture = texture;
-    q.texel_size = texel_size;
+    TexturedQuad q = textured_rectangle(corner, u, v, su, sv, texture, texel_size);
     q.motion = motion;
     q.gain = gain;
     q.one_sided = true;

@@ -26,6 +26,12 @@ struct TexturedQuad {
   bool one_sided = false;
 };
 
+/// The rectangle origin + a axis_u + b axis_v (0 <= a <= size_u, 0 <= b <= size_v) with
+/// `texture` at `texel_size` metres per texel; the other fields at their defaults.
+TexturedQuad textured_rectangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& axis_u,
+                                const Eigen::Vector3d& axis_v, double size_u, double size_v,
+                                int texture, double texel_size);
+
 /// What a ray hits.
 struct RayHit {
   double distance = 0.0;
