@@ -121,15 +121,11 @@ std::vector<double> alternate_signs(std::vector<double> coeffs) {
   return coeffs;
 }
 
-// No camera has sides longer (OcamModel refuses them too); a larger number does not fit an
-// int either.
-constexpr double kMaxImageSide = 100000;
-
 void check_size(const std::string& name, int line, double width, double height) {
   if (width <= 0 || height <= 0 || width != std::floor(width) || height != std::floor(height) ||
-      width > kMaxImageSide || height > kMaxImageSide) {
+      width > kMaxOcamImageSide || height > kMaxOcamImageSide) {
     std::ostringstream msg;
-    msg << "image size must be positive whole numbers up to " << kMaxImageSide
+    msg << "image size must be positive whole numbers up to " << kMaxOcamImageSide
         << ", got width " << width << " and height " << height;
     throw FileFormatError(name, line, msg.str());
   }

@@ -13,9 +13,6 @@ namespace {
 
 constexpr double kHalfPi = 1.5707963267948966;
 constexpr double kRadiusScanStepPx = 0.25;
-// No camera has sides this long; the radius scan below is bounded by it (a file from a fuzzer
-// or a typo could otherwise ask for billions of steps).
-constexpr int kMaxImageSide = 100000;
 constexpr double kFitTargetErrorPx = 0.005;
 constexpr int kMinFitDegree = 5;
 constexpr int kMaxFitDegree = 16;
@@ -35,10 +32,10 @@ std::string degrees_text(double radians) {
 }  // namespace
 
 OcamModel::OcamModel(OcamParams params) : params_(std::move(params)) {
-  if (params_.width <= 0 || params_.height <= 0 || params_.width > kMaxImageSide ||
-      params_.height > kMaxImageSide) {
+  if (params_.width <= 0 || params_.height <= 0 || params_.width > kMaxOcamImageSide ||
+      params_.height > kMaxOcamImageSide) {
     throw std::invalid_argument("image size must be positive and at most " +
-                                std::to_string(kMaxImageSide) + " px a side, got " +
+                                std::to_string(kMaxOcamImageSide) + " px a side, got " +
                                 std::to_string(params_.width) + "x" +
                                 std::to_string(params_.height));
   }

@@ -12,13 +12,13 @@
 #include <optional>
 #include <sstream>
 
+#include "cubemap/angle_units.h"
 #include "cubemap/file_format_error.h"
 #include "cubemap/ocam_io.h"
 
 namespace cubemap {
 namespace {
 
-constexpr double kDegree = 3.141592653589793 / 180.0;
 /// A comment line our Kalibr files carry (Kalibr's format has no field of view), as our
 /// calib_results.txt files do: the lens' full angle in degrees.
 constexpr char kFieldOfViewComment[] = "# field of view (degrees): ";
@@ -44,8 +44,8 @@ double farthest_corner_radius(double fx, double fy, double cx, double cy, int wi
 double kannala_brandt_half_angle(const KannalaBrandtModel& m) {
   const double corner = farthest_corner_radius(m.fx, m.fy, m.cx, m.cy, m.width, m.height);
   double theta = 0.0;
-  while (theta + 0.1 * kDegree <= 180.0 * kDegree) {
-    const double next = theta + 0.1 * kDegree;
+  while (theta + 0.1 * kRadiansPerDegree <= 180.0 * kRadiansPerDegree) {
+    const double next = theta + 0.1 * kRadiansPerDegree;
     if (!(m.distorted_radius_derivative(next) > 0.0) || m.distorted_radius(next) > corner) break;
     theta = next;
   }
@@ -80,7 +80,7 @@ double pinhole_half_angle(const PinholeRadtanModel& m) {
       angle = std::max(angle, std::atan(undistorted.norm()));
     }
   }
-  return std::min(angle, 89.0 * kDegree);
+  return std::min(angle, 89.0 * kRadiansPerDegree);
 }
 
 std::string read_text(const std::string& path) {
@@ -526,7 +526,7 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
       if (kalibr) {
         std::vector<CameraModel> cameras = read_kalibr(name, root);
         if (const double fov = field_of_view_comment(text); fov > 0.0)
-          for (CameraModel& c : cameras) c = with_field_of_view(c, fov / 2.0 * kDegree);
+          for (CameraModel& c : cameras) c = with_field_of_view(c, fov / 2.0 * kRadiansPerDegree);
         return cameras;
       }
       if (file.has("Camera.type") || file.has("Camera1.fx")) return {read_orbslam3(file)};
@@ -588,7 +588,7 @@ std::string kalibr_text(const std::string& model, const std::string& distortion,
   std::ostringstream out;
   out.precision(10);
   out << "# written by cubemap_slam: a Kalibr camchain with one camera\n"
-      << kFieldOfViewComment << 2.0 * max_angle / kDegree << "\n"
+      << kFieldOfViewComment << 2.0 * max_angle / kRadiansPerDegree << "\n"
       << "cam0:\n  camera_model: " << model << "\n  distortion_model: " << distortion
       << "\n  intrinsics: " << intrinsics << "\n";
   if (!coefficients.empty()) out << "  distortion_coeffs: " << coefficients << "\n";

@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cubemap/angle_units.h"
+
 namespace cubemap {
 namespace {
-
-constexpr double kDegree = 3.141592653589793 / 180.0;
 
 struct Sample {
   Eigen::Vector3d ray;
@@ -21,9 +21,9 @@ struct Sample {
 
 std::vector<Sample> sample_rays(const CameraModel& source, double max_angle) {
   std::vector<Sample> samples;
-  for (int step = 0; step * 0.5 * kDegree <= max_angle + 1e-9; ++step) {
-    const double theta = step * 0.5 * kDegree;
-    for (double phi = 0.0; phi < 360.0 * kDegree - 1e-9; phi += 5.0 * kDegree) {
+  for (int step = 0; step * 0.5 * kRadiansPerDegree <= max_angle + 1e-9; ++step) {
+    const double theta = step * 0.5 * kRadiansPerDegree;
+    for (double phi = 0.0; phi < 360.0 * kRadiansPerDegree - 1e-9; phi += 5.0 * kRadiansPerDegree) {
       const Eigen::Vector3d ray(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
                                 std::cos(theta));
       Eigen::Vector2d pixel;
@@ -179,7 +179,7 @@ CameraModel fit_camera_model(const CameraModel& source, FitTarget target, FitRep
   // within 5 degrees of it that lean along each image axis.
   Eigen::Vector2d focal_sum = Eigen::Vector2d::Zero(), focal_count = Eigen::Vector2d::Zero();
   for (const Sample& s : samples) {
-    if (s.angle == 0.0 || s.angle > 5.0 * kDegree) continue;
+    if (s.angle == 0.0 || s.angle > 5.0 * kRadiansPerDegree) continue;
     for (int axis = 0; axis < 2; ++axis) {
       if (std::abs(s.ray(axis)) < 0.5 * std::sin(s.angle)) continue;
       focal_sum(axis) += (s.pixel(axis) - center(axis)) / (s.ray(axis) / s.ray.z());
@@ -231,8 +231,8 @@ CameraModel fit_camera_model(const CameraModel& source, FitTarget target, FitRep
   const CameraModel fitted = fit();
   FitReport r;
   r.rays = samples.size();
-  r.roll_deg = roll / kDegree;
-  r.fitted_up_to_deg = samples.back().angle / kDegree;
+  r.roll_deg = roll / kRadiansPerDegree;
+  r.fitted_up_to_deg = samples.back().angle / kRadiansPerDegree;
   double squares = 0.0;
   double first_over = 1e9;  // the smallest angle with an error over 0.1 px
   for (const Sample& s : samples) {
@@ -245,7 +245,7 @@ CameraModel fit_camera_model(const CameraModel& source, FitTarget target, FitRep
   double holds = 0.0;
   for (const Sample& s : samples)
     if (s.angle < first_over) holds = std::max(holds, s.angle);
-  r.holds_up_to_deg = holds / kDegree;
+  r.holds_up_to_deg = holds / kRadiansPerDegree;
   if (report) *report = r;
   return fitted;
 }

@@ -6,7 +6,6 @@
 namespace cubemap_slam {
 namespace {
 
-constexpr int kDescriptorBytes = 32;  // ORB: 256 bits
 
 // Bits set in a 64-bit word without the popcnt instruction (the build targets plain x86-64,
 // where __builtin_popcountll becomes a libgcc call): the classic SWAR reduction.
@@ -21,7 +20,7 @@ inline int bit_count(uint64_t x) {
 
 int hamming_distance(const uint8_t* a, const uint8_t* b) {
   int distance = 0;
-  for (int i = 0; i < kDescriptorBytes; i += 8) {
+  for (int i = 0; i < kOrbDescriptorBytes; i += 8) {
     uint64_t x, y;
     std::memcpy(&x, a + i, 8);
     std::memcpy(&y, b + i, 8);

@@ -15,7 +15,6 @@
 namespace cubemap_slam {
 namespace {
 
-constexpr int kDescriptorBytes = 32;
 constexpr double kPatchRadius = 16.0;  // ORB's 31 x 31 patch, at level 0
 
 }  // namespace
@@ -190,12 +189,12 @@ OrbExtractor::FaceFeatures OrbExtractor::detect_face(int face, const cv::Mat& im
       k.response = c.response;
       out.keypoints.push_back(k);
       const size_t at = descriptors.size();
-      descriptors.resize(at + kDescriptorBytes);
+      descriptors.resize(at + kOrbDescriptorBytes);
       rotated_pattern_->describe(smoothed, c.x - window.x, c.y - window.y, k.angle,
                                  descriptors.data() + at);
     }
   }
-  out.descriptors = cv::Mat(static_cast<int>(out.keypoints.size()), kDescriptorBytes, CV_8UC1);
+  out.descriptors = cv::Mat(static_cast<int>(out.keypoints.size()), kOrbDescriptorBytes, CV_8UC1);
   if (!descriptors.empty())
     std::memcpy(out.descriptors.data, descriptors.data(), descriptors.size());
   return out;

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "cubemap_slam/features/orb_descriptor.h"
 #include "cubemap_slam/io/atomic_file.h"
 #include "cubemap_slam/io/binary_io.h"
 
@@ -13,7 +14,7 @@ namespace {
 constexpr char kMagic[8] = {'C', 'M', 'M', 'A', 'P', '\0', '\0', '\0'};
 constexpr uint32_t kVersion = 1;
 constexpr size_t kHeaderBytes = 8 + 4 + 8;
-constexpr size_t kDescriptorBytes = 32;
+constexpr size_t kDescriptorBytes = kOrbDescriptorBytes;
 constexpr size_t kMaxTextBytes = 1 << 20;
 // The smallest records, for bounding counts by what the file can hold.
 constexpr size_t kKeypointBytes = 1 + 1 + 16 + 4 + kDescriptorBytes;

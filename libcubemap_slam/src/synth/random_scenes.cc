@@ -9,13 +9,7 @@ namespace {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-constexpr double kFacadeTexel = 0.025;  // metres per texel
-constexpr double kGroundTexel = 0.02;
 constexpr double kCarTexel = 0.01;
-
-double uniform(std::mt19937& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
 
 int facade_texture(const Scene& scene, std::mt19937& rng) {
   // The last texture is the ground's.

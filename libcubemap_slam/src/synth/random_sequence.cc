@@ -21,9 +21,6 @@ using Eigen::Vector3d;
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kControlSpacingS = 0.2;  // seconds of travel between spline control points
 
-double uniform(std::mt19937& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
 bool chance(std::mt19937& rng, double p) { return uniform(rng, 0.0, 1.0) < p; }
 
 // A closed planar curve as a dense polyline, resampled by arc length.

@@ -9,8 +9,6 @@ namespace {
 using Eigen::Vector3d;
 
 constexpr double kWallTexel = 0.012;   // metres per texel indoors
-constexpr double kGroundTexel = 0.02;  // outdoors
-constexpr double kFacadeTexel = 0.025;
 
 // (x, y, z, cos yaw, sin yaw, pitch, roll): the heading as a unit vector, so that closed
 // loops that turn through 2 pi stay periodic.

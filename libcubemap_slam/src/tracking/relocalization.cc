@@ -9,7 +9,7 @@
 namespace cubemap_slam {
 namespace {
 
-void clear_matches(Frame& frame) {
+void clear_matches_and_pose(Frame& frame) {
   frame.points.assign(frame.points.size(), kNoMapPoint);
   frame.cam_from_world.reset();
 }
@@ -55,7 +55,7 @@ bool Relocalizer::try_candidate(Frame& frame, const FeatureVector& frame_words,
                                 double* centre_ratio) const {
   *inliers = 0;
   *centre_ratio = std::numeric_limits<double>::infinity();
-  clear_matches(frame);
+  clear_matches_and_pose(frame);
   const auto kf = map_.keyframe(candidate);
   const auto kf_words = database_.words(candidate);
   if (!kf || !kf_words || !kf->features) return false;
@@ -109,7 +109,7 @@ bool Relocalizer::try_candidate(Frame& frame, const FeatureVector& frame_words,
 
 RelocalizationResult Relocalizer::relocalize(Frame& frame, uint64_t seed) const {
   RelocalizationResult result;
-  clear_matches(frame);
+  clear_matches_and_pose(frame);
   if (!frame.features || frame.features->size() == 0) {
     result.reason = "no features";
     return result;
@@ -145,7 +145,7 @@ RelocalizationResult Relocalizer::relocalize(Frame& frame, uint64_t seed) const 
     frame = std::move(*best);
     return result;
   }
-  clear_matches(frame);
+  clear_matches_and_pose(frame);
   result.reason =
       "no candidate verified (" + std::to_string(result.tried) + " tried, best " +
       std::to_string(best_inliers) + " inliers" +

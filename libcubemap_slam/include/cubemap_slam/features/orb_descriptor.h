@@ -8,6 +8,9 @@
 
 namespace cubemap_slam {
 
+/// Bytes of an ORB descriptor (256 bits).
+constexpr int kOrbDescriptorBytes = 32;
+
 /// Pixels around a keypoint that orientation and description read (level pixels): the
 /// orientation disc, and the rotated tests plus the smoothing kernel's reach.
 constexpr int kOrientationRadius = 15;

@@ -6,6 +6,11 @@
 
 namespace cubemap_slam::synth {
 
+/// A number drawn uniformly from [lo, hi).
+inline double uniform(std::mt19937& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
 /// A rectangular city block: the streets' centre lines form a rectangle of half extents
 /// (half_x, half_y) about the origin; building fronts stand `setback` metres from them on
 /// both sides, up to the cross streets' building lines. The block inside the streets

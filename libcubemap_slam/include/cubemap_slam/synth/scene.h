@@ -26,6 +26,10 @@ struct TexturedQuad {
   bool one_sided = false;
 };
 
+/// Metres per texel of the outdoor scenes' ground and facades (rooms use finer ones).
+constexpr double kGroundTexel = 0.02;
+constexpr double kFacadeTexel = 0.025;
+
 /// The rectangle origin + a axis_u + b axis_v (0 <= a <= size_u, 0 <= b <= size_v) with
 /// `texture` at `texel_size` metres per texel; the other fields at their defaults.
 TexturedQuad textured_rectangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& axis_u,
