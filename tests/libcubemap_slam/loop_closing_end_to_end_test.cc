@@ -154,8 +154,9 @@ TEST(LoopClosingEndToEnd, NoLoopOnAStreetWithoutRevisitNotEvenAtItsTwinFacades) 
 }
 #endif
 
-// Three threads (tracking, mapping, loop closing) and the global BA's: run by the
-// ThreadSanitizer build too (scripts/tsan.sh).
+// Three threads (tracking, mapping, loop closing) and the global BA's (the ThreadSanitizer
+// build checks these threads on the hand-built walk: LoopCloser.InItsOwnThread... in
+// loop_units_test.cc, and scripts/asan.sh runs such a loop through the tool).
 TEST(LoopClosingEndToEnd, ClosesTheLoopInItsOwnThreadWhileTrackingGoesOn) {
   const Sequence& s = small_block();
   const RunResult r = run(s, true, true);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <opencv2/core.hpp>
 #include <optional>
 
 #include "cubemap/similarity3.h"
@@ -13,6 +14,7 @@
 #include "cubemap_slam/mapping/local_mapper.h"
 #include "cubemap_slam/place/keyframe_database.h"
 #include "support/circle_walk.h"
+#include "test_support/sanitizers.h"
 
 namespace cubemap_slam {
 namespace {
@@ -212,6 +214,34 @@ TEST(LoopCloser, ALookAlikePlaceIsRefusedAndTheRealLoopStillCloses) {
             << " look-alike candidates refused; keyframes " << r.rms_before << " m RMS before, "
             << r.rms_after << " m after\n";
   EXPECT_LT(r.rms_after, 0.05) << "before: " << r.rms_before;
+}
+
+// Loop closing in its own thread and its global BA in another, the mapping thread started
+// (loop correction pauses it), while this thread adds the walk's keyframes as tracking would:
+// the loop closes as in the synchronous run. The ThreadSanitizer build's test of the loop
+// closing threads (scripts/tsan.sh): seconds, where a rendered loop takes many minutes there.
+TEST(LoopCloser, InItsOwnThreadWhileKeyframesKeepComing) {
+#if defined(CUBEMAP_THREAD_SANITIZER)
+  cv::setNumThreads(0);  // OpenCV on the calling thread: its TBB pool is not instrumented
+#endif
+  CircleWalk walk(default_vocabulary());
+  LocalMapper mapper(walk.map, walk.rig);
+  LoopCloser closer(walk.map, walk.rig, walk.database, mapper);
+  mapper.start();
+  closer.start();
+  for (int i = 0; i < kKeyframes; ++i) closer.enqueue(walk.add_next());
+  closer.finish();
+  mapper.finish();
+  const LoopClosingStats stats = closer.stats();
+  ASSERT_EQ(stats.accepted, 1u);
+  EXPECT_LE(stats.loops[0].loop_keyframe, 8u);
+  EXPECT_GE(stats.loops[0].keyframe, static_cast<KeyFrameId>(walk.first_revisit() + 2));
+  EXPECT_EQ(stats.global_bundle_adjustments, 1u);
+  // The keyframes up to the loop, as in the synchronous run (measured: 0.021-0.022 m in three runs).
+  const double rms = test::centre_rms(walk.map, static_cast<int>(stats.loops[0].keyframe));
+  std::cout << "closed at keyframe " << stats.loops[0].keyframe << "; keyframes up to it " << rms
+            << " m RMS from the truth\n";
+  EXPECT_LT(rms, 0.05);
 }
 
 }  // namespace

@@ -79,9 +79,9 @@ KeyFrameId CircleWalk::add_next() {
     const auto first = first_made_.emplace(seen[k], i).first;
     start_points += first->second <= 5 && i >= kAround / 2;
     const auto made = made_.find(seen[k]);
+    // (try_: a loop closing thread may have fused the point away meanwhile.)
     if (made != made_.end() && i - made->second.second <= kReuse &&
-        map.map_point(made->second.first)) {
-      map.add_observation(made->second.first, kf, k);
+        map.try_add_observation(made->second.first, kf, k)) {
       continue;
     }
     const MapPointId p = map.add_map_point(d * world_.points[seen[k]], kf);
