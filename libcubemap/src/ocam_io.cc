@@ -125,8 +125,8 @@ void check_size(const std::string& name, int line, double width, double height) 
   if (width <= 0 || height <= 0 || width != std::floor(width) || height != std::floor(height) ||
       width > kMaxOcamImageSide || height > kMaxOcamImageSide) {
     std::ostringstream msg;
-    msg << "image size must be positive whole numbers up to " << kMaxOcamImageSide
-        << ", got width " << width << " and height " << height;
+    msg << "image size must be positive whole numbers up to " << kMaxOcamImageSide << ", got width "
+        << width << " and height " << height;
     throw FileFormatError(name, line, msg.str());
   }
 }

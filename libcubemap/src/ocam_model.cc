@@ -34,10 +34,9 @@ std::string degrees_text(double radians) {
 OcamModel::OcamModel(OcamParams params) : params_(std::move(params)) {
   if (params_.width <= 0 || params_.height <= 0 || params_.width > kMaxOcamImageSide ||
       params_.height > kMaxOcamImageSide) {
-    throw std::invalid_argument("image size must be positive and at most " +
-                                std::to_string(kMaxOcamImageSide) + " px a side, got " +
-                                std::to_string(params_.width) + "x" +
-                                std::to_string(params_.height));
+    throw std::invalid_argument(
+        "image size must be positive and at most " + std::to_string(kMaxOcamImageSide) +
+        " px a side, got " + std::to_string(params_.width) + "x" + std::to_string(params_.height));
   }
   if (params_.unproject_poly.empty()) {
     throw std::invalid_argument("the unprojection polynomial has no coefficients");

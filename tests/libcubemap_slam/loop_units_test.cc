@@ -237,7 +237,8 @@ TEST(LoopCloser, InItsOwnThreadWhileKeyframesKeepComing) {
   EXPECT_LE(stats.loops[0].loop_keyframe, 8u);
   EXPECT_GE(stats.loops[0].keyframe, static_cast<KeyFrameId>(walk.first_revisit() + 2));
   EXPECT_EQ(stats.global_bundle_adjustments, 1u);
-  // The keyframes up to the loop, as in the synchronous run (measured: 0.021-0.022 m in three runs).
+  // The keyframes up to the loop, as in the synchronous run (measured: 0.021-0.022 m, three
+  // runs).
   const double rms = test::centre_rms(walk.map, static_cast<int>(stats.loops[0].keyframe));
   std::cout << "closed at keyframe " << stats.loops[0].keyframe << "; keyframes up to it " << rms
             << " m RMS from the truth\n";

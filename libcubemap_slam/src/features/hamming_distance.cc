@@ -6,7 +6,6 @@
 namespace cubemap_slam {
 namespace {
 
-
 // Bits set in a 64-bit word without the popcnt instruction (the build targets plain x86-64,
 // where __builtin_popcountll becomes a libgcc call): the classic SWAR reduction.
 inline int bit_count(uint64_t x) {

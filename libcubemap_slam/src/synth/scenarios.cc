@@ -8,7 +8,7 @@ namespace {
 
 using Eigen::Vector3d;
 
-constexpr double kWallTexel = 0.012;   // metres per texel indoors
+constexpr double kWallTexel = 0.012;  // metres per texel indoors
 
 // (x, y, z, cos yaw, sin yaw, pitch, roll): the heading as a unit vector, so that closed
 // loops that turn through 2 pi stay periodic.
