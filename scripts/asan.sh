@@ -47,7 +47,11 @@ fi
 # than it says).
 work="build-asan/end_to_end"
 rm -rf "$work"
-build-asan/apps/cubemap_slam synth --scenario small_block --fps 15 --supersampling 1 \
+# The sequence is the run's input, not what it checks: rendered by the plain build when there
+# is one (scripts/test.sh builds it first), which renders it several times faster.
+renderer=build-asan/apps/cubemap_slam
+[ -x build-test/apps/cubemap_slam ] && renderer=build-test/apps/cubemap_slam
+"$renderer" synth --scenario small_block --fps 15 --supersampling 1 \
   --teleport 120:5 --frames 490 --out "$work/block" >/dev/null
 ASAN_OPTIONS="detect_leaks=1" LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" \
   UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \

@@ -4,10 +4,14 @@ function(cubemap_slam_add_test name)
   target_link_libraries(${target} PRIVATE cubemap::slam)
 endfunction()
 
-# cubemap_slam_add_end_to_end(name source timeout_s): a test binary run on rendered sequences,
-# label end_to_end (the ThreadSanitizer build runs its threaded tests: scripts/tsan.sh), with
-# the default vocabulary; it includes only test_support's headers.
+# cubemap_slam_add_end_to_end(name source timeout_s [GROUPS filter...]): a test binary run on
+# rendered sequences, label end_to_end (the ThreadSanitizer build runs its threaded tests:
+# scripts/tsan.sh), with the default vocabulary; it includes only test_support's headers.
+# Each of its tests is a ctest test, except those of a GROUPS filter (a gtest filter such as
+# Relocalization.*, or A.x:A.y): one ctest test each, end_to_end/<filter>, one process, for
+# tests that share what is costly to make (a rendered sequence, a baseline run).
 function(cubemap_slam_add_end_to_end name source timeout)
+  cmake_parse_arguments(PARSE_ARGV 3 arg "" "" "GROUPS")
   set(target test_libcubemap_slam_${name})
   add_executable(${target} ${source})
   target_link_libraries(${target} PRIVATE cubemap::slam GTest::gtest_main)
@@ -17,7 +21,20 @@ function(cubemap_slam_add_end_to_end name source timeout)
   cubemap_enable_warnings(${target})
   # COST: ctest -j starts the costliest tests first (a clean build has no timings yet), so that
   # a long test does not start last and run alone.
+  set(grouped "")
+  foreach(filter ${arg_GROUPS})
+    add_test(NAME end_to_end/${filter} COMMAND ${target} --gtest_filter=${filter})
+    set_tests_properties(end_to_end/${filter} PROPERTIES LABELS end_to_end TIMEOUT ${timeout}
+                         COST ${timeout})
+    string(APPEND grouped ":${filter}")
+  endforeach()
+  set(discover_filter "*")
+  if(grouped)
+    set(discover_filter "-${grouped}")
+    string(REPLACE "-:" "-" discover_filter "${discover_filter}")
+  endif()
   gtest_discover_tests(${target} TEST_PREFIX "end_to_end/" DISCOVERY_TIMEOUT 60
+                       TEST_FILTER "${discover_filter}"
                        PROPERTIES LABELS end_to_end TIMEOUT ${timeout} COST ${timeout})
 endfunction()
 
@@ -56,7 +73,7 @@ target_compile_definitions(test_libcubemap_slam_place_recognition PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
 # Relocalization end to end (rendered room walks with a gap, a covered lens, another scene).
-cubemap_slam_add_end_to_end(relocalization relocalization_test.cc 900)
+cubemap_slam_add_end_to_end(relocalization relocalization_test.cc 900 GROUPS "Relocalization.*")
 
 cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
 # Loop detection, verification and closing on a hand-built map of a circular walk.
@@ -79,4 +96,5 @@ target_compile_definitions(test_libcubemap_slam_map_file PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
 # Loop closing end to end (a rendered block loop and a straight street, about 3 minutes).
-cubemap_slam_add_end_to_end(loop_closing_end_to_end loop_closing_end_to_end_test.cc 1200)
+cubemap_slam_add_end_to_end(loop_closing_end_to_end loop_closing_end_to_end_test.cc 1200
+                            GROUPS "LoopClosingEndToEnd.Closes*")

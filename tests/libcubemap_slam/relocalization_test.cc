@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
+#include <tuple>
 #include <opencv2/core.hpp>
 
 #include "cubemap/builtin_cameras.h"
@@ -37,18 +39,21 @@ struct Sequence {
 
 Sequence render(const std::vector<std::pair<uint64_t, Shot>>& shots) {
   const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
-  const synth::Scenario room = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
-  const synth::Scenario other = synth::make_scenario(synth::ScenarioKind::kBlockForward, 8);
+  static const synth::Scenario room = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
+  static const synth::Scenario other = synth::make_scenario(synth::ScenarioKind::kBlockForward, 8);
   synth::RenderOptions options;
   options.supersampling = 1;  // one ray per pixel: a quarter of the rendering time
   const synth::FisheyeRenderer renderer(camera, options);
+  // Frames already rendered in this process (the cases share many with the uninterrupted
+  // walk, and ctest runs a fixture's cases in one process): a frame is its shot and number.
+  static std::map<std::tuple<int, uint64_t, double>, cv::Mat> rendered;
   Sequence s;
   for (const auto& [index, shot] : shots) {
     const double t = index / kFps;
-    cv::Mat image;
-    if (shot.kind == Shot::kCovered) {
+    cv::Mat& image = rendered[{shot.kind, index, shot.path_time}];
+    if (image.empty() && shot.kind == Shot::kCovered) {
       image = synth::covered_lens_frame(camera, 2.0, 2000 + index);
-    } else {
+    } else if (image.empty()) {
       const synth::Scenario& scene = shot.kind == Shot::kScene ? room : other;
       const double shift = t - shot.path_time;
       const auto path = scene.path;
