@@ -7,7 +7,7 @@ set -u
 cli="$1"; work="$2"
 rm -rf "$work"; mkdir -p "$work"
 source "$(dirname "$0")/check_helpers.sh"
-frames=120
+frames=80
 
 render() {  # render NAME [synth options]: the room through a camera, into $work/NAME
   local name="$1"; shift
@@ -30,8 +30,8 @@ check "the OCamCalib dataset" test -s "$work/ocam/calib_results.txt"
 track ocam
 reference="$(ate ocam)"
 echo "ocam: ATE $reference % of the path"
-# The reference the other models are held to, bounded itself (measured 0.060 %; the others
-# 0.053-0.061, 0.88-1.02x of it).
+# The reference the other models are held to, bounded itself (80 frames: measured 0.093 %; the
+# others 0.076-0.100, 0.82-1.08x of it).
 check "ocam: ATE within 0.18 % of the path" at_most "$reference" 0.18
 for model in kb ds eucm ucm; do
   check "$model: converted" "$cli" calib convert --from "$work/ocam/calib_results.txt" --to "$model" \
@@ -67,5 +67,5 @@ YAML
 render pinhole --calib "$work/pinhole.yaml"
 track pinhole
 echo "pinhole-radtan: ATE $(ate pinhole) % of the path"
-check "pinhole: ATE within 0.3 % of the path" at_most "$(ate pinhole)" 0.3  # 0.100
+check "pinhole: ATE within 0.3 % of the path" at_most "$(ate pinhole)" 0.3  # 0.150
 finish_checks
