@@ -32,6 +32,9 @@ target_link_libraries(cubemap_readers PUBLIC Eigen3::Eigen opencv_core opencv_im
                                              opencv_imgcodecs opencv_features2d yaml-cpp
                                              nlohmann_json::nlohmann_json)
 target_compile_definitions(cubemap_readers PUBLIC CUBEMAP_VERSION_STRING="fuzz")
+# Not a unity build: this target takes sources from both libraries, whose anonymous namespaces
+# are unique per library only (map_file.cc and vocabulary_io.cc both have a kMagic).
+set_target_properties(cubemap_readers PROPERTIES UNITY_BUILD OFF)
 
 set(CUBEMAP_FUZZERS ocam_calib_txt cubemapslam_yaml ocam_model settings image_list tum_trajectory
     vocabulary dbow2_text gray_image camera_file map_file)
