@@ -21,17 +21,15 @@ function(cubemap_slam_add_end_to_end name source timeout)
   cubemap_enable_warnings(${target})
   # COST: ctest -j starts the costliest tests first (a clean build has no timings yet), so that
   # a long test does not start last and run alone.
-  set(grouped "")
   foreach(filter ${arg_GROUPS})
     add_test(NAME end_to_end/${filter} COMMAND ${target} --gtest_filter=${filter})
     set_tests_properties(end_to_end/${filter} PROPERTIES LABELS end_to_end TIMEOUT ${timeout}
                          COST ${timeout})
-    string(APPEND grouped ":${filter}")
   endforeach()
   set(discover_filter "*")
-  if(grouped)
+  if(arg_GROUPS)
+    list(JOIN arg_GROUPS ":" grouped)
     set(discover_filter "-${grouped}")
-    string(REPLACE "-:" "-" discover_filter "${discover_filter}")
   endif()
   gtest_discover_tests(${target} TEST_PREFIX "end_to_end/" DISCOVERY_TIMEOUT 60
                        TEST_FILTER "${discover_filter}"

@@ -10,6 +10,10 @@
 
 namespace cubemap {
 
+/// The longest image side (px) a model accepts: no camera has longer, and a file from a fuzzer
+/// or a typo could otherwise ask for billions of steps of the radius scan.
+constexpr int kMaxOcamImageSide = 100000;
+
 /// Parameters of Scaramuzza's omnidirectional camera model (OCamCalib), in this project's
 /// frames: camera x right, y down, z forward; pixel (u, v) = (column, row), 0-based.
 ///
@@ -20,10 +24,6 @@ namespace cubemap {
 ///
 /// OCamCalib files use other frames (row first, and a polynomial whose z points backwards);
 /// the readers in ocam_io.h convert them into this form.
-/// The longest image side (px) a model accepts: no camera has longer, and a file from a fuzzer
-/// or a typo could otherwise ask for billions of steps of the radius scan.
-constexpr int kMaxOcamImageSide = 100000;
-
 struct OcamParams {
   int width = 0;
   int height = 0;

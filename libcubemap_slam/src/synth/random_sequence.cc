@@ -8,6 +8,7 @@
 #include <random>
 #include <sstream>
 
+#include "cubemap/angle_units.h"
 #include "cubemap_slam/synth/random_scenes.h"
 #include "cubemap_slam/synth/smooth_trajectory.h"
 #include "cubemap_slam/synth/texture.h"
@@ -15,10 +16,10 @@
 namespace cubemap_slam::synth {
 namespace {
 
+using cubemap::kRadiansPerDegree;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kControlSpacingS = 0.2;  // seconds of travel between spline control points
 
 bool chance(std::mt19937& rng, double p) { return uniform(rng, 0.0, 1.0) < p; }
@@ -199,7 +200,7 @@ void add_city_block_sequence(RandomSequence& s, std::mt19937& rng, double durati
   add_city_block(*s.scenario.scene, layout, rng);
   // Corners rounded for a turn rate of 25 to 90 deg/s, as the street allows; the lane a
   // little off the centre line.
-  const double turn = uniform(rng, 25.0, 90.0) * kDeg;
+  const double turn = uniform(rng, 25.0, 90.0) * kRadiansPerDegree;
   const double speed = 4.0 * (layout.half_x + layout.half_y) / lap_time;  // about
   const double radius =
       std::clamp(speed / turn, 1.5, std::min(1.5 * layout.setback, 0.6 * layout.half_y));
@@ -226,7 +227,7 @@ void add_room_sequence(RandomSequence& s, std::mt19937& rng) {
   // of the long axis) turns at 70 deg/s at most.
   const double a = std::max(layout.walk_x, layout.walk_y),
                b = std::min(layout.walk_x, layout.walk_y);
-  s.speed_mps = std::min(uniform(rng, 0.5, 1.5), 70.0 * kDeg * b * b / a);
+  s.speed_mps = std::min(uniform(rng, 0.5, 1.5), 70.0 * kRadiansPerDegree * b * b / a);
   const double height = std::min(uniform(rng, 1.1, 1.8), layout.height - 0.5);
   s.scenario.path = loop_path(ellipse(layout.walk_x, layout.walk_y), s.speed_mps, height, s, rng,
                               uniform(rng, 0.1, 0.4));
@@ -270,8 +271,10 @@ RandomSequence make_random_sequence(unsigned seed, const std::vector<std::string
                : mounting_draw < 0.6 ? Mounting::kLeft
                : mounting_draw < 0.8 ? Mounting::kRight
                                      : Mounting::kBackward;
-  s.pitch_rad = (chance(rng, 0.5) ? uniform(rng, -40.0, 40.0) : uniform(rng, -8.0, 8.0)) * kDeg;
-  s.roll_rad = (chance(rng, 0.3) ? uniform(rng, -30.0, 30.0) : uniform(rng, -4.0, 4.0)) * kDeg;
+  s.pitch_rad =
+      (chance(rng, 0.5) ? uniform(rng, -40.0, 40.0) : uniform(rng, -8.0, 8.0)) * kRadiansPerDegree;
+  s.roll_rad =
+      (chance(rng, 0.3) ? uniform(rng, -30.0, 30.0) : uniform(rng, -4.0, 4.0)) * kRadiansPerDegree;
   const double fps_choices[] = {10.0, 15.0, 20.0, 25.0, 30.0};
   s.fps = fps_choices[std::uniform_int_distribution<int>(0, 4)(rng)];
   double duration = uniform(rng, 20.0, 45.0);
@@ -315,11 +318,11 @@ std::string random_sequence_json(const RandomSequence& s) {
   const CameraEffects& e = s.effects;
   j << "{\"seed\": " << s.seed << ", \"environment\": \"" << environment_name(s.environment)
     << "\", \"mounting\": \"" << mounting_name(s.mounting)
-    << "\", \"pitch_deg\": " << s.pitch_rad / kDeg << ", \"roll_deg\": " << s.roll_rad / kDeg
-    << ", \"speed_mps\": " << s.speed_mps << ", \"fps\": " << s.fps
-    << ", \"duration_s\": " << s.duration_s() << ", \"frames\": " << s.frame_count()
-    << ", \"loop_time_s\": " << s.loop_time_s
-    << ", \"peak_turn_rate_deg_s\": " << s.peak_turn_rate_rad_s / kDeg
+    << "\", \"pitch_deg\": " << s.pitch_rad / kRadiansPerDegree
+    << ", \"roll_deg\": " << s.roll_rad / kRadiansPerDegree << ", \"speed_mps\": " << s.speed_mps
+    << ", \"fps\": " << s.fps << ", \"duration_s\": " << s.duration_s()
+    << ", \"frames\": " << s.frame_count() << ", \"loop_time_s\": " << s.loop_time_s
+    << ", \"peak_turn_rate_deg_s\": " << s.peak_turn_rate_rad_s / kRadiansPerDegree
     << ", \"surfaces\": " << s.scenario.scene->quads.size()
     << ", \"textures\": " << s.scenario.scene->textures.size()
     << ", \"revisits\": " << (s.revisits() ? "true" : "false");
