@@ -171,6 +171,33 @@ std::string json_string(const std::string& text) {
   return out + "\"";
 }
 
+/// stats.json's "keyframes": per keyframe of the final map its frame and the frames of the
+/// keyframes it shares at least kLinkPoints map points with (how a revisit joined the map).
+std::string keyframe_links_json(const cubemap_slam::Map& map) {
+  constexpr int kLinkPoints = 15;
+  std::ostringstream json;
+  json << "\"keyframes\": [";
+  bool first = true;
+  for (const cubemap_slam::KeyFrameId id : map.keyframe_ids()) {
+    const std::optional<cubemap_slam::KeyFrame> kf = map.keyframe(id);
+    if (!kf) continue;
+    json << (first ? "\n    " : ",\n    ") << "{\"frame\": " << kf->frame_index
+         << ", \"linked_frames\": [";
+    first = false;
+    bool first_link = true;
+    for (const auto& [neighbour, shared] : kf->covisibility) {
+      if (shared < kLinkPoints) continue;
+      const std::optional<cubemap_slam::KeyFrame> other = map.keyframe(neighbour);
+      if (!other) continue;
+      json << (first_link ? "" : ", ") << other->frame_index;
+      first_link = false;
+    }
+    json << "]}";
+  }
+  json << "\n  ]";
+  return json.str();
+}
+
 }  // namespace
 
 void write_run_outputs(const std::string& folder, const SlamSystem& system,
@@ -192,6 +219,7 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
     json << ms;
   }
   json << "]";
+  json << ",\n  " << keyframe_links_json(system.map());
   json << ",\n  \"per_frame\": [";
   for (size_t i = 0; i < frames.size(); ++i) {
     const FrameRecord& f = frames[i];

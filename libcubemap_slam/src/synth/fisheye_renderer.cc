@@ -1,5 +1,6 @@
 #include "cubemap_slam/synth/fisheye_renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -84,7 +85,11 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
   const bool rolling = options_.rolling_shutter_s > 0.0 && height > 1;
   const Exposure global = rolling ? Exposure{} : expose(time, true);
   cv::Mat frame(height, width, CV_8UC1);
-  const float weight = 1.0f / (samples_per_pixel_ * blur);
+  // With motion blur, ray k of a pixel takes blur sample k % blur and sub-pixel sample
+  // k % samples_per_pixel_ (sampling time and pixel area together, as a distributed ray tracer
+  // does) instead of every pair: max(blur, n x n) rays, not blur x n x n.
+  const int rays_per_pixel = std::max(blur, samples_per_pixel_);
+  const float weight = 1.0f / rays_per_pixel;
   cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
       const Exposure row_exposure =
@@ -102,15 +107,15 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
           continue;
         }
         float sum = 0.0f;
-        for (int b = 0; b < blur; ++b) {
-          for (int s = 0; s < samples_per_pixel_; ++s) {
-            const Eigen::Vector3d direction =
-                (e.rotations[b] * rays_[p * samples_per_pixel_ + s]).cast<double>();
-            RayHit hit;
-            sum += e.snapshots[b].cast(direction, angular_size_[p], &hints[b], &hit)
-                       ? hit.intensity
-                       : scene.sky_intensity;
-          }
+        for (int k = 0; k < rays_per_pixel; ++k) {
+          const int b = k % blur;
+          const Eigen::Vector3d direction =
+              (e.rotations[b] * rays_[p * samples_per_pixel_ + k % samples_per_pixel_])
+                  .cast<double>();
+          RayHit hit;
+          sum += e.snapshots[b].cast(direction, angular_size_[p], &hints[b], &hit)
+                     ? hit.intensity
+                     : scene.sky_intensity;
         }
         const float value = sum * weight * vignette_[p] * exposure_gain +
                             (options_.noise_sigma > 0.0 ? noise(rng) : 0.0f);

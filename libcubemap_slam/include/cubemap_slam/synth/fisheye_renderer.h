@@ -14,7 +14,9 @@ struct RenderOptions {
   int supersampling = 2;        ///< n x n rays per pixel
   double vignetting = 0.3;      ///< relative brightness lost at the edge of the field of view
   double noise_sigma = 1.5;     ///< Gaussian sensor noise, gray levels
-  int motion_blur_samples = 1;  ///< poses averaged over the exposure (1: no blur)
+  /// Poses averaged over the exposure (1: no blur); each pixel casts max(this, n x n) rays,
+  /// ray k at pose k % samples and sub-pixel sample k % (n x n).
+  int motion_blur_samples = 1;
   double exposure_s = 0.015;    ///< exposure time spanned by the blur samples
   /// Rolling shutter: the time from the top row's exposure to the bottom row's (0: a global
   /// shutter). Row v is exposed at time + rolling_shutter_s * (v / (rows - 1) - 0.5), so the
