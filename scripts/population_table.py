@@ -10,7 +10,9 @@ then the distribution. Definitions (docs/results.md, "Random population"):
 - longest loss: the longest stretch of untracked frames after initialization, seconds;
 - a closed loop is true when the ground truth puts its two frames' cameras within
   max(1 m, min(3 m, 5 % of one lap)) of each other; a revisiting sequence has its loop closed
-  when a true loop joins a frame of the revisit to one of the first visit;
+  when a true loop joins a frame of the revisit to one of the first visit; it is joined by
+  tracking when, without such a loop, a keyframe of the revisit shares map points (stats.json's
+  "keyframes") with one at least half a lap older within that distance;
 - a relocalization is wrong when its pose, in the frame of the trajectory tracked over the
   3 s before the loss (Sim(3)-aligned to the truth there), is more than min(0.5 m, 5 % of the
   path) from the truth.
@@ -109,7 +111,25 @@ def evaluate(data_dir, run_dir):
                 closed = True
         else:
             false_loops += 1
+    # A revisit tracking already joined to the map: a keyframe of the revisit shares map
+    # points with one at least half a lap older whose camera the truth puts within `near`
+    # (no loop is left to close there; loop detection skips covisible keyframes).
+    joined = False
+    kf_frames = {k["frame"]: k["linked_frames"] for k in stats.get("keyframes", [])}
+    for frame, links in kf_frames.items():
+        a = by_index.get(frame)
+        if a is None or frame / fps < again[0] - 1.0:
+            continue
+        for other in links:
+            b = by_index.get(other)
+            if (b is not None and (frame - other) / fps >= 0.5 * seq["loop_time_s"]
+                    and np.linalg.norm(a - b) <= near):
+                joined = True
+                break
+        if joined:
+            break
     row.update(loops_expected=1 if seq["revisits"] else 0, loop_closed=closed,
+               joined_by_tracking=joined and not closed,
                true_loops=true_loops, false_loops=false_loops)
     # Relocalizations, judged in the frame of the track before the loss.
     online = read_tum(os.path.join(run_dir, "trajectory_online.txt"))
@@ -164,7 +184,7 @@ def main():
     if a.label:
         print(f"**{a.label}**\n")
     print("| seed | scene | mounting | pitch, roll ° | m/s | peak °/s | fps | s | effects | "
-          "tracked % | longest loss s | ATE % of path | loop (expected) | false loops | "
+          "tracked % | longest loss s | ATE % of path | revisit | false loops | "
           "relocalized (wrong) | ms/frame |")
     print("|" + "---|" * 16)
     for r in rows:
@@ -178,7 +198,8 @@ def main():
             print(f"| {r['seed']} | {q['environment']} | {q['mounting']} | | | | | | {effects} | "
                   "run failed | | | | | | |")
             continue
-        loop = ("yes" if r["loop_closed"] else "**no**") if r["loops_expected"] else "(none)"
+        loop = (("closed" if r["loop_closed"] else "joined" if r["joined_by_tracking"] else "**no**")
+                if r["loops_expected"] else "(none)")
         print(f"| {r['seed']} | {q['environment']} | {q['mounting']} | "
               f"{q['pitch_deg']:.0f}, {q['roll_deg']:.0f} | {q['speed_mps']:.1f} | "
               f"{q['peak_turn_rate_deg_s']:.0f} | {q['fps']:.0f} | {q['duration_s']:.0f} | {effects} | "
@@ -196,7 +217,9 @@ def main():
           f"lost > 1 s in {sum(r['longest_loss_s'] > 1.0 for r in done)}; "
           f"ATE % of path median {fmt(percentile(ate, 50))}, p90 {fmt(percentile(ate, 90))}, "
           f"worst {fmt(max(ate, default=float('nan')))}; "
-          f"loops closed {sum(r['loop_closed'] for r in expected)} of {len(expected)}; "
+          f"revisits joined {sum(r['loop_closed'] or r['joined_by_tracking'] for r in expected)} "
+          f"of {len(expected)} (loop closed {sum(r['loop_closed'] for r in expected)}, "
+          f"joined by tracking {sum(r['joined_by_tracking'] for r in expected)}); "
           f"false loops {sum(r['false_loops'] for r in done)}; "
           f"relocalizations {sum(r['relocalizations'] for r in done)} "
           f"(wrong {sum(r['wrong_relocalizations'] for r in done)}); "

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
+#include <random>
+#include <stdexcept>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/synth/scenarios.h"
@@ -116,6 +118,45 @@ TEST(FisheyeRenderer, MotionBlurExposureAndMovingObjects) {
   const cv::Mat s0 = renderer.render(*static_room.scene, still, 0.0, 1.0f, 0);
   const cv::Mat s1 = renderer.render(*static_room.scene, still, 2.0, 1.0f, 0);
   EXPECT_EQ(cv::countNonZero(s0 != s1), 0);
+}
+
+// A snapshot moved to a viewpoint within its margin (how a rolling shutter's rows are
+// rendered) hits what a snapshot taken there hits, ray for ray, one-sided faces included.
+TEST(Scene, SnapshotSeenFromANearbyViewpointHitsWhatItsOwnSnapshotHits) {
+  const Scenario scenario = make_scenario(ScenarioKind::kBlockForward, 3, false);
+  const Scene& scene = *scenario.scene;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const double margin = 0.4;
+  int compared = 0, hits = 0;
+  for (const double t : {2.0, 9.0, 17.0}) {
+    const Eigen::Vector3d base = scenario.path->world_from_cam(t).translation;
+    const Scene::Snapshot shared = scene.snapshot(t, base, true, margin);
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d offset =
+          Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized() * margin * k / 8.0;
+      const Scene::Snapshot moved = shared.seen_from(base + offset);
+      const Scene::Snapshot own = scene.snapshot(t, base + offset, false);
+      for (int r = 0; r < 3000; ++r) {
+        const Eigen::Vector3d d = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
+        int hint_moved = -1, hint_own = -1;
+        RayHit a, b;
+        const bool hit_moved = moved.cast(d, 1e-3, &hint_moved, &a);
+        const bool hit_own = own.cast(d, 1e-3, &hint_own, &b);
+        ASSERT_EQ(hit_moved, hit_own) << "t " << t << " offset " << offset.transpose();
+        ++compared;
+        if (!hit_own) continue;
+        ++hits;
+        ASSERT_NEAR(a.distance, b.distance, 1e-9);
+        ASSERT_EQ(a.intensity, b.intensity);
+      }
+    }
+  }
+  EXPECT_EQ(compared, 72000);
+  EXPECT_GT(hits, 30000);  // most rays meet a facade or the ground
+  EXPECT_THROW(scene.snapshot(2.0, Eigen::Vector3d::Zero(), true, 0.1)
+                   .seen_from(Eigen::Vector3d(0.0, 0.0, 0.2)),
+               std::invalid_argument);
 }
 
 // Positions are C2: accelerations from finite differences change continuously.

@@ -72,10 +72,13 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
     std::vector<Scene::Snapshot> snapshots;
     std::vector<Eigen::Matrix3f> rotations;
   };
+  const auto blur_time = [&](double at, int b) {
+    return blur == 1 ? at : at + options_.exposure_s * ((b + 0.5) / blur - 0.5);
+  };
   const auto expose = [&](double at, bool whole_frame) {
     Exposure e;
     for (int b = 0; b < blur; ++b) {
-      const double t = blur == 1 ? at : at + options_.exposure_s * ((b + 0.5) / blur - 0.5);
+      const double t = blur_time(at, b);
       const cubemap::Rigid3d pose = world_from_cam(t);
       e.rotations.push_back(pose.rotation_matrix().cast<float>());
       e.snapshots.push_back(scene.snapshot(t, pose.translation, whole_frame));
@@ -83,43 +86,76 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
     return e;
   };
   const bool rolling = options_.rolling_shutter_s > 0.0 && height > 1;
+  const auto row_time = [&](int v) {
+    return time + options_.rolling_shutter_s * (v / (height - 1.0) - 0.5);
+  };
   const Exposure global = rolling ? Exposure{} : expose(time, true);
+  // A rolling shutter's rows in blocks: each row turns by its own pose, and sees the scene
+  // through an accelerated snapshot of the block's middle row moved to its own viewpoint
+  // (the same hits as its own snapshot). Moving quads need each row's own time, so with
+  // those every row takes a plain snapshot of its own.
+  const int block_rows = rolling && scene.motions.empty() ? 16 : 1;
+  const int blocks = (height + block_rows - 1) / block_rows;
   cv::Mat frame(height, width, CV_8UC1);
   // With motion blur, ray k of a pixel takes blur sample k % blur and sub-pixel sample
   // k % samples_per_pixel_ (sampling time and pixel area together, as a distributed ray tracer
   // does) instead of every pair: max(blur, n x n) rays, not blur x n x n.
   const int rays_per_pixel = std::max(blur, samples_per_pixel_);
   const float weight = 1.0f / rays_per_pixel;
-  cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
-    for (int v = rows.start; v < rows.end; ++v) {
-      const Exposure row_exposure =
-          rolling ? expose(time + options_.rolling_shutter_s * (v / (height - 1.0) - 0.5), false)
-                  : Exposure{};
-      const Exposure& e = rolling ? row_exposure : global;
-      std::mt19937_64 rng(noise_seed * 1000003ull + static_cast<uint64_t>(v));
-      std::normal_distribution<float> noise(0.0f, static_cast<float>(options_.noise_sigma));
-      uint8_t* out = frame.ptr<uint8_t>(v);
-      std::vector<int> hints(blur, -1);  // neighbouring rays mostly hit the same plane
-      for (int u = 0; u < width; ++u) {
-        const size_t p = static_cast<size_t>(v) * width + u;
-        if (vignette_[p] == 0.0f) {
-          out[u] = 0;
-          continue;
+  cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+    for (int block = range.start; block < range.end; ++block) {
+      const int first_row = block * block_rows;
+      const int end_row = std::min(height, first_row + block_rows);
+      std::vector<Scene::Snapshot> block_snapshots;
+      if (block_rows > 1) {
+        const double middle = row_time((first_row + end_row - 1) / 2);
+        for (int b = 0; b < blur; ++b) {
+          const Eigen::Vector3d centre = world_from_cam(blur_time(middle, b)).translation;
+          double margin = 0.0;
+          for (int v = first_row; v < end_row; ++v)
+            margin = std::max(
+                margin, (world_from_cam(blur_time(row_time(v), b)).translation - centre).norm());
+          block_snapshots.push_back(
+              scene.snapshot(blur_time(middle, b), centre, true, margin * (1.0 + 1e-6) + 1e-9));
         }
-        float sum = 0.0f;
-        for (int k = 0; k < rays_per_pixel; ++k) {
-          const int b = k % blur;
-          const Eigen::Vector3d direction =
-              (e.rotations[b] * rays_[p * samples_per_pixel_ + k % samples_per_pixel_])
-                  .cast<double>();
-          RayHit hit;
-          sum += e.snapshots[b].cast(direction, angular_size_[p], &hints[b], &hit)
-                     ? hit.intensity
-                     : scene.sky_intensity;
+      }
+      for (int v = first_row; v < end_row; ++v) {
+        Exposure row_exposure;
+        if (block_rows > 1) {
+          for (int b = 0; b < blur; ++b) {
+            const cubemap::Rigid3d pose = world_from_cam(blur_time(row_time(v), b));
+            row_exposure.rotations.push_back(pose.rotation_matrix().cast<float>());
+            row_exposure.snapshots.push_back(block_snapshots[b].seen_from(pose.translation));
+          }
+        } else if (rolling) {
+          row_exposure = expose(row_time(v), false);
         }
-        const float value = sum * weight * vignette_[p] * exposure_gain +
-                            (options_.noise_sigma > 0.0 ? noise(rng) : 0.0f);
-        out[u] = cv::saturate_cast<uint8_t>(value);
+        const Exposure& e = rolling ? row_exposure : global;
+        std::mt19937_64 rng(noise_seed * 1000003ull + static_cast<uint64_t>(v));
+        std::normal_distribution<float> noise(0.0f, static_cast<float>(options_.noise_sigma));
+        uint8_t* out = frame.ptr<uint8_t>(v);
+        std::vector<int> hints(blur, -1);  // neighbouring rays mostly hit the same plane
+        for (int u = 0; u < width; ++u) {
+          const size_t p = static_cast<size_t>(v) * width + u;
+          if (vignette_[p] == 0.0f) {
+            out[u] = 0;
+            continue;
+          }
+          float sum = 0.0f;
+          for (int k = 0; k < rays_per_pixel; ++k) {
+            const int b = k % blur;
+            const Eigen::Vector3d direction =
+                (e.rotations[b] * rays_[p * samples_per_pixel_ + k % samples_per_pixel_])
+                    .cast<double>();
+            RayHit hit;
+            sum += e.snapshots[b].cast(direction, angular_size_[p], &hints[b], &hit)
+                       ? hit.intensity
+                       : scene.sky_intensity;
+          }
+          const float value = sum * weight * vignette_[p] * exposure_gain +
+                              (options_.noise_sigma > 0.0 ? noise(rng) : 0.0f);
+          out[u] = cv::saturate_cast<uint8_t>(value);
+        }
       }
     }
   });

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <utility>
 
 namespace cubemap_slam::synth {
 
@@ -43,10 +45,11 @@ void Scene::add_box(const Eigen::Vector3d& c, const Eigen::Vector3d& h, double y
   if (with_bottom) face(lo, y, x, 2 * h.y(), 2 * h.x());  // bottom
 }
 
-Scene::Snapshot Scene::snapshot(double time, const Eigen::Vector3d& viewpoint,
-                                bool accelerate) const {
+Scene::Snapshot Scene::snapshot(double time, const Eigen::Vector3d& viewpoint, bool accelerate,
+                                double margin) const {
   Snapshot s;
   s.viewpoint_ = viewpoint;
+  s.margin_ = margin;
   s.box_min_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   s.box_max_ = -s.box_min_;
   std::vector<cubemap::Rigid3d> poses;
@@ -66,13 +69,15 @@ Scene::Snapshot Scene::snapshot(double time, const Eigen::Vector3d& viewpoint,
     }
     p.normal = p.axis_u.cross(p.axis_v).normalized();
     p.distance = (origin - viewpoint).dot(p.normal);
-    if (q.one_sided && p.distance >= 0.0) continue;  // seen from behind: hidden
+    // Seen from behind from every viewpoint within the margin: hidden.
+    if (q.one_sided && p.distance >= margin) continue;
+    p.one_sided = q.one_sided;
     p.viewpoint_u = (viewpoint - origin).dot(p.axis_u);
     p.viewpoint_v = (viewpoint - origin).dot(p.axis_v);
     // Closest point of the rectangle to the viewpoint.
     const double cu = std::clamp(p.viewpoint_u, 0.0, q.size_u);
     const double cv = std::clamp(p.viewpoint_v, 0.0, q.size_v);
-    p.nearest = (origin + cu * p.axis_u + cv * p.axis_v - viewpoint).norm();
+    p.nearest = (origin + cu * p.axis_u + cv * p.axis_v - viewpoint).norm() - margin;
     const Eigen::Vector3d du = q.size_u * p.axis_u, dv = q.size_v * p.axis_v;
     for (const Eigen::Vector3d& corner : std::array<Eigen::Vector3d, 4>{
              origin, Eigen::Vector3d(origin + du), Eigen::Vector3d(origin + dv),
@@ -98,9 +103,27 @@ Scene::Snapshot Scene::snapshot(double time, const Eigen::Vector3d& viewpoint,
   for (const Snapshot::Plane& p : s.planes_) {
     centres.push_back((0.5 * p.size_u - p.viewpoint_u) * p.axis_u +
                       (0.5 * p.size_v - p.viewpoint_v) * p.axis_v + p.distance * p.normal);
-    radii.push_back(0.5 * std::hypot(p.size_u, p.size_v));
+    // From a viewpoint up to `margin` away the rectangle lies in a sphere that much larger.
+    radii.push_back(0.5 * std::hypot(p.size_u, p.size_v) + margin);
   }
   if (accelerate) s.build_bins(radii, centres);
+  return s;
+}
+
+Scene::Snapshot Scene::Snapshot::seen_from(const Eigen::Vector3d& viewpoint) const {
+  const Eigen::Vector3d d = viewpoint - viewpoint_;
+  const double moved = d.norm();
+  if (moved > margin_ * (1.0 + 1e-9) + 1e-12)
+    throw std::invalid_argument("Snapshot::seen_from: the viewpoint lies beyond the margin");
+  Snapshot s = *this;
+  s.viewpoint_ = viewpoint;
+  s.margin_ = margin_ - moved;
+  // `nearest` stays: the base took off its whole margin, more than the viewpoint moved.
+  for (Plane& p : s.planes_) {
+    p.distance -= d.dot(p.normal);
+    p.viewpoint_u += d.dot(p.axis_u);
+    p.viewpoint_v += d.dot(p.axis_v);
+  }
   return s;
 }
 
@@ -121,7 +144,7 @@ void Scene::Snapshot::build_bins(const std::vector<double>& radii,
                                  const std::vector<Eigen::Vector3d>& centres) {
   constexpr size_t kMinPlanes = 24;  // fewer: every ray tests them all
   if (planes_.size() < kMinPlanes) return;
-  bins_.assign(6 * kBinSide * kBinSide, {});
+  auto bins = std::make_shared<std::vector<std::vector<int>>>(6 * kBinSide * kBinSide);
   // Each plane's cone: its centre's direction and half angle (everywhere when the viewpoint
   // lies within its bounding sphere).
   std::vector<Eigen::Vector3d> axes(planes_.size());
@@ -161,7 +184,7 @@ void Scene::Snapshot::build_bins(const std::vector<double>& radii,
           reach = std::max(reach, std::acos(std::clamp(corner.dot(centre), -1.0, 1.0)));
         reach += 1e-4;
         const double cos_reach = std::cos(reach), sin_reach = std::sin(reach);
-        std::vector<int>& list = bins_[(face * kBinSide + i) * kBinSide + j];
+        std::vector<int>& list = (*bins)[(face * kBinSide + i) * kBinSide + j];
         for (size_t k = 0; k < planes_.size(); ++k) {
           // Within reach when the angle to the cone's axis is at most half angle + reach:
           // cos(angle) >= cos(half + reach), or always where half + reach passes pi.
@@ -172,11 +195,12 @@ void Scene::Snapshot::build_bins(const std::vector<double>& radii,
       }
     }
   }
+  bins_ = std::move(bins);
 }
 
 bool Scene::Snapshot::lands_inside(const Plane& p, const Eigen::Vector3d& direction, double t,
                                    double* a, double* b) const {
-  if (!(t > 1e-3)) return false;
+  if (!(t > 1e-3) || (p.one_sided && p.distance >= 0.0)) return false;
   *a = p.viewpoint_u + t * direction.dot(p.axis_u);
   if (*a < 0.0 || *a > p.size_u) return false;
   *b = p.viewpoint_v + t * direction.dot(p.axis_v);
@@ -207,7 +231,7 @@ bool Scene::Snapshot::cast(const Eigen::Vector3d& direction, double angular_size
     if (d < -1e-12) exit = std::min(exit, (box_min_(axis) - viewpoint_(axis)) / d);
   }
   // Only the planes whose cones take in the ray's bin, where the bins were built.
-  const std::vector<int>* listed = bins_.empty() ? nullptr : &bins_[bin_of(direction)];
+  const std::vector<int>* listed = bins_ ? &(*bins_)[bin_of(direction)] : nullptr;
   const int count = listed ? static_cast<int>(listed->size()) : n;
   for (int i = 0; i < count; ++i) {
     const int k = listed ? (*listed)[i] : i;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "cubemap/rigid3.h"
@@ -67,6 +68,11 @@ class Scene {
     /// `hint` (in/out) is the plane to try first, e.g. the one the previous ray hit.
     bool cast(const Eigen::Vector3d& direction, double angular_size, int* hint, RayHit* hit) const;
 
+    /// The same quads seen from another viewpoint, no farther from this snapshot's than the
+    /// margin it was taken with (the bins are shared; no quad moves): the hits are those of
+    /// a snapshot taken there, for the cost of updating each plane's distances.
+    Snapshot seen_from(const Eigen::Vector3d& viewpoint) const;
+
    private:
     friend class Scene;
     struct Plane {
@@ -78,6 +84,7 @@ class Scene {
       double viewpoint_v;  ///< (viewpoint - origin) . axis_v
       const Texture* texture;
       float gain, offset;
+      bool one_sided;  ///< hidden where distance >= 0 (seen from behind)
     };
     /// Whether viewpoint + t * direction (in front) lies on p's rectangle, and where (a, b).
     bool lands_inside(const Plane& p, const Eigen::Vector3d& direction, double t, double* a,
@@ -88,14 +95,19 @@ class Scene {
     /// from the viewpoint comes within the bin's), nearest first; empty for few planes.
     void build_bins(const std::vector<double>& radii, const std::vector<Eigen::Vector3d>& centres);
     static constexpr int kBinSide = 8;
-    std::vector<Plane> planes_;                      ///< nearest first
+    /// Nearest first; `nearest` is a lower bound (by the margin, or by how far seen_from
+    /// moved the viewpoint) that keeps that order.
+    std::vector<Plane> planes_;
     Eigen::Vector3d box_min_, box_max_, viewpoint_;  ///< bounds of all planes
-    std::vector<std::vector<int>> bins_;
+    double margin_ = 0.0;
+    std::shared_ptr<const std::vector<std::vector<int>>> bins_;
   };
   /// `accelerate`: also sort the planes into bins by the directions they may be seen in
-  /// (the same hits, fewer planes tried per ray; worth its cost for a whole frame, not for
-  /// one row of a rolling shutter).
-  Snapshot snapshot(double time, const Eigen::Vector3d& viewpoint, bool accelerate = true) const;
+  /// (the same hits, fewer planes tried per ray; worth its cost for a whole frame or a block
+  /// of rolling-shutter rows, not for one row). `margin`: the snapshot also serves viewpoints
+  /// within this distance, through seen_from (a rolling shutter's rows).
+  Snapshot snapshot(double time, const Eigen::Vector3d& viewpoint, bool accelerate = true,
+                    double margin = 0.0) const;
 };
 
 }  // namespace cubemap_slam::synth
