@@ -128,7 +128,10 @@ def evaluate(data_dir, run_dir):
                 break
         if joined:
             break
-    row.update(loops_expected=1 if seq["revisits"] else 0, loop_closed=closed,
+    # A revisit is expected of a sequence rendered into it by 2 s at least (`synth --frames`
+    # may cut a sequence short of its revisit).
+    expected = seq["revisits"] and again[0] + 2.0 <= len(frames) / fps
+    row.update(loops_expected=1 if expected else 0, loop_closed=closed,
                joined_by_tracking=joined and not closed,
                true_loops=true_loops, false_loops=false_loops)
     # Relocalizations, judged in the frame of the track before the loss.

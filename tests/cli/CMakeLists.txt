@@ -50,3 +50,7 @@ add_test(NAME cli/viewer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/viewer_work $<TARGET_FILE:screenshot_check>)
 set_tests_properties(cli/viewer PROPERTIES TIMEOUT 600 LABELS end_to_end)
+add_test(NAME cli/population
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/population_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/population_work ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli/population PROPERTIES TIMEOUT 900 COST 600 LABELS end_to_end)
