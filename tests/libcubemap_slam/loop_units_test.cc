@@ -9,6 +9,7 @@
 
 #include "cubemap/similarity3.h"
 #include "cubemap_slam/loop/loop_closer.h"
+#include "cubemap_slam/loop/loop_correction.h"
 #include "cubemap_slam/loop/loop_detector.h"
 #include "cubemap_slam/loop/loop_matching.h"
 #include "cubemap_slam/mapping/local_mapper.h"
@@ -214,6 +215,42 @@ TEST(LoopCloser, ALookAlikePlaceIsRefusedAndTheRealLoopStillCloses) {
             << " look-alike candidates refused; keyframes " << r.rms_before << " m RMS before, "
             << r.rms_after << " m after\n";
   EXPECT_LT(r.rms_after, 0.05) << "before: " << r.rms_before;
+}
+
+// A keyframe tracking made after the loop's keyframe, not yet connected by mapping, moves
+// with the loop's correction: the frames tracked on it after the correction are in the
+// corrected world, and would be moved twice if it were corrected later.
+TEST(LoopCorrection, AKeyframeNewerThanTheLoopsMovesWithIt) {
+  CircleWalk walk(default_vocabulary());
+  const int kf = kAround + 2, loop_kf = 2;
+  for (int i = 0; i <= kf; ++i) walk.add_next();
+  const KeyFrameId waiting = walk.add_next(false);
+  const LoopMatchAttempt attempt =
+      match_loop(walk.map, walk.database, walk.rig, kf, {loop_kf}, FeatureNoise());
+  ASSERT_TRUE(attempt.match.has_value());
+  const auto centre = [&](KeyFrameId id) {
+    return Eigen::Vector3d(walk.map.keyframe_pose(id)->inverse().translation);
+  };
+  const double error_before = (centre(waiting) - CircleWalk::true_centre(kf + 1)).norm();
+  const Rigid3d relative_before =
+      *walk.map.keyframe_pose(waiting) * walk.map.keyframe_pose(kf)->inverse();
+  correct_loop(walk.map, walk.rig, *attempt.match);
+  const double error_after = (centre(waiting) - CircleWalk::true_centre(kf + 1)).norm();
+  const double neighbour_error = (centre(kf) - CircleWalk::true_centre(kf)).norm();
+  std::cout << "the waiting keyframe: " << error_before << " m from the truth before, "
+            << error_after << " m after; the loop's keyframe " << neighbour_error << " m\n";
+  // Drifted 0.56 m before; after, as near the truth as the loop's keyframe (measured: 0.0011 m
+  // and 0.0007 m; left behind, it stayed 0.56 m off).
+  EXPECT_GT(error_before, 0.4);
+  EXPECT_LT(error_after, 0.0033);
+  EXPECT_LT(neighbour_error, 0.0021);
+  // Rigidly with the loop's keyframe, up to the correction's scale (measured: the relative
+  // rotation changed by 0.00009 rad).
+  const Rigid3d relative_after =
+      *walk.map.keyframe_pose(waiting) * walk.map.keyframe_pose(kf)->inverse();
+  const double turned = relative_after.rotation.angularDistance(relative_before.rotation);
+  std::cout << "relative rotation changed by " << turned << " rad\n";
+  EXPECT_LT(turned, 0.00027);
 }
 
 // Loop closing in its own thread and its global BA in another, the mapping thread started

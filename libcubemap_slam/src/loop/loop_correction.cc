@@ -94,9 +94,14 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
   const auto current = node_of.find(loop.keyframe);
   if (current == node_of.end() || !node_of.count(loop.loop_keyframe)) return stats;
 
-  // 1. The keyframe's covisible group moves by the loop's Sim(3), with its points.
+  // 1. The keyframe's covisible group moves by the loop's Sim(3), with its points; so do the
+  //    keyframes made after it (tracked in its world, some still waiting for mapping to
+  //    connect them: left where they were, the frames tracked on them after the correction
+  //    would move twice when they are corrected later).
   std::set<KeyFrameId> group = {loop.keyframe};
   for (const auto& [n, weight] : current->second->covisibility) group.insert(n);
+  for (const KeyframeNode& n : before)
+    if (n.id > loop.keyframe) group.insert(n.id);
   group.erase(loop.loop_keyframe);
   const cubemap::Rigid3d world_from_current = current->second->cam_from_world.inverse();
   std::map<KeyFrameId, cubemap::Similarity3d> corrected;

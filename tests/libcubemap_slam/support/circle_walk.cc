@@ -66,7 +66,7 @@ CircleWalk::CircleWalk(const Vocabulary& vocabulary, FarSide far)
       database(vocabulary),
       world_(walled_circle(far, 5)) {}
 
-KeyFrameId CircleWalk::add_next() {
+KeyFrameId CircleWalk::add_next(bool connect) {
   const int i = next_++;
   const cubemap::Rigid3d truth = true_pose(i);
   const cubemap::Similarity3d d = drift(i);
@@ -89,7 +89,7 @@ KeyFrameId CircleWalk::add_next() {
     made_[seen[k]] = {p, i};
   }
   if (first_revisit_ < 0 && start_points >= 30) first_revisit_ = i;
-  map.update_connections(kf);
+  if (connect) map.update_connections(kf);
   database.add_keyframe(kf, *features);
   return kf;
 }

@@ -65,7 +65,9 @@ class CircleWalk {
 
   /// Adds the next keyframe: posed and with its points where the drifted map has them, its
   /// points those it tracked again (made up to kReuse keyframes before) or new ones.
-  KeyFrameId add_next();
+  /// `connect` false leaves its covisibility to be computed (a keyframe mapping has not
+  /// processed yet).
+  KeyFrameId add_next(bool connect = true);
   void add_all() {
     while (next_ < kKeyframes) add_next();
   }
