@@ -114,20 +114,13 @@ def evaluate(data_dir, run_dir):
     # A revisit tracking already joined to the map: a keyframe of the revisit shares map
     # points with one at least half a lap older whose camera the truth puts within `near`
     # (no loop is left to close there; loop detection skips covisible keyframes).
-    joined = False
-    kf_frames = {k["frame"]: k["linked_frames"] for k in stats.get("keyframes", [])}
-    for frame, links in kf_frames.items():
-        a = by_index.get(frame)
-        if a is None or frame / fps < again[0] - 1.0:
-            continue
-        for other in links:
-            b = by_index.get(other)
-            if (b is not None and (frame - other) / fps >= 0.5 * seq["loop_time_s"]
-                    and np.linalg.norm(a - b) <= near):
-                joined = True
-                break
-        if joined:
-            break
+    def revisit_link(frame, other):
+        a, b = by_index.get(frame), by_index.get(other)
+        return (a is not None and b is not None and frame / fps >= again[0] - 1.0
+                and (frame - other) / fps >= 0.5 * seq["loop_time_s"]
+                and np.linalg.norm(a - b) <= near)
+    joined = any(revisit_link(k["frame"], other)
+                 for k in stats.get("keyframes", []) for other in k["linked_frames"])
     # A revisit is expected of a sequence rendered into it by 2 s at least (`synth --frames`
     # may cut a sequence short of its revisit).
     expected = seq["revisits"] and again[0] + 2.0 <= len(frames) / fps

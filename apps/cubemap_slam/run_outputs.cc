@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "cubemap_slam/io/atomic_file.h"
@@ -175,21 +176,22 @@ std::string json_string(const std::string& text) {
 /// keyframes it shares at least kLinkPoints map points with (how a revisit joined the map).
 std::string keyframe_links_json(const cubemap_slam::Map& map) {
   constexpr int kLinkPoints = 15;
+  std::map<cubemap_slam::KeyFrameId, cubemap_slam::KeyFrame> keyframes;
+  for (const cubemap_slam::KeyFrameId id : map.keyframe_ids())
+    if (std::optional<cubemap_slam::KeyFrame> kf = map.keyframe(id))
+      keyframes.emplace(id, std::move(*kf));
   std::ostringstream json;
   json << "\"keyframes\": [";
   bool first = true;
-  for (const cubemap_slam::KeyFrameId id : map.keyframe_ids()) {
-    const std::optional<cubemap_slam::KeyFrame> kf = map.keyframe(id);
-    if (!kf) continue;
-    json << (first ? "\n    " : ",\n    ") << "{\"frame\": " << kf->frame_index
+  for (const auto& [id, kf] : keyframes) {
+    json << (first ? "\n    " : ",\n    ") << "{\"frame\": " << kf.frame_index
          << ", \"linked_frames\": [";
     first = false;
     bool first_link = true;
-    for (const auto& [neighbour, shared] : kf->covisibility) {
-      if (shared < kLinkPoints) continue;
-      const std::optional<cubemap_slam::KeyFrame> other = map.keyframe(neighbour);
-      if (!other) continue;
-      json << (first_link ? "" : ", ") << other->frame_index;
+    for (const auto& [neighbour, shared] : kf.covisibility) {
+      const auto other = keyframes.find(neighbour);
+      if (shared < kLinkPoints || other == keyframes.end()) continue;
+      json << (first_link ? "" : ", ") << other->second.frame_index;
       first_link = false;
     }
     json << "]}";

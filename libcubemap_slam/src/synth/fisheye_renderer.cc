@@ -106,24 +106,28 @@ cv::Mat FisheyeRenderer::render(const Scene& scene,
     for (int block = range.start; block < range.end; ++block) {
       const int first_row = block * block_rows;
       const int end_row = std::min(height, first_row + block_rows);
+      // The block's rows' poses, row-major by blur sample, and per blur sample a snapshot
+      // from the middle row's viewpoint that reaches every row's.
+      std::vector<cubemap::Rigid3d> poses;
       std::vector<Scene::Snapshot> block_snapshots;
       if (block_rows > 1) {
-        const double middle = row_time((first_row + end_row - 1) / 2);
+        for (int v = first_row; v < end_row; ++v)
+          for (int b = 0; b < blur; ++b) poses.push_back(world_from_cam(blur_time(row_time(v), b)));
+        const int middle = (end_row - 1 - first_row) / 2;
         for (int b = 0; b < blur; ++b) {
-          const Eigen::Vector3d centre = world_from_cam(blur_time(middle, b)).translation;
+          const Eigen::Vector3d centre = poses[middle * blur + b].translation;
           double margin = 0.0;
-          for (int v = first_row; v < end_row; ++v)
-            margin = std::max(
-                margin, (world_from_cam(blur_time(row_time(v), b)).translation - centre).norm());
-          block_snapshots.push_back(
-              scene.snapshot(blur_time(middle, b), centre, true, margin * (1.0 + 1e-6) + 1e-9));
+          for (int r = 0; r < end_row - first_row; ++r)
+            margin = std::max(margin, (poses[r * blur + b].translation - centre).norm());
+          block_snapshots.push_back(scene.snapshot(blur_time(row_time(first_row + middle), b),
+                                                   centre, true, margin * (1.0 + 1e-6) + 1e-9));
         }
       }
       for (int v = first_row; v < end_row; ++v) {
         Exposure row_exposure;
         if (block_rows > 1) {
           for (int b = 0; b < blur; ++b) {
-            const cubemap::Rigid3d pose = world_from_cam(blur_time(row_time(v), b));
+            const cubemap::Rigid3d& pose = poses[(v - first_row) * blur + b];
             row_exposure.rotations.push_back(pose.rotation_matrix().cast<float>());
             row_exposure.snapshots.push_back(block_snapshots[b].seen_from(pose.translation));
           }

@@ -59,9 +59,10 @@ MapCorrection essential_graph_correction(const EssentialGraph& optimised,
                                          const std::map<KeyFrameId, cubemap::Similarity3d>& start);
 
 /// Closes a verified loop (ORB-SLAM's CorrectLoop): the keyframe's covisible group and the
-/// keyframes newer than it move by the loop's Sim(3) with their points, the keyframe's matched loop points replace its own and
-/// the loop side's points are fused into the group, connections are updated and a loop edge
-/// links the two keyframes, then the essential graph spreads the correction over the map.
+/// keyframes newer than it move by the loop's Sim(3) with their points, the keyframe's
+/// matched loop points replace its own and the loop side's points are fused into the group,
+/// connections are updated and a loop edge links the two keyframes, then the essential graph
+/// spreads the correction over the map.
 /// Local mapping must be paused by the caller; tracking may go on.
 LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop,
                                  const LoopCorrectionOptions& options = {});
