@@ -44,6 +44,6 @@ for seed in "${list[@]}"; do
 done
 # Debian's python3 (python3-numpy), not a user's own first on the PATH.
 py=/usr/bin/python3; [ -x "$py" ] || py=python3
-"$py" scripts/population_table.py "$work/data" "$work/runs/$label" --label "$label" \
+"$py" scripts/population_table.py "$work/data" "$work/runs/$label" --label="$label" \
   --seeds "$(IFS=,; echo "${list[*]}")" \
   --json "$work/${set_name}_$label.json" | tee "$work/${set_name}_$label.md"
