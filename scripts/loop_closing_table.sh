@@ -13,7 +13,7 @@ set -euo pipefail
 work="${1:-loop_closing_work}"
 cli="${2:-build/apps/cubemap_slam}"
 mkdir -p "$work/data" "$work/runs"
-json_number() { sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1; }
+source "$(dirname "$0")/json_number.sh"
 
 dataset() {  # dataset SCENARIO: renders once
   local dir="$work/data/$1"

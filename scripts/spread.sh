@@ -14,7 +14,7 @@ shift 3
 datasets=()
 while [ $# -gt 0 ] && [ "$1" != "--" ]; do datasets+=("$1"); shift; done
 [ "${1:-}" = "--" ] && shift
-json_number() { sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1; }
+source "$(dirname "$0")/json_number.sh"
 
 echo "| sequence | ATE % of path per run | keyframes per run | loops closed per run | spread (max / min) |"
 echo "|---|---|---|---|---|"
@@ -28,7 +28,9 @@ for data in "${datasets[@]}"; do
       "$cli" run --dataset "$data" --out "$out" --no-report "$@" >"$out.log" 2>&1 ||
         { echo "spread: run $n of $name failed (see $out.log)" >&2; continue; }
     fi
-    ates+=("$(printf "%.3f" "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)")")
+    ate="$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)"
+    [ -n "$ate" ] || { echo "spread: $out/evaluation.json has no ATE" >&2; continue; }
+    ates+=("$(printf "%.3f" "$ate")")
     kfs+=("$(json_number "$out/stats.json" keyframes)")
     loops+=("$(json_number "$out/stats.json" accepted)")
   done
