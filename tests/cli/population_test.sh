@@ -28,8 +28,8 @@ v=rows.get(sys.argv[2], {}).get(sys.argv[3])
 print('' if v is None else float(v))" "$work/table.json" "$1" "$2" 2>/dev/null
 }
 # Measured on a 2-core Intel Xeon (2.0 GHz): every sequence tracked 100 % after initialization,
-# no frame lost, initialized at once, no loop (none of the 150-frame cuts reaches its revisit), ATE % of the
-# path 1002 0.091, 1003 0.084, 1010 0.091, 1004 0.123, 1011 0.097, 1024 0.071; bounds 3x that.
+# no frame lost, initialized at once, no loop (none of the 150-frame cuts reaches its
+# revisit), ATE % of the path 1002 0.091, 1003 0.084, 1010 0.091, 1004 0.123, 1011 0.097, 1024 0.071; bounds 3x that.
 declare -A ate_bound=([1002]=0.27 [1003]=0.25 [1010]=0.27 [1004]=0.37 [1011]=0.29 [1024]=0.21)
 for seed in "${seeds[@]}"; do
   check "$seed: tracked >= 99 % after initialization" at_least "$(field "$seed" tracked)" 99
