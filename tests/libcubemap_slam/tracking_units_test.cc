@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <array>
+#include <random>
+
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/init/initial_map.h"
 #include "cubemap_slam/optim/map_optimization.h"
@@ -126,6 +129,73 @@ TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
   const Eigen::Vector3d centre = frame.cam_from_world->inverse().translation;
   const Eigen::Vector3d true_centre = map_scale * cam3_from_cam1.inverse().translation;
   EXPECT_LT((centre - true_centre).norm(), 0.03 * true_centre.norm());
+}
+
+// Where every keypoint's appearance has changed since the keyframes (each descriptor XORed with
+// one random mask: about half its bits, as after a large change of viewpoint), the map's
+// descriptors find nothing, and the descriptors the last frame saw of its points (changed alike)
+// find the points again.
+TEST(Tracking, ProjectionSearchMatchesByTheDescriptorsTheLastFrameSaw) {
+  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  const Rig rig = Rig::cube(camera, 400, 24);
+  const synth::Scenario scenario = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
+  const synth::FisheyeRenderer renderer(camera);
+  const auto pose_at = [&](double t) { return scenario.path->world_from_cam(t); };
+  const OrbExtractor extractor(rig);
+  auto features_at = [&](double t, int seed) {
+    RigImages images;
+    rig.render(renderer.render(*scenario.scene, pose_at, t, 1.0f, seed), images);
+    return std::make_shared<FrameFeatures>(extractor.extract(images));
+  };
+  const auto f1 = features_at(0.0, 1), f2 = features_at(0.3, 2), f3 = features_at(0.4, 3);
+  const TwoViewInitialization init = initialize_two_view(rig, *f1, *f2);
+  ASSERT_TRUE(init.success) << init.reason;
+  Map map;
+  const auto [kf1, kf2] = build_initial_map(map, init, f1, 0, 0.0, f2, 1, 0.3);
+  const cubemap::Rigid3d guess = map.keyframe(kf2)->cam_from_world;
+
+  std::mt19937 rng(7);
+  std::array<uint8_t, 32> mask{};
+  for (uint8_t& b : mask) b = static_cast<uint8_t>(rng());
+  const auto changed = [&](const FrameFeatures& f) {
+    cv::Mat d = f.descriptors().clone();
+    for (int r = 0; r < d.rows; ++r)
+      for (int c = 0; c < 32; ++c) d.at<uint8_t>(r, c) ^= mask[static_cast<size_t>(c)];
+    return std::make_shared<FrameFeatures>(f.keypoints(), d, static_cast<int>(rig.faces().size()),
+                                           400);
+  };
+  const auto changed2 = changed(*f2), changed3 = changed(*f3);
+
+  Frame plain(2, 0.4, f3);
+  const size_t found_plain = search_by_projection(plain, guess, map, map.map_point_ids(), rig);
+  Frame unseen(2, 0.4, changed3);
+  const size_t found_unseen = search_by_projection(unseen, guess, map, map.map_point_ids(), rig);
+  // The last frame: the second keyframe's keypoints, as changed.
+  SeenDescriptors seen;
+  const std::vector<MapPointId> kf2_points = map.keyframe(kf2)->points;
+  for (size_t j = 0; j < kf2_points.size(); ++j)
+    if (kf2_points[j] != kNoMapPoint) seen.emplace(kf2_points[j], changed2->descriptor(j));
+  Frame by_seen(2, 0.4, changed3);
+  const size_t found_seen =
+      search_by_projection(by_seen, guess, map, map.map_point_ids(), rig, {}, nullptr, &seen);
+  // Measured: 373 of 547 points found plainly, 0 by the map's descriptors after the change,
+  // 381 by the seen ones.
+  EXPECT_GT(found_plain, 0.6 * map.num_map_points());
+  EXPECT_LE(found_unseen, 5u);
+  EXPECT_GT(found_seen, 0.9 * found_plain);
+  // The matches made by the seen descriptors are the points' own: the pose they give is the
+  // plain search's.
+  by_seen.cam_from_world = guess;
+  plain.cam_from_world = guess;
+  const PoseOptimizationResult a = optimize_frame_pose(plain, map, rig, FeatureNoise{});
+  const PoseOptimizationResult b = optimize_frame_pose(by_seen, map, rig, FeatureNoise{});
+  ASSERT_TRUE(a.success && b.success);
+  // Measured: 342 and 356 inliers, the poses 0.018 deg apart.
+  EXPECT_GT(b.num_inliers, 0.9 * a.num_inliers);
+  EXPECT_LT(cubemap::rotation_angle_between(plain.cam_from_world->rotation,
+                                            by_seen.cam_from_world->rotation) *
+                kRadToDeg,
+            0.054);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include "cubemap_slam/features/best_match.h"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 #include <unordered_set>
@@ -11,7 +12,7 @@ namespace cubemap_slam {
 size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world, const Map& map,
                             const std::vector<MapPointId>& candidates, const Rig& rig,
                             const ProjectionSearchOptions& options,
-                            std::vector<MapPointId>* in_view) {
+                            std::vector<MapPointId>* in_view, const SeenDescriptors* seen) {
   if (!frame.features) return 0;
   const FrameFeatures& features = *frame.features;
   const std::unordered_set<MapPointId> held(frame.points.begin(), frame.points.end());
@@ -27,12 +28,20 @@ size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world
     const int level =
         point.predicted_level(in_cam.norm(), options.level_scale_factor, options.num_levels);
     const double radius = options.radius_px * std::pow(options.level_scale_factor, level);
+    const uint8_t* seen_descriptor = nullptr;
+    if (seen) {
+      const auto it = seen->find(point.id);
+      if (it != seen->end()) seen_descriptor = it->second;
+    }
     BestMatch m;
     for (size_t k :
          search_by_bearing(rig, features, bearing, radius, level - options.level_tolerance,
                            level + options.level_tolerance)) {
-      if (frame.points[k] == kNoMapPoint)
-        m.offer(hamming_distance(point.descriptor.data(), features.descriptor(k)), k);
+      if (frame.points[k] != kNoMapPoint) continue;
+      int distance = hamming_distance(point.descriptor.data(), features.descriptor(k));
+      if (seen_descriptor)
+        distance = std::min(distance, hamming_distance(seen_descriptor, features.descriptor(k)));
+      m.offer(distance, k);
     }
     if (!m.accepted(options.max_descriptor_distance, options.ratio)) continue;
     const size_t k = static_cast<size_t>(m.index);

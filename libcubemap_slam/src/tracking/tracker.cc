@@ -19,6 +19,18 @@ cubemap::Rigid3d interpolate(const cubemap::Rigid3d& a, const cubemap::Rigid3d& 
   return world_from_cam.inverse();
 }
 
+/// The frame's descriptors of the points it tracked: in a fast turn a point's keyframes saw it
+/// from too far round for its own descriptor to match, and the last frame saw it as the next
+/// one does (TrackingOptions::seen_search_below).
+SeenDescriptors seen_descriptors(const Frame& frame) {
+  SeenDescriptors seen;
+  if (!frame.features) return seen;
+  for (size_t i = 0; i < frame.points.size(); ++i)
+    if (frame.points[i] != kNoMapPoint)
+      seen.emplace(frame.points[i], frame.features->descriptor(i));
+  return seen;
+}
+
 }  // namespace
 
 std::string_view state_name(TrackingState state) {
@@ -199,12 +211,20 @@ bool Tracker::track_with_motion_model(Frame& frame, bool across_blackout) {
   ProjectionSearchOptions search = options_.motion_search;
   const double intervals = motion_.intervals_until(frame.timestamp);
   if (intervals > 1.5) search.radius_px *= std::min(4.0, std::sqrt(intervals));
-  size_t found = search_by_projection(frame, *predicted, map_, candidates, rig_, search);
+  const SeenDescriptors seen = seen_descriptors(*last_frame_);
+  // By the points' own descriptors; where they find too few, by the last frame's view too.
+  const auto search_with = [&](const ProjectionSearchOptions& o) {
+    size_t n = search_by_projection(frame, *predicted, map_, candidates, rig_, o);
+    if (n < options_.seen_search_below * static_cast<double>(candidates.size()))
+      n += search_by_projection(frame, *predicted, map_, candidates, rig_, o, nullptr, &seen);
+    return n;
+  };
+  size_t found = search_with(search);
   if (found < options_.min_motion_matches) {
     clear_matches(frame);
     ProjectionSearchOptions wide = search;
     wide.radius_px *= 2.0;
-    found = search_by_projection(frame, *predicted, map_, candidates, rig_, wide);
+    found = search_with(wide);
   }
   if (found < options_.min_motion_matches) return false;
   const PoseOptimizationResult r =

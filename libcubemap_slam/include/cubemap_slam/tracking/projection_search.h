@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "cubemap/rigid3.h"
@@ -18,6 +20,11 @@ struct ProjectionSearchOptions {
   int num_levels = 8;                 ///< of the ORB pyramid
 };
 
+/// Descriptors of candidate points as an earlier frame saw them (the last tracked frame's
+/// keypoints), by point: appearance changes less between consecutive frames than between a
+/// point's keyframes, so a point is matched by the nearer of the two descriptors.
+using SeenDescriptors = std::unordered_map<MapPointId, const uint8_t*>;
+
 /// Matches map points to the frame's keypoints by projection: each point is projected with
 /// `cam_from_world` to a bearing, searched by bearing on the faces around it (across seams),
 /// and matched by descriptor. Only keypoints without a match yet are used; each keypoint
@@ -27,6 +34,7 @@ struct ProjectionSearchOptions {
 size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world, const Map& map,
                             const std::vector<MapPointId>& candidates, const Rig& rig,
                             const ProjectionSearchOptions& options = {},
-                            std::vector<MapPointId>* in_view = nullptr);
+                            std::vector<MapPointId>* in_view = nullptr,
+                            const SeenDescriptors* seen = nullptr);
 
 }  // namespace cubemap_slam

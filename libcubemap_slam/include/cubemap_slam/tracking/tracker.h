@@ -49,6 +49,12 @@ struct TrackingOptions {
   LocalMapOptions local_map;
   KeyframeDecisionOptions keyframes;
   size_t min_motion_matches = 20;     ///< below this the window doubles, then the model fails
+  /// When the points' own descriptors find fewer than this share of the last frame's points,
+  /// the rest are searched by the descriptors the last frame saw of them. On the random
+  /// population (48 sequences, docs/results.md) searching so always kept a 10 fps corner
+  /// tracked but cost 13 % of ATE (geometric mean), as more points tracked meant fewer
+  /// keyframes; below half it kept the corner and the ATE.
+  double seen_search_below = 0.5;
   size_t min_pose_inliers = 10;       ///< after motion-model or reference-keyframe tracking
   size_t min_local_map_inliers = 30;  ///< after tracking the local map
   /// After a recovery (reference-keyframe matching when the motion model failed, or
