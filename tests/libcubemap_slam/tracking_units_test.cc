@@ -2,6 +2,7 @@
 
 #include <array>
 #include <random>
+#include <string>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/init/initial_map.h"
@@ -89,25 +90,49 @@ TEST(KeyframeDecision, ABusyMappingIsInterruptedOnlyWhenTheMapRunsOut) {
   EXPECT_FALSE(should_interrupt_mapping(s));  // nothing to interrupt: a keyframe goes in
 }
 
+/// The room scenario's initial map from rendered frames at 0 and 0.3 s, and the features of a
+/// third frame at 0.4 s.
+struct RoomInitialMap {
+  cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
+  Rig rig = Rig::cube(camera, 400, 24);
+  synth::Scenario scenario = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
+  Map map;
+  std::shared_ptr<FrameFeatures> f2, f3;
+  KeyFrameId kf2 = 0;
+
+  cubemap::Rigid3d world_from_cam(double t) const { return scenario.path->world_from_cam(t); }
+
+  /// False (with the reason in `failure`) when the two views do not initialize.
+  bool build(std::string& failure) {
+    const synth::FisheyeRenderer renderer(camera);
+    const auto pose_at = [&](double t) { return world_from_cam(t); };
+    const OrbExtractor extractor(rig);
+    auto features_at = [&](double t, int seed) {
+      RigImages images;
+      rig.render(renderer.render(*scenario.scene, pose_at, t, 1.0f, seed), images);
+      return std::make_shared<FrameFeatures>(extractor.extract(images));
+    };
+    const auto f1 = features_at(0.0, 1);
+    f2 = features_at(0.3, 2);
+    f3 = features_at(0.4, 3);
+    const TwoViewInitialization init = initialize_two_view(rig, *f1, *f2);
+    failure = init.reason;
+    if (!init.success) return false;
+    kf2 = build_initial_map(map, init, f1, 0, 0.0, f2, 1, 0.3).second;
+    return true;
+  }
+};
+
 // A third rendered frame is tracked against the initial map: projection search across faces
 // from the last keyframe's pose, then pose optimisation.
 TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
-  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
-  const Rig rig = Rig::cube(camera, 400, 24);
-  const synth::Scenario scenario = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
-  const synth::FisheyeRenderer renderer(camera);
-  const auto pose_at = [&](double t) { return scenario.path->world_from_cam(t); };
-  const OrbExtractor extractor(rig);
-  auto features_at = [&](double t, int seed) {
-    RigImages images;
-    rig.render(renderer.render(*scenario.scene, pose_at, t, 1.0f, seed), images);
-    return std::make_shared<FrameFeatures>(extractor.extract(images));
-  };
-  const auto f1 = features_at(0.0, 1), f2 = features_at(0.3, 2), f3 = features_at(0.4, 3);
-  const TwoViewInitialization init = initialize_two_view(rig, *f1, *f2);
-  ASSERT_TRUE(init.success) << init.reason;
-  Map map;
-  const auto [kf1, kf2] = build_initial_map(map, init, f1, 0, 0.0, f2, 1, 0.3);
+  RoomInitialMap room;
+  std::string failure;
+  ASSERT_TRUE(room.build(failure)) << failure;
+  const Rig& rig = room.rig;
+  Map& map = room.map;
+  const auto f3 = room.f3;
+  const KeyFrameId kf2 = room.kf2;
 
   Frame frame(2, 0.4, f3);
   const cubemap::Rigid3d guess = map.keyframe(kf2)->cam_from_world;
@@ -118,8 +143,10 @@ TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
   ASSERT_TRUE(tracked.success);
   EXPECT_GT(tracked.num_inliers, 0.5 * map.num_map_points());
   // Against the truth in the map's frame (world = frame 1, scale of the initialization).
-  const cubemap::Rigid3d cam3_from_cam1 = pose_at(0.4).inverse() * pose_at(0.0);
-  const cubemap::Rigid3d cam2_from_cam1 = pose_at(0.3).inverse() * pose_at(0.0);
+  const cubemap::Rigid3d cam3_from_cam1 =
+      room.world_from_cam(0.4).inverse() * room.world_from_cam(0.0);
+  const cubemap::Rigid3d cam2_from_cam1 =
+      room.world_from_cam(0.3).inverse() * room.world_from_cam(0.0);
   EXPECT_LT(
       cubemap::rotation_angle_between(frame.cam_from_world->rotation, cam3_from_cam1.rotation) *
           kRadToDeg,
@@ -136,22 +163,13 @@ TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
 // descriptors find nothing, and the descriptors the last frame saw of its points (changed alike)
 // find the points again.
 TEST(Tracking, ProjectionSearchMatchesByTheDescriptorsTheLastFrameSaw) {
-  const cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
-  const Rig rig = Rig::cube(camera, 400, 24);
-  const synth::Scenario scenario = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
-  const synth::FisheyeRenderer renderer(camera);
-  const auto pose_at = [&](double t) { return scenario.path->world_from_cam(t); };
-  const OrbExtractor extractor(rig);
-  auto features_at = [&](double t, int seed) {
-    RigImages images;
-    rig.render(renderer.render(*scenario.scene, pose_at, t, 1.0f, seed), images);
-    return std::make_shared<FrameFeatures>(extractor.extract(images));
-  };
-  const auto f1 = features_at(0.0, 1), f2 = features_at(0.3, 2), f3 = features_at(0.4, 3);
-  const TwoViewInitialization init = initialize_two_view(rig, *f1, *f2);
-  ASSERT_TRUE(init.success) << init.reason;
-  Map map;
-  const auto [kf1, kf2] = build_initial_map(map, init, f1, 0, 0.0, f2, 1, 0.3);
+  RoomInitialMap room;
+  std::string failure;
+  ASSERT_TRUE(room.build(failure)) << failure;
+  const Rig& rig = room.rig;
+  Map& map = room.map;
+  const auto f2 = room.f2, f3 = room.f3;
+  const KeyFrameId kf2 = room.kf2;
   const cubemap::Rigid3d guess = map.keyframe(kf2)->cam_from_world;
 
   std::mt19937 rng(7);
