@@ -51,9 +51,9 @@ struct TrackingOptions {
   size_t min_motion_matches = 20;     ///< below this the window doubles, then the model fails
   /// When the points' own descriptors find fewer than this share of the last frame's points,
   /// the rest are searched by the descriptors the last frame saw of them. On the random
-  /// population (48 sequences, docs/results.md) searching so always kept a 10 fps corner
-  /// tracked but cost 13 % of ATE (geometric mean), as more points tracked meant fewer
-  /// keyframes; below half it kept the corner and the ATE.
+  /// population (48 sequences, docs/results.md) this tracked a 10 fps corner that was lost
+  /// for 6 s, and left the ATE as it was (geometric mean 0.98 of it); searching by both
+  /// always tracked the corner too but cost 9 % of ATE (more points tracked, fewer keyframes).
   double seen_search_below = 0.5;
   size_t min_pose_inliers = 10;       ///< after motion-model or reference-keyframe tracking
   size_t min_local_map_inliers = 30;  ///< after tracking the local map
