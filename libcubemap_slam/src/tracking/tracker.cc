@@ -211,11 +211,13 @@ bool Tracker::track_with_motion_model(Frame& frame, bool across_blackout) {
   ProjectionSearchOptions search = options_.motion_search;
   const double intervals = motion_.intervals_until(frame.timestamp);
   if (intervals > 1.5) search.radius_px *= std::min(4.0, std::sqrt(intervals));
-  const SeenDescriptors seen = seen_descriptors(*last_frame_);
-  // By the points' own descriptors; where they find too few, by the last frame's view too.
+  // By the points' own descriptors; where they find too few, by the last frame's view too,
+  // when that frame is the one before (after a gap or a blackout its view is not this one's).
+  const bool consecutive = !across_blackout && intervals <= 1.5;
+  const SeenDescriptors seen = consecutive ? seen_descriptors(*last_frame_) : SeenDescriptors();
   const auto search_with = [&](const ProjectionSearchOptions& o) {
     size_t n = search_by_projection(frame, *predicted, map_, candidates, rig_, o);
-    if (n < options_.seen_search_below * static_cast<double>(candidates.size()))
+    if (consecutive && n < options_.seen_search_below * static_cast<double>(candidates.size()))
       n += search_by_projection(frame, *predicted, map_, candidates, rig_, o, nullptr, &seen);
     return n;
   };
