@@ -85,7 +85,10 @@ KeyFrameId CircleWalk::add_next(bool connect) {
       continue;
     }
     const MapPointId p = map.add_map_point(d * world_.points[seen[k]], kf);
-    map.add_observation(p, kf, k);
+    if (!map.try_add_observation(p, kf, k)) {  // a loop's fusion linked the keypoint meanwhile
+      map.remove_map_point(p);
+      continue;
+    }
     made_[seen[k]] = {p, i};
   }
   if (first_revisit_ < 0 && start_points >= 30) first_revisit_ = i;
