@@ -213,12 +213,16 @@ bool Tracker::track_with_motion_model(Frame& frame, bool across_blackout) {
   if (intervals > 1.5) search.radius_px *= std::min(4.0, std::sqrt(intervals));
   // By the points' own descriptors; where they find too few, by the last frame's view too,
   // when that frame is the one before (after a gap or a blackout its view is not this one's).
+  // The last frame's descriptors are gathered only when a search falls short (most frames
+  // never need them).
   const bool consecutive = !across_blackout && intervals <= 1.5;
-  const SeenDescriptors seen = consecutive ? seen_descriptors(*last_frame_) : SeenDescriptors();
+  std::optional<SeenDescriptors> seen;
   const auto search_with = [&](const ProjectionSearchOptions& o) {
     size_t n = search_by_projection(frame, *predicted, map_, candidates, rig_, o);
-    if (consecutive && n < options_.seen_search_below * static_cast<double>(candidates.size()))
-      n += search_by_projection(frame, *predicted, map_, candidates, rig_, o, nullptr, &seen);
+    if (consecutive && n < options_.seen_search_below * static_cast<double>(candidates.size())) {
+      if (!seen) seen = seen_descriptors(*last_frame_);
+      n += search_by_projection(frame, *predicted, map_, candidates, rig_, o, nullptr, &*seen);
+    }
     return n;
   };
   size_t found = search_with(search);
