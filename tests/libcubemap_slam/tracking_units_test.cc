@@ -2,7 +2,6 @@
 
 #include <array>
 #include <random>
-#include <string>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/init/initial_map.h"
@@ -92,7 +91,8 @@ TEST(KeyframeDecision, ABusyMappingIsInterruptedOnlyWhenTheMapRunsOut) {
 
 /// The room scenario's initial map from rendered frames at 0 and 0.3 s, and the features of a
 /// third frame at 0.4 s.
-struct RoomInitialMap {
+class RoomInitialMap : public ::testing::Test {
+ protected:
   cubemap::OcamModel camera = cubemap::lafida_cam0_camera();
   Rig rig = Rig::cube(camera, 400, 24);
   synth::Scenario scenario = synth::make_scenario(synth::ScenarioKind::kRoom, 1);
@@ -102,8 +102,7 @@ struct RoomInitialMap {
 
   cubemap::Rigid3d world_from_cam(double t) const { return scenario.path->world_from_cam(t); }
 
-  /// False (with the reason in `failure`) when the two views do not initialize.
-  bool build(std::string& failure) {
+  void SetUp() override {
     const synth::FisheyeRenderer renderer(camera);
     const auto pose_at = [&](double t) { return world_from_cam(t); };
     const OrbExtractor extractor(rig);
@@ -116,24 +115,14 @@ struct RoomInitialMap {
     f2 = features_at(0.3, 2);
     f3 = features_at(0.4, 3);
     const TwoViewInitialization init = initialize_two_view(rig, *f1, *f2);
-    failure = init.reason;
-    if (!init.success) return false;
+    ASSERT_TRUE(init.success) << init.reason;
     kf2 = build_initial_map(map, init, f1, 0, 0.0, f2, 1, 0.3).second;
-    return true;
   }
 };
 
 // A third rendered frame is tracked against the initial map: projection search across faces
 // from the last keyframe's pose, then pose optimisation.
-TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
-  RoomInitialMap room;
-  std::string failure;
-  ASSERT_TRUE(room.build(failure)) << failure;
-  const Rig& rig = room.rig;
-  Map& map = room.map;
-  const auto f3 = room.f3;
-  const KeyFrameId kf2 = room.kf2;
-
+TEST_F(RoomInitialMap, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
   Frame frame(2, 0.4, f3);
   const cubemap::Rigid3d guess = map.keyframe(kf2)->cam_from_world;
   const size_t found = search_by_projection(frame, guess, map, map.map_point_ids(), rig);
@@ -143,10 +132,8 @@ TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
   ASSERT_TRUE(tracked.success);
   EXPECT_GT(tracked.num_inliers, 0.5 * map.num_map_points());
   // Against the truth in the map's frame (world = frame 1, scale of the initialization).
-  const cubemap::Rigid3d cam3_from_cam1 =
-      room.world_from_cam(0.4).inverse() * room.world_from_cam(0.0);
-  const cubemap::Rigid3d cam2_from_cam1 =
-      room.world_from_cam(0.3).inverse() * room.world_from_cam(0.0);
+  const cubemap::Rigid3d cam3_from_cam1 = world_from_cam(0.4).inverse() * world_from_cam(0.0);
+  const cubemap::Rigid3d cam2_from_cam1 = world_from_cam(0.3).inverse() * world_from_cam(0.0);
   EXPECT_LT(
       cubemap::rotation_angle_between(frame.cam_from_world->rotation, cam3_from_cam1.rotation) *
           kRadToDeg,
@@ -162,14 +149,7 @@ TEST(Tracking, ProjectionSearchAndPoseOptimizationTrackANewFrame) {
 // one random mask: about half its bits, as after a large change of viewpoint), the map's
 // descriptors find nothing, and the descriptors the last frame saw of its points (changed alike)
 // find the points again.
-TEST(Tracking, ProjectionSearchMatchesByTheDescriptorsTheLastFrameSaw) {
-  RoomInitialMap room;
-  std::string failure;
-  ASSERT_TRUE(room.build(failure)) << failure;
-  const Rig& rig = room.rig;
-  Map& map = room.map;
-  const auto f2 = room.f2, f3 = room.f3;
-  const KeyFrameId kf2 = room.kf2;
+TEST_F(RoomInitialMap, ProjectionSearchMatchesByTheDescriptorsTheLastFrameSaw) {
   const cubemap::Rigid3d guess = map.keyframe(kf2)->cam_from_world;
 
   std::mt19937 rng(7);
