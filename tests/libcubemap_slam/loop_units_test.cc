@@ -49,6 +49,40 @@ TEST(LoopDetector, ProposesTheStartOnceThreeRevisitsAgreeAndNothingBefore) {
   EXPECT_LE(candidates.front(), 8u);  // the start's place (keyframes 0-5 see it)
 }
 
+// A loop closing thread behind tracking sees keyframes newer than the one it examines: it
+// proposes no newer keyframe (the newer side of a revisit finds the older one when its turn
+// comes), and its bar, the keyframe's worst older neighbour, is not lowered by newer
+// neighbours that see further on: the same loop as in step.
+TEST(LoopDetector, BehindTrackingProposesTheLoopItProposesInStep) {
+  CircleWalk in_step(default_vocabulary()), behind(default_vocabulary());
+  behind.add_all();
+  LoopDetector step_detector(in_step.map, in_step.database),
+      behind_detector(behind.map, behind.database);
+  int first_in_step = -1, first_behind = -1, same = 0, newer = 0;
+  KeyFrameId candidate_in_step = 0, candidate_behind = 0;
+  for (int i = 0; i < kKeyframes; ++i) {
+    const KeyFrameId kf = in_step.add_next();
+    const LoopDetection a = step_detector.detect(kf, std::nullopt);
+    const LoopDetection b = behind_detector.detect(kf, std::nullopt);
+    if (first_in_step < 0 && !a.candidates.empty())
+      first_in_step = i, candidate_in_step = a.candidates.front();
+    if (first_behind < 0 && !b.candidates.empty())
+      first_behind = i, candidate_behind = b.candidates.front();
+    same += a.candidates == b.candidates;
+    for (KeyFrameId c : b.candidates) newer += c > kf;
+  }
+  std::cout << "proposed in step at keyframe " << first_in_step << " (" << candidate_in_step
+            << "), behind at " << first_behind << " (" << candidate_behind
+            << "); the same candidates for " << same << " of " << kKeyframes << " keyframes\n";
+  // (Measured before the rule: 17 newer candidates, the loop proposed at keyframe 3 with 67,
+  // 47 of 70 keyframes the same.)
+  EXPECT_EQ(newer, 0);
+  ASSERT_GE(first_in_step, 0);
+  EXPECT_EQ(first_behind, first_in_step);
+  EXPECT_EQ(candidate_behind, candidate_in_step);
+  EXPECT_EQ(same, kKeyframes);
+}
+
 TEST(LoopDetector, NothingInASmallMapSoonAfterALoopOrWithoutEnoughConsistency) {
   CircleWalk walk(default_vocabulary());
   LoopDetectionOptions small_map, consistent;

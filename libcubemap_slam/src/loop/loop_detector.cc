@@ -20,9 +20,12 @@ LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last
   const auto words = database_.words(kf);
   if (!words) return detection;
   const std::vector<KeyFrameId> neighbours = map_.best_covisible(kf, 1000);
-  // The lowest similarity of the keyframe to its neighbours: a loop must score at least that.
+  // The lowest similarity of the keyframe to its older neighbours: a loop must score at least
+  // that. (Newer ones are there when this thread runs behind tracking; they see further on
+  // and would lower the bar as the lag grows.)
   double min_score = std::numeric_limits<double>::infinity();
   for (KeyFrameId n : neighbours) {
+    if (n > kf) continue;
     if (const auto other = database_.words(n))
       min_score = std::min(min_score, Vocabulary::score(words->bow, other->bow));
   }

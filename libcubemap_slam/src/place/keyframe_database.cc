@@ -1,6 +1,7 @@
 #include "cubemap_slam/place/keyframe_database.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -72,7 +73,7 @@ std::shared_ptr<const KeyframeWords> KeyframeDatabase::words(KeyFrameId kf) cons
 
 std::vector<PlaceCandidate> KeyframeDatabase::relocalization_candidates(
     const BowVector& query, const Map& map, const RelocalizationQueryOptions& options) const {
-  return candidates(query, {}, 0.0, map, options);
+  return candidates(query, {}, std::numeric_limits<KeyFrameId>::max(), 0.0, map, options);
 }
 
 std::vector<PlaceCandidate> KeyframeDatabase::loop_candidates(
@@ -80,14 +81,12 @@ std::vector<PlaceCandidate> KeyframeDatabase::loop_candidates(
     const RelocalizationQueryOptions& options) const {
   const auto entry = words(kf);
   if (!entry) return {};
-  std::set<KeyFrameId> skip = excluded;
-  skip.insert(kf);
-  return candidates(entry->bow, skip, min_score, map, options);
+  return candidates(entry->bow, excluded, kf, min_score, map, options);
 }
 
 std::vector<PlaceCandidate> KeyframeDatabase::candidates(
-    const BowVector& query, const std::set<KeyFrameId>& excluded, double min_score, const Map& map,
-    const RelocalizationQueryOptions& options) const {
+    const BowVector& query, const std::set<KeyFrameId>& excluded, KeyFrameId below,
+    double min_score, const Map& map, const RelocalizationQueryOptions& options) const {
   // 1. Shared words per keyframe, and the entries of those that share enough.
   std::map<KeyFrameId, PlaceCandidate> scored;
   {
@@ -96,7 +95,7 @@ std::vector<PlaceCandidate> KeyframeDatabase::candidates(
     for (const auto& [w, weight] : query.entries)
       if (w < inverted_.size())
         for (KeyFrameId kf : inverted_[w])
-          if (!excluded.count(kf)) ++shared[kf];
+          if (kf < below && !excluded.count(kf)) ++shared[kf];
     size_t most = 0;
     for (const auto& [kf, n] : shared) most = std::max(most, n);
     const double min_shared = options.min_shared_ratio * static_cast<double>(most);

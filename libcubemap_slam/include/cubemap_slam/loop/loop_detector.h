@@ -22,12 +22,12 @@ struct LoopDetectionOptions {
 struct LoopDetection {
   std::vector<KeyFrameId> candidates;  ///< consistent candidates, best group first
   size_t database_candidates = 0;      ///< proposed by the database before the consistency test
-  double min_score = 0.0;              ///< the lowest score of the keyframe's neighbours
+  double min_score = 0.0;              ///< the lowest score of the keyframe's older neighbours
 };
 
-/// Loop detection by words (ORB-SLAM's DetectLoop): the database's keyframes that score at
-/// least as well against the new keyframe as its own worst covisible neighbour, its
-/// neighbours excluded, grouped by covisibility; a candidate counts once its group (it and
+/// Loop detection by words (ORB-SLAM's DetectLoop): the database's keyframes older than the
+/// new keyframe that score at least as well against it as its own worst older covisible
+/// neighbour, its neighbours excluded, grouped by covisibility; a candidate counts once its group (it and
 /// its neighbours) overlapped the groups of min_consistency consecutive keyframes. Keeps the
 /// groups of the previous keyframe between calls; one thread calls it.
 class LoopDetector {

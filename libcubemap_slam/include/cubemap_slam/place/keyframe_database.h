@@ -71,18 +71,21 @@ class KeyframeDatabase {
       const BowVector& query, const Map& map, const RelocalizationQueryOptions& options = {}) const;
 
   /// Loop candidates for keyframe `kf` (ORB-SLAM's DetectLoopCandidates): as
-  /// relocalization_candidates, over the keyframes other than kf and those in `excluded` (its
-  /// covisible neighbours), and only those scoring at least `min_score` against kf's words
-  /// (the lowest score of its neighbours). Empty when kf has no entry.
+  /// relocalization_candidates, over the keyframes older than kf (a smaller id) not in
+  /// `excluded` (its covisible neighbours), and only those scoring at least `min_score`
+  /// against kf's words (the lowest score of its neighbours). A loop joins a keyframe to a
+  /// place mapped before it: a loop closing thread behind tracking finds the newer side of a
+  /// revisit when it comes to it. Empty when kf has no entry.
   std::vector<PlaceCandidate> loop_candidates(KeyFrameId kf, const std::set<KeyFrameId>& excluded,
                                               double min_score, const Map& map,
                                               const RelocalizationQueryOptions& options = {}) const;
 
  private:
-  /// Keyframes sharing words with the query (not in `excluded`), scored, then grouped.
+  /// Keyframes below id `below` sharing words with the query (not in `excluded`), scored,
+  /// then grouped.
   std::vector<PlaceCandidate> candidates(const BowVector& query,
-                                         const std::set<KeyFrameId>& excluded, double min_score,
-                                         const Map& map,
+                                         const std::set<KeyFrameId>& excluded, KeyFrameId below,
+                                         double min_score, const Map& map,
                                          const RelocalizationQueryOptions& options) const;
   /// Takes an entry's keyframe out of the inverted lists of its words (mutex held).
   void unlink_locked(const KeyframeWords& entry);
