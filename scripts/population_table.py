@@ -13,9 +13,10 @@ then the distribution. Definitions (docs/results.md, "Random population"):
   when a true loop joins a frame of the revisit to one of the first visit; it is joined by
   tracking when, without such a loop, a keyframe of the revisit shares map points (stats.json's
   "keyframes") with one at least half a lap older within that distance;
-- a relocalization is wrong when its pose, in the frame of the trajectory tracked over the
-  3 s before the loss (Sim(3)-aligned to the truth there), is more than min(0.5 m, 5 % of the
-  path) from the truth.
+- a relocalization is wrong when its pose is more than min(0.5 m, 5 % of the path) from the
+  truth in the frame of the map where it landed: the frames tracked before the loss whose
+  cameras the truth puts within 5 m of the relocalized one, and 1.5 s either side of the
+  nearest of them, Sim(3)-aligned to the truth.
 """
 import argparse
 import json
@@ -52,6 +53,29 @@ def umeyama(src, dst):
     var = (xs ** 2).sum() / len(src)
     scale = np.trace(np.diag(d) @ s_fix) / var if var > 0 else 1.0
     return scale, r, mu_d - scale * r @ mu_s
+
+
+def relocalization_error(i, ok, times, online, truth, fps):
+    """Metres between relocalized frame i and the truth, in the frame of the track before the
+    loss where frame i landed (see the module's docstring); None when it cannot be judged."""
+    lost_at = next((k for k in range(i - 1, -1, -1) if not ok[k]), None)
+    if lost_at is None or times[i] not in online or times[i] not in truth:
+        return None
+    before = [k for k in range(lost_at) if ok[k] and times[k] in online and times[k] in truth]
+    if not before:
+        return None
+    here = truth[times[i]]
+    dist = {k: np.linalg.norm(truth[times[k]] - here) for k in before}
+    nearest = min(before, key=dist.get)
+    near = set(k for k in before if dist[k] <= 5.0)
+    near |= set(k for k in before if abs(k - nearest) <= 1.5 * fps)
+    window = sorted(near)
+    if len(window) < 8:
+        return None
+    src = np.array([online[times[k]] for k in window])
+    dst = np.array([truth[times[k]] for k in window])
+    s, r, t = umeyama(src, dst)
+    return float(np.linalg.norm(s * r @ online[times[i]] + t - here))
 
 
 def percentile(values, p):
@@ -135,19 +159,8 @@ def evaluate(data_dir, run_dir):
         if f["event"] != "relocalized":
             continue
         relocs += 1
-        last_ok = max((k for k in range(i) if ok[k] and times[k] in online and times[k] in truth),
-                      default=None)
-        if last_ok is None:
-            continue
-        window = [k for k in range(max(0, last_ok - int(3 * fps)), last_ok + 1)
-                  if ok[k] and times[k] in online and times[k] in truth]
-        if len(window) < 8 or times[i] not in online or times[i] not in truth:
-            continue
-        src = np.array([online[times[k]] for k in window])
-        dst = np.array([truth[times[k]] for k in window])
-        s, r, t = umeyama(src, dst)
-        err = np.linalg.norm(s * r @ online[times[i]] + t - truth[times[i]])
-        if err > min(0.5, 0.05 * path_m):
+        err = relocalization_error(i, ok, times, online, truth, fps)
+        if err is not None and err > min(0.5, 0.05 * path_m):
             wrong += 1
     row.update(relocalizations=relocs, wrong_relocalizations=wrong)
     totals = stats.get("totals", {})

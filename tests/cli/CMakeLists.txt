@@ -54,3 +54,7 @@ add_test(NAME cli/population
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/population_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/population_work ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli/population PROPERTIES TIMEOUT 900 COST 600 LABELS end_to_end)
+# The population table's judgement itself (Python, numpy), on hand-made trajectories.
+find_program(CUBEMAP_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME cli/population_table
+  COMMAND ${CUBEMAP_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/scripts/population_table_test.py)
