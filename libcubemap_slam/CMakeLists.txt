@@ -36,6 +36,7 @@ add_library(cubemap_slam
   src/loop/loop_correction.cc
   src/loop/loop_detector.cc
   src/loop/loop_matching.cc
+  src/loop/way_from.cc
   src/mapping/map_culling.cc
   src/mapping/point_creation.cc
   src/mapping/point_fusion.cc

@@ -1,6 +1,7 @@
 // Loop closing's geometry: Sim(3) refinement, the Sim(3) pose graph, map corrections.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -307,6 +308,16 @@ TEST(EssentialGraph, HoldsTheLoopKeyframeAndMeasuresOldEdgesFromUncorrectedPoses
   EXPECT_NEAR(tree_edge->scale, 1.0, 1e-12);
   for (const auto& [from, to] : {std::pair{0, 1}, std::pair{1, 2}})
     EXPECT_TRUE(edge(from, to).has_value()) << from << "-" << to;
+
+  // Links a joined revisit made before the loop are left out where the caller says so; the
+  // new links across the loop stay.
+  nodes[1].covisibility[3] = 150;
+  const auto spans = [](KeyFrameId a, KeyFrameId b) { return std::max(a, b) - std::min(a, b) > 1; };
+  const EssentialGraph without =
+      build_essential_graph(nodes, start, measured, {{0, 3}}, 0, 100, spans);
+  EXPECT_EQ(without.graph.edges.size(), 4u);  // loop link 0-3, tree 0-1, 1-2, 2-3; not 1-3
+  const EssentialGraph with = build_essential_graph(nodes, start, measured, {{0, 3}}, 0, 100);
+  EXPECT_EQ(with.graph.edges.size(), 5u);  // and 1-3
 }
 
 }  // namespace

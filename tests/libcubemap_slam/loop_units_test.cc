@@ -12,6 +12,7 @@
 #include "cubemap_slam/loop/loop_correction.h"
 #include "cubemap_slam/loop/loop_detector.h"
 #include "cubemap_slam/loop/loop_matching.h"
+#include "cubemap_slam/loop/way_from.h"
 #include "cubemap_slam/mapping/local_mapper.h"
 #include "cubemap_slam/place/keyframe_database.h"
 #include "support/circle_walk.h"
@@ -27,6 +28,7 @@ using test::default_vocabulary;
 using test::FarSide;
 using test::kAround;
 using test::kKeyframes;
+using test::Revisit;
 
 TEST(LoopDetector, ProposesTheStartOnceThreeRevisitsAgreeAndNothingBefore) {
   CircleWalk walk(default_vocabulary());
@@ -235,6 +237,53 @@ TEST(LoopCloser, ClosesTheLoopOnceAndPullsTheDriftBack) {
   EXPECT_TRUE(walk.map.has_loop_edges(r.closed_at));
   // The revisits' duplicates of the start's points were fused into the old ones.
   EXPECT_LT(walk.map.num_map_points(), r.points_before);
+}
+
+// Tracking joined the revisit to the start before a loop closed it: a quarter of what the
+// revisit sees of the start's place it tracked as the start's own points, the rest it made
+// anew. The start's keyframes are then the revisit's covisible neighbours, which loop
+// detection otherwise leaves out; far apart along the way, they are a revisit still to close.
+TEST(LoopCloser, ClosesARevisitTrackingJoinedToTheStart) {
+  CircleWalk walk(default_vocabulary(), FarSide::kOwn, Revisit::kJoinedByTracking);
+  const ClosedWalk r = close_the_walk(walk);
+  ASSERT_EQ(r.stats.accepted, 1u) << "no loop closed";
+  std::cout << "closed at keyframe " << r.closed_at << " with " << r.stats.loops[0].loop_keyframe
+            << ", " << r.stats.loops[0].inliers << " inliers; keyframes " << r.rms_before
+            << " m RMS from the truth before, " << r.rms_after << " m after\n";
+  // Measured: closed at keyframe 55 with 0, as the walk that is not joined; 0.22 m RMS
+  // before, 0.027 m after. (Before the join rule the start's keyframes were left out as
+  // covisible, and a loop closed between keyframes 57 and 46 instead.)
+  EXPECT_LE(r.closed_at, kAround + 2);
+  EXPECT_LE(r.stats.loops[0].loop_keyframe, 8u);
+  EXPECT_GT(r.rms_before, 0.15);
+  EXPECT_LT(r.rms_after, 0.05) << "before: " << r.rms_before;
+}
+
+TEST(WayFrom, TellsARevisitFromNeighboursOnTheWay) {
+  CircleWalk walk(default_vocabulary(), FarSide::kOwn, Revisit::kJoinedByTracking);
+  walk.add_all();
+  const std::vector<KeyframeNode> nodes = walk.map.pose_graph();
+  const WayFrom from_start(nodes, 0), from_revisit(nodes, kAround + 2), from_far(nodes, 30);
+  // Once round the 5 m circle, 31.4 m, in the drifted map (4 % larger over the far side).
+  std::cout << "the way once round: " << from_start.to(kAround) << " m\n";
+  EXPECT_NEAR(from_start.to(kAround), 2 * M_PI * 5.0 * 1.02, 0.7);
+  EXPECT_DOUBLE_EQ(from_revisit.to(0), from_start.to(kAround + 2));
+  EXPECT_EQ(from_start.to(0), 0.0);
+  EXPECT_TRUE(std::isinf(from_start.to(999)));
+  // The revisit and the start share points: covisible, and a revisit.
+  const auto covisible = walk.map.best_covisible(kAround + 2, 1000);
+  EXPECT_TRUE(std::count(covisible.begin(), covisible.end(), KeyFrameId{2}));
+  EXPECT_TRUE(from_revisit.joins_a_revisit(2));
+  // Neighbours on the way, even twelve keyframes (5.9 m, 68 deg of the circle) apart.
+  EXPECT_FALSE(from_far.joins_a_revisit(31));
+  EXPECT_FALSE(from_far.joins_a_revisit(42));
+  EXPECT_FALSE(from_far.joins_a_revisit(30));
+  EXPECT_FALSE(from_far.joins_a_revisit(999));
+  // A loop closed between the revisit and the start is a way across: no longer a revisit.
+  walk.map.add_loop_edge(kAround + 2, 2);
+  const WayFrom after_loop(walk.map.pose_graph(), kAround + 2);
+  EXPECT_LT(after_loop.to(2), 2.0);  // (measured: 0.68 m, the drift between them)
+  EXPECT_FALSE(after_loop.joins_a_revisit(2));
 }
 
 TEST(LoopCloser, ALookAlikePlaceIsRefusedAndTheRealLoopStillCloses) {

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <unordered_map>
 
+#include "cubemap_slam/loop/way_from.h"
 #include "cubemap_slam/optim/map_optimization.h"
 
 #include "cubemap_slam/lap_timer.h"
@@ -25,7 +27,8 @@ EssentialGraph build_essential_graph(const std::vector<KeyframeNode>& nodes,
                                      const std::map<KeyFrameId, cubemap::Similarity3d>& start,
                                      const std::map<KeyFrameId, cubemap::Rigid3d>& measured,
                                      const std::set<std::pair<KeyFrameId, KeyFrameId>>& new_links,
-                                     KeyFrameId fixed, int min_weight) {
+                                     KeyFrameId fixed, int min_weight,
+                                     const std::function<bool(KeyFrameId, KeyFrameId)>& leave_out) {
   EssentialGraph eg;
   std::unordered_map<KeyFrameId, int> index;
   std::vector<cubemap::Similarity3d> measured_pose;
@@ -54,11 +57,12 @@ EssentialGraph build_essential_graph(const std::vector<KeyframeNode>& nodes,
   };
   // The new links across the loop first: they carry the correction.
   for (const auto& [a, b] : new_links) add(a, b, true);
+  const auto joined = [&](KeyFrameId a, KeyFrameId b) { return leave_out && leave_out(a, b); };
   for (const KeyframeNode& n : nodes) {
-    if (n.parent) add(*n.parent, n.id, false);
+    if (n.parent && !joined(n.id, *n.parent)) add(*n.parent, n.id, false);
     for (KeyFrameId other : n.loop_edges) add(n.id, other, false);
     for (const auto& [other, weight] : n.covisibility)
-      if (weight >= min_weight) add(n.id, other, false);
+      if (weight >= min_weight && !joined(n.id, other)) add(n.id, other, false);
   }
   return eg;
 }
@@ -98,8 +102,12 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
   //    keyframes made after it (tracked in its world, some still waiting for mapping to
   //    connect them: left where they were, the frames tracked on them after the correction
   //    would move twice when they are corrected later).
+  //    Not the keyframes that tracking joined the revisit to before the loop: nearer the
+  //    loop keyframe than the keyframe along the way, they are the loop's side.
+  const WayFrom from_keyframe(before, loop.keyframe), from_loop(before, loop.loop_keyframe);
   std::set<KeyFrameId> group = {loop.keyframe};
-  for (const auto& [n, weight] : current->second->covisibility) group.insert(n);
+  for (const auto& [n, weight] : current->second->covisibility)
+    if (from_keyframe.to(n) <= from_loop.to(n)) group.insert(n);
   for (const KeyframeNode& n : before)
     if (n.id > loop.keyframe) group.insert(n.id);
   group.erase(loop.loop_keyframe);
@@ -146,8 +154,17 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
   // 4. The essential graph spreads the correction over the map; its poses start at the
   //    group's corrected similarities and at the other keyframes' poses.
   const std::vector<KeyframeNode> nodes = map.pose_graph();
-  EssentialGraph eg = build_essential_graph(nodes, corrected, uncorrected, new_links,
-                                            loop.loop_keyframe, options.min_essential_weight);
+  //    Links from before the loop between keyframes whose ways from the loop's keyframe
+  //    differ by half the way round or more are a joined revisit's, measured with the drift
+  //    still in: left out.
+  const double way_round = from_keyframe.to(loop.loop_keyframe);
+  const auto spans_the_loop = [&](KeyFrameId a, KeyFrameId b) {
+    return std::isfinite(way_round) &&
+           std::abs(from_keyframe.to(a) - from_keyframe.to(b)) > 0.5 * way_round;
+  };
+  EssentialGraph eg =
+      build_essential_graph(nodes, corrected, uncorrected, new_links, loop.loop_keyframe,
+                            options.min_essential_weight, spans_the_loop);
   stats.graph_keyframes = eg.keyframes.size();
   stats.graph_edges = eg.graph.edges.size();
   const PoseGraphResult result = optimize_pose_graph(eg.graph, options.graph);

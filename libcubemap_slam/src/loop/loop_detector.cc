@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "cubemap_slam/loop/way_from.h"
+
 namespace cubemap_slam {
 
 LoopDetector::LoopDetector(const Map& map, const KeyframeDatabase& database,
@@ -19,7 +21,12 @@ LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last
   }
   const auto words = database_.words(kf);
   if (!words) return detection;
-  const std::vector<KeyFrameId> neighbours = map_.best_covisible(kf, 1000);
+  // Its neighbours on the way: covisible keyframes, but not those of a revisit that tracking
+  // joined to the first visit before a loop closed it (their drift is still to correct).
+  const WayFrom way(map_.pose_graph(), kf);
+  std::vector<KeyFrameId> neighbours;
+  for (KeyFrameId n : map_.best_covisible(kf, 1000))
+    if (!way.joins_a_revisit(n)) neighbours.push_back(n);
   // The lowest similarity of the keyframe to its older neighbours: a loop must score at least
   // that. (Newer ones are there when this thread runs behind tracking; they see further on
   // and would lower the bar as the lag grows.)

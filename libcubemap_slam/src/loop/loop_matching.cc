@@ -1,11 +1,10 @@
 #include "cubemap_slam/loop/loop_matching.h"
 
 #include <algorithm>
-#include <functional>
 #include <limits>
-#include <queue>
 #include <unordered_map>
 
+#include "cubemap_slam/loop/way_from.h"
 #include "cubemap_slam/map/frame.h"
 
 namespace cubemap_slam {
@@ -73,7 +72,7 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
       refined.cam2_from_cam1 * cubemap::Similarity3d(loop_kf->cam_from_world);
   const Eigen::Vector3d centre = kf.cam_from_world.inverse().translation;
   const Eigen::Vector3d corrected_centre = match->corrected_cam_from_world.inverse().translation;
-  const double way = keyframe_graph_distance(map.pose_graph(), candidate, kf.id);
+  const double way = WayFrom(map.pose_graph(), candidate).to(kf.id);
   match->correction_ratio =
       way > 0 ? (corrected_centre - centre).norm() / way : std::numeric_limits<double>::infinity();
   if (match->correction_ratio > options.max_correction_ratio) return "beyond drift";
@@ -98,47 +97,6 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
 }
 
 }  // namespace
-
-double keyframe_graph_distance(const std::vector<KeyframeNode>& nodes, KeyFrameId from,
-                               KeyFrameId to) {
-  std::unordered_map<KeyFrameId, size_t> index;
-  std::vector<Eigen::Vector3d> centres;
-  for (const KeyframeNode& n : nodes) {
-    index[n.id] = centres.size();
-    centres.push_back(n.cam_from_world.inverse().translation);
-  }
-  const auto start = index.find(from), goal = index.find(to);
-  if (start == index.end() || goal == index.end()) return std::numeric_limits<double>::infinity();
-  std::vector<std::vector<size_t>> adjacent(nodes.size());
-  const auto link = [&](size_t a, KeyFrameId other) {
-    const auto b = index.find(other);
-    if (b == index.end()) return;
-    adjacent[a].push_back(b->second);
-    adjacent[b->second].push_back(a);
-  };
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    if (nodes[i].parent) link(i, *nodes[i].parent);
-    for (KeyFrameId other : nodes[i].loop_edges) link(i, other);
-    for (const auto& [other, weight] : nodes[i].covisibility) link(i, other);
-  }
-  // Dijkstra.
-  std::vector<double> distance(nodes.size(), std::numeric_limits<double>::infinity());
-  using Entry = std::pair<double, size_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
-  distance[start->second] = 0.0;
-  queue.emplace(0.0, start->second);
-  while (!queue.empty()) {
-    const auto [d, i] = queue.top();
-    queue.pop();
-    if (d > distance[i]) continue;
-    if (i == goal->second) return d;
-    for (size_t j : adjacent[i]) {
-      const double via = d + (centres[j] - centres[i]).norm();
-      if (via < distance[j]) distance[j] = via, queue.emplace(via, j);
-    }
-  }
-  return std::numeric_limits<double>::infinity();
-}
 
 LoopMatchAttempt match_loop(const Map& map, const KeyframeDatabase& database, const Rig& rig,
                             KeyFrameId keyframe, const std::vector<KeyFrameId>& candidates,

@@ -61,15 +61,19 @@ const Vocabulary& default_vocabulary() {
   return v;
 }
 
-CircleWalk::CircleWalk(const Vocabulary& vocabulary, FarSide far)
+CircleWalk::CircleWalk(const Vocabulary& vocabulary, FarSide far, Revisit revisit)
     : rig(Rig::cube(cubemap::lafida_cam0_camera(), 400, 24)),
       database(vocabulary),
-      world_(walled_circle(far, 5)) {}
+      world_(walled_circle(far, 5)),
+      revisit_(revisit) {}
 
 KeyFrameId CircleWalk::add_next(bool connect) {
   const int i = next_++;
   const cubemap::Rigid3d truth = true_pose(i);
-  const cubemap::Similarity3d d = drift(i);
+  // Once a loop corrected the map, tracking goes on in the first visit's world, on its
+  // points (the loop fused the revisit's into them).
+  const bool after_loop = map.corrections() > 0;
+  const cubemap::Similarity3d d = after_loop ? cubemap::Similarity3d() : drift(i);
   std::vector<size_t> seen;
   const auto features = observe(rig, world_, truth, &seen, kSightM);
   size_t start_points = 0;  // seen first by the start's keyframes (0-5)
@@ -78,6 +82,13 @@ KeyFrameId CircleWalk::add_next(bool connect) {
   for (size_t k = 0; k < seen.size(); ++k) {
     const auto first = first_made_.emplace(seen[k], i).first;
     start_points += first->second <= 5 && i >= kAround / 2;
+    const auto old = first_point_.find(seen[k]);
+    const bool joined = revisit_ == Revisit::kJoinedByTracking && i >= kJoinedFrom &&
+                        first->second <= 5 && seen[k] % 4 == 0;
+    if ((after_loop || joined) && old != first_point_.end() &&
+        map.try_add_observation(old->second, kf, k)) {
+      continue;
+    }
     const auto made = made_.find(seen[k]);
     // (try_: a loop closing thread may have fused the point away meanwhile.)
     if (made != made_.end() && i - made->second.second <= kReuse &&
@@ -90,6 +101,7 @@ KeyFrameId CircleWalk::add_next(bool connect) {
       continue;
     }
     made_[seen[k]] = {p, i};
+    if (i < kAround / 2) first_point_.emplace(seen[k], p);
   }
   if (first_revisit_ < 0 && start_points >= 30) first_revisit_ = i;
   if (connect) map.update_connections(kf);

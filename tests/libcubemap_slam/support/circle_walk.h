@@ -20,6 +20,11 @@
 namespace cubemap_slam::test {
 
 enum class FarSide { kOwn, kLookAlike, kSameWordsOtherShape };
+/// Whether the revisit sees the start through new points only, or also, from kJoinedFrom
+/// on, for a quarter of them, through the start's own points: as tracking joins a revisit
+/// to the first visit before a loop closes it (the start's keyframes become covisible with
+/// the revisit's).
+enum class Revisit { kNewPoints, kJoinedByTracking };
 
 inline constexpr int kAround = 64;   ///< keyframes once around
 inline constexpr int kRevisits = 6;  ///< keyframes past the start
@@ -27,6 +32,9 @@ inline constexpr int kKeyframes = kAround + kRevisits;
 inline constexpr double kRadius = 5.0;
 inline constexpr double kSightM = 4.5;  ///< how far a keyframe sees
 inline constexpr int kReuse = 12;  ///< a point is tracked again up to this many keyframes later
+/// Where tracking joins the revisit to the start: 3.9 m (8 keyframes) before it, the way
+/// round 7.7 times that.
+inline constexpr int kJoinedFrom = 54;
 /// Keyframes 0-24 come before the drift: up to there the map's frame is the true one.
 inline constexpr int kUndrifted = 25;
 
@@ -44,7 +52,8 @@ const Vocabulary& default_vocabulary();
 class CircleWalk {
  public:
   /// `vocabulary` must outlive the walk (its database keeps it).
-  explicit CircleWalk(const Vocabulary& vocabulary, FarSide far = FarSide::kOwn);
+  explicit CircleWalk(const Vocabulary& vocabulary, FarSide far = FarSide::kOwn,
+                      Revisit revisit = Revisit::kNewPoints);
 
   /// Keyframe i where the camera truly is; the revisits run 0.15 m outside the first round.
   static cubemap::Rigid3d true_pose(int i) { return circle_pose(i, i >= kAround ? 0.15 : 0.0); }
@@ -64,7 +73,9 @@ class CircleWalk {
   int first_revisit() const { return first_revisit_; }
 
   /// Adds the next keyframe: posed and with its points where the drifted map has them, its
-  /// points those it tracked again (made up to kReuse keyframes before) or new ones.
+  /// points those it tracked again (made up to kReuse keyframes before) or new ones. After a
+  /// correction of the map (a loop closed) it is posed where it truly is and tracks the
+  /// first pass's points, as tracking in the corrected map would.
   /// `connect` false leaves its covisibility to be computed (a keyframe mapping has not
   /// processed yet).
   KeyFrameId add_next(bool connect = true);
@@ -79,7 +90,9 @@ class CircleWalk {
 
  private:
   World world_;
+  Revisit revisit_;
   int next_ = 0, first_revisit_ = -1;
+  std::unordered_map<size_t, MapPointId> first_point_;  ///< world point -> the first pass's
   std::unordered_map<size_t, std::pair<MapPointId, int>> made_;  ///< world point -> (point, maker)
   std::unordered_map<size_t, int> first_made_;  ///< world point -> the keyframe that first saw it
 };

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <map>
 #include <set>
 #include <utility>
@@ -41,16 +42,19 @@ struct LoopCorrectionStats {
 /// elsewhere); its edges are the spanning tree, the loop edges, covisibility edges of at
 /// least min_weight shared points (measured from `measured`, the poses before the correction,
 /// where given), and the `new_links` across the loop (measured from the start poses). The
-/// keyframe `fixed` holds.
+/// keyframe `fixed` holds. Spanning tree and covisibility edges for which `leave_out` holds
+/// are left out (correct_loop: a revisit's links that tracking made to the first visit
+/// before the loop; measured before the correction, they hold the drift it removes).
 struct EssentialGraph {
   PoseGraph graph;
   std::vector<KeyFrameId> keyframes;  ///< per pose
 };
-EssentialGraph build_essential_graph(const std::vector<KeyframeNode>& nodes,
-                                     const std::map<KeyFrameId, cubemap::Similarity3d>& start,
-                                     const std::map<KeyFrameId, cubemap::Rigid3d>& measured,
-                                     const std::set<std::pair<KeyFrameId, KeyFrameId>>& new_links,
-                                     KeyFrameId fixed, int min_weight);
+EssentialGraph build_essential_graph(
+    const std::vector<KeyframeNode>& nodes,
+    const std::map<KeyFrameId, cubemap::Similarity3d>& start,
+    const std::map<KeyFrameId, cubemap::Rigid3d>& measured,
+    const std::set<std::pair<KeyFrameId, KeyFrameId>>& new_links, KeyFrameId fixed, int min_weight,
+    const std::function<bool(KeyFrameId, KeyFrameId)>& leave_out = {});
 
 /// The map correction that moves every keyframe of the graph from its start similarity to
 /// its optimised one (points move with their reference keyframes).

@@ -26,10 +26,12 @@ struct LoopDetection {
 };
 
 /// Loop detection by words (ORB-SLAM's DetectLoop): the database's keyframes older than the
-/// new keyframe that score at least as well against it as its own worst older covisible
-/// neighbour, its neighbours excluded, grouped by covisibility; a candidate counts once its group (it and
-/// its neighbours) overlapped the groups of min_consistency consecutive keyframes. Keeps the
-/// groups of the previous keyframe between calls; one thread calls it.
+/// new keyframe that score at least as well against it as its own worst older neighbour, its
+/// neighbours excluded, grouped by covisibility; a candidate counts once its group (it and its
+/// covisible keyframes) overlapped the groups of min_consistency consecutive keyframes. Its
+/// neighbours are its covisible keyframes but those of a revisit tracking joined to the first
+/// visit before a loop closed it (WayFrom::joins_a_revisit). Keeps the groups of the previous
+/// keyframe between calls; one thread calls it.
 class LoopDetector {
  public:
   /// Keeps references, which must outlive the detector.

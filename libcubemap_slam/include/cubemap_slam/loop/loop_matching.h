@@ -34,8 +34,8 @@ struct LoopMatchOptions {
   /// own part of the view (false loops here: 52 and 91 points of about 500).
   double min_inlier_share = 0.3;
   /// The correction a loop implies must be one drift could explain: the keyframe's centre
-  /// moves by at most this share of the shortest way from the loop keyframe through the
-  /// pose graph (keyframe_graph_distance; after a loop closed, through its loop edge).
+  /// moves by at most this share of the way from the loop keyframe along the trajectory
+  /// (WayFrom; after a loop closed, through its loop edge).
   /// Repeated structure elsewhere can pass every other test, with a correction that is a
   /// large part of that way; real drift is a few percent of it.
   double max_correction_ratio = 0.05;
@@ -49,12 +49,6 @@ struct LoopMatchOptions {
 };
 
 /// A loop verified between a keyframe and an older one.
-/// The length of the shortest way between two keyframes through the pose graph (spanning
-/// tree, covisibility and loop edges, each as long as the distance between the keyframes'
-/// centres), map units; infinity when they are not connected.
-double keyframe_graph_distance(const std::vector<KeyframeNode>& nodes, KeyFrameId from,
-                               KeyFrameId to);
-
 struct LoopMatch {
   KeyFrameId keyframe = kNoKeyframe;
   KeyFrameId loop_keyframe = kNoKeyframe;
