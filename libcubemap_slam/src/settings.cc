@@ -160,7 +160,7 @@ const std::vector<Key>& keys() {
                      1.0, [](Settings& s, double v) { s.loop_closing.min_inlier_share = v; }),
       number<double>("LoopClosing.maxCorrectionRatio",
                      "largest move of the keyframe a loop may imply, as a share of the way "
-                     "through the pose graph (0.05)",
+                     "along the trajectory and closed loops (0.05)",
                      0.0, 1000.0, [](Settings& s, double v) { s.loop_closing.max_correction = v; }),
       number<int>("LoopClosing.essentialMinWeight",
                   "shared points of a covisibility edge in the essential graph (100)", 1, 100000,
