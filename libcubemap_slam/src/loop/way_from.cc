@@ -14,18 +14,17 @@ WayFrom::WayFrom(const std::vector<KeyframeNode>& nodes, KeyFrameId origin) : or
   for (const KeyframeNode& n : nodes) by_id.push_back(&n);
   std::sort(by_id.begin(), by_id.end(),
             [](const KeyframeNode* a, const KeyframeNode* b) { return a->id < b->id; });
-  std::unordered_map<KeyFrameId, size_t> index;
-  std::vector<Eigen::Vector3d> centres(by_id.size());
+  stops_.resize(by_id.size());
   for (size_t i = 0; i < by_id.size(); ++i) {
-    index[by_id[i]->id] = i;
-    centres[i] = by_id[i]->cam_from_world.inverse().translation;
-    centre_[by_id[i]->id] = centres[i];
+    index_[by_id[i]->id] = i;
+    stops_[i].centre = by_id[i]->cam_from_world.inverse().translation;
+    stops_[i].way = std::numeric_limits<double>::infinity();
   }
   // (neighbour, across a loop edge) per keyframe.
   std::vector<std::vector<std::pair<size_t, bool>>> adjacent(by_id.size());
   const auto link = [&](size_t a, KeyFrameId other, bool loop) {
-    const auto b = index.find(other);
-    if (b == index.end()) return;
+    const auto b = index_.find(other);
+    if (b == index_.end()) return;
     adjacent[a].emplace_back(b->second, loop);
     adjacent[b->second].emplace_back(a, loop);
   };
@@ -33,7 +32,7 @@ WayFrom::WayFrom(const std::vector<KeyframeNode>& nodes, KeyFrameId origin) : or
   for (size_t i = 0; i < by_id.size(); ++i) {
     if (i > 0) {
       link(i, by_id[i - 1]->id, false);
-      steps.push_back((centres[i] - centres[i - 1]).norm());
+      steps.push_back((stops_[i].centre - stops_[i - 1].centre).norm());
     }
     for (KeyFrameId other : by_id[i]->loop_edges) link(i, other, true);
   }
@@ -41,47 +40,40 @@ WayFrom::WayFrom(const std::vector<KeyframeNode>& nodes, KeyFrameId origin) : or
     std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
     median_step_ = steps[steps.size() / 2];
   }
-  const auto start = index.find(origin);
-  if (start == index.end()) return;
+  const auto start = index_.find(origin);
+  if (start == index_.end()) return;
   // Dijkstra.
-  std::vector<double> distance(by_id.size(), std::numeric_limits<double>::infinity());
-  std::vector<char> across(by_id.size(), 0);
   using Entry = std::pair<double, size_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
-  distance[start->second] = 0.0;
+  stops_[start->second].way = 0.0;
   queue.emplace(0.0, start->second);
   while (!queue.empty()) {
     const auto [d, i] = queue.top();
     queue.pop();
-    if (d > distance[i]) continue;
+    if (d > stops_[i].way) continue;
     for (const auto& [j, loop] : adjacent[i]) {
-      const double via = d + (centres[j] - centres[i]).norm();
-      if (via < distance[j]) {
-        distance[j] = via;
-        across[j] = across[i] || loop;
+      const double via = d + (stops_[j].centre - stops_[i].centre).norm();
+      if (via < stops_[j].way) {
+        stops_[j].way = via;
+        stops_[j].across_loop = stops_[i].across_loop || loop;
         queue.emplace(via, j);
       }
     }
   }
-  for (size_t i = 0; i < by_id.size(); ++i) {
-    way_[by_id[i]->id] = distance[i];
-    if (across[i]) across_loop_.insert(by_id[i]->id);
-  }
 }
 
 double WayFrom::to(KeyFrameId other) const {
-  const auto w = way_.find(other);
-  return w != way_.end() ? w->second : std::numeric_limits<double>::infinity();
+  const auto i = index_.find(other);
+  return i != index_.end() ? stops_[i->second].way : std::numeric_limits<double>::infinity();
 }
 
 bool WayFrom::joins_a_revisit(KeyFrameId other, double ratio) const {
-  const auto w = way_.find(other);
-  if (w == way_.end() || other == origin_ || !std::isfinite(w->second) ||
-      across_loop_.count(other)) {
-    return false;
-  }
-  const double straight = std::max((centre_.at(other) - centre_.at(origin_)).norm(), median_step_);
-  return straight > 0.0 && w->second >= ratio * straight;
+  const auto i = index_.find(other), o = index_.find(origin_);
+  if (i == index_.end() || o == index_.end() || other == origin_) return false;
+  const Stop& stop = stops_[i->second];
+  if (!std::isfinite(stop.way) || stop.across_loop) return false;
+  const double straight = std::max((stop.centre - stops_[o->second].centre).norm(), median_step_);
+  return straight > 0.0 && stop.way >= ratio * straight;
 }
 
 }  // namespace cubemap_slam

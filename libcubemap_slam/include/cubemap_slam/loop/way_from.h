@@ -1,7 +1,6 @@
 #pragma once
 
 #include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 #include "cubemap_slam/map/map.h"
@@ -34,9 +33,13 @@ class WayFrom {
   bool joins_a_revisit(KeyFrameId other, double ratio = kJoinedWayRatio) const;
 
  private:
-  std::unordered_map<KeyFrameId, double> way_;
-  std::unordered_map<KeyFrameId, Eigen::Vector3d> centre_;
-  std::unordered_set<KeyFrameId> across_loop_;  ///< reached through a loop edge
+  struct Stop {
+    Eigen::Vector3d centre;
+    double way = 0.0;
+    bool across_loop = false;  ///< reached through a loop edge
+  };
+  std::unordered_map<KeyFrameId, size_t> index_;  ///< keyframe -> its stop
+  std::vector<Stop> stops_;                       ///< in id order
   KeyFrameId origin_;
   double median_step_ = 0.0;
 };
