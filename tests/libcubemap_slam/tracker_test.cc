@@ -22,14 +22,15 @@ using test::FarSide;
 /// The walk's map up to keyframe 24, a tracker started in it, and frames to feed it.
 class TrackerOnTheWalk {
  public:
-  explicit TrackerOnTheWalk(FarSide far = FarSide::kOwn)
+  explicit TrackerOnTheWalk(FarSide far = FarSide::kOwn,
+                            const TrackingOptions& options = TrackingOptions())
       : walk_(default_vocabulary(), far),
         built_([&] {
           for (int i = 0; i < test::kUndrifted; ++i) walk_.add_next();
           return true;
         }()),
         mapper_(walk_.map, walk_.rig),
-        tracker_(walk_.map, walk_.rig, mapper_, TrackingOptions(), &walk_.database) {
+        tracker_(walk_.map, walk_.rig, mapper_, options, &walk_.database) {
     tracker_.start_in_loaded_map();
   }
 
@@ -97,9 +98,10 @@ struct AfterBlackout {
 };
 
 // Tracks from keyframe 16's place to 20's, then a second of frames without features, then
-// frames at `along` seen out to `sight_m`.
-AfterBlackout reappear(FarSide far, double along, double sight_m) {
-  TrackerOnTheWalk t(far);
+// `frames` + 1 frames from `along` on (1.2 m/s) seen out to `sight_m`.
+AfterBlackout reappear(FarSide far, double along, double sight_m, int frames = 10,
+                       const TrackingOptions& options = TrackingOptions()) {
+  TrackerOnTheWalk t(far, options);
   for (int k = 0; k <= 16; ++k) t.track(16.0 + 0.25 * k);
   for (int k = 0; k < 10; ++k) EXPECT_NE(t.track(20.0, 0.01).state, TrackingState::kOk);
   AfterBlackout r;
@@ -109,7 +111,7 @@ AfterBlackout reappear(FarSide far, double along, double sight_m) {
   };
   r.frame = t.track(along, sight_m);
   count(r.frame);
-  for (int k = 1; k <= 10; ++k) count(t.track(along + 0.25 * k, sight_m));
+  for (int k = 1; k <= frames; ++k) count(t.track(along + 0.25 * k, sight_m));
   return r;
 }
 
@@ -125,6 +127,38 @@ TEST(Tracker, AFarRelocalizationOnThinSupportIsRefused) {
   // (111 inliers), confirmed, every frame posed.
   const AfterBlackout near = reappear(FarSide::kOwn, 23.0, 2.5);
   EXPECT_EQ(near.tracked_after, 11u);
+}
+
+TEST(Tracker, ALookAlikeRefusedAsAJumpStaysRefusedOnceInReach) {
+  // The far look-alike above, seen on for four seconds: the reach from the last tracked
+  // pose grows past where the look-alike puts the camera (4.1 m a second after the blackout,
+  // 9.5 m four seconds after), while the wrong pose is refused again on every frame. Here
+  // the local map's share after a recovery is relaxed (0.05 -> 0.03) so that the walk's
+  // look-alike, which that share alone refuses (3.7-3.9 % of the local map), tracks on as a
+  // real one did: refused as a jump on each of 27 frames, then accepted 13 m off once in
+  // reach. Without the memory of the refused jump it is accepted here at frame 49 too.
+  TrackingOptions lenient;
+  lenient.min_recovery_inlier_ratio = 0.02;
+  lenient.min_recovery_inliers = 30;
+  const AfterBlackout look_alike =
+      reappear(FarSide::kLookAlike, test::kAround / 2, 2.5, 40, lenient);
+  EXPECT_EQ(look_alike.tracked_after, 0u);
+}
+
+TEST(Tracker, ARefusedJumpDoesNotBarTheTruePlaceWithinReach) {
+  // A look-alike refused on the first frames after the blackout does not bar the place
+  // where the camera truly is, within reach of the last pose and far from the look-alike's.
+  TrackerOnTheWalk t(FarSide::kLookAlike);
+  for (int k = 0; k <= 16; ++k) t.track(16.0 + 0.25 * k);
+  for (int k = 0; k < 10; ++k) t.track(20.0, 0.01);
+  EXPECT_NE(t.track(test::kAround / 2, 2.5).state, TrackingState::kOk);
+  size_t tracked = 0;
+  for (int k = 0; k <= 10; ++k) {
+    const TrackedFrame f = t.track(22.0 + 0.25 * k, 2.5);
+    tracked += f.state == TrackingState::kOk;
+    for (const TrackedFrame& e : f.earlier) tracked += e.state == TrackingState::kOk;
+  }
+  EXPECT_EQ(tracked, 11u);
 }
 
 }  // namespace

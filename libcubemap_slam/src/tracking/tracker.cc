@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "cubemap_slam/init/initial_map.h"
 
@@ -83,6 +84,7 @@ void Tracker::follow_map_corrections() {
   if (corrections == seen_corrections_) return;
   seen_corrections_ = corrections;
   recent_centres_.clear();  // their world moved
+  refused_jump_.reset();
   if (!last_frame_ || !last_frame_->cam_from_world || !last_anchor_) return;
   const auto reference = map_.keyframe_placement(last_anchor_->reference);
   if (!reference) return;
@@ -105,6 +107,7 @@ void Tracker::reset_state() {
   last_relocalization_index_.reset();
   pending_.reset();
   recent_centres_.clear();
+  refused_jump_.reset();
   last_anchor_.reset();
   state_ = TrackingState::kNotInitialized;
 }
@@ -332,14 +335,31 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
         top_speed = std::max(
             top_speed, (recent_centres_[i].second - recent_centres_[i - 1].second).norm() / dt);
     }
-    const double lost_for = std::max(0.0, frame.timestamp - recent_centres_.back().first);
-    const double reach = options_.reach_factor * top_speed * (lost_for + options_.reach_slack_s);
+    const auto reach_after = [&](double since) {
+      return options_.reach_factor * top_speed *
+             (std::max(0.0, frame.timestamp - since) + options_.reach_slack_s);
+    };
+    const double reach = reach_after(recent_centres_.back().first);
     const Eigen::Vector3d centre = frame.cam_from_world->inverse().translation;
-    const bool jump = (centre - recent_centres_.back().second).norm() > reach;
+    const double moved = (centre - recent_centres_.back().second).norm();
+    // A place refused as a jump that keeps verifying is where the camera seems to go on from
+    // it, and the reach from the last pose grows until it takes the place in: still the jump.
+    const bool follows_refused =
+        refused_jump_ && frame.timestamp - refused_jump_->first <= options_.refused_jump_memory_s &&
+        (centre - refused_jump_->second).norm() <= reach_after(refused_jump_->first);
+    const bool jump = moved > reach || follows_refused;
     if (jump && (result.relocalization->inliers < options_.jump_min_inliers ||
                  last_local_map_ratio_ < options_.jump_min_inlier_ratio)) {
-      result.note = "relocalized far from the last pose without decisive support";
+      char note[200];
+      std::snprintf(note, sizeof(note),
+                    "relocalized %.1f m from the last pose (reach %.1f m)%s without decisive "
+                    "support (%zu inliers, %.0f %% of the local map) at (%.2f %.2f %.2f)",
+                    moved, reach, follows_refused ? ", on from a refused jump," : "",
+                    result.relocalization->inliers, 100.0 * last_local_map_ratio_, centre.x(),
+                    centre.y(), centre.z());
+      result.note = note;
       result.relocalization->success = false;
+      refused_jump_.emplace(frame.timestamp, centre);
       clear_matches(frame);
       return false;
     }
@@ -553,6 +573,7 @@ TrackedFrame Tracker::confirm_recovery(TrackedFrame result, bool recovered) {
   result.event = pending_->event;
   result.relocalization = pending_->relocalization;
   for (const TrackedFrame& f : pending_->frames) remember(f);
+  refused_jump_.reset();
   pending_->frames.pop_back();
   result.earlier = std::move(pending_->frames);
   pending_.reset();

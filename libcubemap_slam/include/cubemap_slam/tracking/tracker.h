@@ -84,6 +84,12 @@ struct TrackingOptions {
   double reach_factor = 1.5;
   double reach_slack_s = 0.25;
   size_t jump_min_inliers = 150;        ///< of the relocalized pose, for a jump
+  /// A relocalization within reach (as above) of one refused as a jump less than this long
+  /// before is the same jump: a look-alike place verifies frame after frame as the camera
+  /// moves on, and the reach from the last tracked pose grows until it takes the place in
+  /// (a wrong pose 13 m off was accepted so, 1.4 s after the loss, where the look-alike had
+  /// been refused on each of the 27 frames before).
+  double refused_jump_memory_s = 1.0;
   double jump_min_inlier_ratio = 0.12;  ///< of the local map's points in view, for a jump
   /// Frames from a recording, not a live camera: when a frame holds less than
   /// keyframes.interrupt_ratio of its reference's points while mapping is busy or held by
@@ -211,6 +217,8 @@ class Tracker {
   std::optional<PendingRecovery> pending_;
   /// Camera centres of the last tracked frames with their times (for the top speed).
   std::deque<std::pair<double, Eigen::Vector3d>> recent_centres_;
+  /// The last relocalization refused as a jump: its time and camera centre.
+  std::optional<std::pair<double, Eigen::Vector3d>> refused_jump_;
   double last_local_map_ratio_ = 0.0;  ///< inliers / points in view of the last local map
   std::vector<char> last_outliers_;    ///< per keypoint, cut by the last local map's optimisation
   /// The last tracked frame's reference keyframe, its pose relative to it and the
