@@ -82,7 +82,11 @@ std::string loop_closing_json(const SlamSystem& system) {
       const ClosedLoop& c = l.loops[i];
       j << (i ? ", " : "") << "{\"keyframe\": " << c.keyframe << ", \"frame\": " << c.frame_index
         << ", \"loop_keyframe\": " << c.loop_keyframe << ", \"loop_frame\": " << c.loop_frame_index
-        << ", \"inliers\": " << c.inliers << ", \"scale\": " << c.scale << "}";
+        << ", \"inliers\": " << c.inliers << ", \"scale\": " << c.scale
+        << ", \"neighbour_matches\": [";
+      for (size_t n = 0; n < c.neighbour_matches.size(); ++n)
+        j << (n ? ", " : "") << c.neighbour_matches[n];
+      j << "]}";
     }
     j << "]";
   }

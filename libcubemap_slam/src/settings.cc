@@ -162,6 +162,13 @@ const std::vector<Key>& keys() {
                      "largest move of the keyframe a loop may imply, as a share of the way "
                      "along the trajectory and closed loops (0.05)",
                      0.0, 1000.0, [](Settings& s, double v) { s.loop_closing.max_correction = v; }),
+      number<int>("LoopClosing.verifyKeyframes",
+                  "covisible keyframes of the loop's keyframe that must see the loop side "
+                  "from where the loop puts them (3; 0: no such check)",
+                  0, 100, [](Settings& s, int v) { s.loop_closing.verify_keyframes = v; }),
+      number<int>("LoopClosing.minVerifyMatches",
+                  "loop points each of those keyframes must find (30)", 0, 100000,
+                  [](Settings& s, int v) { s.loop_closing.min_verify_matches = v; }),
       number<int>("LoopClosing.essentialMinWeight",
                   "shared points of a covisibility edge in the essential graph (100)", 1, 100000,
                   [](Settings& s, int v) { s.loop_closing.min_essential_weight = v; }),

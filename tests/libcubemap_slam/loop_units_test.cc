@@ -135,6 +135,10 @@ TEST(LoopMatching, VerifiesTheRevisitAndMeasuresTheDrift) {
   EXPECT_LT((corrected - d0 * CircleWalk::true_centre(kf)).norm(), 0.03);
   // The drift moved it by 0.6 m of the 31 m walk (measured: 1.84 %).
   EXPECT_NEAR(m.correction_ratio, 0.0184, 0.004);
+  // Its three best covisible keyframes see the loop side from where the loop puts them.
+  ASSERT_EQ(m.neighbour_matches.size(), 3u);
+  EXPECT_EQ(m.verified_neighbours, 3u);
+  for (size_t n : m.neighbour_matches) EXPECT_GE(n, 100u);  // (measured: 354, 301, 357)
 }
 
 // match_loop's one rejection for a candidate; "" when it was accepted.
@@ -167,6 +171,34 @@ TEST(LoopMatching, EachReasonToRejectACandidate) {
   EXPECT_EQ(rejection(same_words, kAround / 2, 0), "no Sim(3)");
 }
 
+TEST(LoopMatching, ALoopItsKeyframesNeighboursDoNotSeeIsRefused) {
+  // The revisit's keyframe matches the start as before, but the map around it is bent: its
+  // neighbours sit 0.5 m aside of where they were relative to it. The loop holds in the
+  // keyframe's own view only; from where it puts the neighbours they find nothing of it.
+  CircleWalk walk(default_vocabulary());
+  walk.add_all();
+  const int kf = kAround + 2;
+  const std::vector<KeyFrameId> neighbours = walk.map.best_covisible(kf, 10);
+  for (KeyFrameId n : neighbours) {
+    const auto k = walk.map.keyframe(n);
+    Rigid3d aside;
+    aside.translation = Eigen::Vector3d(0.5, 0.0, 0.0);
+    walk.map.set_keyframe_pose(n, aside * k->cam_from_world);
+  }
+  const LoopMatchAttempt a =
+      match_loop(walk.map, walk.database, walk.rig, kf, {2}, FeatureNoise());
+  EXPECT_FALSE(a.match.has_value());
+  EXPECT_EQ(a.rejections.count("not seen from neighbours"), 1u);
+  // Without the check the keyframe's own view accepts it.
+  LoopMatchOptions own_view_only;
+  own_view_only.verify_keyframes = 0;
+  const LoopMatchAttempt b =
+      match_loop(walk.map, walk.database, walk.rig, kf, {2}, FeatureNoise(), own_view_only);
+  ASSERT_TRUE(b.match.has_value());
+  std::cout << "own view only: " << b.match->inliers << " loop points\n";
+  EXPECT_GE(b.match->inliers, 200u);  // (measured: 345, as unbent)
+}
+
 TEST(LoopMatching, ALookAlikePlaceVerifiesButIsRefusedAsBeyondDrift) {
   CircleWalk walk(default_vocabulary(), FarSide::kLookAlike);
   walk.add_all();
@@ -184,6 +216,7 @@ TEST(LoopMatching, ALookAlikePlaceVerifiesButIsRefusedAsBeyondDrift) {
   ASSERT_TRUE(unbounded.match.has_value()) << "the look-alike should pass every other test";
   std::cout << "the look-alike: " << unbounded.match->inliers << " loop points, correction "
             << 100 * unbounded.match->correction_ratio << " % of the way\n";
+
   EXPECT_GT(unbounded.match->correction_ratio, 0.4);
 }
 

@@ -45,14 +45,16 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
       error_of("ORBextractor.minThFAST: 30\n"),
       "settings.yaml:1: key 'ORBextractor.minThFAST': must not exceed ORBextractor.iniThFAST");
   const Settings loop = parse_settings(
-      "LoopClosing.enabled: false\nLoopClosing.minInliers: 60\nLoopClosing.globalBA: 0\n",
+      "LoopClosing.enabled: false\nLoopClosing.minInliers: 60\nLoopClosing.globalBA: 0\n"
+      "LoopClosing.verifyKeyframes: 2\n",
       "l.yaml");
   EXPECT_FALSE(loop.loop_closing.enabled);
   EXPECT_EQ(loop.loop_closing.min_inliers, 60);
   EXPECT_FALSE(loop.loop_closing.global_ba);
+  EXPECT_EQ(loop.loop_closing.verify_keyframes, 2);
   EXPECT_EQ(error_of("LoopClosing.enabled: maybe\n"),
             "settings.yaml:1: key 'LoopClosing.enabled': expected true or false, got 'maybe'");
-  EXPECT_EQ(settings_reference().size(), 29u);
+  EXPECT_EQ(settings_reference().size(), 31u);
 }
 
 TEST(Settings, MakesTheRigItNames) {

@@ -24,6 +24,8 @@ struct LoopClosingSettings {
   int min_inliers = 40;            ///< LoopClosing.minInliers
   double max_correction = 0.05;    ///< LoopClosing.maxCorrectionRatio
   double min_inlier_share = 0.3;   ///< LoopClosing.minInlierShare
+  int verify_keyframes = 3;        ///< LoopClosing.verifyKeyframes
+  int min_verify_matches = 30;     ///< LoopClosing.minVerifyMatches
   int min_essential_weight = 100;  ///< LoopClosing.essentialMinWeight
   bool global_ba = true;           ///< LoopClosing.globalBA
   int global_ba_iterations = 30;   ///< LoopClosing.globalBAIterations

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "cubemap_slam/loop/way_from.h"
 #include "cubemap_slam/map/frame.h"
@@ -90,6 +91,26 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
   if (match->inliers < options.min_inliers ||
       static_cast<double>(match->inliers) < options.min_inlier_share * static_cast<double>(own))
     return "few loop points";
+  if (options.verify_keyframes > 0) {
+    // Where the keyframe's neighbours are, the loop must hold too: a look-alike of one view
+    // does not go on as the real place does around it.
+    const std::unordered_set<KeyFrameId> loop_side_set(loop_side.begin(), loop_side.end());
+    for (KeyFrameId n : map.best_covisible(kf.id, options.verify_candidates)) {
+      if (match->verified_neighbours >= options.verify_keyframes) break;
+      if (loop_side_set.count(n)) continue;  // on the loop's side already
+      const auto neighbour = map.keyframe(n);
+      if (!neighbour || !neighbour->features) continue;
+      const cubemap::Similarity3d corrected =
+          cubemap::Similarity3d(neighbour->cam_from_world * kf.cam_from_world.inverse()) *
+          match->corrected_cam_from_world;
+      Frame seen(neighbour->frame_index, neighbour->timestamp, neighbour->features);
+      const size_t found = search_by_projection(seen, corrected.rigid_pose(), map,
+                                                match->loop_side_points, rig, options.search);
+      match->neighbour_matches.push_back(found);
+      match->verified_neighbours += found >= options.min_verify_matches;
+    }
+    if (match->verified_neighbours < options.verify_keyframes) return "not seen from neighbours";
+  }
   match->keyframe = kf.id;
   match->loop_keyframe = candidate;
   match->loop_points = std::move(frame.points);

@@ -42,6 +42,7 @@ struct ClosedLoop {
   uint64_t frame_index = 0, loop_frame_index = 0;
   size_t inliers = 0;
   double scale = 1.0;  ///< of the Sim(3) correction: the scale drift it removed
+  std::vector<size_t> neighbour_matches;  ///< LoopMatch::neighbour_matches
 };
 
 struct LoopClosingStats {

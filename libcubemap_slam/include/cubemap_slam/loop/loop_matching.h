@@ -39,6 +39,14 @@ struct LoopMatchOptions {
   /// Repeated structure elsewhere can pass every other test, with a correction that is a
   /// large part of that way; real drift is a few percent of it.
   double max_correction_ratio = 0.05;
+  /// The loop must also hold where the keyframe's neighbours are (ORB-SLAM3 checks a loop
+  /// in 3 of the keyframe's 10 best covisible keyframes): from the pose the loop implies for
+  /// each (its pose relative to the keyframe, carried by the correction), the loop side's
+  /// points are searched in it, and this many of them must find min_verify_matches. 0: off.
+  /// Neighbours on the loop's own side (a revisit tracking joined) do not count.
+  size_t verify_keyframes = 3;
+  size_t verify_candidates = 10;  ///< best covisible keyframes of the keyframe tried
+  size_t min_verify_matches = 30;
   LoopMatchOptions() {
     ransac.ransac.max_iterations = 300;
     ransac.ransac.min_iterations = 5;
@@ -62,6 +70,10 @@ struct LoopMatch {
   std::vector<MapPointId> loop_side_points;
   size_t bow_matches = 0, ransac_inliers = 0, refined_inliers = 0, inliers = 0;
   double correction_ratio = 0.0;  ///< the centre's move over the graph distance
+  /// The loop side's points found in each neighbour tried (LoopMatchOptions::verify_keyframes),
+  /// in the order tried, and how many of them found enough.
+  std::vector<size_t> neighbour_matches;
+  size_t verified_neighbours = 0;
 };
 
 /// The outcome of trying a keyframe's loop candidates.
@@ -69,16 +81,17 @@ struct LoopMatchAttempt {
   std::optional<LoopMatch> match;
   size_t tried = 0;
   /// Why candidates were rejected: "few word matches", "no Sim(3)", "Sim(3) refinement",
-  /// "beyond drift", "few loop points", "gone", with counts.
+  /// "beyond drift", "few loop points", "not seen from neighbours", "gone", with counts.
   std::map<std::string, size_t> rejections;
 };
 
 /// Loop verification on bearings (ORB-SLAM's ComputeSim3): for each candidate in turn, its
 /// map points matched to the keyframe's by words, a 3-point Sim(3) in our RANSAC with inliers
 /// in pixels on the faces of both keyframes, a per-face r_u Sim(3) refinement, then the
-/// loop side's points searched in the keyframe from the corrected pose; the first candidate
-/// with min_inliers loop points and a correction within max_correction_ratio of the path is
-/// the loop. Reads the map and database only.
+/// loop side's points searched in the keyframe from the corrected pose, and in its covisible
+/// keyframes from theirs; the first candidate with min_inliers loop points, a correction
+/// within max_correction_ratio of the path and verify_keyframes neighbours that see the loop
+/// side too is the loop. Reads the map and database only.
 LoopMatchAttempt match_loop(const Map& map, const KeyframeDatabase& database, const Rig& rig,
                             KeyFrameId keyframe, const std::vector<KeyFrameId>& candidates,
                             const FeatureNoise& noise, const LoopMatchOptions& options = {},
