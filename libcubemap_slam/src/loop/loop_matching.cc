@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <limits>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "cubemap_slam/loop/way_from.h"
 #include "cubemap_slam/map/frame.h"
@@ -73,7 +72,9 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
       refined.cam2_from_cam1 * cubemap::Similarity3d(loop_kf->cam_from_world);
   const Eigen::Vector3d centre = kf.cam_from_world.inverse().translation;
   const Eigen::Vector3d corrected_centre = match->corrected_cam_from_world.inverse().translation;
-  const double way = WayFrom(map.pose_graph(), candidate).to(kf.id);
+  const std::vector<KeyframeNode> graph = map.pose_graph();
+  const WayFrom from_loop(graph, candidate);
+  const double way = from_loop.to(kf.id);
   match->correction_ratio =
       way > 0 ? (corrected_centre - centre).norm() / way : std::numeric_limits<double>::infinity();
   if (match->correction_ratio > options.max_correction_ratio) return "beyond drift";
@@ -92,14 +93,18 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
       static_cast<double>(match->inliers) < options.min_inlier_share * static_cast<double>(own))
     return "few loop points";
   if (options.verify_keyframes > 0) {
-    // Where the keyframe's neighbours are, the loop must hold too: a look-alike of one view
-    // does not go on as the real place does around it.
-    const std::unordered_set<KeyFrameId> loop_side_set(loop_side.begin(), loop_side.end());
+    // Where the keyframe's neighbours are, the loop must hold too. Those on its side of the
+    // loop (nearer it along the way than the loop keyframe; a revisit tracking joined has
+    // neighbours on the loop's side, which the correction does not move) are placed where the
+    // loop puts the keyframe, and search the loop side's points from there.
+    const WayFrom from_keyframe(graph, kf.id);
+    size_t eligible = 0;
     for (KeyFrameId n : map.best_covisible(kf.id, options.verify_candidates)) {
       if (match->verified_neighbours >= options.verify_keyframes) break;
-      if (loop_side_set.count(n)) continue;  // on the loop's side already
+      if (from_keyframe.to(n) >= from_loop.to(n)) continue;
       const auto neighbour = map.keyframe(n);
       if (!neighbour || !neighbour->features) continue;
+      ++eligible;
       const cubemap::Similarity3d corrected =
           cubemap::Similarity3d(neighbour->cam_from_world * kf.cam_from_world.inverse()) *
           match->corrected_cam_from_world;
@@ -109,7 +114,8 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
       match->neighbour_matches.push_back(found);
       match->verified_neighbours += found >= options.min_verify_matches;
     }
-    if (match->verified_neighbours < options.verify_keyframes) return "not seen from neighbours";
+    if (match->verified_neighbours < std::min(options.verify_keyframes, eligible))
+      return "not seen from neighbours";
   }
   match->keyframe = kf.id;
   match->loop_keyframe = candidate;

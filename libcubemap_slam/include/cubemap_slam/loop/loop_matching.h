@@ -40,10 +40,11 @@ struct LoopMatchOptions {
   /// large part of that way; real drift is a few percent of it.
   double max_correction_ratio = 0.05;
   /// The loop must also hold where the keyframe's neighbours are (ORB-SLAM3 checks a loop
-  /// in 3 of the keyframe's 10 best covisible keyframes): from the pose the loop implies for
-  /// each (its pose relative to the keyframe, carried by the correction), the loop side's
-  /// points are searched in it, and this many of them must find min_verify_matches. 0: off.
-  /// Neighbours on the loop's own side (a revisit tracking joined) do not count.
+  /// in 3 of the keyframe's 10 best covisible keyframes): each on the keyframe's side of the
+  /// loop (nearer it than the loop keyframe along the way: WayFrom), placed where the loop
+  /// puts it (its pose relative to the keyframe, carried by the correction), searches the
+  /// loop side's points, and this many must find min_verify_matches (all of them, where
+  /// fewer are on that side). 0: off.
   size_t verify_keyframes = 3;
   size_t verify_candidates = 10;  ///< best covisible keyframes of the keyframe tried
   size_t min_verify_matches = 30;
