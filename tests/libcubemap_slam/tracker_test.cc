@@ -95,6 +95,7 @@ TEST(Tracker, RelocalizesInALoadedMapConfirmsAndTracksOn) {
 struct AfterBlackout {
   TrackedFrame frame;
   size_t tracked_after = 0;
+  size_t held = 0;  ///< frames of a recovery held back to be confirmed
 };
 
 // Tracks from keyframe 16's place to 20's, then a second of frames without features, then
@@ -108,6 +109,7 @@ AfterBlackout reappear(FarSide far, double along, double sight_m, int frames = 1
   const auto count = [&](const TrackedFrame& f) {  // with the frames a confirmation releases
     r.tracked_after += f.state == TrackingState::kOk;
     for (const TrackedFrame& e : f.earlier) r.tracked_after += e.state == TrackingState::kOk;
+    r.held += f.note == "recovery to be confirmed";
   };
   r.frame = t.track(along, sight_m);
   count(r.frame);
@@ -136,13 +138,16 @@ TEST(Tracker, ALookAlikeRefusedAsAJumpStaysRefusedOnceInReach) {
   // the local map's share after a recovery is relaxed (0.05 -> 0.03) so that the walk's
   // look-alike, which that share alone refuses (3.7-3.9 % of the local map), tracks on as a
   // real one did: refused as a jump on each of 27 frames, then accepted 13 m off once in
-  // reach. Without the memory of the refused jump it is accepted here at frame 49 too.
+  // reach. Without the memory of the refused jump it is accepted here at frame 49 too; and
+  // once relocalization finds nothing, the reference keyframe from the last pose converged
+  // on the look-alike as well (frames 59-62, 5.6 m off), which now passes the same check.
   TrackingOptions lenient;
   lenient.min_recovery_inlier_ratio = 0.02;
   lenient.min_recovery_inliers = 30;
   const AfterBlackout look_alike =
       reappear(FarSide::kLookAlike, test::kAround / 2, 2.5, 40, lenient);
   EXPECT_EQ(look_alike.tracked_after, 0u);
+  EXPECT_EQ(look_alike.held, 0u);  // not even held back: refused on every frame
 }
 
 TEST(Tracker, ARefusedJumpDoesNotBarTheTruePlaceWithinReach) {

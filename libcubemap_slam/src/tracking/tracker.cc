@@ -326,7 +326,10 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
     clear_matches(frame);
     return false;
   }
-  if (result.relocalization && !recent_centres_.empty()) {
+  if (!recent_centres_.empty()) {
+    // The reference keyframe from the last pose can converge on a look-alike too.
+    const size_t support =
+        result.relocalization ? result.relocalization->inliers : frame.num_matched();
     // How far could the camera have gone since it was last tracked?
     double top_speed = 0.0;
     for (size_t i = 1; i < recent_centres_.size(); ++i) {
@@ -348,17 +351,17 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
         refused_jump_ && frame.timestamp - refused_jump_->first <= options_.refused_jump_memory_s &&
         (centre - refused_jump_->second).norm() <= reach_after(refused_jump_->first);
     const bool jump = moved > reach || follows_refused;
-    if (jump && (result.relocalization->inliers < options_.jump_min_inliers ||
+    if (jump && (support < options_.jump_min_inliers ||
                  last_local_map_ratio_ < options_.jump_min_inlier_ratio)) {
       char note[200];
       std::snprintf(note, sizeof(note),
                     "relocalized %.1f m from the last pose (reach %.1f m)%s without decisive "
                     "support (%zu inliers, %.0f %% of the local map) at (%.2f %.2f %.2f)",
-                    moved, reach, follows_refused ? ", on from a refused jump," : "",
-                    result.relocalization->inliers, 100.0 * last_local_map_ratio_, centre.x(),
+                    moved, reach, follows_refused ? ", on from a refused jump," : "", support,
+                    100.0 * last_local_map_ratio_, centre.x(),
                     centre.y(), centre.z());
       result.note = note;
-      result.relocalization->success = false;
+      if (result.relocalization) result.relocalization->success = false;
       refused_jump_.emplace(frame.timestamp, centre);
       clear_matches(frame);
       return false;
