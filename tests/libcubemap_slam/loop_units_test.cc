@@ -185,8 +185,7 @@ TEST(LoopMatching, ALoopItsKeyframesNeighboursDoNotSeeIsRefused) {
     aside.translation = Eigen::Vector3d(0.5, 0.0, 0.0);
     walk.map.set_keyframe_pose(n, aside * k->cam_from_world);
   }
-  const LoopMatchAttempt a =
-      match_loop(walk.map, walk.database, walk.rig, kf, {2}, FeatureNoise());
+  const LoopMatchAttempt a = match_loop(walk.map, walk.database, walk.rig, kf, {2}, FeatureNoise());
   EXPECT_FALSE(a.match.has_value());
   EXPECT_EQ(a.rejections.count("not seen from neighbours"), 1u);
   // Without the check the keyframe's own view accepts it.

@@ -353,13 +353,12 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
     const bool jump = moved > reach || follows_refused;
     if (jump && (support < options_.jump_min_inliers ||
                  last_local_map_ratio_ < options_.jump_min_inlier_ratio)) {
-      char note[200];
+      char note[256];
       std::snprintf(note, sizeof(note),
                     "relocalized %.1f m from the last pose (reach %.1f m)%s without decisive "
                     "support (%zu inliers, %.0f %% of the local map) at (%.2f %.2f %.2f)",
                     moved, reach, follows_refused ? ", on from a refused jump," : "", support,
-                    100.0 * last_local_map_ratio_, centre.x(),
-                    centre.y(), centre.z());
+                    100.0 * last_local_map_ratio_, centre.x(), centre.y(), centre.z());
       result.note = note;
       if (result.relocalization) result.relocalization->success = false;
       refused_jump_.emplace(frame.timestamp, centre);
