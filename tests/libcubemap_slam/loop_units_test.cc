@@ -28,6 +28,7 @@ using test::default_vocabulary;
 using test::FarSide;
 using test::kAround;
 using test::kKeyframes;
+using test::kRelocalizedAt;
 using test::Revisit;
 
 TEST(LoopDetector, ProposesTheStartOnceThreeRevisitsAgreeAndNothingBefore) {
@@ -222,6 +223,7 @@ TEST(LoopMatching, ALookAlikePlaceVerifiesButIsRefusedAsBeyondDrift) {
 struct ClosedWalk {
   LoopClosingStats stats;
   double rms_before = 0.0, rms_after = 0.0;  ///< of the keyframes up to the loop
+  double aligned_rms_before = 0.0;           ///< the same after a similarity alignment
   size_t points_before = 0;                  ///< in the map, before the loop closed
   int closed_at = -1;
 };
@@ -234,6 +236,7 @@ ClosedWalk close_the_walk(CircleWalk& walk) {
   for (int i = 0; i < kKeyframes; ++i) {
     const KeyFrameId kf = walk.add_next();
     r.rms_before = test::centre_rms(walk.map, i);
+    if (i >= 2) r.aligned_rms_before = test::aligned_centre_rms(walk.map, i);
     r.points_before = walk.map.num_map_points();
     closer.enqueue(kf);
     if (closer.stats().accepted > 0) {
@@ -316,6 +319,65 @@ TEST(WayFrom, TellsARevisitFromNeighboursOnTheWay) {
   const WayFrom after_loop(walk.map.pose_graph(), kAround + 2);
   EXPECT_LT(after_loop.to(2), 2.0);  // (measured: 0.68 m, the drift between them)
   EXPECT_FALSE(after_loop.joins_a_revisit(2));
+}
+
+// Tracking was lost on the revisit and relocalized against the start: the keyframes after
+// it are in the first visit's world, the keyframes before the loss in the drifted one. The
+// way goes on from the keyframe relocalized against, so the keyframe before the loss is the
+// way round from the keyframe after it, not the 0.5 m between them.
+TEST(WayFrom, GoesOnFromTheKeyframeRelocalizedAgainst) {
+  CircleWalk walk(default_vocabulary(), FarSide::kOwn, Revisit::kRelocalized);
+  walk.add_all();
+  const std::vector<KeyframeNode> nodes = walk.map.pose_graph();
+  const WayFrom from_relocalized(nodes, kRelocalizedAt);
+  std::cout << "from the relocalized keyframe: " << from_relocalized.to(2) << " m to keyframe 2, "
+            << from_relocalized.to(kRelocalizedAt - 1) << " m to the one before the loss\n";
+  // Measured: 7.1 m (straight to keyframe 2) and 31.0 m (on round the circle).
+  EXPECT_NEAR(from_relocalized.to(2),
+              (CircleWalk::true_centre(kRelocalizedAt) - CircleWalk::true_centre(2)).norm(), 1e-9);
+  EXPECT_GT(from_relocalized.to(kRelocalizedAt - 1), 25.0);
+  EXPECT_TRUE(from_relocalized.joins_a_revisit(kRelocalizedAt - 1));
+  EXPECT_FALSE(from_relocalized.joins_a_revisit(3));
+  EXPECT_NEAR(
+      from_relocalized.to(kRelocalizedAt + 1),
+      (CircleWalk::true_centre(kRelocalizedAt + 1) - CircleWalk::true_centre(kRelocalizedAt))
+          .norm(),
+      1e-9);
+}
+
+TEST(LoopDetector, ProposesTheKeyframeBeforeTheLossAfterARelocalizationOnTheRevisit) {
+  CircleWalk walk(default_vocabulary(), FarSide::kOwn, Revisit::kRelocalized);
+  LoopDetector detector(walk.map, walk.database);
+  LoopDetection at_relocalization;
+  size_t after_relocalization = 0;
+  for (int i = 0; i < kKeyframes; ++i) {
+    const KeyFrameId kf = walk.add_next();
+    const LoopDetection d = detector.detect(kf, std::nullopt);
+    if (i == kRelocalizedAt) at_relocalization = d;
+    after_relocalization += d.after_relocalization;
+  }
+  ASSERT_FALSE(at_relocalization.candidates.empty());
+  EXPECT_EQ(at_relocalization.candidates.front(), KeyFrameId{kRelocalizedAt - 1});
+  EXPECT_TRUE(at_relocalization.after_relocalization);
+  EXPECT_EQ(after_relocalization, 1u);  // only the first keyframe after it
+}
+
+// The loop the relocalization found: between the keyframes after it and before the loss,
+// closed with the drift of the way round.
+TEST(LoopCloser, ClosesTheLoopARelocalizationOnTheRevisitFound) {
+  CircleWalk walk(default_vocabulary(), FarSide::kOwn, Revisit::kRelocalized);
+  const ClosedWalk r = close_the_walk(walk);
+  ASSERT_EQ(r.stats.accepted, 1u) << "no loop closed";
+  const double before = test::aligned_centre_rms(walk.map, r.closed_at);
+  std::cout << "closed at keyframe " << r.closed_at << " with " << r.stats.loops[0].loop_keyframe
+            << ", " << r.stats.loops[0].inliers << " inliers, scale " << r.stats.loops[0].scale
+            << "; keyframes " << r.aligned_rms_before << " m RMS from the truth (aligned) before, "
+            << before << " m after\n";
+  EXPECT_EQ(r.closed_at, kRelocalizedAt);
+  EXPECT_EQ(r.stats.loops[0].loop_keyframe, KeyFrameId{kRelocalizedAt - 1});
+  EXPECT_NEAR(r.stats.loops[0].scale, 1.0 / CircleWalk::drift(kRelocalizedAt - 1).scale, 0.01);
+  EXPECT_GT(r.aligned_rms_before, 0.1);
+  EXPECT_LT(before, 0.05);
 }
 
 TEST(LoopCloser, ALookAlikePlaceIsRefusedAndTheRealLoopStillCloses) {

@@ -91,7 +91,7 @@ SavedMap make_tiny_map() {
     kf.timestamp = 0.5 * k;
     kf.cam_from_world.translation = Eigen::Vector3d(0.1 * k, 0.0, 0.0);
     kf.covisibility[1 - k] = 3;
-    if (k == 1) kf.parent = 0;
+    if (k == 1) kf.parent = 0, kf.relocalized_against = 0;
     std::vector<FaceKeypoint> keypoints(4);
     for (int i = 0; i < 4; ++i) {
       keypoints[i].face = i % 5;
@@ -218,6 +218,30 @@ TEST(MapFile, LocalizedPosesAreWhereTheCameraWas) {
   EXPECT_EQ(e.matched, localized.size());
   EXPECT_LT(e.ate_rmse, 0.0025);  // measured: 0.97 mm over the 0.76 m walked
   EXPECT_LT(e.ate_max, 0.004);    // 1.47 mm
+}
+
+// Version 2 keeps the keyframe a relocalization placed a keyframe from; a version 1 file
+// (as builds before it wrote) still loads, without it.
+TEST(MapFile, RelocalizationLinksRoundTripAndVersion1FilesStillLoad) {
+  const SavedMap& tiny = tiny_map();
+  const std::string bytes = serialize_map(tiny);
+  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 2u);
+  const SavedMap back = parse_map(bytes, "map.bin");
+  ASSERT_EQ(back.map.keyframes.size(), 2u);
+  EXPECT_FALSE(back.map.keyframes[0].relocalized_against.has_value());
+  EXPECT_EQ(back.map.keyframes[1].relocalized_against, std::optional<KeyFrameId>(0));
+  const std::string old = serialize_map(tiny, 1);
+  EXPECT_EQ(static_cast<uint8_t>(old[8]), 1u);
+  EXPECT_EQ(old.size() + 1 + 8 + 1, bytes.size());  // two flags and one id fewer
+  const SavedMap from_old = parse_map(old, "map.bin");
+  EXPECT_FALSE(from_old.map.keyframes[1].relocalized_against.has_value());
+  EXPECT_EQ(from_old.map.keyframes[1].parent, back.map.keyframes[1].parent);
+  EXPECT_EQ(from_old.map.points.size(), back.map.points.size());
+  EXPECT_THROW(serialize_map(tiny, 3), std::invalid_argument);
+  SavedMap dangling = tiny;
+  dangling.map.keyframes[1].relocalized_against = 7;
+  EXPECT_NE(error_of(serialize_map(dangling)).find("relocalized against, 7, is not in the map"),
+            std::string::npos);
 }
 
 TEST(MapFile, DamageIsAOneLineError) {

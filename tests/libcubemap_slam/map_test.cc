@@ -44,6 +44,37 @@ TEST(Map, IdsObservationsAndExplicitRemoval) {
   EXPECT_EQ(map.num_map_points(), 0u);
 }
 
+// The link a relocalization left (KeyFrame::relocalized_against) survives culling: a keyframe
+// relocalized against a removed one goes on from the removed one's parent; a removed
+// relocalized keyframe hands its link to the next keyframe made.
+TEST(Map, RelocalizationLinksSurviveRemoval) {
+  Map map;
+  for (int k = 0; k < 3; ++k) map.add_keyframe(k, k, cubemap::Rigid3d(), features(100));
+  const KeyFrameId relocalized =
+      map.add_keyframe_with_points(3, 3.0, cubemap::Rigid3d(), features(100), {}, KeyFrameId{2});
+  const KeyFrameId next = map.add_keyframe(4, 4.0, cubemap::Rigid3d(), features(100));
+  const KeyFrameId unknown =
+      map.add_keyframe_with_points(5, 5.0, cubemap::Rigid3d(), features(100), {}, KeyFrameId{99});
+  EXPECT_FALSE(map.keyframe(unknown)->relocalized_against.has_value());  // no such keyframe
+  // 1 shares 30 points with 2, 20 with 0: 2's parent is 1.
+  auto share = [&](KeyFrameId x, KeyFrameId y, int n, size_t offset) {
+    for (int i = 0; i < n; ++i) {
+      const MapPointId p = map.add_map_point(Eigen::Vector3d::Zero(), x);
+      map.add_observation(p, x, offset + i);
+      map.add_observation(p, y, offset + i);
+    }
+  };
+  share(0, 1, 20, 0);
+  share(1, 2, 30, 20);
+  for (KeyFrameId k = 0; k < 3; ++k) map.update_connections(k);
+  ASSERT_EQ(map.keyframe(2)->parent, std::optional<KeyFrameId>(1));
+  EXPECT_EQ(map.pose_graph()[relocalized].relocalized_against, std::optional<KeyFrameId>(2));
+  map.remove_keyframe(2);
+  EXPECT_EQ(map.keyframe(relocalized)->relocalized_against, std::optional<KeyFrameId>(1));
+  map.remove_keyframe(relocalized);
+  EXPECT_EQ(map.keyframe(next)->relocalized_against, std::optional<KeyFrameId>(1));
+}
+
 TEST(Map, CovisibilityAndSpanningTreeSurviveRemoval) {
   Map map;
   std::vector<KeyFrameId> kfs;

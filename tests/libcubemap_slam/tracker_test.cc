@@ -51,6 +51,7 @@ class TrackerOnTheWalk {
   }
   /// Distance (m) of a tracked pose from the truth at `along` (the map's frame is the true one
   /// up to keyframe 24).
+  const Map& map() const { return walk_.map; }
   static double error_m(const TrackedFrame& t, double along) {
     return (t.cam_from_world->inverse().translation -
             test::circle_pose(along).inverse().translation)
@@ -82,6 +83,19 @@ TEST(Tracker, RelocalizesInALoadedMapConfirmsAndTracksOn) {
       EXPECT_EQ(f.earlier.size(), 5u);  // the relocalized frame and the four held after it
       EXPECT_TRUE(f.relocalization && f.relocalization->success);
       EXPECT_GE(f.relocalization ? f.relocalization->inliers : 0, 150u);  // measured: 386
+      // It becomes a keyframe that keeps the keyframe it was relocalized against (or, once
+      // mapping culled that one, its parent).
+      ASSERT_TRUE(f.new_keyframe && f.relocalization);
+      const auto kf = t.map().keyframe(*f.new_keyframe);
+      ASSERT_TRUE(kf && kf->relocalized_against);
+      std::cout << "relocalized against keyframe " << f.relocalization->keyframe
+                << (t.map().has_keyframe(f.relocalization->keyframe) ? "" : " (culled since)")
+                << ", the new keyframe keeps " << *kf->relocalized_against << "\n";
+      if (t.map().has_keyframe(f.relocalization->keyframe))
+        EXPECT_EQ(*kf->relocalized_against, f.relocalization->keyframe);
+      else
+        EXPECT_NEAR(static_cast<double>(*kf->relocalized_against),
+                    static_cast<double>(f.relocalization->keyframe), 3.0);
     }
     if (f.state != TrackingState::kOk) continue;
     ++tracked;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
+#include <stdexcept>
 
 #include "cubemap_slam/features/orb_descriptor.h"
 #include "cubemap_slam/io/atomic_file.h"
@@ -12,7 +13,10 @@ namespace cubemap_slam {
 namespace {
 
 constexpr char kMagic[8] = {'C', 'M', 'M', 'A', 'P', '\0', '\0', '\0'};
-constexpr uint32_t kVersion = 1;
+// Version 2 added each keyframe's relocalization link (KeyFrame::relocalized_against);
+// version 1 files still load, without it.
+constexpr uint32_t kVersion = kMapFileVersion;
+constexpr uint32_t kOldestVersion = 1;
 constexpr size_t kHeaderBytes = 8 + 4 + 8;
 constexpr size_t kDescriptorBytes = kOrbDescriptorBytes;
 constexpr size_t kMaxTextBytes = 1 << 20;
@@ -45,7 +49,7 @@ cubemap::Rigid3d get_pose(BinaryReader& r) {
   return pose;
 }
 
-void put_keyframe(BinaryWriter& w, const KeyFrame& kf) {
+void put_keyframe(BinaryWriter& w, const KeyFrame& kf, uint32_t version) {
   w.put<uint64_t>(kf.id);
   w.put<uint64_t>(kf.frame_index);
   w.put<double>(kf.timestamp);
@@ -60,6 +64,10 @@ void put_keyframe(BinaryWriter& w, const KeyFrame& kf) {
   }
   w.put<uint32_t>(static_cast<uint32_t>(kf.loop_edges.size()));
   for (KeyFrameId other : kf.loop_edges) w.put<uint64_t>(other);
+  if (version >= 2) {
+    w.put<uint8_t>(kf.relocalized_against ? 1 : 0);
+    if (kf.relocalized_against) w.put<uint64_t>(*kf.relocalized_against);
+  }
   const size_t n = kf.features ? kf.features->size() : 0;
   w.put<uint32_t>(static_cast<uint32_t>(n));
   for (size_t i = 0; i < n; ++i) {
@@ -73,7 +81,7 @@ void put_keyframe(BinaryWriter& w, const KeyFrame& kf) {
   for (size_t i = 0; i < n; ++i) w.put_bytes(kf.features->descriptor(i), kDescriptorBytes);
 }
 
-KeyFrame get_keyframe(BinaryReader& r, const MapProvenance& p) {
+KeyFrame get_keyframe(BinaryReader& r, const MapProvenance& p, uint32_t version) {
   KeyFrame kf;
   kf.id = r.get<uint64_t>("a keyframe id");
   kf.frame_index = r.get<uint64_t>("a frame index");
@@ -93,6 +101,12 @@ KeyFrame get_keyframe(BinaryReader& r, const MapProvenance& p) {
   }
   const size_t loops = r.get_count("the loop edge count", 8);
   for (size_t i = 0; i < loops; ++i) kf.loop_edges.insert(r.get<uint64_t>("a loop edge"));
+  if (version >= 2) {
+    const size_t flag_at = r.position();
+    const uint8_t relocalized = r.get<uint8_t>("the relocalization flag");
+    if (relocalized > 1) r.fail_at(flag_at, "the relocalization flag must be 0 or 1");
+    if (relocalized) kf.relocalized_against = r.get<uint64_t>("the relocalization keyframe");
+  }
   const size_t n = r.get_count("the keypoint count", kKeypointBytes);
   std::vector<FaceKeypoint> keypoints(n);
   for (FaceKeypoint& k : keypoints) {
@@ -170,7 +184,9 @@ std::string rig_signature(const Rig& rig) {
   return s.str();
 }
 
-std::string serialize_map(const SavedMap& saved) {
+std::string serialize_map(const SavedMap& saved, uint32_t version) {
+  if (version < kOldestVersion || version > kVersion)
+    throw std::invalid_argument("serialize_map: no map file version " + std::to_string(version));
   BinaryWriter w;
   size_t estimate = 1024 + saved.map.points.size() * (kPointBytes + 5 * 12);
   for (const KeyFrame& kf : saved.map.keyframes)
@@ -178,7 +194,7 @@ std::string serialize_map(const SavedMap& saved) {
                 (kf.features ? kf.features->size() * kKeypointBytes : 0);
   w.bytes().reserve(estimate);
   w.put_bytes(kMagic, 8);
-  w.put<uint32_t>(kVersion);
+  w.put<uint32_t>(version);
   w.put<uint64_t>(0);  // the payload size, set below
   const MapProvenance& p = saved.built_with;
   w.put_string(p.camera);
@@ -192,7 +208,7 @@ std::string serialize_map(const SavedMap& saved) {
   w.put<uint64_t>(m.next_keyframe_id);
   w.put<uint64_t>(m.next_point_id);
   w.put<uint32_t>(static_cast<uint32_t>(m.keyframes.size()));
-  for (const KeyFrame& kf : m.keyframes) put_keyframe(w, kf);
+  for (const KeyFrame& kf : m.keyframes) put_keyframe(w, kf, version);
   w.put<uint32_t>(static_cast<uint32_t>(m.points.size()));
   for (const MapPoint& point : m.points) put_point(w, point);
   std::string& bytes = w.bytes();
@@ -211,8 +227,10 @@ SavedMap parse_map(const std::string& bytes, const std::string& name) {
     throw cubemap::FileFormatError(name, 0, "not a cubemap_slam map file (no CMMAP header)");
   BinaryReader head(bytes, 8, bytes.size(), name);
   const uint32_t version = head.get<uint32_t>("the version");
-  if (version != kVersion)
-    head.fail_at(8, "version " + std::to_string(version) + " is not supported (1 is)");
+  if (version < kOldestVersion || version > kVersion)
+    head.fail_at(8, "version " + std::to_string(version) + " is not supported (" +
+                        std::to_string(kOldestVersion) + " to " + std::to_string(kVersion) +
+                        " are)");
   const uint64_t payload = head.get<uint64_t>("the payload size");
   if (payload > bytes.size() || bytes.size() - kHeaderBytes < 8 ||
       payload > bytes.size() - kHeaderBytes - 8) {
@@ -248,7 +266,7 @@ SavedMap parse_map(const std::string& bytes, const std::string& name) {
   m.keyframes.reserve(keyframes);
   for (size_t i = 0; i < keyframes; ++i) {
     const size_t at = r.position();
-    m.keyframes.push_back(get_keyframe(r, p));
+    m.keyframes.push_back(get_keyframe(r, p, version));
     if (i > 0 && m.keyframes[i].id <= m.keyframes[i - 1].id)
       r.fail_at(at, "keyframe ids do not ascend");
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "cubemap_slam/loop/way_from.h"
@@ -23,7 +24,8 @@ LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last
   if (!words) return detection;
   // Its neighbours on the way: covisible keyframes, but not those of a revisit that tracking
   // joined to the first visit before a loop closed it (their drift is still to correct).
-  const WayFrom way(map_.pose_graph(), kf);
+  const std::vector<KeyframeNode> graph = map_.pose_graph();
+  const WayFrom way(graph, kf);
   std::vector<KeyFrameId> neighbours;
   for (KeyFrameId n : map_.best_covisible(kf, 1000))
     if (!way.joins_a_revisit(n)) neighbours.push_back(n);
@@ -69,6 +71,21 @@ LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last
     if (!consistent_with_any) current.push_back({group.members, 0});
   }
   groups_ = std::move(current);
+  // The first keyframe after a relocalization that placed the camera far along the way from
+  // where it was lost (a revisit found by relocalization, not by tracking on): the keyframe
+  // made before the loss saw nearly what it sees, with the drift of the way round between
+  // them. It is tried first, whatever its words scored.
+  const auto node =
+      std::find_if(graph.begin(), graph.end(), [&](const KeyframeNode& n) { return n.id == kf; });
+  if (node != graph.end() && node != graph.begin() && node->relocalized_against) {
+    const KeyFrameId before_loss = std::prev(node)->id;
+    if (way.joins_a_revisit(before_loss) &&
+        std::find(detection.candidates.begin(), detection.candidates.end(), before_loss) ==
+            detection.candidates.end()) {
+      detection.candidates.insert(detection.candidates.begin(), before_loss);
+      detection.after_relocalization = true;
+    }
+  }
   return detection;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <queue>
 #include <utility>
 
@@ -30,7 +31,11 @@ WayFrom::WayFrom(const std::vector<KeyframeNode>& nodes, KeyFrameId origin) : or
   };
   std::vector<double> steps;
   for (size_t i = 0; i < by_id.size(); ++i) {
-    if (i > 0) {
+    const std::optional<KeyFrameId>& relocalized = by_id[i]->relocalized_against;
+    if (relocalized && index_.count(*relocalized)) {
+      // Placed from the keyframe relocalized against: the way goes on from there.
+      link(i, *relocalized, false);
+    } else if (i > 0) {
       link(i, by_id[i - 1]->id, false);
       steps.push_back((stops_[i].centre - stops_[i - 1].centre).norm());
     }

@@ -157,6 +157,17 @@ void Map::remove_keyframe(KeyFrameId id) {
     if (kf.parent) keyframe_locked(*kf.parent).children.insert(child);
   }
   if (kf.parent) keyframe_locked(*kf.parent).children.erase(id);
+  // The trajectory after a relocalization: keyframes relocalized against this one go on from
+  // its parent; if this one was relocalized, the next keyframe made takes its link.
+  std::optional<KeyFrameId> next;
+  for (auto& [other_id, other] : keyframes_) {
+    if (other.relocalized_against == id)
+      other.relocalized_against =
+          kf.parent && *kf.parent != other_id ? kf.parent : std::optional<KeyFrameId>();
+    if (other_id > id && (!next || other_id < *next)) next = other_id;
+  }
+  if (kf.relocalized_against && next && !keyframe_locked(*next).relocalized_against)
+    keyframe_locked(*next).relocalized_against = kf.relocalized_against;
   RetiredKeyFrame retired;
   retired.parent = kf.parent;
   retired.cam_from_parent =
@@ -291,6 +302,10 @@ void Map::check_contents(const MapContents& contents) {
       if (other == kf.id || !known(other))
         fail(keyframe_name(kf.id) + ": its loop edge to " + std::to_string(other) +
              " is not in the map");
+    if (kf.relocalized_against &&
+        (*kf.relocalized_against == kf.id || !known(*kf.relocalized_against)))
+      fail(keyframe_name(kf.id) + ": the keyframe it was relocalized against, " +
+           std::to_string(*kf.relocalized_against) + ", is not in the map");
   }
   std::unordered_set<MapPointId> seen;
   for (const MapPoint& p : contents.points) {
@@ -372,7 +387,8 @@ std::vector<KeyframeNode> Map::pose_graph() const {
   std::vector<KeyframeNode> nodes;
   nodes.reserve(keyframes_.size());
   for (const auto& [id, kf] : keyframes_)
-    nodes.push_back({id, kf.cam_from_world, kf.parent, kf.covisibility, kf.loop_edges});
+    nodes.push_back(
+        {id, kf.cam_from_world, kf.parent, kf.covisibility, kf.loop_edges, kf.relocalized_against});
   std::sort(nodes.begin(), nodes.end(),
             [](const KeyframeNode& a, const KeyframeNode& b) { return a.id < b.id; });
   return nodes;
@@ -502,10 +518,13 @@ std::optional<KeyframePlacement> Map::keyframe_placement(KeyFrameId id) const {
 KeyFrameId Map::add_keyframe_with_points(uint64_t frame_index, double timestamp,
                                          const cubemap::Rigid3d& cam_from_world,
                                          std::shared_ptr<const FrameFeatures> features,
-                                         const std::vector<MapPointId>& points) {
+                                         const std::vector<MapPointId>& points,
+                                         std::optional<KeyFrameId> relocalized_against) {
   const KeyFrameId id = add_keyframe(frame_index, timestamp, cam_from_world, std::move(features));
   const std::lock_guard<std::mutex> lock(mutex_);
-  const KeyFrame& kf = keyframes_.at(id);
+  KeyFrame& kf = keyframes_.at(id);
+  if (relocalized_against && keyframes_.count(*relocalized_against))
+    kf.relocalized_against = relocalized_against;
   const size_t n = std::min(points.size(), kf.points.size());
   for (size_t i = 0; i < n; ++i) {
     const auto it = points_.find(points[i]);

@@ -387,9 +387,11 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
   }
 }
 
-void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result) {
-  const KeyFrameId kf = map_.add_keyframe_with_points(
-      frame.index, frame.timestamp, *frame.cam_from_world, frame.features, frame.points);
+void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result,
+                              std::optional<KeyFrameId> relocalized_against) {
+  const KeyFrameId kf =
+      map_.add_keyframe_with_points(frame.index, frame.timestamp, *frame.cam_from_world,
+                                    frame.features, frame.points, relocalized_against);
   keyframes_to_map_.push_back(kf);  // to the mapper once the frame is done
   reference_ = kf;
   last_keyframe_index_ = frame.index;
@@ -530,8 +532,13 @@ TrackedFrame Tracker::track_in_steady_map(const Frame& input) {
   TrackedFrame reported = confirm_recovery(std::move(result), recovered);
   // A confirmed recovery becomes a keyframe at once: the map grows again from the place
   // found, while the old points are still matched.
-  if (!reported.earlier.empty() && !reported.new_keyframe && !options_.localization_only)
-    insert_keyframe(*last_frame_, reported);
+  if (!reported.earlier.empty() && !reported.new_keyframe && !options_.localization_only) {
+    std::optional<KeyFrameId> against;
+    if (reported.event == TrackingEvent::kRelocalized && reported.relocalization &&
+        reported.relocalization->success)
+      against = reported.relocalization->keyframe;
+    insert_keyframe(*last_frame_, reported, against);
+  }
   return reported;
 }
 

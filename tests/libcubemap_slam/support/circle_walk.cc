@@ -73,25 +73,32 @@ KeyFrameId CircleWalk::add_next(bool connect) {
   // Once a loop corrected the map, tracking goes on in the first visit's world, on its
   // points (the loop fused the revisit's into them).
   const bool after_loop = map.corrections() > 0;
-  const cubemap::Similarity3d d = after_loop ? cubemap::Similarity3d() : drift(i);
+  // After a relocalization against the start, likewise (and nothing made before it is
+  // tracked again).
+  const bool relocalized = revisit_ == Revisit::kRelocalized && i >= kRelocalizedAt;
+  const cubemap::Similarity3d d = after_loop || relocalized ? cubemap::Similarity3d() : drift(i);
   std::vector<size_t> seen;
   const auto features = observe(rig, world_, truth, &seen, kSightM);
   size_t start_points = 0;  // seen first by the start's keyframes (0-5)
   const cubemap::Rigid3d estimate = (cubemap::Similarity3d(truth) * d.inverse()).rigid_pose();
-  const KeyFrameId kf = map.add_keyframe(i, 0.5 * i, estimate, features);
+  const KeyFrameId kf =
+      relocalized && i == kRelocalizedAt
+          ? map.add_keyframe_with_points(i, 0.5 * i, estimate, features, {}, KeyFrameId{2})
+          : map.add_keyframe(i, 0.5 * i, estimate, features);
   for (size_t k = 0; k < seen.size(); ++k) {
     const auto first = first_made_.emplace(seen[k], i).first;
     start_points += first->second <= 5 && i >= kAround / 2;
     const auto old = first_point_.find(seen[k]);
     const bool joined = revisit_ == Revisit::kJoinedByTracking && i >= kJoinedFrom &&
                         first->second <= 5 && seen[k] % 4 == 0;
-    if ((after_loop || joined) && old != first_point_.end() &&
+    if ((after_loop || joined || relocalized) && old != first_point_.end() &&
         map.try_add_observation(old->second, kf, k)) {
       continue;
     }
     const auto made = made_.find(seen[k]);
     // (try_: a loop closing thread may have fused the point away meanwhile.)
     if (made != made_.end() && i - made->second.second <= kReuse &&
+        (!relocalized || made->second.second >= kRelocalizedAt) &&
         map.try_add_observation(made->second.first, kf, k)) {
       continue;
     }
@@ -107,6 +114,18 @@ KeyFrameId CircleWalk::add_next(bool connect) {
   if (connect) map.update_connections(kf);
   database.add_keyframe(kf, *features);
   return kf;
+}
+
+double aligned_centre_rms(const Map& map, int last) {
+  std::vector<Eigen::Vector3d> estimated, truth;
+  for (int i = 0; i <= last; ++i) {
+    estimated.push_back(map.keyframe_pose(i)->inverse().translation);
+    truth.push_back(CircleWalk::true_centre(i));
+  }
+  const cubemap::Similarity3d align = cubemap::umeyama_alignment(estimated, truth);
+  double sum = 0.0;
+  for (size_t i = 0; i < truth.size(); ++i) sum += (align * estimated[i] - truth[i]).squaredNorm();
+  return std::sqrt(sum / truth.size());
 }
 
 double centre_rms(const Map& map, int last) {

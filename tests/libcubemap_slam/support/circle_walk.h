@@ -23,8 +23,10 @@ enum class FarSide { kOwn, kLookAlike, kSameWordsOtherShape };
 /// Whether the revisit sees the start through new points only, or also, from kJoinedFrom
 /// on, for a quarter of them, through the start's own points: as tracking joins a revisit
 /// to the first visit before a loop closes it (the start's keyframes become covisible with
-/// the revisit's).
-enum class Revisit { kNewPoints, kJoinedByTracking };
+/// the revisit's); or whether tracking was lost before kRelocalizedAt and relocalized there
+/// against keyframe 2: from then on the keyframes are where they truly are (the first
+/// visit's world) and track the start's points, as after a relocalization.
+enum class Revisit { kNewPoints, kJoinedByTracking, kRelocalized };
 
 inline constexpr int kAround = 64;   ///< keyframes once around
 inline constexpr int kRevisits = 6;  ///< keyframes past the start
@@ -35,6 +37,9 @@ inline constexpr int kReuse = 12;  ///< a point is tracked again up to this many
 /// Where tracking joins the revisit to the start: 3.9 m (8 keyframes) before it, the way
 /// round 7.7 times that.
 inline constexpr int kJoinedFrom = 54;
+/// Where a Revisit::kRelocalized walk relocalizes: 2.0 m (4 keyframes) after the start's
+/// place came into view again, before a loop closes by words.
+inline constexpr int kRelocalizedAt = 50;
 /// Keyframes 0-24 come before the drift: up to there the map's frame is the true one.
 inline constexpr int kUndrifted = 25;
 
@@ -99,5 +104,8 @@ class CircleWalk {
 
 /// RMS distance (m) of keyframes [0, last] of the walk's map from where they truly are.
 double centre_rms(const Map& map, int last);
+/// The same after aligning the map's keyframe centres to the true ones by a similarity (the
+/// map's frame is not the true one when a loop moved the first visit's side).
+double aligned_centre_rms(const Map& map, int last);
 
 }  // namespace cubemap_slam::test

@@ -23,6 +23,9 @@ struct LoopDetection {
   std::vector<KeyFrameId> candidates;  ///< consistent candidates, best group first
   size_t database_candidates = 0;      ///< proposed by the database before the consistency test
   double min_score = 0.0;              ///< the lowest score of the keyframe's older neighbours
+  /// The keyframe made before tracking was lost heads the candidates: this keyframe is the
+  /// first after a relocalization far along the way from it.
+  bool after_relocalization = false;
 };
 
 /// Loop detection by words (ORB-SLAM's DetectLoop): the database's keyframes older than the
@@ -30,8 +33,10 @@ struct LoopDetection {
 /// neighbours excluded, grouped by covisibility; a candidate counts once its group (it and its
 /// covisible keyframes) overlapped the groups of min_consistency consecutive keyframes. Its
 /// neighbours are its covisible keyframes but those of a revisit tracking joined to the first
-/// visit before a loop closed it (WayFrom::joins_a_revisit). Keeps the groups of the previous
-/// keyframe between calls; one thread calls it.
+/// visit before a loop closed it (WayFrom::joins_a_revisit). The first keyframe after a
+/// relocalization that joined such a revisit also gets the keyframe made before the loss as
+/// a candidate, words and consistency aside: the two saw nearly the same, each in its map.
+/// Keeps the groups of the previous keyframe between calls; one thread calls it.
 class LoopDetector {
  public:
   /// Keeps references, which must outlive the detector.

@@ -15,10 +15,12 @@ namespace cubemap_slam {
 inline constexpr double kJoinedWayRatio = 5.0;
 
 /// The way drift can have built up over from one keyframe to every other: the shortest
-/// along the trajectory (the keyframes in the order they were made, id by id) and across
-/// the loops closed (loop edges), each step as long as the distance between the keyframes'
-/// centres, map units. Covisibility does not shorten it: a revisit joined to the first
-/// visit shares points with it and still holds the drift of the way round.
+/// along the trajectory (the keyframes in the order they were made, id by id, except that
+/// the first keyframe after a relocalization follows the keyframe it was relocalized
+/// against) and across the loops closed (loop edges), each step as long as the distance
+/// between the keyframes' centres, map units. Covisibility does not shorten it: a revisit
+/// joined to the first visit shares points with it and still holds the drift of the way
+/// round.
 class WayFrom {
  public:
   WayFrom(const std::vector<KeyframeNode>& nodes, KeyFrameId origin);

@@ -38,6 +38,10 @@ struct KeyFrame {
   std::optional<KeyFrameId> parent;
   std::set<KeyFrameId> children;
   std::set<KeyFrameId> loop_edges;  ///< keyframes a closed loop linked this one to
+  /// For the first keyframe after a relocalization: the keyframe tracking relocalized
+  /// against. Its pose came from that keyframe's place, not from the keyframe made before
+  /// it, so the trajectory goes on from there (WayFrom).
+  std::optional<KeyFrameId> relocalized_against;
   /// How much distances in this keyframe's frame shrank through corrections since it was
   /// made (the product of the KeyframeMove scales it took): a pose recorded relative to it
   /// has its translation divided by the change of this factor.
@@ -95,6 +99,7 @@ struct KeyframeNode {
   std::optional<KeyFrameId> parent;
   std::map<KeyFrameId, int> covisibility;
   std::set<KeyFrameId> loop_edges;
+  std::optional<KeyFrameId> relocalized_against;  ///< KeyFrame::relocalized_against
 };
 
 /// How a keyframe moves in a correction of the map (loop closing, global BA): from `before`
@@ -206,7 +211,8 @@ class Map {
   KeyFrameId add_keyframe_with_points(uint64_t frame_index, double timestamp,
                                       const cubemap::Rigid3d& cam_from_world,
                                       std::shared_ptr<const FrameFeatures> features,
-                                      const std::vector<MapPointId>& points);
+                                      const std::vector<MapPointId>& points,
+                                      std::optional<KeyFrameId> relocalized_against = std::nullopt);
   /// Fuses `drop` into `keep`: drop's observations move to keep where keep has none in that
   /// keyframe (the others are unlinked), tracking counts add up, and drop is removed.
   void merge_map_points(MapPointId keep, MapPointId drop);

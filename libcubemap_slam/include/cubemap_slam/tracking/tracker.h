@@ -48,7 +48,7 @@ struct TrackingOptions {
   FeatureNoise noise;
   LocalMapOptions local_map;
   KeyframeDecisionOptions keyframes;
-  size_t min_motion_matches = 20;     ///< below this the window doubles, then the model fails
+  size_t min_motion_matches = 20;  ///< below this the window doubles, then the model fails
   /// When the points' own descriptors find fewer than this share of the last frame's points,
   /// the rest are searched by the descriptors the last frame saw of them. On the random
   /// population (48 sequences, docs/results.md) this tracked a 10 fps corner that was lost
@@ -83,7 +83,7 @@ struct TrackingOptions {
   /// verify on its own (a kidnapped camera still relocalizes, on strong support).
   double reach_factor = 1.5;
   double reach_slack_s = 0.25;
-  size_t jump_min_inliers = 150;        ///< of the relocalized pose, for a jump
+  size_t jump_min_inliers = 150;  ///< of the relocalized pose, for a jump
   /// A relocalization within reach (as above) of one refused as a jump less than this long
   /// before is the same jump: a look-alike place verifies frame after frame as the camera
   /// moves on, and the reach from the last tracked pose grows until it takes the place in
@@ -185,7 +185,9 @@ class Tracker {
   void decide_keyframe(const Frame& frame, TrackedFrame& result);
   /// Makes the tracked frame a keyframe, reports it in `result` and lists it for the mapper
   /// (handed over once the frame is done: the mapper may wait, and the gate is held).
-  void insert_keyframe(const Frame& frame, TrackedFrame& result);
+  /// `relocalized_against`: the keyframe a confirmed relocalization placed the frame from.
+  void insert_keyframe(const Frame& frame, TrackedFrame& result,
+                       std::optional<KeyFrameId> relocalized_against = std::nullopt);
   /// After loop closing corrected the map: the last frame's pose re-anchored on its
   /// reference keyframe as it is now, so that the motion model predicts in the new frame.
   void follow_map_corrections();
