@@ -8,8 +8,11 @@ its run (stats.json, trajectory.txt, evaluation.json). Prints markdown: a row pe
 then the distribution. Definitions (docs/results.md, "Random population"):
 - tracked %: frames tracked from the first tracked frame on, of all frames from there;
 - longest loss: the longest stretch of untracked frames after initialization, seconds;
-- a closed loop is true when the ground truth puts its two frames' cameras within
-  max(1 m, min(3 m, 5 % of one lap)) of each other; a revisiting sequence has its loop closed
+- a closed loop is true when the relative pose it measured between its two keyframes
+  (stats.json's "keyframe_from_loop_keyframe", scaled to metres by the run's Sim(3) alignment
+  to the truth) puts the loop keyframe's camera within 0.5 m and 5 deg of where the truth puts
+  it; for runs whose stats.json lacks that pose, when the truth puts the two frames' cameras
+  within max(1 m, min(3 m, 5 % of one lap)) of each other; a revisiting sequence has its loop closed
   when a true loop joins a frame of the revisit to one of the first visit; it is joined by
   tracking when, without such a loop, a keyframe of the revisit shares map points (stats.json's
   "keyframes") with one at least half a lap older within that distance;
@@ -38,6 +41,40 @@ def read_tum(path):
             v = [float(x) for x in line.split()]
             poses[round(v[0], 6)] = np.array(v[1:4])
     return poses
+
+
+def read_tum_rotations(path):
+    """Per timestamp, the rotation world_from_camera of a TUM file."""
+    rotations = {}
+    if not os.path.exists(path):
+        return rotations
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            v = [float(x) for x in line.split()]
+            rotations[round(v[0], 6)] = rotation_of(v[4:8])
+    return rotations
+
+
+def rotation_of(xyzw):
+    x, y, z, w = np.array(xyzw) / np.linalg.norm(xyzw)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def loop_error(measured, a, b, ra, rb, scale):
+    """(metres, degrees): how far the loop keyframe's camera (centre b, rotation rb, world
+    from camera) is from where the loop's measured keyframe_from_loop_keyframe puts it,
+    relative to the keyframe's camera (a, ra); `scale` takes map units to metres."""
+    true_r = ra.T @ rb
+    true_t = ra.T @ (b - a)
+    r = rotation_of(measured["rotation_xyzw"])
+    t = scale * np.array(measured["translation"])
+    cos = (np.trace(r.T @ true_r) - 1.0) / 2.0
+    return (float(np.linalg.norm(t - true_t)),
+            math.degrees(math.acos(max(-1.0, min(1.0, cos)))))
 
 
 def umeyama(src, dst):
@@ -113,8 +150,10 @@ def evaluate(data_dir, run_dir):
             longest = max(longest, run)
         row["longest_loss_s"] = longest / fps
     ev_path = os.path.join(run_dir, "evaluation.json")
+    alignment_scale = None
     if os.path.exists(ev_path):
         ev = json.load(open(ev_path))
+        alignment_scale = ev.get("alignment", {}).get("scale")
         row["ate_percent"] = ev.get("ate_rmse_percent_of_path")
         row["ate_m"] = ev.get("ate", {}).get("rmse")
         row["path_m"] = ev.get("path_length_m")
@@ -125,11 +164,22 @@ def evaluate(data_dir, run_dir):
     true_loops = false_loops = 0
     closed = False
     again = seq.get("revisit", {}).get("again_s", [1e9, 1e9])
+    rotations = read_tum_rotations(os.path.join(data_dir, "groundtruth.txt"))
+    rotation_by_index = {i: rotations.get(t) for i, t in enumerate(times)}
+    row["loop_errors"] = []
     for lp in loops:
         a, b = by_index.get(lp["frame"]), by_index.get(lp["loop_frame"])
         if a is None or b is None:
             continue
-        if np.linalg.norm(a - b) <= near:
+        ra, rb = rotation_by_index.get(lp["frame"]), rotation_by_index.get(lp["loop_frame"])
+        measured = lp.get("keyframe_from_loop_keyframe")
+        if measured and alignment_scale and ra is not None and rb is not None:
+            metres, degrees = loop_error(measured, a, b, ra, rb, alignment_scale)
+            row["loop_errors"].append((lp["frame"], lp["loop_frame"], metres, degrees))
+            true_loop = metres <= 0.5 and degrees <= 5.0
+        else:
+            true_loop = np.linalg.norm(a - b) <= near
+        if true_loop:
             true_loops += 1
             if lp["frame"] / fps >= again[0] - 1.0:
                 closed = True

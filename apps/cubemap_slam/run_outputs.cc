@@ -86,7 +86,11 @@ std::string loop_closing_json(const SlamSystem& system) {
         << ", \"neighbour_matches\": [";
       for (size_t n = 0; n < c.neighbour_matches.size(); ++n)
         j << (n ? ", " : "") << c.neighbour_matches[n];
-      j << "]}";
+      const cubemap::Similarity3d& r = c.keyframe_from_loop_keyframe;
+      const Eigen::Vector4d q = r.rotation.coeffs();
+      j << "], \"keyframe_from_loop_keyframe\": {\"rotation_xyzw\": [" << q[0] << ", " << q[1]
+        << ", " << q[2] << ", " << q[3] << "], \"translation\": [" << r.translation.x() << ", "
+        << r.translation.y() << ", " << r.translation.z() << "], \"scale\": " << r.scale << "}}";
     }
     j << "]";
   }

@@ -1,4 +1,4 @@
-"""Tests of scripts/population_table.py's judgement of relocalizations."""
+"""Tests of scripts/population_table.py's judgement of relocalizations and loops."""
 import math
 import os
 import sys
@@ -7,7 +7,7 @@ import unittest
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "scripts"))
-from population_table import relocalization_error  # noqa: E402
+from population_table import loop_error, relocalization_error, rotation_of  # noqa: E402
 
 FPS = 10.0
 
@@ -50,6 +50,46 @@ class RelocalizationError(unittest.TestCase):
         times, truth, ok, online, _ = circle_walk()
         ok = [k >= 90 for k in range(100)]
         self.assertIsNone(relocalization_error(95, ok, times, online, truth, FPS))
+
+
+def yaw(degrees):
+    """World from camera turned by `degrees` about the camera's y (down) axis."""
+    a = math.radians(degrees)
+    return np.array([[math.cos(a), 0.0, math.sin(a)], [0.0, 1.0, 0.0],
+                     [-math.sin(a), 0.0, math.cos(a)]])
+
+
+def xyzw(r):
+    """The quaternion (x, y, z, w) of a rotation matrix (w > 0)."""
+    w = math.sqrt(max(0.0, 1.0 + np.trace(r))) / 2.0
+    return [(r[2, 1] - r[1, 2]) / (4 * w), (r[0, 2] - r[2, 0]) / (4 * w),
+            (r[1, 0] - r[0, 1]) / (4 * w), w]
+
+
+class LoopError(unittest.TestCase):
+    # The keyframe at (0, 0, 0) turned 30 deg, the loop keyframe 3.3 m away turned 10 deg: the
+    # truth's relative pose, written as the loop would measure it in a map at half the scale.
+    a, b = np.zeros(3), np.array([3.0, 0.2, 1.4])
+    ra, rb = yaw(30.0), yaw(10.0)
+
+    def measured(self, extra_t=np.zeros(3), extra_r=np.eye(3)):
+        r = extra_r @ self.ra.T @ self.rb
+        t = self.ra.T @ (self.b - self.a) + extra_t
+        return {"rotation_xyzw": xyzw(r), "translation": list(t / 2.0), "scale": 1.0}
+
+    def test_the_true_relative_pose_is_no_error_at_any_distance(self):
+        metres, degrees = loop_error(self.measured(), self.a, self.b, self.ra, self.rb, 2.0)
+        self.assertLess(metres, 1e-9)
+        self.assertLess(degrees, 1e-4)
+
+    def test_a_look_alike_measures_metres_and_degrees_off(self):
+        m = self.measured(np.array([0.0, 0.0, 6.0]), yaw(12.0))
+        metres, degrees = loop_error(m, self.a, self.b, self.ra, self.rb, 2.0)
+        self.assertAlmostEqual(metres, 6.0, delta=1e-6)
+        self.assertAlmostEqual(degrees, 12.0, delta=1e-4)
+
+    def test_rotation_of_a_quaternion(self):
+        np.testing.assert_allclose(rotation_of(xyzw(yaw(40.0))), yaw(40.0), atol=1e-12)
 
 
 if __name__ == "__main__":

@@ -172,6 +172,7 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
   closed.inliers = loop.inliers;
   closed.scale = loop.corrected_cam_from_world.scale;
   closed.neighbour_matches = loop.neighbour_matches;
+  closed.keyframe_from_loop_keyframe = loop.keyframe_from_loop_keyframe;
   if (const auto kf = map_.keyframe(loop.keyframe)) closed.frame_index = kf->frame_index;
   if (const auto kf = map_.keyframe(loop.loop_keyframe)) closed.loop_frame_index = kf->frame_index;
   {

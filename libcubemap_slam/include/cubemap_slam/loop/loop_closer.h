@@ -41,8 +41,11 @@ struct ClosedLoop {
   KeyFrameId keyframe = 0, loop_keyframe = 0;
   uint64_t frame_index = 0, loop_frame_index = 0;
   size_t inliers = 0;
-  double scale = 1.0;  ///< of the Sim(3) correction: the scale drift it removed
+  double scale = 1.0;                     ///< of the Sim(3) correction: the scale drift it removed
   std::vector<size_t> neighbour_matches;  ///< LoopMatch::neighbour_matches
+  /// The relative pose the loop measured (LoopMatch::keyframe_from_loop_keyframe): the loop
+  /// keyframe's camera frame to the keyframe's, in the keyframe's map units.
+  cubemap::Similarity3d keyframe_from_loop_keyframe;
 };
 
 struct LoopClosingStats {
