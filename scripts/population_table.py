@@ -30,31 +30,26 @@ import sys
 import numpy as np
 
 
-def read_tum(path):
-    poses = {}
+def tum_rows(path):
+    """(timestamp rounded to the microsecond, [tx ty tz qx qy qz qw]) per line of a TUM file."""
     if not os.path.exists(path):
-        return poses
+        return
     with open(path) as f:
         for line in f:
             if line.startswith("#") or not line.strip():
                 continue
             v = [float(x) for x in line.split()]
-            poses[round(v[0], 6)] = np.array(v[1:4])
-    return poses
+            yield round(v[0], 6), v[1:8]
+
+
+def read_tum(path):
+    """Per timestamp, the camera centre of a TUM file."""
+    return {t: np.array(v[0:3]) for t, v in tum_rows(path)}
 
 
 def read_tum_rotations(path):
     """Per timestamp, the rotation world_from_camera of a TUM file."""
-    rotations = {}
-    if not os.path.exists(path):
-        return rotations
-    with open(path) as f:
-        for line in f:
-            if line.startswith("#") or not line.strip():
-                continue
-            v = [float(x) for x in line.split()]
-            rotations[round(v[0], 6)] = rotation_of(v[4:8])
-    return rotations
+    return {t: rotation_of(v[3:7]) for t, v in tum_rows(path)}
 
 
 def rotation_of(xyzw):
