@@ -430,6 +430,32 @@ TEST(LoopCorrection, AKeyframeNewerThanTheLoopsMovesWithIt) {
   EXPECT_LT(turned, 0.00027);
 }
 
+// Mapping may cull the loop keyframe after the loop was verified and before the correction
+// pauses it: nothing moves, and the loop closer does not count it as closed (it reported
+// such a loop as closed with its frame 0, uncorrected).
+TEST(LoopCorrection, ALoopWhoseKeyframeWasCulledMeanwhileMovesNothing) {
+  CircleWalk walk(default_vocabulary());
+  const int kf = kAround + 2, loop_kf = 2;
+  for (int i = 0; i <= kf; ++i) walk.add_next();
+  const LoopMatchAttempt attempt =
+      match_loop(walk.map, walk.database, walk.rig, kf, {loop_kf}, FeatureNoise());
+  ASSERT_TRUE(attempt.match.has_value());
+  const Rigid3d before = *walk.map.keyframe_pose(kf);
+  walk.map.remove_keyframe(loop_kf);
+  const LoopCorrectionStats stats = correct_loop(walk.map, walk.rig, *attempt.match);
+  EXPECT_FALSE(stats.applied);
+  EXPECT_EQ(stats.corrected_keyframes, 0u);
+  EXPECT_EQ(walk.map.keyframe_pose(kf)->translation, before.translation);
+  EXPECT_FALSE(walk.map.has_loop_edges(kf));
+  // With the loop keyframe there, it applies.
+  CircleWalk again(default_vocabulary());
+  for (int i = 0; i <= kf; ++i) again.add_next();
+  const LoopMatchAttempt second =
+      match_loop(again.map, again.database, again.rig, kf, {loop_kf}, FeatureNoise());
+  ASSERT_TRUE(second.match.has_value());
+  EXPECT_TRUE(correct_loop(again.map, again.rig, *second.match).applied);
+}
+
 // Loop closing in its own thread and its global BA in another, the mapping thread started
 // (loop correction pauses it), while this thread adds the walk's keyframes as tracking would:
 // the loop closes as in the synchronous run. The ThreadSanitizer build's test of the loop

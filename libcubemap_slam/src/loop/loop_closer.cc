@@ -164,6 +164,13 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
     correction = correct_loop(map_, rig_, loop, options_.correction);
     pause_s = pause.seconds();
   }
+  if (!correction.applied) {
+    // Mapping culled one of the two keyframes between the verification and the pause.
+    const std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.rejected;
+    ++stats_.rejections["gone"];
+    return;
+  }
   detector_.reset();
   last_loop_ = loop.keyframe;
   ClosedLoop closed;

@@ -97,6 +97,7 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
   for (const KeyframeNode& n : before) uncorrected[n.id] = n.cam_from_world, node_of[n.id] = &n;
   const auto current = node_of.find(loop.keyframe);
   if (current == node_of.end() || !node_of.count(loop.loop_keyframe)) return stats;
+  stats.applied = true;
 
   // 1. The keyframe's covisible group moves by the loop's Sim(3), with its points; so do the
   //    keyframes made after it (tracked in its world, some still waiting for mapping to

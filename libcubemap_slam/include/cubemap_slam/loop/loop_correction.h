@@ -28,6 +28,9 @@ struct LoopCorrectionOptions {
 };
 
 struct LoopCorrectionStats {
+  /// False when the loop's keyframe or loop keyframe is no longer in the map (culled after
+  /// the loop was verified): nothing was moved.
+  bool applied = false;
   size_t corrected_keyframes = 0;  ///< the keyframe's covisible group, moved by the Sim(3)
   size_t fused = 0;                ///< observations added or points merged
   size_t new_links = 0;            ///< covisibility edges the fusion made across the loop
