@@ -10,8 +10,9 @@ then the distribution. Definitions (docs/results.md, "Random population"):
 - longest loss: the longest stretch of untracked frames after initialization, seconds;
 - a closed loop is true when the relative pose it measured between its two keyframes
   (stats.json's "keyframe_from_loop_keyframe", scaled to metres by the run's Sim(3) alignment
-  to the truth) puts the loop keyframe's camera within 0.5 m and 5 deg of where the truth puts
-  it; for runs whose stats.json lacks that pose, when the truth puts the two frames' cameras
+  to the truth) puts the loop keyframe's camera within 1 m and 5 deg of where the truth puts
+  it (the other 188 loops of 192 threaded runs measured within 0.8 m and 1.1 deg; a Sim(3) 1.37 m
+  off between frames 0.26 m apart broke 2013's map, ATE 4.5 %); for runs whose stats.json lacks that pose, when the truth puts the two frames' cameras
   within max(1 m, min(3 m, 5 % of one lap)) of each other; a revisiting sequence has its loop closed
   when a true loop joins a frame of the revisit to one of the first visit; it is joined by
   tracking when, without such a loop, a keyframe of the revisit shares map points (stats.json's
@@ -171,7 +172,7 @@ def evaluate(data_dir, run_dir):
         if measured and alignment_scale and ra is not None and rb is not None:
             metres, degrees = loop_error(measured, a, b, ra, rb, alignment_scale)
             row["loop_errors"].append((lp["frame"], lp["loop_frame"], metres, degrees))
-            true_loop = metres <= 0.5 and degrees <= 5.0
+            true_loop = metres <= 1.0 and degrees <= 5.0
         else:
             true_loop = np.linalg.norm(a - b) <= near
         if true_loop:
