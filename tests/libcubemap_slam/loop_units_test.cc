@@ -473,16 +473,38 @@ TEST(LoopCloser, InItsOwnThreadWhileKeyframesKeepComing) {
   closer.finish();
   mapper.finish();
   const LoopClosingStats stats = closer.stats();
-  ASSERT_EQ(stats.accepted, 1u);
+  ASSERT_GE(stats.accepted, 1u);
   EXPECT_LE(stats.loops[0].loop_keyframe, 8u);
   EXPECT_GE(stats.loops[0].keyframe, static_cast<KeyFrameId>(walk.first_revisit() + 2));
-  EXPECT_EQ(stats.global_bundle_adjustments, 1u);
-  // The keyframes up to the loop, as in the synchronous run (measured: 0.021-0.022 m, three
-  // runs).
-  const double rms = test::centre_rms(walk.map, static_cast<int>(stats.loops[0].keyframe));
-  std::cout << "closed at keyframe " << stats.loops[0].keyframe << "; keyframes up to it " << rms
-            << " m RMS from the truth\n";
-  EXPECT_LT(rms, 0.05);
+  EXPECT_GE(stats.global_bundle_adjustments, 1u);
+  // When this thread runs far behind (a busy machine), the revisit's last keyframes may close
+  // a second loop with the first pass, in the corrected map: a true one, which moves the map
+  // as a whole and leaves its shape (measured: keyframe 68 with 16 or 69 with 17, in 5 of 15
+  // runs beside three busy loops, 0.007-0.034 m and 0.0016-0.0031 rad from the truth's
+  // relative pose, map units against metres: the corrected map's frame is not the truth's).
+  EXPECT_LE(stats.accepted, 2u);
+  for (const ClosedLoop& l : stats.loops) {
+    const Rigid3d truth = CircleWalk::true_pose(static_cast<int>(l.keyframe)) *
+                          CircleWalk::true_pose(static_cast<int>(l.loop_keyframe)).inverse();
+    const double off_m = (l.keyframe_from_loop_keyframe.translation - truth.translation).norm();
+    const double off_rad = l.keyframe_from_loop_keyframe.rotation.angularDistance(truth.rotation);
+    std::cout << "loop " << l.keyframe << " with " << l.loop_keyframe << ": " << off_m << " m and "
+              << off_rad << " rad from the truth's relative pose\n";
+    if (&l != &stats.loops.front()) {
+      EXPECT_LT(off_m, 0.1);
+      EXPECT_LT(off_rad, 0.01);
+    }
+  }
+  // The keyframes up to the loop, as in the synchronous run (measured: 0.010-0.024 m with one
+  // loop; 0.046-0.073 m with a second, which moved the whole map) and their shape (after a
+  // similarity alignment: 1e-10 to 3.7e-4 m in 40 runs, with one loop or two).
+  const int up_to = static_cast<int>(stats.loops[0].keyframe);
+  const double rms = test::centre_rms(walk.map, up_to);
+  const double aligned = test::aligned_centre_rms(walk.map, up_to);
+  std::cout << "closed at keyframe " << up_to << "; keyframes up to it " << rms
+            << " m RMS from the truth, " << aligned << " m after a similarity alignment\n";
+  if (stats.accepted == 1) EXPECT_LT(rms, 0.05);
+  EXPECT_LT(aligned, 0.0012);
 }
 
 }  // namespace
