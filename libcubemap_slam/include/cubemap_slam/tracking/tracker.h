@@ -62,9 +62,15 @@ struct TrackingOptions {
   /// the local map must confirm the pose with this many inliers (ORB-SLAM: 50).
   size_t min_recovery_inliers = 50;
   /// Inliers of the local map as a share of its points that project into the frame's faces:
-  /// a pose the map supports matches a fair part of what it should see (20-30 % here), a
-  /// wrong one near its neighbourhood only a few percent, however many points that is.
-  double min_local_map_inlier_ratio = 0.02;
+  /// a pose the map supports matches a fair part of what it should see, a wrong one near its
+  /// neighbourhood only a few percent, however many points that is. Every local point whose
+  /// bearing lands on a face counts, and a 190 deg lens has nearly all of them in view: on the
+  /// random population (48 seeds, threaded) correctly tracked frames measured >= 2.2 % (p1
+  /// 3.7 %, median 10.6 %, 32624 frames), and 0.02 lost 2005's track three times with 98-114
+  /// inliers of 4000-5241 points in view; hence half of that, 2.2x below the lowest measured.
+  /// No wrong pose reached this check in the population or the relocalization tests (a
+  /// kidnapped frame fails before, on the motion model's matches).
+  double min_local_map_inlier_ratio = 0.01;
   double min_recovery_inlier_ratio = 0.05;  ///< the same after a recovery
   uint64_t frames_after_relocalization = 10;
   size_t min_informative_keypoints = 50;  ///< fewer: the frame is reported, not tracked
