@@ -11,9 +11,10 @@ then the distribution. Definitions (docs/results.md, "Random population"):
 - a closed loop is true when the relative pose it measured between its two keyframes
   (stats.json's "keyframe_from_loop_keyframe", scaled to metres by the run's Sim(3) alignment
   to the truth) puts the loop keyframe's camera within 1 m and 5 deg of where the truth puts
-  it (the other 188 loops of 192 threaded runs measured within 0.8 m and 1.1 deg; a Sim(3) 1.37 m
-  off between frames 0.26 m apart broke 2013's map, ATE 4.5 %); for runs whose stats.json lacks that pose, when the truth puts the two frames' cameras
-  within max(1 m, min(3 m, 5 % of one lap)) of each other; a revisiting sequence has its loop closed
+  it (the other 188 loops of 192 threaded runs measured within 0.8 m and 1.1 deg; a Sim(3)
+  1.37 m off between frames 0.26 m apart broke 2013's map, ATE 4.5 %); for runs whose
+  stats.json lacks that pose, when the truth puts the two frames' cameras within max(1 m,
+  min(3 m, 5 % of one lap)) of each other; a revisiting sequence has its loop closed
   when a true loop joins a frame of the revisit to one of the first visit; it is joined by
   tracking when, without such a loop, a keyframe of the revisit shares map points (stats.json's
   "keyframes") with one at least half a lap older within that distance;
@@ -48,9 +49,10 @@ def read_tum(path):
     return {t: np.array(v[0:3]) for t, v in tum_rows(path)}
 
 
-def read_tum_rotations(path):
-    """Per timestamp, the rotation world_from_camera of a TUM file."""
-    return {t: rotation_of(v[3:7]) for t, v in tum_rows(path)}
+def read_tum_poses(path):
+    """Per timestamp, the camera centre and the rotation world_from_camera of a TUM file."""
+    rows = list(tum_rows(path))
+    return ({t: np.array(v[0:3]) for t, v in rows}, {t: rotation_of(v[3:7]) for t, v in rows})
 
 
 def rotation_of(xyzw):
@@ -122,7 +124,7 @@ def percentile(values, p):
 
 def evaluate(data_dir, run_dir):
     seq = json.load(open(os.path.join(data_dir, "sequence.json")))
-    truth = read_tum(os.path.join(data_dir, "groundtruth.txt"))
+    truth, rotations = read_tum_poses(os.path.join(data_dir, "groundtruth.txt"))
     row = {"seed": seq["seed"], "seq": seq}
     stats_path = os.path.join(run_dir, "stats.json")
     if not os.path.exists(stats_path):
@@ -160,7 +162,6 @@ def evaluate(data_dir, run_dir):
     true_loops = false_loops = 0
     closed = False
     again = seq.get("revisit", {}).get("again_s", [1e9, 1e9])
-    rotations = read_tum_rotations(os.path.join(data_dir, "groundtruth.txt"))
     rotation_by_index = {i: rotations.get(t) for i, t in enumerate(times)}
     row["loop_errors"] = []
     for lp in loops:

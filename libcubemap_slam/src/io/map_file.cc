@@ -17,6 +17,10 @@ constexpr char kMagic[8] = {'C', 'M', 'M', 'A', 'P', '\0', '\0', '\0'};
 // version 1 files still load, without it.
 constexpr uint32_t kVersion = kMapFileVersion;
 constexpr uint32_t kOldestVersion = 1;
+
+bool is_supported_version(uint32_t version) {
+  return version >= kOldestVersion && version <= kVersion;
+}
 constexpr size_t kHeaderBytes = 8 + 4 + 8;
 constexpr size_t kDescriptorBytes = kOrbDescriptorBytes;
 constexpr size_t kMaxTextBytes = 1 << 20;
@@ -185,7 +189,7 @@ std::string rig_signature(const Rig& rig) {
 }
 
 std::string serialize_map(const SavedMap& saved, uint32_t version) {
-  if (version < kOldestVersion || version > kVersion)
+  if (!is_supported_version(version))
     throw std::invalid_argument("serialize_map: no map file version " + std::to_string(version));
   BinaryWriter w;
   size_t estimate = 1024 + saved.map.points.size() * (kPointBytes + 5 * 12);
@@ -227,7 +231,7 @@ SavedMap parse_map(const std::string& bytes, const std::string& name) {
     throw cubemap::FileFormatError(name, 0, "not a cubemap_slam map file (no CMMAP header)");
   BinaryReader head(bytes, 8, bytes.size(), name);
   const uint32_t version = head.get<uint32_t>("the version");
-  if (version < kOldestVersion || version > kVersion)
+  if (!is_supported_version(version))
     head.fail_at(8, "version " + std::to_string(version) + " is not supported (" +
                         std::to_string(kOldestVersion) + " to " + std::to_string(kVersion) +
                         " are)");
