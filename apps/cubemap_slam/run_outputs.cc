@@ -58,17 +58,18 @@ std::string loop_closing_json(const SlamSystem& system) {
   j << "\"loop_closing\": {\"enabled\": " << (system.loop_closing() ? "true" : "false");
   if (system.loop_closing()) {
     const LoopClosingStats l = system.loop_closing_stats();
-    char text[600];
+    char text[720];
     std::snprintf(
         text, sizeof(text),
         ", \"keyframes_checked\": %zu, \"detected\": %zu, \"accepted\": %zu, "
         "\"rejected\": %zu, \"global_bundle_adjustments\": %zu, "
-        "\"global_bundle_adjustments_stopped\": %zu, \"detection_ms_per_keyframe\": %.3f, "
+        "\"global_bundle_adjustments_stopped\": %zu, \"global_bundle_scale_change\": %.6f, "
+        "\"detection_ms_per_keyframe\": %.3f, "
         "\"sim3_ms_per_keyframe\": %.3f, \"correction_ms\": %.3f, "
         "\"essential_graph_ms\": %.3f, \"global_bundle_ms\": %.3f, "
         "\"longest_mapping_pause_ms\": %.3f",
         l.keyframes, l.detected, l.accepted, l.rejected, l.global_bundle_adjustments,
-        l.global_bundle_adjustments_stopped,
+        l.global_bundle_adjustments_stopped, l.global_bundle_scale_change,
         l.keyframes ? 1e3 * l.detection_seconds / l.keyframes : 0.0,
         l.keyframes ? 1e3 * l.sim3_seconds / l.keyframes : 0.0, 1e3 * l.correction_seconds,
         1e3 * l.essential_graph_seconds, 1e3 * l.global_bundle_seconds,

@@ -503,7 +503,9 @@ TEST(LoopCloser, InItsOwnThreadWhileKeyframesKeepComing) {
   const double aligned = test::aligned_centre_rms(walk.map, up_to);
   std::cout << "closed at keyframe " << up_to << "; keyframes up to it " << rms
             << " m RMS from the truth, " << aligned << " m after a similarity alignment\n";
-  if (stats.accepted == 1) EXPECT_LT(rms, 0.05);
+  if (stats.accepted == 1) {
+    EXPECT_LT(rms, 0.05);
+  }
   EXPECT_LT(aligned, 0.0012);
 }
 

@@ -157,5 +157,57 @@ TEST(BundleAdjustment, RecoversPerturbedPosesAndPointsSeenOnAllFaces) {
   EXPECT_LT(errors[errors.size() / 2], 0.01);
 }
 
+// RMS distance of the free cameras' centres from the centre of pose 0.
+double spread_from_first(const BundleProblem& problem) {
+  const Eigen::Vector3d c0 = problem.poses[0].inverse().translation;
+  double sum = 0.0;
+  for (size_t k = 1; k < problem.poses.size(); ++k)
+    sum += (problem.poses[k].inverse().translation - c0).squaredNorm();
+  return std::sqrt(sum);
+}
+
+TEST(BundleAdjustment, WithOneFixedPoseKeepsTheScaleAndTheResiduals) {
+  std::mt19937 rng(11);
+  BundleProblem truth;
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.2 * k, Eigen::Vector3d::UnitY()));
+    truth.poses.push_back(cubemap::Rigid3d(q, -(q * Eigen::Vector3d(0.3 * k, 0.05 * k, 0.1 * k))));
+    truth.pose_fixed.push_back(k == 0);  // monocular: the scale is a gauge of this problem
+  }
+  truth.points = scene_points(300, rng);
+  for (size_t j = 0; j < truth.points.size(); ++j) {
+    for (size_t k = 0; k < truth.poses.size(); ++k) {
+      if (auto o = observe(truth.poses[k], truth.points[j], 0.5, rng))
+        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
+    }
+  }
+  BundleProblem start = truth;
+  for (size_t k = 1; k < start.poses.size(); ++k)
+    start.poses[k] = perturbed(start.poses[k], 1.0 * kDeg, 0.08, rng);
+  std::normal_distribution<double> noise(0.0, 0.08);
+  for (Eigen::Vector3d& p : start.points) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+
+  BundleProblem wandered = start;
+  const BundleResult w = bundle_adjust(wandered);
+  BundleOptions keep_scale;
+  keep_scale.keep_scale = true;
+  BundleProblem kept = start;
+  const BundleResult k = bundle_adjust(kept, keep_scale);
+  ASSERT_TRUE(w.success && k.success);
+  // The solver moves the scale (measured 0.968); the result reports it and undoes it.
+  EXPECT_GT(std::abs(w.scale_change - 1.0), 0.011) << w.scale_change;
+  EXPECT_NEAR(w.scale_change, spread_from_first(wandered) / spread_from_first(start), 1e-12);
+  EXPECT_DOUBLE_EQ(k.scale_change, w.scale_change);
+  EXPECT_NEAR(spread_from_first(kept) / spread_from_first(start), 1.0, 1e-12);
+  // Scaled about the fixed camera, the result has the same residuals (one iteration's initial
+  // cost evaluates them).
+  BundleOptions evaluate;
+  evaluate.max_iterations = 1;
+  BundleProblem a = wandered, b = kept;
+  EXPECT_NEAR(bundle_adjust(a, evaluate).initial_cost, bundle_adjust(b, evaluate).initial_cost,
+              1e-9 * w.final_cost);
+  EXPECT_EQ((kept.poses[0].translation - truth.poses[0].translation).norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace cubemap_slam

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "cubemap_slam/lap_timer.h"
 
@@ -226,6 +227,10 @@ void LoopCloser::run_global_bundle(uint64_t epoch) {
     stats_.global_bundle_seconds += lap_seconds(mark);
     stats_.global_bundle_adjustments += merged;
     stats_.global_bundle_adjustments_stopped += stopped;
+    if (result.success && std::abs(std::log(result.scale_change)) >
+                              std::abs(std::log(stats_.global_bundle_scale_change))) {
+      stats_.global_bundle_scale_change = result.scale_change;
+    }
     stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);
   } catch (...) {
     const std::lock_guard<std::mutex> lock(mutex_);

@@ -1,6 +1,8 @@
 #include "cubemap_slam/optim/bundle_adjustment.h"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "cubemap_slam/optim/pose_manifold.h"
@@ -19,6 +21,33 @@ class StopFlagCallback final : public ceres::IterationCallback {
  private:
   const std::atomic<bool>* stop_;
 };
+
+/// The free cameras' RMS distance from the centre of the one fixed pose, or nullopt when not
+/// exactly one pose is fixed or no free camera is away from it.
+std::optional<double> spread_from_fixed(const std::vector<cubemap::Rigid3d>& poses,
+                                        const std::vector<char>& pose_fixed,
+                                        Eigen::Vector3d* fixed_centre) {
+  if (std::count(pose_fixed.begin(), pose_fixed.end(), 1) != 1) return std::nullopt;
+  const size_t fixed = std::find(pose_fixed.begin(), pose_fixed.end(), 1) - pose_fixed.begin();
+  *fixed_centre = poses[fixed].inverse().translation;
+  double sum = 0.0;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    if (!pose_fixed[i]) sum += (poses[i].inverse().translation - *fixed_centre).squaredNorm();
+  }
+  if (!(sum > 0.0)) return std::nullopt;
+  return std::sqrt(sum);
+}
+
+/// Scales the free camera centres and every point about `centre` by `factor`.
+void scale_about(const Eigen::Vector3d& centre, double factor, BundleProblem& problem) {
+  for (size_t i = 0; i < problem.poses.size(); ++i) {
+    if (problem.pose_fixed[i]) continue;
+    cubemap::Rigid3d& pose = problem.poses[i];
+    const Eigen::Vector3d camera_centre = centre + factor * (pose.inverse().translation - centre);
+    pose.translation = -(pose.rotation * camera_centre);
+  }
+  for (Eigen::Vector3d& point : problem.points) point = centre + factor * (point - centre);
+}
 
 }  // namespace
 
@@ -74,6 +103,9 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
     ordering->AddElementToGroup(&poses[7 * i], 1);
     if (problem.pose_fixed[i]) ceres_problem.SetParameterBlockConstant(&poses[7 * i]);
   }
+  Eigen::Vector3d fixed_centre;
+  const std::optional<double> spread_before =
+      spread_from_fixed(problem.poses, problem.pose_fixed, &fixed_centre);
   BundleResult result;
   if (ceres_problem.NumResidualBlocks() == 0) {
     delete ordering;
@@ -101,6 +133,15 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
     problem.poses[i] = pose_from_parameters(&poses[7 * i]);
   for (size_t i = 0; i < problem.points.size(); ++i) {
     problem.points[i] = Eigen::Map<const Eigen::Vector3d>(&points[3 * i]);
+  }
+  if (spread_before) {
+    Eigen::Vector3d unused;
+    const std::optional<double> spread_after =
+        spread_from_fixed(problem.poses, problem.pose_fixed, &unused);
+    if (spread_after) {
+      result.scale_change = *spread_after / *spread_before;
+      if (options.keep_scale) scale_about(fixed_centre, 1.0 / result.scale_change, problem);
+    }
   }
   return result;
 }

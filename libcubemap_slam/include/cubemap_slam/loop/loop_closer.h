@@ -33,7 +33,10 @@ struct LoopClosingOptions {
   BundleOptions global_bundle;
   // ORB-SLAM runs 10 g2o iterations; Ceres stops at convergence, which on the block loops
   // takes more than 10 (docs/results.md).
-  LoopClosingOptions() { global_bundle.max_iterations = 30; }
+  LoopClosingOptions() {
+    global_bundle.max_iterations = 30;
+    global_bundle.keep_scale = true;
+  }
 };
 
 /// A loop that closed.
@@ -56,6 +59,9 @@ struct LoopClosingStats {
   std::map<std::string, size_t> rejections;  ///< per candidate, why (see LoopMatchAttempt)
   size_t global_bundle_adjustments = 0;      ///< merged into the map
   size_t global_bundle_adjustments_stopped = 0;
+  /// Of every global BA that ended, the scale change its solver made, the one farthest from 1
+  /// (BundleResult::scale_change; undone before the merge).
+  double global_bundle_scale_change = 1.0;
   std::vector<ClosedLoop> loops;
   double detection_seconds = 0.0, sim3_seconds = 0.0, correction_seconds = 0.0,
          essential_graph_seconds = 0.0, global_bundle_seconds = 0.0;

@@ -33,6 +33,15 @@ struct BundleOptions {
   /// When set and true, the solver stops after the current iteration (the result so far is
   /// kept): tracking interrupts local BA this way when it has a keyframe waiting.
   const std::atomic<bool>* stop = nullptr;
+  /// With exactly one pose fixed the map's scale is free: scaling every point and free camera
+  /// centre about the fixed camera's centre leaves every residual as it was. The solver's
+  /// damping shrinks as it converges and the scale can then wander (a global BA of a 121-keyframe
+  /// map shrank it to 0.18 in one of eight runs of one sequence). When true, the result is
+  /// scaled back about the fixed camera's centre so that the free cameras' RMS distance from it
+  /// is what it was: the same residuals, the scale kept. The global BA sets it; local BAs (their
+  /// first windows have one fixed keyframe, and changed the scale by at most 2.5 % on the fault
+  /// test's room) and the initializer's leave it off.
+  bool keep_scale = false;
   void validate() const;
 };
 
@@ -40,10 +49,14 @@ struct BundleResult {
   bool success = false;
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;
+  /// The free cameras' RMS distance from the one fixed camera after the solve over before it
+  /// (1 when not measured: no or several fixed poses). With keep_scale it was undone.
+  double scale_change = 1.0;
 };
 
 /// Bundle adjustment of `problem` in place with per-face costs, Ceres' Schur solvers (dense
-/// for up to 60 poses, sparse beyond).
+/// for up to 60 poses, sparse beyond). The faces share one centre (a central camera), so with
+/// one fixed pose the scale is a gauge of the problem (see BundleOptions::keep_scale).
 BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options = {});
 
 }  // namespace cubemap_slam
