@@ -3,8 +3,10 @@
 // triangulation, fusion and culling should do is known.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <random>
 #include <thread>
 
@@ -70,6 +72,40 @@ TEST_F(LocalMappingTest, TriangulationRecoversThePointsBetweenTwoKeyframes) {
     wrong += (p.position - world_.points[truth1[k1]]).norm() > 1e-6;
   }
   EXPECT_EQ(wrong, 0u);  // exact pixels: the exact points
+}
+
+TEST_F(LocalMappingTest, TriangulationKeepsOnlyPointsWhoseDistancesAgreeWithTheirLevels) {
+  // Keyframe b's keypoints are all moved to pyramid level 3 (a's stay at 0): a point seen at
+  // level 3 in b must be about 1.2^3 = 1.73 times closer to b than to a, within the tolerance
+  // of 1.5 x 1.2: its distance from b at most 1.8 / 1.2^3 = 1.042 times its distance from a.
+  std::vector<size_t> truth1, truth2;
+  const KeyFrameId a = add_keyframe(camera_at({0, 0, 0}, 0.0), &truth1);
+  const cubemap::Rigid3d pose_b = camera_at({1.0, 0.0, 0.5}, 0.3);
+  auto at_level_0 = observe(rig_, world_, pose_b, &truth2);
+  std::vector<FaceKeypoint> keypoints = at_level_0->keypoints();
+  for (FaceKeypoint& k : keypoints) k.level = 3;
+  auto at_level_3 = std::make_shared<const FrameFeatures>(keypoints, at_level_0->descriptors(),
+                                                          static_cast<int>(rig_.faces().size()),
+                                                          rig_.faces().front().width);
+  const KeyFrameId b = map_.add_keyframe(1, 0.1, pose_b, at_level_3);
+  const MapPointId anchor = map_.add_map_point(world_.points[truth2[0]], b);
+  map_.add_observation(anchor, b, 0);
+
+  const Eigen::Vector3d centre_a = Eigen::Vector3d::Zero(), centre_b(1.0, 0.0, 0.5);
+  const double bound = 1.5 * 1.2 / std::pow(1.2, 3);
+  auto distance_ratio = [&](const Eigen::Vector3d& p) {
+    return (p - centre_b).norm() / (p - centre_a).norm();
+  };
+  size_t farther_from_b = 0;  // seen by both, but their distances disagree with the levels
+  for (size_t i : truth1) {
+    if (std::count(truth2.begin(), truth2.end(), i) && distance_ratio(world_.points[i]) > bound)
+      ++farther_from_b;
+  }
+  const std::vector<MapPointId> created = create_map_points(map_, rig_, a, {b}, noise_);
+  EXPECT_GT(farther_from_b, 73u);   // measured 219
+  EXPECT_GT(created.size(), 132u);  // measured 396
+  for (MapPointId id : created)
+    EXPECT_LE(distance_ratio(map_.map_point(id)->position), bound + 1e-9);
 }
 
 TEST_F(LocalMappingTest, EpipolarCheckRejectsADescriptorTwinOffTheEpipolarCurve) {

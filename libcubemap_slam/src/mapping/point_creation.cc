@@ -119,6 +119,11 @@ std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId k
       const double bound1 = std::sqrt(options.reprojection_chi2) * noise.sigma(k1.level);
       const double bound2 = std::sqrt(options.reprojection_chi2) * noise.sigma(k2.level);
       if (!(t.reprojection_error1_px <= bound1) || !(t.reprojection_error2_px <= bound2)) continue;
+      const double distance_ratio = (other_from_kf * t.point).norm() / t.point.norm();
+      const double level_ratio = std::pow(noise.level_scale_factor, k1.level - k2.level);
+      const double tolerance = options.scale_consistency * noise.level_scale_factor;
+      if (!(distance_ratio * tolerance >= level_ratio && distance_ratio <= level_ratio * tolerance))
+        continue;
       const MapPointId point = map.add_map_point(world_from_kf * t.point, kf_id);
       if (!map.try_add_observation(point, kf_id, m.index1) ||
           !map.try_add_observation(point, other_id, m.index2)) {

@@ -14,7 +14,16 @@ namespace cubemap_slam {
 struct PointCreationOptions {
   int max_descriptor_distance = 50;  ///< ORB-SLAM's TH_LOW
   double ratio = 0.6;                ///< best / second-best among epipolar-consistent candidates
-  int max_level_difference = 1;
+  /// Pyramid levels a match may span; the triangulated point must agree with them
+  /// (scale_consistency). Beside a fast camera a point's distance changes by more than one
+  /// level between keyframes (the ground beside a 4.4 m/s camera at 10 frames/s): at 1, two
+  /// population seeds (2004, 2008) ran out of map in such turns; at 3 all 48 tracked >= 99 %
+  /// in a threaded run, ATE x0.996 over the tuning set's deterministic runs; 2 still lost 2004,
+  /// 3 without the scale check drifted it to 2.4 % (docs/results.md).
+  int max_level_difference = 3;
+  /// The point's distance ratio from the two cameras must lie within this times the pyramid's
+  /// scale factor of the two levels' scale ratio (ORB-SLAM's 1.5).
+  double scale_consistency = 1.5;
   double min_parallax_degrees = 1.0;
   double reprojection_chi2 = 5.991;   ///< per view, on the measured face (2 dof)
   double min_baseline_ratio = 0.01;   ///< baseline / median scene depth of the neighbour
@@ -22,8 +31,8 @@ struct PointCreationOptions {
   cubemap::InlierMetricKind epipolar_metric = cubemap::InlierMetricKind::kSinTheta;
 };
 
-/// Matches keypoints of two keyframes that observe no map point yet: same or adjacent
-/// pyramid levels, Hamming distance within bound with a ratio test, and the epipolar
+/// Matches keypoints of two keyframes that observe no map point yet: pyramid levels at most
+/// max_level_difference apart, Hamming distance within bound with a ratio test, and the epipolar
 /// constraint of their known relative pose under the configured bearing metric (the paper's
 /// sin-theta by default), one match per keypoint of either frame.
 /// With both keyframes' direct indices (`words1`, `words2`), only keypoints under the same
@@ -36,8 +45,9 @@ std::vector<TwoViewMatch> match_for_triangulation(const KeyFrame& kf1, const Key
 
 /// Triangulates new map points between `kf` and each neighbour (ORB-SLAM's
 /// CreateNewMapPoints): matches from match_for_triangulation, then points in front of both
-/// views, with parallax, and reprojecting within the bound on both measured faces. Returns
-/// the ids of the points created (each observed by the two keyframes).
+/// views, with parallax, reprojecting within the bound on both measured faces, and at distances
+/// that agree with the two keypoints' pyramid levels. Returns the ids of the points created
+/// (each observed by the two keyframes).
 /// With a `database`, matching is BoW-guided wherever both keyframes have their words in it.
 std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId kf,
                                           const std::vector<KeyFrameId>& neighbours,
