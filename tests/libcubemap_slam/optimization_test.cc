@@ -181,9 +181,17 @@ TEST(BundleAdjustment, WithOneFixedPoseKeepsTheScaleAndTheResiduals) {
         truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
     }
   }
+  // The free cameras start 10 % farther from the fixed one than the points say: the solve has
+  // to change their spread (on its own, its walk along the scale is numerical and differs
+  // between builds: 0.968 in Release, 1.0036 under ASan with the same start unscaled).
   BundleProblem start = truth;
-  for (size_t k = 1; k < start.poses.size(); ++k)
-    start.poses[k] = perturbed(start.poses[k], 1.0 * kDeg, 0.08, rng);
+  const Eigen::Vector3d c0 = truth.poses[0].inverse().translation;
+  for (size_t k = 1; k < start.poses.size(); ++k) {
+    cubemap::Rigid3d& pose = start.poses[k];
+    const Eigen::Vector3d centre = c0 + 1.1 * (pose.inverse().translation - c0);
+    pose.translation = -(pose.rotation * centre);
+    pose = perturbed(pose, 1.0 * kDeg, 0.02, rng);
+  }
   std::normal_distribution<double> noise(0.0, 0.08);
   for (Eigen::Vector3d& p : start.points) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
 
@@ -194,8 +202,9 @@ TEST(BundleAdjustment, WithOneFixedPoseKeepsTheScaleAndTheResiduals) {
   BundleProblem kept = start;
   const BundleResult k = bundle_adjust(kept, keep_scale);
   ASSERT_TRUE(w.success && k.success);
-  // The solver moves the scale (measured 0.968); the result reports it and undoes it.
-  EXPECT_GT(std::abs(w.scale_change - 1.0), 0.011) << w.scale_change;
+  // The solver moves the scale (measured 0.910 in Release, 0.918 under ASan); the result
+  // reports it and undoes it.
+  EXPECT_GT(std::abs(w.scale_change - 1.0), 0.03) << w.scale_change;
   EXPECT_NEAR(w.scale_change, spread_from_first(wandered) / spread_from_first(start), 1e-12);
   EXPECT_DOUBLE_EQ(k.scale_change, w.scale_change);
   EXPECT_NEAR(spread_from_first(kept) / spread_from_first(start), 1.0, 1e-12);
