@@ -502,8 +502,17 @@ void run_slam(const RunOptions& o) {
       if (o.write_every > 0 && records.size() % o.write_every == 0)
         write_run_outputs(o.out, system, records, events.json());
     }
+    if (system.final_bundle_adjustment()) {
+      progress.finish();
+      std::cerr << "run: mapping's last keyframes, then a global BA of the whole map" << std::endl;
+    }
     system.finish();
     report_loops();
+    if (const FinalBundleStats f = system.final_bundle_stats(); f.ran) {
+      std::fprintf(stderr, "run: final BA: %zu keyframes, %zu points, %d iterations, %.0f ms%s\n",
+                   f.keyframes, f.points, f.iterations, 1e3 * f.seconds,
+                   f.success ? "" : " (failed: the map is kept as it was)");
+    }
   } catch (const std::exception& e) {
     failure = e.what();
   }
@@ -535,6 +544,12 @@ void run_slam(const RunOptions& o) {
       const TrajectoryEvaluation online = evaluate_trajectory(system.online_trajectory(), *gt);
       e << ", \"evaluation_online\": {\"ate_rmse_m\": " << online.ate_rmse
         << ", \"ate_rmse_percent_of_path\": " << online.ate_rmse_percent_of_path << "}";
+      // The final map before its global BA: what the BA changed.
+      if (const Trajectory& before = system.trajectory_before_final_bundle(); before.size() >= 3) {
+        const TrajectoryEvaluation b = evaluate_trajectory(before, *gt);
+        e << ", \"evaluation_before_final_bundle\": {\"ate_rmse_m\": " << b.ate_rmse
+          << ", \"ate_rmse_percent_of_path\": " << b.ate_rmse_percent_of_path << "}";
+      }
       extra += ", " + e.str();
     } catch (const std::invalid_argument& e) {
       std::cerr << "run: warning: no evaluation: " << e.what() << std::endl;

@@ -99,6 +99,20 @@ std::string loop_closing_json(const SlamSystem& system) {
   return j.str();
 }
 
+std::string final_bundle_json(const SlamSystem& system) {
+  const FinalBundleStats f = system.final_bundle_stats();
+  char text[400];
+  std::snprintf(text, sizeof(text),
+                "\"final_bundle\": {\"enabled\": %s, \"ran\": %s, \"success\": %s, "
+                "\"iterations\": %d, \"keyframes\": %zu, \"points\": %zu, "
+                "\"initial_cost\": %.6g, \"final_cost\": %.6g, \"scale_change\": %.6f, "
+                "\"ms\": %.3f}",
+                system.final_bundle_adjustment() ? "true" : "false", f.ran ? "true" : "false",
+                f.success ? "true" : "false", f.iterations, f.keyframes, f.points, f.initial_cost,
+                f.final_cost, f.scale_change, 1e3 * f.seconds);
+  return text;
+}
+
 std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRecord>& frames) {
   size_t tracked = 0, tracked_points = 0, keyframes_inserted = 0;
   std::vector<double> totals, remap, features, tracking, wall;
@@ -220,7 +234,7 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
   write_file_atomically((out / "map.ply").string(), map_ply(system.map()));
   std::ostringstream json;
   json << "{\n  \"totals\": {" << run_totals_json(system, frames) << "},\n  "
-       << loop_closing_json(system);
+       << loop_closing_json(system) << ",\n  " << final_bundle_json(system);
   if (!extra_json.empty()) json << ",\n  " << extra_json;
   json << ",\n  \"mapping_keyframe_ms\": [";
   const std::vector<double> keyframe_seconds = system.mapping_stats().keyframe_seconds;

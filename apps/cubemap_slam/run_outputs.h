@@ -37,6 +37,8 @@ void write_run_outputs(const std::string& folder, const cubemap_slam::SlamSystem
 
 /// stats.json's "loop_closing" member: counts, rejections by reason, time per stage, loops.
 std::string loop_closing_json(const cubemap_slam::SlamSystem& system);
+/// "final_bundle": what the global BA at the run's end did (FinalBundleStats).
+std::string final_bundle_json(const cubemap_slam::SlamSystem& system);
 
 /// The totals of stats.json: tracked frames, mean tracked points, keyframes, map points,
 /// median and mean time per frame, as one JSON object body.

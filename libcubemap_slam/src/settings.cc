@@ -119,6 +119,11 @@ const std::vector<Key>& keys() {
           "ru, ra1, ra2, rt or rf",
           [](const std::string& v) { return residual_metric_from_name(v); },
           [](Settings& s, ResidualMetric v) { s.metric = v; }),
+      boolean("Optimization.finalBA",
+              "global BA of the whole map when the run ends, the scale kept (true)",
+              [](Settings& s, bool v) { s.final_ba = v; }),
+      number<int>("Optimization.finalBAIterations", "iterations of the final global BA (50)", 1,
+                  1000, [](Settings& s, int v) { s.final_ba_iterations = v; }),
       choice<cubemap::InlierMetricKind>(
           "Initializer.inlierMetric",
           "epipolar inlier test of initialization and map-point creation: sin-theta (the "

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "cubemap/camera_models/camera_file.h"
+#include "cubemap_slam/loop/loop_correction.h"
 
 namespace cubemap_slam {
 namespace {
@@ -74,6 +75,9 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   o.loop_closing.global_bundle_adjustment = loop.global_ba;
   o.loop_closing.global_bundle.max_iterations = loop.global_ba_iterations;
   o.loop_closing.global_bundle.metric = settings.metric;
+  o.final_bundle_adjustment = settings.final_ba;
+  o.final_bundle.max_iterations = settings.final_ba_iterations;
+  o.final_bundle.metric = settings.metric;
   return o;
 }
 
@@ -95,6 +99,12 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
   TrackingOptions tracking = options.tracking;
   tracking.localization_only = options.localization_only;
   tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, tracking, database_.get());
+  final_bundle_adjustment_ = options.final_bundle_adjustment && !options.localization_only;
+  final_bundle_ = options.final_bundle;
+  final_bundle_.keep_scale = true;  // one fixed keyframe: the scale is the problem's gauge
+  final_bundle_.stop = nullptr;
+  final_bundle_.validate();
+  noise_ = options.mapping.noise;
   if (options.mapping_thread) {
     if (loop_closer_) loop_closer_->start();
     mapper_->start();
@@ -103,7 +113,7 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
 
 SlamSystem::~SlamSystem() {
   try {
-    finish();
+    stop_threads();  // no final BA: the run did not end normally
   } catch (...) {
     // finish() was not called and mapping failed: nothing left to report it to.
   }
@@ -207,6 +217,13 @@ void SlamSystem::load_map(SavedMap saved) {
 }
 
 void SlamSystem::finish() {
+  stop_threads();
+  if (finished_) return;
+  finished_ = true;
+  if (final_bundle_adjustment_) run_final_bundle();
+}
+
+void SlamSystem::stop_threads() {
   std::exception_ptr mapping_error;
   try {
     mapper_->finish();  // its last keyframes still go to loop closing
@@ -215,6 +232,29 @@ void SlamSystem::finish() {
   }
   if (loop_closer_) loop_closer_->finish();
   if (mapping_error) std::rethrow_exception(mapping_error);
+}
+
+void SlamSystem::run_final_bundle() {
+  const auto start = std::chrono::steady_clock::now();
+  FinalBundleStats& s = final_bundle_stats_;
+  s.keyframes = map_.num_keyframes();
+  if (s.keyframes < 2) return;
+  before_final_bundle_ = trajectory();
+  BundleResult result;
+  const MapCorrection correction =
+      global_bundle_adjustment(map_, *rig_, noise_, final_bundle_, &result);
+  s.ran = true;
+  s.success = result.success;
+  s.iterations = result.iterations;
+  s.initial_cost = result.initial_cost;
+  s.final_cost = result.final_cost;
+  s.scale_change = result.scale_change;
+  s.points = correction.points.size();
+  if (result.success) {
+    const auto update = map_.hold_for_update();
+    map_.apply_correction(correction);
+  }
+  s.seconds = seconds_since(start);
 }
 
 }  // namespace cubemap_slam

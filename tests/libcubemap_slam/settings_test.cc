@@ -6,6 +6,7 @@
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap/file_format_error.h"
+#include "cubemap_slam/slam_system.h"
 
 namespace cubemap_slam {
 namespace {
@@ -54,7 +55,14 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
   EXPECT_EQ(loop.loop_closing.verify_keyframes, 2);
   EXPECT_EQ(error_of("LoopClosing.enabled: maybe\n"),
             "settings.yaml:1: key 'LoopClosing.enabled': expected true or false, got 'maybe'");
-  EXPECT_EQ(settings_reference().size(), 31u);
+  const Settings final_ba =
+      parse_settings("Optimization.finalBA: false\nOptimization.finalBAIterations: 7\n", "f.yaml");
+  EXPECT_FALSE(final_ba.final_ba);
+  EXPECT_EQ(final_ba.final_ba_iterations, 7);
+  EXPECT_FALSE(system_options(final_ba, true).final_bundle_adjustment);
+  EXPECT_EQ(system_options(final_ba, true).final_bundle.max_iterations, 7);
+  EXPECT_TRUE(system_options(Settings{}, true).final_bundle_adjustment);
+  EXPECT_EQ(settings_reference().size(), 33u);
 }
 
 TEST(Settings, MakesTheRigItNames) {

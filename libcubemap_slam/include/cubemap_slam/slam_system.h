@@ -57,6 +57,27 @@ struct SystemOptions {
   /// Localization in a loaded map (load_map): tracking only, no keyframes, no mapping, no
   /// loop closing.
   bool localization_only = false;
+  /// A global BA of every keyframe and point once mapping and loop closing are done (finish()),
+  /// the first keyframe fixed and the map's scale kept; not in localization.
+  bool final_bundle_adjustment = true;
+  BundleOptions final_bundle = final_bundle_defaults();
+  static BundleOptions final_bundle_defaults() {
+    BundleOptions o;
+    o.max_iterations = 50;
+    o.keep_scale = true;
+    return o;
+  }
+};
+
+/// What the final global BA did (ran false: off, localization, or fewer than two keyframes).
+struct FinalBundleStats {
+  bool ran = false;
+  bool success = false;
+  int iterations = 0;
+  size_t keyframes = 0, points = 0;
+  double initial_cost = 0.0, final_cost = 0.0;
+  double scale_change = 1.0;  ///< the solver's walk of the scale, undone (BundleResult)
+  double seconds = 0.0;
 };
 
 /// The options a Settings file asks for (metrics, ORB, initializer) on top of the defaults.
@@ -90,9 +111,12 @@ class SlamSystem {
   /// when the map was built with another camera, rig, pyramid or vocabulary, or when this
   /// system has no vocabulary to relocalize with.
   void load_map(SavedMap saved);
-  /// Lets local mapping and loop closing finish their queues (and a running global BA) and
-  /// stops their threads; rethrows an error of theirs.
+  /// Lets local mapping and loop closing finish their queues (and a running global BA), stops
+  /// their threads (rethrowing an error of theirs), then runs the final global BA once.
   void finish();
+  FinalBundleStats final_bundle_stats() const { return final_bundle_stats_; }
+  /// trajectory() as it was before the final global BA (empty when it did not run).
+  const Trajectory& trajectory_before_final_bundle() const { return before_final_bundle_; }
 
   const Map& map() const { return map_; }
   const Rig& rig() const { return *rig_; }
@@ -106,10 +130,14 @@ class SlamSystem {
     return loop_closer_ ? loop_closer_->stats() : LoopClosingStats{};
   }
   bool loop_closing() const { return loop_closer_ != nullptr; }
+  bool final_bundle_adjustment() const { return final_bundle_adjustment_; }
   /// The keyframe database; null without a vocabulary.
   const KeyframeDatabase* database() const { return database_.get(); }
 
  private:
+  void stop_threads();
+  void run_final_bundle();
+
   cubemap::CameraModel camera_;
   std::unique_ptr<Rig> rig_;
   std::unique_ptr<OrbExtractor> extractor_;
@@ -120,6 +148,12 @@ class SlamSystem {
   std::unique_ptr<LoopCloser> loop_closer_;  ///< fed by the mapper; stopped after it
   std::unique_ptr<Tracker> tracker_;
   TrajectoryRecorder recorder_;
+  bool final_bundle_adjustment_ = false;
+  BundleOptions final_bundle_;
+  FeatureNoise noise_;
+  bool finished_ = false;
+  FinalBundleStats final_bundle_stats_;
+  Trajectory before_final_bundle_;
 };
 
 }  // namespace cubemap_slam
