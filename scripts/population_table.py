@@ -122,7 +122,7 @@ def percentile(values, p):
     return v[lo] + (v[hi] - v[lo]) * (k - lo)
 
 
-def evaluate(data_dir, run_dir):
+def evaluate(data_dir, run_dir, before_final_ba=False):
     seq = json.load(open(os.path.join(data_dir, "sequence.json")))
     truth, rotations = read_tum_poses(os.path.join(data_dir, "groundtruth.txt"))
     row = {"seed": seq["seed"], "seq": seq}
@@ -155,6 +155,10 @@ def evaluate(data_dir, run_dir):
         row["ate_percent"] = ev.get("ate_rmse_percent_of_path")
         row["ate_m"] = ev.get("ate", {}).get("rmse")
         row["path_m"] = ev.get("path_length_m")
+        before = stats.get("evaluation_before_final_bundle")
+        if before_final_ba and before:
+            row["ate_percent"] = before["ate_rmse_percent_of_path"]
+            row["ate_m"] = before["ate_rmse_m"]
     lap_m = seq["speed_mps"] * seq["loop_time_s"]
     near = max(1.0, min(3.0, 0.05 * lap_m))
     by_index = {i: truth.get(t) for i, t in enumerate(times)}
@@ -229,11 +233,15 @@ def main():
     ap.add_argument("--label", default="")
     ap.add_argument("--seeds", help="comma-separated (default: every sequence in DATA_DIR)")
     ap.add_argument("--json", help="also write the rows here")
+    ap.add_argument("--before-final-ba", action="store_true",
+                    help="the ATE of the map before the run's final global BA "
+                         "(stats.json's evaluation_before_final_bundle, where there is one)")
     a = ap.parse_args()
     seeds = ([int(x) for x in a.seeds.split(",") if x] if a.seeds else
              sorted(int(d) for d in os.listdir(a.data) if d.isdigit()))
     seeds = [s for s in seeds if os.path.exists(os.path.join(a.data, str(s), "sequence.json"))]
-    rows = [evaluate(os.path.join(a.data, str(s)), os.path.join(a.runs, str(s))) for s in seeds]
+    rows = [evaluate(os.path.join(a.data, str(s)), os.path.join(a.runs, str(s)),
+                     a.before_final_ba) for s in seeds]
     if a.json:
         with open(a.json, "w") as f:
             json.dump([{k: v for k, v in r.items() if k != "seq"} for r in rows], f, indent=1)
