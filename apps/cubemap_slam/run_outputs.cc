@@ -106,10 +106,10 @@ std::string final_bundle_json(const SlamSystem& system) {
                 "\"final_bundle\": {\"enabled\": %s, \"ran\": %s, \"success\": %s, "
                 "\"iterations\": %d, \"keyframes\": %zu, \"points\": %zu, "
                 "\"initial_cost\": %.6g, \"final_cost\": %.6g, \"scale_change\": %.6f, "
-                "\"ms\": %.3f}",
+                "\"outlier_observations\": %zu, \"ms\": %.3f}",
                 system.final_bundle_adjustment() ? "true" : "false", f.ran ? "true" : "false",
                 f.success ? "true" : "false", f.iterations, f.keyframes, f.points, f.initial_cost,
-                f.final_cost, f.scale_change, 1e3 * f.seconds);
+                f.final_cost, f.scale_change, f.outlier_observations, 1e3 * f.seconds);
   return text;
 }
 

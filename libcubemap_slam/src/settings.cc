@@ -122,7 +122,7 @@ const std::vector<Key>& keys() {
       boolean("Optimization.finalBA",
               "global BA of the whole map when the run ends, the scale kept (true)",
               [](Settings& s, bool v) { s.final_ba = v; }),
-      number<int>("Optimization.finalBAIterations", "iterations of the final global BA (50)", 1,
+      number<int>("Optimization.finalBAIterations", "iterations of the final global BA, in two rounds with the outliers removed after each (20)", 1,
                   1000, [](Settings& s, int v) { s.final_ba_iterations = v; }),
       choice<cubemap::InlierMetricKind>(
           "Initializer.inlierMetric",

@@ -1,11 +1,14 @@
 #include "cubemap_slam/slam_system.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include "cubemap/camera_models/camera_file.h"
 #include "cubemap_slam/loop/loop_correction.h"
+#include "cubemap_slam/mapping/map_culling.h"
 
 namespace cubemap_slam {
 namespace {
@@ -240,19 +243,28 @@ void SlamSystem::run_final_bundle() {
   s.keyframes = map_.num_keyframes();
   if (s.keyframes < 2) return;
   before_final_bundle_ = trajectory();
-  BundleResult result;
-  const MapCorrection correction =
-      global_bundle_adjustment(map_, *rig_, noise_, final_bundle_, &result);
+  // ORB-SLAM's two rounds of a local BA, over the whole map: half the iterations, the
+  // observations left beyond chi2 removed, the other half.
+  BundleOptions round = final_bundle_;
+  round.max_iterations = std::max(1, final_bundle_.max_iterations / 2);
   s.ran = true;
-  s.success = result.success;
-  s.iterations = result.iterations;
-  s.initial_cost = result.initial_cost;
-  s.final_cost = result.final_cost;
-  s.scale_change = result.scale_change;
-  s.points = correction.points.size();
-  if (result.success) {
-    const auto update = map_.hold_for_update();
-    map_.apply_correction(correction);
+  for (int r = 0; r < 2; ++r) {
+    BundleResult result;
+    const MapCorrection correction = global_bundle_adjustment(map_, *rig_, noise_, round, &result);
+    if (r == 0) s.initial_cost = result.initial_cost;
+    s.success = result.success;
+    if (!result.success) break;
+    s.iterations += result.iterations;
+    s.final_cost = result.final_cost;
+    if (std::abs(std::log(result.scale_change)) > std::abs(std::log(s.scale_change)))
+      s.scale_change = result.scale_change;
+    s.points = correction.points.size();
+    {
+      const auto update = map_.hold_for_update();
+      map_.apply_correction(correction);
+    }
+    s.outlier_observations += remove_outlier_observations(
+        map_, *rig_, map_.keyframe_ids(), round.metric, noise_, round.huber_chi2);
   }
   s.seconds = seconds_since(start);
 }

@@ -106,7 +106,7 @@ void expect_accurate(const RunResult& r, size_t frames, double max_ate_percent) 
 TEST(SlamSystem, SynchronousRunOnTheRoomIsAccurate) {
   const Sequence sequence = render(synth::ScenarioKind::kRoom, kFrames);
   const RunResult first = run(sequence, false);
-  // Measured 0.0467 % (deterministic; one ray per pixel; 0.0514 % before the final BA): the
+  // Measured 0.0466 % (deterministic; one ray per pixel; 0.0514 % before the final BA): the
   // bound, under 2.2x it, fails on a doubled error.
   expect_accurate(first, kFrames, 0.1);
   // Without the mapping thread the run is deterministic.
@@ -123,9 +123,9 @@ TEST(SlamSystem, SynchronousRunOnTheRoomIsAccurate) {
   EXPECT_TRUE(f.success);
   EXPECT_EQ(f.keyframes, first.keyframes);
   EXPECT_GE(f.iterations, 1);
-  EXPECT_LT(f.final_cost, f.initial_cost);     // measured 8464 -> 8390 in 8 iterations
-  EXPECT_NEAR(first.spread_ratio, 1.0, 1e-4);  // measured 1.00003
-  // Measured 1.567 mm -> 1.493 mm (x0.953): the bound fails when the BA makes it worse.
+  EXPECT_LT(f.final_cost, f.initial_cost);     // measured 8464 -> 8382 in 10 iterations
+  EXPECT_NEAR(first.spread_ratio, 1.0, 1e-4);  // measured 1.00002
+  // Measured 1.567 mm -> 1.491 mm (x0.951): the bound fails when the BA makes it worse.
   EXPECT_LT(first.evaluation.ate_rmse, first.before_final_bundle.ate_rmse);
 }
 #endif

@@ -42,7 +42,7 @@ struct Settings {
   OrbOptions orb;
   ResidualMetric metric = ResidualMetric::kReprojection;  ///< Optimization.metric
   bool final_ba = true;           ///< Optimization.finalBA
-  int final_ba_iterations = 50;   ///< Optimization.finalBAIterations
+  int final_ba_iterations = 20;   ///< Optimization.finalBAIterations
   cubemap::InlierMetricKind inlier_metric = cubemap::InlierMetricKind::kSinTheta;
   InitializerOptions initializer;
   LoopClosingSettings loop_closing;

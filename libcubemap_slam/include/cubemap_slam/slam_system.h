@@ -58,12 +58,13 @@ struct SystemOptions {
   /// loop closing.
   bool localization_only = false;
   /// A global BA of every keyframe and point once mapping and loop closing are done (finish()),
-  /// the first keyframe fixed and the map's scale kept; not in localization.
+  /// the first keyframe fixed and the map's scale kept, in two rounds of half the iterations
+  /// with the outlier observations removed after each; not in localization.
   bool final_bundle_adjustment = true;
   BundleOptions final_bundle = final_bundle_defaults();
   static BundleOptions final_bundle_defaults() {
     BundleOptions o;
-    o.max_iterations = 50;
+    o.max_iterations = 20;
     o.keep_scale = true;
     return o;
   }
@@ -77,6 +78,7 @@ struct FinalBundleStats {
   size_t keyframes = 0, points = 0;
   double initial_cost = 0.0, final_cost = 0.0;
   double scale_change = 1.0;  ///< the solver's walk of the scale, undone (BundleResult)
+  size_t outlier_observations = 0;  ///< removed after each round
   double seconds = 0.0;
 };
 
