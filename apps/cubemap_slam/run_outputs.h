@@ -27,7 +27,6 @@ struct FrameRecord {
   std::string note;     ///< why the frame was not tracked, when it was not
 };
 
-
 /// What a run writes into its output folder, each file atomically: trajectory.txt (TUM, every
 /// tracked frame, as the final map places it), trajectory_online.txt (the same as tracking
 /// estimated it then), keyframes.txt (TUM), map.ply (points coloured by the face they were

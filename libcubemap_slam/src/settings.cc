@@ -122,8 +122,10 @@ const std::vector<Key>& keys() {
       boolean("Optimization.finalBA",
               "global BA of the whole map when the run ends, the scale kept (true)",
               [](Settings& s, bool v) { s.final_ba = v; }),
-      number<int>("Optimization.finalBAIterations", "iterations of the final global BA, in two rounds with the outliers removed after each (20)", 1,
-                  1000, [](Settings& s, int v) { s.final_ba_iterations = v; }),
+      number<int>("Optimization.finalBAIterations",
+                  "iterations of the final global BA, in two rounds with the outliers removed "
+                  "after each (20)",
+                  1, 1000, [](Settings& s, int v) { s.final_ba_iterations = v; }),
       choice<cubemap::InlierMetricKind>(
           "Initializer.inlierMetric",
           "epipolar inlier test of initialization and map-point creation: sin-theta (the "

@@ -263,8 +263,8 @@ void SlamSystem::run_final_bundle() {
       const auto update = map_.hold_for_update();
       map_.apply_correction(correction);
     }
-    s.outlier_observations += remove_outlier_observations(
-        map_, *rig_, map_.keyframe_ids(), round.metric, noise_, round.huber_chi2);
+    s.outlier_observations += remove_outlier_observations(map_, *rig_, map_.keyframe_ids(),
+                                                          round.metric, noise_, round.huber_chi2);
   }
   s.seconds = seconds_since(start);
 }

@@ -41,8 +41,8 @@ struct Settings {
   double rect_fov_degrees = 100;  ///< Rig.rectFov
   OrbOptions orb;
   ResidualMetric metric = ResidualMetric::kReprojection;  ///< Optimization.metric
-  bool final_ba = true;           ///< Optimization.finalBA
-  int final_ba_iterations = 20;   ///< Optimization.finalBAIterations
+  bool final_ba = true;                                   ///< Optimization.finalBA
+  int final_ba_iterations = 20;                           ///< Optimization.finalBAIterations
   cubemap::InlierMetricKind inlier_metric = cubemap::InlierMetricKind::kSinTheta;
   InitializerOptions initializer;
   LoopClosingSettings loop_closing;

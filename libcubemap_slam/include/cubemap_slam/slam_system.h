@@ -77,7 +77,7 @@ struct FinalBundleStats {
   int iterations = 0;
   size_t keyframes = 0, points = 0;
   double initial_cost = 0.0, final_cost = 0.0;
-  double scale_change = 1.0;  ///< the solver's walk of the scale, undone (BundleResult)
+  double scale_change = 1.0;        ///< the solver's walk of the scale, undone (BundleResult)
   size_t outlier_observations = 0;  ///< removed after each round
   double seconds = 0.0;
 };
