@@ -30,12 +30,14 @@ add_library(cubemap_slam
   src/io/text_records.cc
   src/io/tum_trajectory.cc
   src/map/map.cc
+  src/map/map_atlas.cc
   src/map/map_update_gate.cc
   src/mapping/local_mapper.cc
   src/loop/loop_closer.cc
   src/loop/loop_correction.cc
   src/loop/loop_detector.cc
   src/loop/loop_matching.cc
+  src/loop/map_merging.cc
   src/loop/way_from.cc
   src/mapping/map_culling.cc
   src/mapping/point_creation.cc

@@ -6,7 +6,8 @@
 DATA_DIR/<seed>/ holds each rendered sequence (sequence.json, groundtruth.txt), RUNS_DIR/<seed>/
 its run (stats.json, trajectory.txt, evaluation.json). Prints markdown: a row per sequence,
 then the distribution. Definitions (docs/results.md, "Random population"):
-- tracked %: frames tracked from the first tracked frame on, of all frames from there;
+- tracked %: frames tracked in the run's map (with an atlas, the main map: the one
+  trajectory.txt holds) from the first tracked frame on, of all frames from there;
 - longest loss: the longest stretch of untracked frames after initialization, seconds;
 - a closed loop is true when the relative pose it measured between its two keyframes
   (stats.json's "keyframe_from_loop_keyframe", scaled to metres by the run's Sim(3) alignment
@@ -133,7 +134,13 @@ def evaluate(data_dir, run_dir, before_final_ba=False):
     stats = json.load(open(stats_path))
     frames = stats["per_frame"]
     times = [round(f["t"], 6) for f in frames]
-    ok = [f["state"] == "ok" for f in frames]
+    # Tracked in the run's map: with an atlas, the main map (the one trajectory.txt holds);
+    # frames of maps never merged into it do not count.
+    main_map = stats.get("atlas", {}).get("main_map")
+    ok = [f["state"] == "ok" and (main_map is None or f.get("map", main_map) == main_map)
+          for f in frames]
+    row["maps_left"] = stats.get("atlas", {}).get("maps_left", 1)
+    row["maps_merged"] = stats.get("atlas", {}).get("maps_merged", 0)
     first = next((i for i, o in enumerate(ok) if o), None)
     fps = seq["fps"]
     if first is None:
@@ -287,6 +294,8 @@ def main():
           f"false loops {sum(r['false_loops'] for r in done)}; "
           f"relocalizations {sum(r['relocalizations'] for r in done)} "
           f"(wrong {sum(r['wrong_relocalizations'] for r in done)}); "
+          f"maps merged {sum(r.get('maps_merged', 0) for r in done)}, runs ending with more than "
+          f"one map {sum(r.get('maps_left', 1) > 1 for r in done)}; "
           f"median ms/frame {fmt(percentile([r['frame_ms'] for r in done if r.get('frame_ms')], 50), 1)}.")
 
 

@@ -101,9 +101,12 @@ void LiveViewer::refresh_map() {
   if (now - last_refresh_ < 0.5) return;
   last_refresh_ = now;
   keyframes_.clear();
-  for (KeyFrameId id : map_.keyframe_ids())
+  // The active map of the atlas: the others are in frames of their own.
+  const MapId active = map_.active_map();
+  maps_ = map_.map_ids().size();
+  for (KeyFrameId id : map_.keyframe_ids(active))
     if (const auto pose = map_.keyframe_pose(id)) keyframes_.push_back(pose->inverse().translation);
-  std::vector<MapPointId> ids = map_.map_point_ids();
+  std::vector<MapPointId> ids = map_.map_point_ids(active);
   if (ids.size() > kMaxDrawnPoints) {
     std::vector<MapPointId> some;
     const size_t step = (ids.size() + kMaxDrawnPoints - 1) / kMaxDrawnPoints;
@@ -181,10 +184,10 @@ cv::Mat LiveViewer::draw(const ViewerFrame& frame, bool paused) {
   char line[256];
   std::snprintf(line, sizeof(line),
                 "frame %llu  %s  %zu map points tracked  %.1f ms per frame  %zu keyframes  "
-                "%zu map points%s",
+                "%zu map points  active map %zu of %zu maps%s",
                 static_cast<unsigned long long>(frame.index), frame.state.c_str(),
                 frame.tracked_points, frame.frame_ms, keyframes_.size(), points_.size(),
-                paused ? "  [paused]" : "");
+                static_cast<size_t>(map_.active_map()), maps_, paused ? "  [paused]" : "");
   cv::putText(canvas, line, cv::Point(10, cross_height + 22), cv::FONT_HERSHEY_SIMPLEX, 0.55,
               cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
   cv::putText(canvas,

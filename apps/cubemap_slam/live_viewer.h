@@ -82,7 +82,8 @@ class LiveViewer {
   std::thread thread_;
 
   // The viewer thread's own copies of the map (refreshed twice a second) and the path.
-  std::vector<Eigen::Vector3d> points_, keyframes_, path_;
+  std::vector<Eigen::Vector3d> points_, keyframes_, path_;  ///< of the active map
+  size_t maps_ = 1;                                         ///< in the atlas
   double last_refresh_ = -1.0;
 };
 

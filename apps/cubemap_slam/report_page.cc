@@ -127,6 +127,12 @@ json summary_rows(const json& stats, const std::optional<TrajectoryEvaluation>& 
                           ? number(loops.value("accepted", 0.0), 0) + " of " +
                                 number(loops.value("detected", 0.0), 0) + " detected"
                           : "loop closing off");
+  if (const json atlas = stats.value("atlas", json::object()); !atlas.empty()) {
+    add("maps", number(atlas.value("maps_started", 1.0), 0) + " started, " +
+                    number(atlas.value("maps_merged", 0.0), 0) + " merged, " +
+                    number(atlas.value("maps_left", 1.0), 0) +
+                    " left (the trajectory is the main map's)");
+  }
   const json events = stats.value("tracking_events", json::object());
   add("lost / relocalized",
       number(events.value("lost", 0.0), 0) + " / " + number(events.value("relocalized", 0.0), 0));

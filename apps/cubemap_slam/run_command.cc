@@ -1,5 +1,6 @@
 #include "run_command.h"
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -50,6 +51,7 @@ struct RunOptions {
   std::string vocab;
   bool no_relocalization = false;
   bool no_loop_closing = false;
+  bool no_atlas = false;
   bool realtime = false;  ///< track each frame no sooner than its timestamp after the first
   std::string save_map, load_map;
   bool localize = false;  ///< track in the loaded map without mapping
@@ -142,6 +144,8 @@ std::string event_line(const TrackedFrame& t) {
       return "tracking recovered by the motion model" + since;
     case TrackingEvent::kReset:
       return "lost with a young map: map reset, initializing again";
+    case TrackingEvent::kNewMap:
+      return "lost where no map relocalizes: new map " + std::to_string(t.map) + " started" + since;
     default:
       return t.note + ": not tracked";
   }
@@ -279,10 +283,10 @@ std::string progress_detail(const FrameRecord& f, const SlamSystem& system, cons
   char text[200];
   std::snprintf(text, sizeof(text),
                 "%-15s %4zu pts  %3zu KFs  %6zu MPs  %5.1f ms  lost %zu reloc %zu reset %zu "
-                "loops %zu",
+                "loops %zu maps %zu",
                 f.state.c_str(), f.tracked_points, system.map().num_keyframes(),
                 system.map().num_map_points(), 1e3 * (f.decode_s + f.timing.total()), events.lost,
-                events.relocalized, events.resets, loops);
+                events.relocalized, events.resets, loops, system.maps().size());
   return text;
 }
 
@@ -354,6 +358,7 @@ void run_slam(const RunOptions& o) {
   SystemOptions system_opts = system_options(settings, !o.no_mapping_thread);
   system_opts.vocabulary = load_vocabulary(o);
   if (o.no_loop_closing) system_opts.loop_closing.enabled = false;
+  if (o.no_atlas) system_opts.tracking.atlas = false;
   // A live camera does not wait for mapping; a recording does when the map runs out.
   system_opts.tracking.wait_for_mapping = !o.realtime;
   system_opts.localization_only = o.localize;
@@ -384,7 +389,7 @@ void run_slam(const RunOptions& o) {
   Progress progress("run", last - first);
   std::string failure;
   EventLog events;
-  size_t loops_reported = 0;
+  size_t loops_reported = 0, merges_reported = 0;
   // A loop that closed since the last frame gets a line of its own.
   const auto report_loops = [&]() {
     const LoopClosingStats l = system.loop_closing_stats();
@@ -394,6 +399,17 @@ void run_slam(const RunOptions& o) {
       std::cerr << "run: loop closed: keyframe " << c.keyframe << " (frame " << c.frame_index
                 << ") with keyframe " << c.loop_keyframe << " (frame " << c.loop_frame_index
                 << "), " << c.inliers << " points, scale " << c.scale << std::endl;
+    }
+    for (; merges_reported < l.merges.size(); ++merges_reported) {
+      const MergedMaps& m = l.merges[merges_reported];
+      progress.finish();
+      std::cerr << "run: maps merged: map " << m.moved << " (" << m.moved_keyframes
+                << " keyframes) into map " << m.into << " at frame " << m.frame_index
+                << " (the place of frame " << m.other_frame_index << "), " << m.inliers
+                << " points, scale " << m.scale << std::endl;
+      // The frames of the moved map are the other's now.
+      for (FrameRecord& r : records)
+        if (r.map == m.moved) r.map = m.into;
     }
   };
   try {
@@ -457,9 +473,11 @@ void run_slam(const RunOptions& o) {
       record.state = std::string(state_name(report.tracked.state));
       const bool worth_a_line = events.add(i, report.tracked);
       if (report.tracked.event == TrackingEvent::kReset) {
-        // Their map is gone: the frames tracked before the reset have no pose any more.
+        // Their map is gone: the frames tracked in it have no pose any more.
+        const std::vector<MapId> maps = system.maps();
         for (FrameRecord& r : records)
-          if (r.state == "ok") r.state = "discarded";
+          if (r.state == "ok" && std::find(maps.begin(), maps.end(), r.map) == maps.end())
+            r.state = "discarded";
       }
       record.event = std::string(event_name(report.tracked.event));
       if (report.tracked.state != TrackingState::kOk) record.note = report.tracked.note;
@@ -471,6 +489,7 @@ void run_slam(const RunOptions& o) {
       record.tracked_points = report.tracked.tracked_points;
       record.keypoints = report.keypoints;
       record.keyframe = report.tracked.new_keyframe.has_value();
+      record.map = report.tracked.map;
       record.timing = report.timing;
       const auto done = std::chrono::steady_clock::now();
       record.wall_s = std::chrono::duration<double>(done - previous_done).count();
@@ -487,6 +506,7 @@ void run_slam(const RunOptions& o) {
           r.state = std::string(state_name(earlier.state));
           r.tracked_points = earlier.tracked_points;
           r.keyframe = earlier.new_keyframe.has_value();
+          r.map = earlier.map;
         }
       }
       report_loops();
@@ -578,6 +598,21 @@ void run_slam(const RunOptions& o) {
       "run: lost %zu times, relocalized %zu, recovered %zu, reset %zu, %zu uninformative frames\n",
       events.lost, events.relocalized, events.recovered, events.resets,
       events.uninformative_frames);
+  if (const std::vector<MapId> maps = system.maps(); maps.size() > 1) {
+    const MapId main = system.main_map();
+    std::string others;
+    for (const MapId m : maps) {
+      if (m == main) continue;
+      size_t n = 0;
+      for (const FrameRecord& r : records) n += r.state == "ok" && r.map == m;
+      others += ", map " + std::to_string(m) + " " + std::to_string(n) + " (trajectory_map" +
+                std::to_string(m) + ".txt)";
+    }
+    size_t in_main = 0;
+    for (const FrameRecord& r : records) in_main += r.state == "ok" && r.map == main;
+    std::printf("run: %zu maps: frames tracked in the main map %zu (trajectory.txt)%s\n",
+                maps.size(), in_main, others.c_str());
+  }
   if (evaluation) {
     std::printf("run: ATE RMSE %.4f m (%.3f %% of %.2f m path) over %zu poses\n",
                 evaluation->ate_rmse, evaluation->ate_rmse_percent_of_path, evaluation->path_length,
@@ -634,6 +669,9 @@ void add_run_command(CLI::App& app) {
                 "waits for mapping when its map runs out)");
   cmd->add_flag("--no-loop-closing", o->no_loop_closing,
                 "No loop closing thread (LoopClosing.enabled: false)");
+  cmd->add_flag("--no-atlas", o->no_atlas,
+                "One map: a track lost where nothing relocalizes waits for a mapped place, and "
+                "a young map lost is reset (Atlas.enabled: false)");
   cmd->add_option("--save-map", o->save_map,
                   "Write the final map to this file (also after Ctrl-C or an error)");
   cmd->add_option("--load-map", o->load_map,

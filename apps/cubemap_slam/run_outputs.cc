@@ -19,10 +19,10 @@ namespace {
 constexpr unsigned char kFaceColours[6][3] = {{230, 80, 60},  {60, 170, 80},  {70, 110, 230},
                                               {230, 190, 40}, {170, 80, 200}, {60, 200, 210}};
 
-std::string map_ply(const Map& map) {
+std::string map_ply(const Map& map, MapId which) {
   std::ostringstream body;
   size_t n = 0;
-  for (MapPointId id : map.map_point_ids()) {
+  for (MapPointId id : map.map_point_ids(which)) {
     const auto p = map.map_point(id);
     if (!p) continue;
     const int face = p->face;
@@ -195,6 +195,44 @@ std::string json_string(const std::string& text) {
   return out + "\"";
 }
 
+/// stats.json's "atlas": the maps left at the end (the main one first: the run's map), with
+/// their keyframes, points and tracked frames, how many maps tracking started, and the
+/// merges (the frames of the two keyframes that matched, the map moved and the one it joined).
+std::string atlas_json(const SlamSystem& system, const std::vector<FrameRecord>& frames) {
+  const MapId main = system.main_map();
+  std::vector<MapId> maps = system.maps();
+  std::stable_partition(maps.begin(), maps.end(), [&](MapId m) { return m == main; });
+  size_t started = 1;
+  for (const FrameRecord& f : frames) started += f.event == "new-map";
+  std::ostringstream json;
+  const LoopClosingStats l = system.loop_closing_stats();
+  json << "\"atlas\": {\"maps_started\": " << started << ", \"maps_merged\": " << l.merges.size()
+       << ", \"maps_left\": " << maps.size() << ", \"main_map\": " << main << ", \"merges\": [";
+  for (size_t i = 0; i < l.merges.size(); ++i) {
+    const MergedMaps& m = l.merges[i];
+    json << (i ? ", " : "") << "{\"frame\": " << m.frame_index
+         << ", \"other_frame\": " << m.other_frame_index << ", \"moved\": " << m.moved
+         << ", \"into\": " << m.into << ", \"moved_keyframes\": " << m.moved_keyframes
+         << ", \"inliers\": " << m.inliers << ", \"fused\": " << m.fused
+         << ", \"scale\": " << m.scale << ", \"ms\": " << 1e3 * m.seconds << "}";
+  }
+  json << "], \"merges_detected\": " << l.merges_detected << ", \"merge_rejections\": {";
+  size_t k = 0;
+  for (const auto& [reason, n] : l.merge_rejections)
+    json << (k++ ? ", " : "") << "\"" << reason << "\": " << n;
+  json << "}, \"maps\": [";
+  for (size_t i = 0; i < maps.size(); ++i) {
+    size_t tracked = 0;
+    for (const FrameRecord& f : frames) tracked += f.state == "ok" && f.map == maps[i];
+    json << (i ? ", " : "") << "{\"map\": " << maps[i]
+         << ", \"keyframes\": " << system.map().num_keyframes(maps[i])
+         << ", \"map_points\": " << system.map().num_map_points(maps[i])
+         << ", \"tracked_frames\": " << tracked << "}";
+  }
+  json << "]}";
+  return json.str();
+}
+
 /// stats.json's "keyframes": per keyframe of the final map its frame and the frames of the
 /// keyframes it shares at least kLinkPoints map points with (how a revisit joined the map).
 std::string keyframe_links_json(const cubemap_slam::Map& map) {
@@ -231,10 +269,16 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
   write_tum_trajectory((out / "trajectory.txt").string(), system.trajectory());
   write_tum_trajectory((out / "trajectory_online.txt").string(), system.online_trajectory());
   write_tum_trajectory((out / "keyframes.txt").string(), system.keyframe_trajectory());
-  write_file_atomically((out / "map.ply").string(), map_ply(system.map()));
+  const MapId main = system.main_map();
+  write_file_atomically((out / "map.ply").string(), map_ply(system.map(), main));
+  for (const MapId m : system.maps())
+    if (m != main)
+      write_tum_trajectory((out / ("trajectory_map" + std::to_string(m) + ".txt")).string(),
+                           system.trajectory(m));
   std::ostringstream json;
   json << "{\n  \"totals\": {" << run_totals_json(system, frames) << "},\n  "
-       << loop_closing_json(system) << ",\n  " << final_bundle_json(system);
+       << loop_closing_json(system) << ",\n  " << final_bundle_json(system) << ",\n  "
+       << atlas_json(system, frames);
   if (!extra_json.empty()) json << ",\n  " << extra_json;
   json << ",\n  \"mapping_keyframe_ms\": [";
   const std::vector<double> keyframe_seconds = system.mapping_stats().keyframe_seconds;
@@ -253,11 +297,11 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
         line, sizeof(line),
         "%s\n    {\"index\": %llu, \"t\": %.6f, \"state\": \"%s\", \"event\": \"%s\", "
         "\"tracked_points\": "
-        "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"decode_ms\": %.3f, "
+        "%zu, \"keypoints\": %zu, \"keyframe\": %s, \"map\": %u, \"decode_ms\": %.3f, "
         "\"remap_ms\": %.3f, \"features_ms\": %.3f, \"tracking_ms\": %.3f, "
         "\"mapping_wait_ms\": %.3f, \"wall_ms\": %.3f, \"cpu_ms\": %.3f, \"rss_mb\": %.1f}",
         i ? "," : "", static_cast<unsigned long long>(f.index), f.timestamp, f.state.c_str(),
-        f.event.c_str(), f.tracked_points, f.keypoints, f.keyframe ? "true" : "false",
+        f.event.c_str(), f.tracked_points, f.keypoints, f.keyframe ? "true" : "false", f.map,
         1e3 * f.decode_s, 1e3 * f.timing.remap, 1e3 * f.timing.features, 1e3 * f.timing.tracking,
         1e3 * f.timing.mapping_wait, 1e3 * f.wall_s, 1e3 * f.cpu_s, f.rss_mb);
     json << line;

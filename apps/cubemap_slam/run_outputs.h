@@ -16,6 +16,7 @@ struct FrameRecord {
   size_t tracked_points = 0;
   size_t keypoints = 0;
   bool keyframe = false;
+  uint32_t map = 0;  ///< the map of the atlas it was posed in (when tracked)
   double decode_s = 0.0;
   cubemap_slam::FrameTiming timing;
   /// Wall time from the previous frame's end to this one's (decoding and the front end run
@@ -28,9 +29,11 @@ struct FrameRecord {
 };
 
 /// What a run writes into its output folder, each file atomically: trajectory.txt (TUM, every
-/// tracked frame, as the final map places it), trajectory_online.txt (the same as tracking
-/// estimated it then), keyframes.txt (TUM), map.ply (points coloured by the face they were
-/// first seen on) and stats.json (per frame and totals).
+/// frame tracked in the main map of the atlas, as the final map places it),
+/// trajectory_online.txt (the same as tracking estimated it then), keyframes.txt (TUM),
+/// map.ply (the main map's points coloured by the face they were first seen on),
+/// trajectory_map<N>.txt for each other map of the atlas (in its own frame) and stats.json
+/// (per frame and totals, and the atlas' maps).
 void write_run_outputs(const std::string& folder, const cubemap_slam::SlamSystem& system,
                        const std::vector<FrameRecord>& frames, const std::string& extra_json);
 

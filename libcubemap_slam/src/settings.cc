@@ -126,6 +126,13 @@ const std::vector<Key>& keys() {
                   "iterations of the final global BA, in two rounds with the outliers removed "
                   "after each (20)",
                   1, 1000, [](Settings& s, int v) { s.final_ba_iterations = v; }),
+      boolean("Atlas.enabled",
+              "lost where no map relocalizes, start a new map and keep the old ones (true)",
+              [](Settings& s, bool v) { s.atlas = v; }),
+      boolean("Atlas.mergeMaps",
+              "merge two maps of the atlas where a place of one is recognized in the other "
+              "(true)",
+              [](Settings& s, bool v) { s.merge_maps = v; }),
       choice<cubemap::InlierMetricKind>(
           "Initializer.inlierMetric",
           "epipolar inlier test of initialization and map-point creation: sin-theta (the "

@@ -79,6 +79,8 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   o.loop_closing.global_bundle.max_iterations = loop.global_ba_iterations;
   o.loop_closing.global_bundle.metric = settings.metric;
   o.final_bundle_adjustment = settings.final_ba;
+  o.tracking.atlas = settings.atlas;
+  o.loop_closing.merge_maps = settings.merge_maps;
   o.final_bundle.max_iterations = settings.final_ba_iterations;
   o.final_bundle.metric = settings.metric;
   return o;
@@ -157,9 +159,16 @@ FrameReport SlamSystem::track(PreparedFrame frame, uint64_t index, double timest
   report.tracked = tracker_->track(Frame(index, timestamp, std::move(frame.features)));
   report.timing.tracking = seconds_since(start);
   report.timing.mapping_wait = report.tracked.mapping_wait_s;
-  // A reset dropped the map the earlier frames were tracked in: their poses go with it.
-  if (report.tracked.event == TrackingEvent::kReset) recorder_.clear();
-  recorder_.record(report.tracked);
+  // The map of the atlas each posed frame is in.
+  const auto place = [&](TrackedFrame& t) {
+    t.map = map_.active_map();
+    if (t.reference)
+      if (const auto m = map_.map_of(*t.reference)) t.map = *m;
+  };
+  place(report.tracked);
+  for (TrackedFrame& e : report.tracked.earlier) place(e);
+  // Frames of a map a reset discarded drop out of the trajectories by themselves.
+  recorder_.record(report.tracked, map_);
   return report;
 }
 
@@ -240,33 +249,53 @@ void SlamSystem::stop_threads() {
 void SlamSystem::run_final_bundle() {
   const auto start = std::chrono::steady_clock::now();
   FinalBundleStats& s = final_bundle_stats_;
-  s.keyframes = map_.num_keyframes();
-  if (s.keyframes < 2) return;
   before_final_bundle_ = trajectory();
-  // ORB-SLAM's two rounds of a local BA, over the whole map: half the iterations, the
-  // observations left beyond chi2 removed, the other half.
-  BundleOptions round = final_bundle_;
-  round.max_iterations = std::max(1, final_bundle_.max_iterations / 2);
-  s.ran = true;
-  for (int r = 0; r < 2; ++r) {
-    BundleResult result;
-    const MapCorrection correction = global_bundle_adjustment(map_, *rig_, noise_, round, &result);
-    if (r == 0) s.initial_cost = result.initial_cost;
-    s.success = result.success;
-    if (!result.success) break;
-    s.iterations += result.iterations;
-    s.final_cost = result.final_cost;
-    if (std::abs(std::log(result.scale_change)) > std::abs(std::log(s.scale_change)))
-      s.scale_change = result.scale_change;
-    s.points = correction.points.size();
-    {
-      const auto update = map_.hold_for_update();
-      map_.apply_correction(correction);
+  // Each map of the atlas on its own (they share nothing), with its first keyframe fixed.
+  s.success = true;
+  for (const MapId which : map_.map_ids()) {
+    const size_t keyframes = map_.num_keyframes(which);
+    s.keyframes += keyframes;
+    if (keyframes < 2) continue;
+    // ORB-SLAM's two rounds of a local BA, over the whole map: half the iterations, the
+    // observations left beyond chi2 removed, the other half.
+    BundleOptions round = final_bundle_;
+    round.max_iterations = std::max(1, final_bundle_.max_iterations / 2);
+    s.ran = true;
+    double last_cost = 0.0;
+    for (int r = 0; r < 2; ++r) {
+      BundleResult result;
+      const MapCorrection correction =
+          global_bundle_adjustment(map_, which, *rig_, noise_, round, &result);
+      if (r == 0) s.initial_cost += result.initial_cost;
+      if (!result.success) {
+        s.success = false;
+        break;
+      }
+      s.iterations += result.iterations;
+      last_cost = result.final_cost;
+      if (std::abs(std::log(result.scale_change)) > std::abs(std::log(s.scale_change)))
+        s.scale_change = result.scale_change;
+      if (r == 0) s.points += correction.points.size();
+      {
+        const auto update = map_.hold_for_update();
+        map_.apply_correction(correction);
+      }
+      s.outlier_observations += remove_outlier_observations(map_, *rig_, map_.keyframe_ids(which),
+                                                            round.metric, noise_, round.huber_chi2);
     }
-    s.outlier_observations += remove_outlier_observations(map_, *rig_, map_.keyframe_ids(),
-                                                          round.metric, noise_, round.huber_chi2);
+    s.final_cost += last_cost;
+  }
+  if (!s.ran) {
+    s.success = false;
+    before_final_bundle_.clear();
   }
   s.seconds = seconds_since(start);
+}
+
+MapId SlamSystem::main_map() const {
+  const std::vector<KeyFrameId> ids = map_.keyframe_ids();
+  if (ids.empty()) return map_.active_map();
+  return map_.map_of(ids.front()).value_or(map_.active_map());
 }
 
 }  // namespace cubemap_slam

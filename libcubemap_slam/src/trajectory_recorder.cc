@@ -4,46 +4,61 @@
 
 namespace cubemap_slam {
 
-void TrajectoryRecorder::record(const TrackedFrame& frame) {
-  for (const TrackedFrame& earlier : frame.earlier) record(earlier);
+void TrajectoryRecorder::record(const TrackedFrame& frame, const Map& map) {
+  for (const TrackedFrame& earlier : frame.earlier) record(earlier, map);
   if (!frame.cam_from_world) return;
   Entry e;
   e.index = frame.index;
   e.timestamp = frame.timestamp;
   e.cam_from_world = *frame.cam_from_world;
+  e.map = map.active_map();
   if (frame.reference) {
     e.reference = *frame.reference;
     e.cam_from_reference = frame.cam_from_reference;
     e.reference_scale = frame.reference_scale;
+    if (const auto m = map.map_of(e.reference)) e.map = *m;
   } else {
     e.reference = kNoKeyframe;
   }
   entries_.push_back(e);
 }
 
-Trajectory TrajectoryRecorder::frames(const Map& map) const { return trajectory(&map); }
-
-Trajectory TrajectoryRecorder::online_frames() const { return trajectory(nullptr); }
-
-Trajectory TrajectoryRecorder::trajectory(const Map* map) const {
+Trajectory TrajectoryRecorder::frames(const Map& map, MapId which) const {
   std::vector<Entry> sorted = entries_;
   std::stable_sort(sorted.begin(), sorted.end(),
                    [](const Entry& a, const Entry& b) { return a.index < b.index; });
   Trajectory trajectory;
   for (const Entry& e : sorted) {
     cubemap::Rigid3d cam_from_world = e.cam_from_world;
-    if (map && e.reference != kNoKeyframe) {
-      if (const auto ref = map->keyframe_placement(e.reference))
+    if (e.reference != kNoKeyframe) {
+      const auto now = map.map_of(e.reference);
+      if (!now || *now != which) continue;
+      if (const auto ref = map.keyframe_placement(e.reference))
         cam_from_world = ref->place(e.cam_from_reference, e.reference_scale);
+    } else if (e.map != which) {
+      continue;
     }
     trajectory.push_back({e.timestamp, cam_from_world.inverse()});
   }
   return trajectory;
 }
 
-Trajectory TrajectoryRecorder::keyframes(const Map& map) {
+Trajectory TrajectoryRecorder::online_frames(const Map& map, MapId which) const {
+  std::vector<Entry> sorted = entries_;
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const Entry& a, const Entry& b) { return a.index < b.index; });
   Trajectory trajectory;
-  for (KeyFrameId id : map.keyframe_ids()) {
+  for (const Entry& e : sorted) {
+    if (e.map != which) continue;
+    if (e.reference != kNoKeyframe && !map.map_of(e.reference)) continue;  // discarded
+    trajectory.push_back({e.timestamp, e.cam_from_world.inverse()});
+  }
+  return trajectory;
+}
+
+Trajectory TrajectoryRecorder::keyframes(const Map& map, MapId which) {
+  Trajectory trajectory;
+  for (KeyFrameId id : map.keyframe_ids(which)) {
     const auto kf = map.keyframe(id);
     if (kf) trajectory.push_back({kf->timestamp, kf->cam_from_world.inverse()});
   }

@@ -212,7 +212,7 @@ TEST_F(LocalMappingTest, RedundantKeyframeIsCulledAndItsFramesStayOnTheTrajector
   f.cam_from_world = cam_from_ref * map_.keyframe(kfs[2])->cam_from_world;
   f.reference = kfs[2];
   f.cam_from_reference = cam_from_ref;
-  recorder.record(f);
+  recorder.record(f, map_);
 
   const auto removed = cull_redundant_keyframes(map_, {kfs[0], kfs[2]});
   ASSERT_EQ(removed, std::vector<KeyFrameId>{kfs[2]});  // never the first keyframe
@@ -222,7 +222,7 @@ TEST_F(LocalMappingTest, RedundantKeyframeIsCulledAndItsFramesStayOnTheTrajector
   const cubemap::Rigid3d shift(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.5, 0, 0));
   const cubemap::Rigid3d parent_before = map_.keyframe(parent)->cam_from_world;
   map_.set_keyframe_pose(parent, shift * parent_before);
-  const Trajectory t = recorder.frames(map_);
+  const Trajectory t = recorder.frames(map_, 0);
   ASSERT_EQ(t.size(), 1u);
   const cubemap::Rigid3d expected = cam_from_ref * (map_.keyframe_pose(kfs[2]).value());
   EXPECT_LT((t[0].world_from_cam.translation - expected.inverse().translation).norm(), 1e-12);

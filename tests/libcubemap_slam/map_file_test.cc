@@ -225,23 +225,54 @@ TEST(MapFile, LocalizedPosesAreWhereTheCameraWas) {
 TEST(MapFile, RelocalizationLinksRoundTripAndVersion1FilesStillLoad) {
   const SavedMap& tiny = tiny_map();
   const std::string bytes = serialize_map(tiny);
-  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 2u);
+  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 3u);
   const SavedMap back = parse_map(bytes, "map.bin");
   ASSERT_EQ(back.map.keyframes.size(), 2u);
   EXPECT_FALSE(back.map.keyframes[0].relocalized_against.has_value());
   EXPECT_EQ(back.map.keyframes[1].relocalized_against, std::optional<KeyFrameId>(0));
   const std::string old = serialize_map(tiny, 1);
   EXPECT_EQ(static_cast<uint8_t>(old[8]), 1u);
-  EXPECT_EQ(old.size() + 1 + 8 + 1, bytes.size());  // two flags and one id fewer
+  // Two flags, one id, two keyframes' maps and the active map fewer.
+  EXPECT_EQ(old.size() + 1 + 8 + 1 + 3 * 4, bytes.size());
   const SavedMap from_old = parse_map(old, "map.bin");
   EXPECT_FALSE(from_old.map.keyframes[1].relocalized_against.has_value());
   EXPECT_EQ(from_old.map.keyframes[1].parent, back.map.keyframes[1].parent);
   EXPECT_EQ(from_old.map.points.size(), back.map.points.size());
-  EXPECT_THROW(serialize_map(tiny, 3), std::invalid_argument);
+  EXPECT_THROW(serialize_map(tiny, 4), std::invalid_argument);
   SavedMap dangling = tiny;
   dangling.map.keyframes[1].relocalized_against = 7;
-  EXPECT_NE(error_of(serialize_map(dangling)).find("relocalized against, 7, is not in the map"),
+  EXPECT_NE(error_of(serialize_map(dangling)).find("relocalized against, 7, is not in its map"),
             std::string::npos);
+}
+
+// Version 3 keeps the atlas: each keyframe's map and the active map; a version 2 file loads
+// as one map, map 0. Links between keyframes of different maps are refused.
+TEST(MapFile, AtlasMapsRoundTripAndVersion2FilesLoadAsMapZero) {
+  SavedMap atlas = tiny_map();
+  for (KeyFrame& kf : atlas.map.keyframes) kf.map = 4;
+  atlas.map.active_map = 6;
+  const SavedMap back = parse_map(serialize_map(atlas), "map.bin");
+  for (const KeyFrame& kf : back.map.keyframes) EXPECT_EQ(kf.map, 4u);
+  EXPECT_EQ(back.map.active_map, 6u);
+  Map restored;
+  restored.restore(back.map);
+  EXPECT_EQ(restored.active_map(), 6u);
+  EXPECT_EQ(restored.map_ids(), std::vector<MapId>{4});
+  EXPECT_EQ(restored.start_new_map(), 7u);  // past every map of the file
+  const SavedMap old = parse_map(serialize_map(atlas, 2), "map.bin");
+  for (const KeyFrame& kf : old.map.keyframes) EXPECT_EQ(kf.map, 0u);
+  EXPECT_EQ(old.map.active_map, 0u);
+  SavedMap split = tiny_map();
+  split.map.keyframes[1].map = 1;  // shares points, covisibility and a parent with keyframe 0
+  EXPECT_NE(error_of(serialize_map(split)).find("keyframe 0: covisibility with 1 is not valid"),
+            std::string::npos);
+  split.map.keyframes[0].covisibility.clear();
+  split.map.keyframes[1].covisibility.clear();
+  EXPECT_NE(error_of(serialize_map(split)).find("its parent 0 is not in its map"),
+            std::string::npos);
+  split.map.keyframes[1].parent.reset();
+  split.map.keyframes[1].relocalized_against.reset();
+  EXPECT_NE(error_of(serialize_map(split)).find("of another map"), std::string::npos);
 }
 
 TEST(MapFile, DamageIsAOneLineError) {
@@ -279,17 +310,18 @@ TEST(MapFile, InconsistentMapIsRejected) {
   saved.built_with.num_faces = 60;
   EXPECT_NE(error_of(serialize_map(saved)).find("out of range"), std::string::npos);
   std::string rotated = serialize_map(tiny_map());
-  // The first keyframe's quaternion starts after the header, texts, provenance and ids.
+  // The first keyframe's quaternion starts after the header, texts, provenance, ids, the
+  // active map and the keyframe count, then the keyframe's id, frame index and timestamp.
   const size_t texts =
       4 + tiny_map().built_with.camera.size() + 4 + tiny_map().built_with.rig.size();
-  const size_t quaternion = 20 + texts + 3 * 4 + 8 + 8 + 8 + 8 + 4 + 8 + 8 + 8;
+  const size_t quaternion = 20 + texts + 3 * 4 + 8 + 8 + 8 + 8 + 4 + 4 + 8 + 8 + 8;
   const double bad = 3.0;
   std::memcpy(rotated.data() + quaternion, &bad, 8);
   EXPECT_NE(error_of(with_checksum(rotated)).find("unit quaternion"), std::string::npos);
   // A keyframe count larger than the file: refused before anything is allocated.
   std::string counted = serialize_map(tiny_map());
   const uint32_t huge = 4000000000u;
-  std::memcpy(counted.data() + 20 + texts + 12 + 8 + 8 + 8 + 8, &huge, 4);
+  std::memcpy(counted.data() + 20 + texts + 12 + 8 + 8 + 8 + 8 + 4, &huge, 4);
   EXPECT_NE(error_of(with_checksum(counted)).find("more than the file holds"), std::string::npos);
 }
 

@@ -277,5 +277,65 @@ TEST(Map, SafeFromTwoThreads) {
   EXPECT_EQ(map.num_map_points(), 2000u);
 }
 
+// The atlas: keyframes go to the active map; a new map leaves the old one as it was; a map is
+// listed, removed and moved into another as a whole, removed keyframes with it.
+TEST(Map, AtlasMapsHoldTheirKeyframesAndPoints) {
+  Map map;
+  EXPECT_EQ(map.active_map(), 0u);
+  const KeyFrameId a = map.add_keyframe(0, 0.0, cubemap::Rigid3d(), features(20));
+  const KeyFrameId b = map.add_keyframe(1, 0.1, cubemap::Rigid3d(), features(20));
+  const MapPointId pa = map.add_map_point(Eigen::Vector3d(0, 0, 1), a);
+  map.add_observation(pa, a, 0);
+  map.add_observation(pa, b, 0);
+  map.update_connections(b, 1);
+  EXPECT_EQ(map.start_new_map(), 1u);
+  EXPECT_EQ(map.active_map(), 1u);
+  const KeyFrameId c = map.add_keyframe(2, 0.2, cubemap::Rigid3d(), features(20));
+  const KeyFrameId d = map.add_keyframe(3, 0.3, cubemap::Rigid3d(), features(20));
+  const KeyFrameId e = map.add_keyframe(4, 0.4, cubemap::Rigid3d(), features(20));
+  for (size_t k = 0; k < 2; ++k) {
+    const MapPointId p = map.add_map_point(Eigen::Vector3d(1, 0, 1), c);
+    map.add_observation(p, c, k);
+    map.add_observation(p, d, k);
+    map.add_observation(p, e, k);
+  }
+  map.update_connections(d, 1);
+  map.update_connections(e, 1);
+  EXPECT_EQ(map.map_ids(), (std::vector<MapId>{0, 1}));
+  EXPECT_EQ(map.keyframe_ids(0), (std::vector<KeyFrameId>{a, b}));
+  EXPECT_EQ(map.keyframe_ids(1), (std::vector<KeyFrameId>{c, d, e}));
+  EXPECT_EQ(map.num_keyframes(1), 3u);
+  EXPECT_EQ(map.num_map_points(0), 1u);
+  EXPECT_EQ(map.num_map_points(1), 2u);
+  EXPECT_EQ(map.pose_graph(1).size(), 3u);
+  EXPECT_EQ(map.pose_graph(1).front().map, 1u);
+  EXPECT_EQ(map.map_of(c), std::optional<MapId>(1));
+  map.remove_keyframe(d);  // a removed keyframe stays in its map
+  EXPECT_EQ(map.map_of(d), std::optional<MapId>(1));
+  EXPECT_THROW(map.set_active_map(5), std::invalid_argument);
+  map.set_active_map(0);
+  EXPECT_EQ(map.add_keyframe(5, 0.5, cubemap::Rigid3d(), features(20)), 5u);
+  EXPECT_EQ(map.map_of(5), std::optional<MapId>(0));
+  // A merge: map 1's keyframes (the removed one too) join map 0.
+  map.set_active_map(1);
+  map.move_to_map(1, 0);
+  EXPECT_EQ(map.active_map(), 0u);
+  EXPECT_EQ(map.map_ids(), std::vector<MapId>{0});
+  EXPECT_EQ(map.map_of(d), std::optional<MapId>(0));
+  EXPECT_EQ(map.num_keyframes(0), 5u);
+  // A young map discarded: only its keyframes and points go.
+  EXPECT_EQ(map.start_new_map(), 2u);
+  const KeyFrameId f = map.add_keyframe(6, 0.6, cubemap::Rigid3d(), features(20));
+  const MapPointId pf = map.add_map_point(Eigen::Vector3d(0, 1, 1), f);
+  map.add_observation(pf, f, 0);
+  map.remove_map(2);
+  EXPECT_FALSE(map.has_keyframe(f));
+  EXPECT_FALSE(map.map_point(pf).has_value());
+  EXPECT_FALSE(map.map_of(f).has_value());
+  EXPECT_EQ(map.num_keyframes(), 5u);
+  EXPECT_EQ(map.num_map_points(), 3u);
+  EXPECT_EQ(map.start_new_map(), 3u);  // ids are not reused
+}
+
 }  // namespace
 }  // namespace cubemap_slam

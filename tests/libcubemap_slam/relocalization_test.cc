@@ -8,8 +8,8 @@
 #include <cmath>
 #include <map>
 #include <memory>
-#include <tuple>
 #include <opencv2/core.hpp>
+#include <tuple>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/eval/trajectory_evaluation.h"
@@ -77,6 +77,8 @@ struct RunResult {
   /// Relocalizations confirmed whose pose place recognition found (the keyframe database
   /// and the relocalizer), not reference-keyframe matching from the last pose.
   size_t by_place_recognition = 0;
+  LoopClosingStats loop_closing;
+  size_t maps = 0;  ///< of the atlas at the end
 };
 
 RunResult run(const Sequence& s, bool mapping_thread = false) {
@@ -98,6 +100,8 @@ RunResult run(const Sequence& s, bool mapping_thread = false) {
                 << report.tracked.note << "\n";
   }
   system.finish();
+  r.loop_closing = system.loop_closing_stats();
+  r.maps = system.maps().size();
   r.estimate = system.trajectory();
   r.evaluation = evaluate_trajectory(r.estimate, s.groundtruth);
   std::cout << "tracked " << r.estimate.size() << " of " << s.images.size() << ", ATE "
@@ -234,6 +238,41 @@ TEST(RelocalizationYoungMap, LostRightAfterInitializationResetsAndInitializesAga
   const Trajectory estimate = system.trajectory();
   ASSERT_FALSE(estimate.empty());
   EXPECT_GE(estimate.front().timestamp, 12 / kFps - 1e-9);
+}
+#endif
+
+#if !defined(CUBEMAP_THREAD_SANITIZER)
+// The atlas: 5 s of the room, 4 s missing, then the walk goes on in a part of the room the
+// map does not cover (no relocalization succeeds there): a new map starts at once, and when
+// the walk comes back to where it began, the two maps merge, so the run ends with one map
+// holding every frame.
+TEST(Atlas, ANewMapInUnmappedGroundMergesWhereTheWalkComesBack) {
+  auto shots = walk(0, 150, 0.0);
+  for (auto& s : walk(270, 600, 9.0)) shots.push_back(s);
+  const Sequence s = render(shots);
+  const RunResult r = run(s);
+  std::vector<uint64_t> new_maps;
+  for (size_t i = 0; i < r.events.size(); ++i)
+    if (r.events[i] == TrackingEvent::kNewMap) new_maps.push_back(s.indices[i]);
+  ASSERT_EQ(new_maps.size(), 1u);
+  EXPECT_GE(new_maps.front(), 270u);
+  EXPECT_LE(new_maps.front(), 280u);  // measured: 273
+  const LoopClosingStats& l = r.loop_closing;
+  std::cout << "merge candidates on " << l.merges_detected << " keyframes:";
+  for (const auto& [reason, n] : l.merge_rejections) std::cout << " " << reason << " " << n;
+  std::cout << "; loops " << l.accepted << "\n";
+  ASSERT_EQ(l.merges.size(), 1u);
+  EXPECT_EQ(l.merges.front().other_frame_index < 150, true);  // the first map's place
+  EXPECT_GE(l.merges.front().frame_index, 400u);              // on the way back
+  EXPECT_EQ(r.maps, 1u);
+  const Trajectory& estimate = r.estimate;
+  const TrajectoryEvaluation& e = r.evaluation;
+  std::cout << "atlas: " << estimate.size() << " of " << s.images.size() << " frames, merge at "
+            << l.merges.front().frame_index << " with " << l.merges.front().other_frame_index
+            << ", new map at " << new_maps.front() << ", ATE " << 1e3 * e.ate_rmse << " mm ("
+            << e.ate_rmse_percent_of_path << " %)\n";
+  EXPECT_GE(estimate.size(), 471u);             // >= 98 % of 480 (measured: 480)
+  EXPECT_LT(e.ate_rmse_percent_of_path, 0.08);  // measured: 0.027 % (3.1 mm)
 }
 #endif
 

@@ -62,7 +62,12 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
   EXPECT_FALSE(system_options(final_ba, true).final_bundle_adjustment);
   EXPECT_EQ(system_options(final_ba, true).final_bundle.max_iterations, 7);
   EXPECT_TRUE(system_options(Settings{}, true).final_bundle_adjustment);
-  EXPECT_EQ(settings_reference().size(), 33u);
+  const Settings atlas = parse_settings("Atlas.enabled: false\nAtlas.mergeMaps: false\n", "a.yaml");
+  EXPECT_FALSE(system_options(atlas, true).tracking.atlas);
+  EXPECT_FALSE(system_options(atlas, true).loop_closing.merge_maps);
+  EXPECT_TRUE(system_options(Settings{}, true).tracking.atlas);
+  EXPECT_TRUE(system_options(Settings{}, true).loop_closing.merge_maps);
+  EXPECT_EQ(settings_reference().size(), 35u);
 }
 
 TEST(Settings, MakesTheRigItNames) {

@@ -46,6 +46,8 @@ struct Settings {
   cubemap::InlierMetricKind inlier_metric = cubemap::InlierMetricKind::kSinTheta;
   InitializerOptions initializer;
   LoopClosingSettings loop_closing;
+  bool atlas = true;       ///< Atlas.enabled
+  bool merge_maps = true;  ///< Atlas.mergeMaps
 };
 
 /// Reads a settings file ("%YAML:1.0", "Key.name: value" lines). Unknown keys and bad values

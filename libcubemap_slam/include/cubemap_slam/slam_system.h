@@ -122,10 +122,20 @@ class SlamSystem {
 
   const Map& map() const { return map_; }
   const Rig& rig() const { return *rig_; }
-  Trajectory trajectory() const { return recorder_.frames(map_); }
-  /// Every tracked frame as tracking estimated it then (before later corrections).
-  Trajectory online_trajectory() const { return recorder_.online_frames(); }
-  Trajectory keyframe_trajectory() const { return TrajectoryRecorder::keyframes(map_); }
+  /// The map of the atlas that holds the oldest keyframe (the first map, or the one it was
+  /// merged into): the run's map, whose frames trajectory() gives.
+  MapId main_map() const;
+  /// The maps of the atlas that hold keyframes, ascending.
+  std::vector<MapId> maps() const { return map_.map_ids(); }
+  /// Every frame tracked in the main map (or later merged into it), where it is now.
+  Trajectory trajectory() const { return recorder_.frames(map_, main_map()); }
+  /// The frames of one map of the atlas, in its own frame.
+  Trajectory trajectory(MapId which) const { return recorder_.frames(map_, which); }
+  /// The frames tracked in the main map as tracking estimated them then (before later
+  /// corrections).
+  Trajectory online_trajectory() const { return recorder_.online_frames(map_, main_map()); }
+  /// The main map's keyframes.
+  Trajectory keyframe_trajectory() const { return TrajectoryRecorder::keyframes(map_, main_map()); }
   LocalMappingStats mapping_stats() const { return mapper_->stats(); }
   /// Empty stats without loop closing.
   LoopClosingStats loop_closing_stats() const {

@@ -16,26 +16,27 @@ namespace cubemap_slam {
 /// survives keyframe culling through Map::keyframe_placement.
 class TrajectoryRecorder {
  public:
-  /// Records a tracked frame (and the earlier frames it carries, see TrackedFrame::earlier).
-  /// Frames without a pose get no trajectory entry.
-  void record(const TrackedFrame& frame);
-  /// Forgets every frame recorded so far (after a map reset their map is gone).
-  void clear() { entries_.clear(); }
+  /// Records a tracked frame (and the earlier frames it carries, see TrackedFrame::earlier),
+  /// in the map of the atlas its reference keyframe is in now. Frames without a pose get no
+  /// trajectory entry.
+  void record(const TrackedFrame& frame, const Map& map);
 
-  /// The trajectory of every tracked frame, T_wc, in frame order: each frame where its
-  /// reference keyframe is now (after local BA, loop closing and global BA).
-  Trajectory frames(const Map& map) const;
-  /// The same as tracking estimated it on each frame, never corrected afterwards.
-  Trajectory online_frames() const;
-  /// The keyframes still in the map, T_wc, by time.
-  static Trajectory keyframes(const Map& map);
+  /// The trajectory of the frames of one map of the atlas, T_wc, in frame order: each frame
+  /// where its reference keyframe is now (after local BA, loop closing, global BA and merges:
+  /// a frame of a map merged into `which` is one of its frames). Frames whose map was
+  /// discarded (a reset) are left out.
+  Trajectory frames(const Map& map, MapId which) const;
+  /// The frames tracked in map `which` as tracking estimated them then, never corrected
+  /// afterwards (frames of a map merged into it later are in another frame, and left out).
+  Trajectory online_frames(const Map& map, MapId which) const;
+  /// The keyframes of map `which`, T_wc, by time.
+  static Trajectory keyframes(const Map& map, MapId which);
 
  private:
-  /// Frames on their reference keyframes in `map`, or as tracked without one.
-  Trajectory trajectory(const Map* map) const;
   struct Entry {
     uint64_t index = 0;
     double timestamp = 0.0;
+    MapId map = 0;  ///< where it was tracked
     KeyFrameId reference = 0;
     cubemap::Rigid3d cam_from_reference;
     double reference_scale = 1.0;     ///< the reference's KeyFrame::scale when tracked

@@ -14,7 +14,8 @@ namespace {
 
 constexpr char kMagic[8] = {'C', 'M', 'M', 'A', 'P', '\0', '\0', '\0'};
 // Version 2 added each keyframe's relocalization link (KeyFrame::relocalized_against);
-// version 1 files still load, without it.
+// version 1 files still load, without it. Version 3 added the atlas: each keyframe's map
+// (KeyFrame::map) and the active map; older files hold one map, map 0.
 constexpr uint32_t kVersion = kMapFileVersion;
 constexpr uint32_t kOldestVersion = 1;
 
@@ -72,6 +73,7 @@ void put_keyframe(BinaryWriter& w, const KeyFrame& kf, uint32_t version) {
     w.put<uint8_t>(kf.relocalized_against ? 1 : 0);
     if (kf.relocalized_against) w.put<uint64_t>(*kf.relocalized_against);
   }
+  if (version >= 3) w.put<uint32_t>(kf.map);
   const size_t n = kf.features ? kf.features->size() : 0;
   w.put<uint32_t>(static_cast<uint32_t>(n));
   for (size_t i = 0; i < n; ++i) {
@@ -111,6 +113,7 @@ KeyFrame get_keyframe(BinaryReader& r, const MapProvenance& p, uint32_t version)
     if (relocalized > 1) r.fail_at(flag_at, "the relocalization flag must be 0 or 1");
     if (relocalized) kf.relocalized_against = r.get<uint64_t>("the relocalization keyframe");
   }
+  if (version >= 3) kf.map = r.get<uint32_t>("the keyframe's map");
   const size_t n = r.get_count("the keypoint count", kKeypointBytes);
   std::vector<FaceKeypoint> keypoints(n);
   for (FaceKeypoint& k : keypoints) {
@@ -211,6 +214,7 @@ std::string serialize_map(const SavedMap& saved, uint32_t version) {
   const MapContents& m = saved.map;
   w.put<uint64_t>(m.next_keyframe_id);
   w.put<uint64_t>(m.next_point_id);
+  if (version >= 3) w.put<uint32_t>(m.active_map);
   w.put<uint32_t>(static_cast<uint32_t>(m.keyframes.size()));
   for (const KeyFrame& kf : m.keyframes) put_keyframe(w, kf, version);
   w.put<uint32_t>(static_cast<uint32_t>(m.points.size()));
@@ -266,6 +270,7 @@ SavedMap parse_map(const std::string& bytes, const std::string& name) {
   MapContents& m = saved.map;
   m.next_keyframe_id = r.get<uint64_t>("the next keyframe id");
   m.next_point_id = r.get<uint64_t>("the next point id");
+  if (version >= 3) m.active_map = r.get<uint32_t>("the active map");
   const size_t keyframes = r.get_count("the keyframe count", kKeyframeBytes);
   m.keyframes.reserve(keyframes);
   for (size_t i = 0; i < keyframes; ++i) {

@@ -121,6 +121,17 @@ void LoopCloser::process(KeyFrameId kf) {
   const uint64_t corrections = map_.corrections();
   const LoopDetection detection = detector_.detect(kf, last_loop_);
   const double detection_s = lap_seconds(mark);
+  if (options_.merge_maps && !detection.merge_candidates.empty()) {
+    // A place of another map: merging comes first (ORB-SLAM3's order).
+    LoopMatchAttempt across = match_loop(map_, database_, rig_, kf, detection.merge_candidates,
+                                         options_.correction.noise, options_.matching, kf);
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.merges_detected;
+      for (const auto& [reason, n] : across.rejections) stats_.merge_rejections[reason] += n;
+    }
+    if (across.match && merge(*across.match, epoch, corrections)) return;
+  }
   LoopMatchAttempt attempt;
   if (!detection.candidates.empty()) {
     attempt = match_loop(map_, database_, rig_, kf, detection.candidates, options_.correction.noise,
@@ -139,6 +150,64 @@ void LoopCloser::process(KeyFrameId kf) {
     }
   }
   if (attempt.match) close_loop(*attempt.match, epoch, corrections);
+}
+
+bool LoopCloser::merge(LoopMatch match, uint64_t epoch, uint64_t corrections) {
+  stop_global_bundle();  // its snapshot predates the merge
+  MapMergeStats merged;
+  double pause_s = 0.0;
+  {
+    MappingPause pause(mapper_);
+    if (map_.corrections() != corrections) {
+      // A correction moved one of the maps since the match was verified: verify it again.
+      LoopMatchAttempt again =
+          match_loop(map_, database_, rig_, match.keyframe, {match.loop_keyframe},
+                     options_.correction.noise, options_.matching, match.keyframe);
+      if (!again.match) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        ++stats_.merge_rejections["stale after a correction"];
+        return false;
+      }
+      match = std::move(*again.match);
+    }
+    {
+      const auto update = map_.hold_for_update();  // tracking waits for the whole move
+      if (map_.epoch() != epoch) return false;
+      merged = merge_maps(map_, rig_, match, options_.merging);
+    }
+    // The seam welded with tracking going on (mapping still paused).
+    weld_merged_maps(map_, rig_, merged, options_.merging);
+    pause_s = pause.seconds();
+  }
+  if (!merged.applied) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.merge_rejections["gone"];
+    return false;
+  }
+  detector_.reset();
+  last_loop_ = match.keyframe;
+  MergedMaps event;
+  if (const auto kf = map_.keyframe(match.keyframe)) event.frame_index = kf->frame_index;
+  if (const auto kf = map_.keyframe(match.loop_keyframe)) event.other_frame_index = kf->frame_index;
+  event.moved = merged.moved;
+  event.into = merged.into;
+  event.moved_keyframes = merged.moved_keyframes;
+  event.inliers = match.inliers;
+  event.fused = merged.fused;
+  event.scale = match.corrected_cam_from_world.scale;
+  event.seconds = merged.seconds;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stats_.merges.push_back(event);
+    stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);
+  }
+  if (!options_.global_bundle_adjustment) return true;
+  const MapId which = merged.into;
+  if (thread_.joinable())
+    global_bundle_ = std::thread([this, epoch, which] { run_global_bundle(epoch, which); });
+  else
+    run_global_bundle(epoch, which);
+  return true;
 }
 
 void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections) {
@@ -192,10 +261,13 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
     stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);
   }
   if (!options_.global_bundle_adjustment) return;
+  const std::optional<MapId> loop_map = map_.map_of(loop.keyframe);
+  if (!loop_map) return;
+  const MapId which = *loop_map;
   if (thread_.joinable())
-    global_bundle_ = std::thread([this, epoch] { run_global_bundle(epoch); });
+    global_bundle_ = std::thread([this, epoch, which] { run_global_bundle(epoch, which); });
   else
-    run_global_bundle(epoch);
+    run_global_bundle(epoch, which);
 }
 
 void LoopCloser::stop_global_bundle() {
@@ -205,12 +277,12 @@ void LoopCloser::stop_global_bundle() {
   stop_global_bundle_ = false;
 }
 
-void LoopCloser::run_global_bundle(uint64_t epoch) {
+void LoopCloser::run_global_bundle(uint64_t epoch, MapId which) {
   try {
     auto mark = std::chrono::steady_clock::now();
     BundleResult result;
-    const MapCorrection correction = global_bundle_adjustment(map_, rig_, options_.correction.noise,
-                                                              options_.global_bundle, &result);
+    const MapCorrection correction = global_bundle_adjustment(
+        map_, which, rig_, options_.correction.noise, options_.global_bundle, &result);
     const bool stopped = stop_global_bundle_;
     bool merged = false;
     double pause_s = 0.0;

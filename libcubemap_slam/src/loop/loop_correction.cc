@@ -91,7 +91,9 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
                                  const LoopCorrectionOptions& options) {
   LoopCorrectionStats stats;
   auto mark = std::chrono::steady_clock::now();
-  const std::vector<KeyframeNode> before = map.pose_graph();
+  const std::optional<MapId> loop_map = map.map_of(loop.keyframe);
+  if (!loop_map) return stats;
+  const std::vector<KeyframeNode> before = map.pose_graph(*loop_map);
   std::map<KeyFrameId, cubemap::Rigid3d> uncorrected;
   std::map<KeyFrameId, const KeyframeNode*> node_of;
   for (const KeyframeNode& n : before) uncorrected[n.id] = n.cam_from_world, node_of[n.id] = &n;
@@ -154,7 +156,7 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
 
   // 4. The essential graph spreads the correction over the map; its poses start at the
   //    group's corrected similarities and at the other keyframes' poses.
-  const std::vector<KeyframeNode> nodes = map.pose_graph();
+  const std::vector<KeyframeNode> nodes = map.pose_graph(*loop_map);
   //    Links from before the loop between keyframes whose ways from the loop's keyframe
   //    differ by half the way round or more are a joined revisit's, measured with the drift
   //    still in: left out.
@@ -175,9 +177,10 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
   return stats;
 }
 
-MapCorrection global_bundle_adjustment(const Map& map, const Rig& rig, const FeatureNoise& noise,
-                                       const BundleOptions& options, BundleResult* result) {
-  std::vector<KeyFrameId> free = map.keyframe_ids();
+MapCorrection global_bundle_adjustment(const Map& map, MapId which, const Rig& rig,
+                                       const FeatureNoise& noise, const BundleOptions& options,
+                                       BundleResult* result) {
+  std::vector<KeyFrameId> free = map.keyframe_ids(which);
   MapCorrection c;
   *result = BundleResult{};
   if (free.size() < 2) return c;

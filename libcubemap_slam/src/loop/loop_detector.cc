@@ -15,8 +15,12 @@ LoopDetector::LoopDetector(const Map& map, const KeyframeDatabase& database,
 
 LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last_loop) {
   LoopDetection detection;
-  if (map_.num_keyframes() < options_.min_map_keyframes ||
-      (last_loop && kf < *last_loop + options_.keyframes_after_loop)) {
+  const std::optional<MapId> own_map = map_.map_of(kf);
+  if (!own_map) return detection;
+  const bool after_loop = last_loop && kf < *last_loop + options_.keyframes_after_loop;
+  const bool loops = !after_loop && map_.num_keyframes(*own_map) >= options_.min_map_keyframes;
+  const bool merges = !after_loop && map_.num_keyframes(*own_map) < map_.num_keyframes();
+  if (!loops && !merges) {
     groups_.clear();
     return detection;
   }
@@ -24,7 +28,7 @@ LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last
   if (!words) return detection;
   // Its neighbours on the way: covisible keyframes, but not those of a revisit that tracking
   // joined to the first visit before a loop closed it (their drift is still to correct).
-  const std::vector<KeyframeNode> graph = map_.pose_graph();
+  const std::vector<KeyframeNode> graph = map_.pose_graph(*own_map);
   const WayFrom way(graph, kf);
   std::vector<KeyFrameId> neighbours;
   for (KeyFrameId n : map_.best_covisible(kf, 1000))
@@ -64,7 +68,12 @@ LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last
         previous_extended[g] = 1;
       }
       if (consistency >= options_.min_consistency && !enough) {
-        detection.candidates.push_back(c.keyframe);
+        // A loop closes within the keyframe's own map; a candidate in another map is a merge.
+        if (map_.map_of(c.keyframe) == own_map) {
+          if (loops) detection.candidates.push_back(c.keyframe);
+        } else if (merges) {
+          detection.merge_candidates.push_back(c.keyframe);
+        }
         enough = true;
       }
     }
@@ -77,7 +86,7 @@ LoopDetection LoopDetector::detect(KeyFrameId kf, std::optional<KeyFrameId> last
   // them. It is tried first, whatever its words scored.
   const auto node =
       std::find_if(graph.begin(), graph.end(), [&](const KeyframeNode& n) { return n.id == kf; });
-  if (node != graph.end() && node != graph.begin() && node->relocalized_against) {
+  if (loops && node != graph.end() && node != graph.begin() && node->relocalized_against) {
     const KeyFrameId before_loss = std::prev(node)->id;
     if (way.joins_a_revisit(before_loss) &&
         std::find(detection.candidates.begin(), detection.candidates.end(), before_loss) ==

@@ -72,12 +72,19 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
       refined.cam2_from_cam1 * cubemap::Similarity3d(loop_kf->cam_from_world);
   const Eigen::Vector3d centre = kf.cam_from_world.inverse().translation;
   const Eigen::Vector3d corrected_centre = match->corrected_cam_from_world.inverse().translation;
-  const std::vector<KeyframeNode> graph = map.pose_graph();
+  const std::vector<KeyframeNode> graph = map.pose_graph(kf.map);
   const WayFrom from_loop(graph, candidate);
-  const double way = from_loop.to(kf.id);
-  match->correction_ratio =
-      way > 0 ? (corrected_centre - centre).norm() / way : std::numeric_limits<double>::infinity();
-  if (match->correction_ratio > options.max_correction_ratio) return "beyond drift";
+  // Across maps of the atlas (a merge) no way joins the two: no drift bound, and every
+  // neighbour tried is on the keyframe's side.
+  const bool across_maps = loop_kf->map != kf.map;
+  if (across_maps) {
+    match->correction_ratio = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    const double way = from_loop.to(kf.id);
+    match->correction_ratio = way > 0 ? (corrected_centre - centre).norm() / way
+                                      : std::numeric_limits<double>::infinity();
+    if (match->correction_ratio > options.max_correction_ratio) return "beyond drift";
+  }
   std::vector<KeyFrameId> loop_side = map.best_covisible(candidate, 1000);
   loop_side.push_back(candidate);
   match->loop_side_points = map.points_of(loop_side);
@@ -114,8 +121,10 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
       match->neighbour_matches.push_back(found);
       match->verified_neighbours += found >= options.min_verify_matches;
     }
-    if (match->verified_neighbours < std::min(options.verify_keyframes, eligible))
-      return "not seen from neighbours";
+    // A merge has no drift bound to refuse a look-alike: all verify_keyframes must see it.
+    const size_t needed =
+        across_maps ? options.verify_keyframes : std::min(options.verify_keyframes, eligible);
+    if (match->verified_neighbours < needed) return "not seen from neighbours";
   }
   match->keyframe = kf.id;
   match->loop_keyframe = candidate;

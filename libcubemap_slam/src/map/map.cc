@@ -58,6 +58,7 @@ KeyFrameId Map::add_keyframe(uint64_t frame_index, double timestamp,
   const std::lock_guard<std::mutex> lock(mutex_);
   KeyFrame kf;
   kf.id = next_keyframe_id_++;
+  kf.map = active_map_;
   kf.frame_index = frame_index;
   kf.timestamp = timestamp;
   kf.cam_from_world = cam_from_world;
@@ -169,6 +170,7 @@ void Map::remove_keyframe(KeyFrameId id) {
   if (kf.relocalized_against && next && !keyframe_locked(*next).relocalized_against)
     keyframe_locked(*next).relocalized_against = kf.relocalized_against;
   RetiredKeyFrame retired;
+  retired.map = kf.map;
   retired.parent = kf.parent;
   retired.cam_from_parent =
       kf.parent ? kf.cam_from_world * keyframe_locked(*kf.parent).cam_from_world.inverse()
@@ -257,6 +259,7 @@ void Map::clear() {
   keyframes_.clear();
   points_.clear();
   retired_.clear();
+  active_map_ = next_map_id_++;  // a map cleared is gone: what comes next is a new one
   ++epoch_;
 }
 
@@ -265,6 +268,7 @@ MapContents Map::contents() const {
   MapContents out;
   out.next_keyframe_id = next_keyframe_id_;
   out.next_point_id = next_point_id_;
+  out.active_map = active_map_;
   out.keyframes.reserve(keyframes_.size());
   for (const auto& [id, kf] : keyframes_) out.keyframes.push_back(kf);
   out.points.reserve(points_.size());
@@ -289,35 +293,43 @@ void Map::check_contents(const MapContents& contents) {
     if (!index.emplace(kf.id, i).second) fail(keyframe_name(kf.id) + " is listed twice");
     taken[i].assign(kf.features ? kf.features->size() : 0, 0);
   }
-  const auto known = [&](KeyFrameId id) { return index.count(id) > 0; };
+  // Links stay inside a keyframe's own map of the atlas.
+  const auto known = [&](KeyFrameId id, MapId map) {
+    const auto it = index.find(id);
+    return it != index.end() && contents.keyframes[it->second].map == map;
+  };
   for (const KeyFrame& kf : contents.keyframes) {
-    if (kf.parent && (*kf.parent == kf.id || !known(*kf.parent)))
+    if (kf.parent && (*kf.parent == kf.id || !known(*kf.parent, kf.map)))
       fail(keyframe_name(kf.id) + ": its parent " + std::to_string(*kf.parent) +
-           " is not in the map");
+           " is not in its map");
     for (const auto& [other, weight] : kf.covisibility)
-      if (other == kf.id || !known(other) || weight <= 0)
+      if (other == kf.id || !known(other, kf.map) || weight <= 0)
         fail(keyframe_name(kf.id) + ": covisibility with " + std::to_string(other) +
              " is not valid");
     for (KeyFrameId other : kf.loop_edges)
-      if (other == kf.id || !known(other))
+      if (other == kf.id || !known(other, kf.map))
         fail(keyframe_name(kf.id) + ": its loop edge to " + std::to_string(other) +
-             " is not in the map");
+             " is not in its map");
     if (kf.relocalized_against &&
-        (*kf.relocalized_against == kf.id || !known(*kf.relocalized_against)))
+        (*kf.relocalized_against == kf.id || !known(*kf.relocalized_against, kf.map)))
       fail(keyframe_name(kf.id) + ": the keyframe it was relocalized against, " +
-           std::to_string(*kf.relocalized_against) + ", is not in the map");
+           std::to_string(*kf.relocalized_against) + ", is not in its map");
   }
   std::unordered_set<MapPointId> seen;
   for (const MapPoint& p : contents.points) {
     const auto name = [&] { return "map point " + std::to_string(p.id); };
     if (p.id >= contents.next_point_id) fail(name() + " is at or past the next point id");
     if (!seen.insert(p.id).second) fail(name() + " is listed twice");
-    if (!known(p.reference)) fail(name() + ": its reference keyframe is not in the map");
+    const auto reference = index.find(p.reference);
+    if (reference == index.end()) fail(name() + ": its reference keyframe is not in the map");
+    const MapId map = contents.keyframes[reference->second].map;
     if (p.observations.empty()) fail(name() + " has no observation");
     for (const auto& [kf_id, keypoint] : p.observations) {
       const auto it = index.find(kf_id);
       if (it == index.end())
         fail(name() + ": observed by keyframe " + std::to_string(kf_id) + ", not in the map");
+      if (contents.keyframes[it->second].map != map)
+        fail(name() + ": observed by keyframe " + std::to_string(kf_id) + " of another map");
       std::vector<char>& slots = taken[it->second];
       if (keypoint >= slots.size())
         fail(name() + ": keypoint " + std::to_string(keypoint) + " of keyframe " +
@@ -356,6 +368,9 @@ void Map::restore(MapContents contents) {
   retired_.clear();
   next_keyframe_id_ = contents.next_keyframe_id;
   next_point_id_ = contents.next_point_id;
+  active_map_ = contents.active_map;
+  next_map_id_ = active_map_ + 1;
+  for (const auto& [id, kf] : keyframes_) next_map_id_ = std::max(next_map_id_, kf.map + 1);
   ++epoch_;
 }
 
@@ -387,8 +402,8 @@ std::vector<KeyframeNode> Map::pose_graph() const {
   std::vector<KeyframeNode> nodes;
   nodes.reserve(keyframes_.size());
   for (const auto& [id, kf] : keyframes_)
-    nodes.push_back(
-        {id, kf.cam_from_world, kf.parent, kf.covisibility, kf.loop_edges, kf.relocalized_against});
+    nodes.push_back({id, kf.map, kf.cam_from_world, kf.parent, kf.covisibility, kf.loop_edges,
+                     kf.relocalized_against});
   std::sort(nodes.begin(), nodes.end(),
             [](const KeyframeNode& a, const KeyframeNode& b) { return a.id < b.id; });
   return nodes;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "cubemap_slam/init/initial_map.h"
 
@@ -60,6 +61,8 @@ std::string_view event_name(TrackingEvent event) {
       return "reset";
     case TrackingEvent::kUninformative:
       return "uninformative";
+    case TrackingEvent::kNewMap:
+      return "new-map";
   }
   return "unknown";
 }
@@ -84,6 +87,7 @@ void Tracker::follow_map_corrections() {
   if (corrections == seen_corrections_) return;
   seen_corrections_ = corrections;
   recent_centres_.clear();  // their world moved
+  centres_in_other_maps_.clear();
   refused_jump_.reset();
   if (!last_frame_ || !last_frame_->cam_from_world || !last_anchor_) return;
   const auto reference = map_.keyframe_placement(last_anchor_->reference);
@@ -114,12 +118,30 @@ void Tracker::reset_state() {
 
 void Tracker::reset() {
   mapper_.reset();  // waits until mapping is idle: nothing touches the map meanwhile
+  const MapId young = map_.active_map();
+  // With an atlas whose other maps hold keyframes, only the young map goes.
+  const bool others = options_.atlas && map_.num_keyframes(young) < map_.num_keyframes();
+  const std::vector<KeyFrameId> gone =
+      others ? map_.keyframe_ids(young) : std::vector<KeyFrameId>{};
   {
     const auto update = map_.hold_for_update();  // nor a loop correction
-    map_.clear();
+    if (others)
+      map_.remove_map(young);
+    else
+      map_.clear();
   }
-  if (database_) database_->clear();
+  if (database_) {
+    if (others)
+      for (KeyFrameId kf : gone) database_->erase(kf);
+    else
+      database_->clear();
+  }
   reset_state();
+  // The other maps are still there to relocalize in, while a new map initializes.
+  if (others)
+    state_ = TrackingState::kLost;
+  else
+    centres_in_other_maps_.clear();
 }
 
 TrackedFrame Tracker::initialize(const Frame& input) {
@@ -130,6 +152,13 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   if (!init) {
     result.note = initializer_.last_failure();
     return result;
+  }
+  // Lost in ground no map covers: the maps made so far are kept, the new one is active.
+  if (map_.num_keyframes() > 0) {
+    if (!recent_centres_.empty()) centres_in_other_maps_[map_.active_map()] = recent_centres_;
+    recent_centres_.clear();
+    map_.start_new_map();
+    result.event = TrackingEvent::kNewMap;
   }
   const auto [kf1, kf2] = build_initial_map(
       map_, init->result, init->first.features, init->first.index, init->first.timestamp,
@@ -326,42 +355,66 @@ bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
     clear_matches(frame);
     return false;
   }
-  if (!recent_centres_.empty()) {
+  // A place in another map of the atlas is weighed against where the camera was last seen
+  // in that map (a jump when it never was).
+  const std::optional<MapId> landed = result.relocalization && result.relocalization->success
+                                          ? map_.map_of(result.relocalization->keyframe)
+                                          : std::nullopt;
+  const bool other_map = landed && *landed != map_.active_map();
+  static const Centres kNone;
+  const Centres* centres = &recent_centres_;
+  if (other_map) {
+    const auto it = centres_in_other_maps_.find(*landed);
+    centres = it != centres_in_other_maps_.end() ? &it->second : &kNone;
+  }
+  const bool never_there = other_map && centres->empty();
+  if (!centres->empty() || never_there) {
     // The reference keyframe from the last pose can converge on a look-alike too.
     const size_t support =
         result.relocalization ? result.relocalization->inliers : frame.num_matched();
-    // How far could the camera have gone since it was last tracked?
-    double top_speed = 0.0;
-    for (size_t i = 1; i < recent_centres_.size(); ++i) {
-      const double dt = recent_centres_[i].first - recent_centres_[i - 1].first;
-      if (dt > 0)
-        top_speed = std::max(
-            top_speed, (recent_centres_[i].second - recent_centres_[i - 1].second).norm() / dt);
-    }
-    const auto reach_after = [&](double since) {
-      return options_.reach_factor * top_speed *
-             (std::max(0.0, frame.timestamp - since) + options_.reach_slack_s);
-    };
-    const double reach = reach_after(recent_centres_.back().first);
     const Eigen::Vector3d centre = frame.cam_from_world->inverse().translation;
-    const double moved = (centre - recent_centres_.back().second).norm();
-    // A place refused as a jump that keeps verifying is where the camera seems to go on from
-    // it, and the reach from the last pose grows until it takes the place in: still the jump.
-    const bool follows_refused =
-        refused_jump_ && frame.timestamp - refused_jump_->first <= options_.refused_jump_memory_s &&
-        (centre - refused_jump_->second).norm() <= reach_after(refused_jump_->first);
-    const bool jump = moved > reach || follows_refused;
+    double moved = std::numeric_limits<double>::infinity(), reach = 0.0;
+    bool follows_refused = false;
+    if (!never_there) {
+      // How far could the camera have gone since it was last tracked (there)?
+      const Centres& c = *centres;
+      double top_speed = 0.0;
+      for (size_t i = 1; i < c.size(); ++i) {
+        const double dt = c[i].first - c[i - 1].first;
+        if (dt > 0) top_speed = std::max(top_speed, (c[i].second - c[i - 1].second).norm() / dt);
+      }
+      const auto reach_after = [&](double since) {
+        return options_.reach_factor * top_speed *
+               (std::max(0.0, frame.timestamp - since) + options_.reach_slack_s);
+      };
+      reach = reach_after(c.back().first);
+      moved = (centre - c.back().second).norm();
+      // A place refused as a jump that keeps verifying is where the camera seems to go on
+      // from it, and the reach from the last pose grows until it takes the place in: still
+      // the jump.
+      follows_refused =
+          !other_map && refused_jump_ &&
+          frame.timestamp - refused_jump_->first <= options_.refused_jump_memory_s &&
+          (centre - refused_jump_->second).norm() <= reach_after(refused_jump_->first);
+    }
+    const bool jump = never_there || moved > reach || follows_refused;
     if (jump && (support < options_.jump_min_inliers ||
                  last_local_map_ratio_ < options_.jump_min_inlier_ratio)) {
       char note[256];
-      std::snprintf(note, sizeof(note),
-                    "relocalized %.1f m from the last pose (reach %.1f m)%s without decisive "
-                    "support (%zu inliers, %.0f %% of the local map) at (%.2f %.2f %.2f)",
-                    moved, reach, follows_refused ? ", on from a refused jump," : "", support,
-                    100.0 * last_local_map_ratio_, centre.x(), centre.y(), centre.z());
+      if (never_there)
+        std::snprintf(note, sizeof(note),
+                      "relocalized in a map the camera was never in without decisive support "
+                      "(%zu inliers, %.0f %% of the local map)",
+                      support, 100.0 * last_local_map_ratio_);
+      else
+        std::snprintf(note, sizeof(note),
+                      "relocalized %.1f m from the last pose (reach %.1f m)%s without decisive "
+                      "support (%zu inliers, %.0f %% of the local map) at (%.2f %.2f %.2f)",
+                      moved, reach, follows_refused ? ", on from a refused jump," : "", support,
+                      100.0 * last_local_map_ratio_, centre.x(), centre.y(), centre.z());
       result.note = note;
       if (result.relocalization) result.relocalization->success = false;
-      refused_jump_.emplace(frame.timestamp, centre);
+      if (!other_map) refused_jump_.emplace(frame.timestamp, centre);
       clear_matches(frame);
       return false;
     }
@@ -373,7 +426,7 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
   if (!reference_ || options_.localization_only) return;
   KeyframeSituation s;
   s.tracked_points = frame.num_matched();
-  const size_t min_observations = map_.num_keyframes() <= 2 ? 2 : 3;
+  const size_t min_observations = map_.num_keyframes(map_.active_map()) <= 2 ? 2 : 3;
   s.reference_points = map_.num_points_with_observations(*reference_, min_observations);
   s.frames_since_keyframe = frame.index - last_keyframe_index_;
   // While loop closing holds mapping, no keyframe (ORB-SLAM: none while mapping is stopped).
@@ -417,8 +470,9 @@ TrackedFrame Tracker::track(const Frame& input) {
     return result;
   }
   bool reset_now = false;
-  if (state_ == TrackingState::kLost && !options_.localization_only &&
-      map_.num_keyframes() <= options_.reset_keyframes) {
+  const size_t active_keyframes = map_.num_keyframes(map_.active_map());
+  if (state_ == TrackingState::kLost && !options_.localization_only && active_keyframes > 0 &&
+      active_keyframes <= options_.reset_keyframes) {
     reset();
     reset_now = true;
   }
@@ -434,6 +488,20 @@ TrackedFrame Tracker::track(const Frame& input) {
     const auto steady = map_.hold_steady();
     follow_map_corrections();
     reported = track_in_steady_map(input);
+  }
+  if (options_.atlas && !options_.localization_only && state_ == TrackingState::kLost &&
+      !pending_) {
+    // Lost, and no map recognizes the place: the frame starts a new map as well (atlas). A
+    // relocalization found later in any map stops it.
+    TrackedFrame init = initialize(input);
+    if (init.state == TrackingState::kOk) {
+      init.event = reset_now ? TrackingEvent::kReset : TrackingEvent::kNewMap;
+      reported = std::move(init);
+    } else if (reported.note.empty()) {
+      reported.note = init.note;
+    }
+  } else if (state_ == TrackingState::kOk || pending_) {
+    initializer_.reset();
   }
   // Mapping (and in synchronous mode loop closing with it) takes the gate itself.
   for (KeyFrameId kf : keyframes_to_map_) mapper_.enqueue(kf);
@@ -530,6 +598,17 @@ TrackedFrame Tracker::track_in_steady_map(const Frame& input) {
   }
   last_frame_ = std::move(frame);
   TrackedFrame reported = confirm_recovery(std::move(result), recovered);
+  // A confirmed relocalization in another map of the atlas makes that map active.
+  if (!reported.earlier.empty() && reference_)
+    if (const auto landed = map_.map_of(*reference_); landed && *landed != map_.active_map()) {
+      if (!recent_centres_.empty()) centres_in_other_maps_[map_.active_map()] = recent_centres_;
+      centres_in_other_maps_.erase(*landed);
+      map_.set_active_map(*landed);
+      recent_centres_.clear();  // the old map's centres are in another frame
+      for (const TrackedFrame* f : {&reported.earlier.front(), &reported})
+        if (f->cam_from_world)
+          recent_centres_.emplace_back(f->timestamp, f->cam_from_world->inverse().translation);
+    }
   // A confirmed recovery becomes a keyframe at once: the map grows again from the place
   // found, while the old points are still matched.
   if (!reported.earlier.empty() && !reported.new_keyframe && !options_.localization_only) {

@@ -30,23 +30,26 @@ struct SavedMap {
 /// with the same signature render a camera's frames into the same face pixels.
 std::string rig_signature(const Rig& rig);
 
-/// The map file version written (older ones still read: 1, without relocalization links).
-inline constexpr uint32_t kMapFileVersion = 2;
+/// The map file version written (older ones still read: 1, without relocalization links; 2,
+/// without the atlas: one map, map 0).
+inline constexpr uint32_t kMapFileVersion = 3;
 
-/// Our binary map format (version 2, little-endian):
+/// Our binary map format (version 3, little-endian):
 ///   "CMMAP\0\0\0", u32 version, u64 payload size P, P payload bytes, u64 FNV-1a of every
 ///   byte before it.
 /// The payload: the provenance (camera text, rig signature, faces, face size, levels, scale
-/// factor, vocabulary checksum), the next keyframe and point ids, the keyframes (id, frame
+/// factor, vocabulary checksum), the next keyframe and point ids, the active map (not before
+/// version 3), the keyframes (id, frame
 /// index, timestamp, cam_from_world as q and t, correction scale, parent, covisibility
 /// weights, loop edges, the keyframe relocalized against (a flag, then its id; not in
-/// version 1), keypoints as face, level, pixel and angle, and their 32-byte
+/// version 1), its map of the atlas (not before version 3), keypoints as face, level, pixel
+/// and angle, and their 32-byte
 /// descriptors) and the map points (id, position, reference keyframe, descriptor, level,
 /// face, level distance, tracking counts, observations as keyframe and keypoint). Bearings are
 /// not stored: the rig gives them back (attach_bearings), bit for bit as extraction did; nor
 /// are the keypoints' FAST responses (extraction's alone: they read back as 0).
-/// Written atomically (write_file_atomically). `version` 1 writes what older builds wrote
-/// (the relocalization links left out), for tests of reading their files.
+/// Written atomically (write_file_atomically). `version` 1 or 2 writes what older builds wrote
+/// (the relocalization links, the maps left out), for tests of reading their files.
 std::string serialize_map(const SavedMap& map, uint32_t version = kMapFileVersion);
 void write_map_file(const std::string& path, const SavedMap& map);
 

@@ -15,6 +15,7 @@
 #include "cubemap_slam/loop/loop_correction.h"
 #include "cubemap_slam/loop/loop_detector.h"
 #include "cubemap_slam/loop/loop_matching.h"
+#include "cubemap_slam/loop/map_merging.h"
 #include "cubemap_slam/map/map.h"
 #include "cubemap_slam/mapping/local_mapper.h"
 #include "cubemap_slam/place/keyframe_database.h"
@@ -27,7 +28,12 @@ struct LoopClosingOptions {
   LoopDetectionOptions detection;
   LoopMatchOptions matching;
   LoopCorrectionOptions correction;
-  /// After each closed loop, a global BA in a thread of its own (stopped when another loop
+  /// Merging maps of the atlas: a place of the keyframe's map recognized in another map
+  /// (LoopDetection::merge_candidates) is verified as a loop is, and the two maps merge
+  /// (merge_maps), then a global BA follows as after a loop. Tried before loops.
+  bool merge_maps = true;
+  MapMergeOptions merging;
+  /// After each closed loop or merge, a global BA in a thread of its own (stopped when another loop
   /// closes first), merged into the map with what mapping added meanwhile.
   bool global_bundle_adjustment = true;
   BundleOptions global_bundle;
@@ -51,6 +57,15 @@ struct ClosedLoop {
   cubemap::Similarity3d keyframe_from_loop_keyframe;
 };
 
+/// Two maps of the atlas merged.
+struct MergedMaps {
+  uint64_t frame_index = 0, other_frame_index = 0;  ///< of the keyframe and its match
+  MapId moved = 0, into = 0;
+  size_t moved_keyframes = 0, inliers = 0, fused = 0;
+  double scale = 1.0;  ///< of the Sim(3) between the two maps
+  double seconds = 0.0;
+};
+
 struct LoopClosingStats {
   size_t keyframes = 0;  ///< examined
   size_t detected = 0;   ///< keyframes with a consistent candidate
@@ -63,6 +78,9 @@ struct LoopClosingStats {
   /// (BundleResult::scale_change; undone before the merge).
   double global_bundle_scale_change = 1.0;
   std::vector<ClosedLoop> loops;
+  size_t merges_detected = 0;  ///< keyframes with a consistent candidate in another map
+  std::map<std::string, size_t> merge_rejections;  ///< per candidate in another map, why
+  std::vector<MergedMaps> merges;
   double detection_seconds = 0.0, sim3_seconds = 0.0, correction_seconds = 0.0,
          essential_graph_seconds = 0.0, global_bundle_seconds = 0.0;
   double longest_mapping_pause_seconds = 0.0;
@@ -97,8 +115,11 @@ class LoopCloser {
   void process(KeyFrameId kf);
   /// `corrections`: Map::corrections() when the loop was verified.
   void close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections);
+  /// Merges the maps of a match across maps; false when it was not applied.
+  bool merge(LoopMatch match, uint64_t epoch, uint64_t corrections);
   void stop_global_bundle();
-  void run_global_bundle(uint64_t epoch);
+  /// The global BA of one map of the atlas, the loop's.
+  void run_global_bundle(uint64_t epoch, MapId which);
 
   Map& map_;
   const Rig& rig_;

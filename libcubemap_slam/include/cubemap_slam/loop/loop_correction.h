@@ -74,11 +74,13 @@ MapCorrection essential_graph_correction(const EssentialGraph& optimised,
 LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop,
                                  const LoopCorrectionOptions& options = {});
 
-/// Global bundle adjustment of a snapshot of the map (every keyframe free but the oldest, every
-/// point), returned as a correction to apply: keyframes and points added meanwhile follow
-/// through the spanning tree and their reference keyframes (ORB-SLAM's merge after its
-/// global BA). `result` receives the solver's outcome; an empty correction when it failed.
-MapCorrection global_bundle_adjustment(const Map& map, const Rig& rig, const FeatureNoise& noise,
-                                       const BundleOptions& options, BundleResult* result);
+/// Global bundle adjustment of a snapshot of one map of the atlas, `which` (every keyframe
+/// free but its oldest, every point), returned as a correction to apply: keyframes and points
+/// added meanwhile follow through the spanning tree and their reference keyframes (ORB-SLAM's
+/// merge after its global BA). `result` receives the solver's outcome; an empty correction
+/// when it failed.
+MapCorrection global_bundle_adjustment(const Map& map, MapId which, const Rig& rig,
+                                       const FeatureNoise& noise, const BundleOptions& options,
+                                       BundleResult* result);
 
 }  // namespace cubemap_slam

@@ -21,8 +21,12 @@ struct LoopDetectionOptions {
 /// What detection found for one keyframe.
 struct LoopDetection {
   std::vector<KeyFrameId> candidates;  ///< consistent candidates, best group first
-  size_t database_candidates = 0;      ///< proposed by the database before the consistency test
-  double min_score = 0.0;              ///< the lowest score of the keyframe's older neighbours
+  /// Consistent candidates in other maps of the atlas (a place of the keyframe's map seen in
+  /// another map: a merge), best group first; sought also while the keyframe's own map is
+  /// too small for loops.
+  std::vector<KeyFrameId> merge_candidates;
+  size_t database_candidates = 0;  ///< proposed by the database before the consistency test
+  double min_score = 0.0;          ///< the lowest score of the keyframe's older neighbours
   /// The keyframe made before tracking was lost heads the candidates: this keyframe is the
   /// first after a relocalization far along the way from it.
   bool after_relocalization = false;

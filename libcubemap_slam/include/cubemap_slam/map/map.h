@@ -21,6 +21,9 @@ namespace cubemap_slam {
 
 using KeyFrameId = uint64_t;
 using MapPointId = uint64_t;
+/// One map of the atlas: keyframes of different maps share no point and no covisibility, and
+/// each map has its own world frame and scale.
+using MapId = uint32_t;
 inline constexpr MapPointId kNoMapPoint = std::numeric_limits<MapPointId>::max();
 inline constexpr KeyFrameId kNoKeyframe = std::numeric_limits<KeyFrameId>::max();
 
@@ -29,6 +32,7 @@ inline constexpr KeyFrameId kNoKeyframe = std::numeric_limits<KeyFrameId>::max()
 /// keyframe to the one it shares most with when it was connected.
 struct KeyFrame {
   KeyFrameId id = 0;
+  MapId map = 0;  ///< the atlas map it belongs to (its world frame)
   uint64_t frame_index = 0;
   double timestamp = 0.0;
   cubemap::Rigid3d cam_from_world;
@@ -95,6 +99,7 @@ struct TrackingPointView {
 /// A keyframe's node in the pose graph: its pose and its edges, without features or points.
 struct KeyframeNode {
   KeyFrameId id = 0;
+  MapId map = 0;
   cubemap::Rigid3d cam_from_world;
   std::optional<KeyFrameId> parent;
   std::map<KeyFrameId, int> covisibility;
@@ -142,10 +147,17 @@ struct MapContents {
   std::vector<MapPoint> points;
   KeyFrameId next_keyframe_id = 0;
   MapPointId next_point_id = 0;
+  MapId active_map = 0;  ///< the map new keyframes go to
 };
 
 /// The map shared by tracking, local mapping and loop closing: it owns every keyframe
 /// and map point, as tables indexed by ids that are never reused.
+///
+/// Atlas: the keyframes are parted into maps (KeyFrame::map), each with its own world frame
+/// and scale, sharing no point and no covisibility edge; a point belongs to its observers'
+/// map. New keyframes go to the active map. Units that work around a keyframe (tracking's
+/// local map, local mapping) stay in its map by following covisibility; units that take a
+/// whole map (global BA, the essential graph) name it (keyframe_ids(MapId), pose_graph(MapId)).
 ///
 /// Locking: one mutex guards everything; every public member holds it for its whole call
 /// and returns copies, so no reference into the map outlives the lock. Members never call
@@ -171,7 +183,8 @@ class Map {
   /// Removes a keyframe: its observations (points left unobserved go too), its covisibility
   /// edges, and its place in the spanning tree (its children move to its parent).
   void remove_keyframe(KeyFrameId kf);
-  /// Removes everything, retired keyframes' poses included (a reset); ids are not reused.
+  /// Removes everything, retired keyframes' poses included (a reset); ids are not reused (the
+  /// active map gets a new one too).
   void clear();
   /// A copy of everything in the map, ascending ids (culled keyframes' poses are not part
   /// of it).
@@ -205,6 +218,32 @@ class Map {
   bool has_loop_edges(KeyFrameId kf) const;
   /// The pose graph of every keyframe, ascending ids.
   std::vector<KeyframeNode> pose_graph() const;
+  /// The pose graph of one map's keyframes, ascending ids.
+  std::vector<KeyframeNode> pose_graph(MapId map) const;
+
+  /// The map new keyframes go to.
+  MapId active_map() const;
+  /// Makes `map` active (a relocalization landed in it). Throws std::invalid_argument for a
+  /// map without keyframes, unless it is the active one already.
+  void set_active_map(MapId map);
+  /// Opens a new, empty map and makes it active (tracking lost in new ground); the others stay
+  /// as they are. Returns its id (ids are never reused).
+  MapId start_new_map();
+  /// The map of a keyframe, also of one removed since (it stays in its parent's map).
+  std::optional<MapId> map_of(KeyFrameId kf) const;
+  /// The maps that hold keyframes, ascending.
+  std::vector<MapId> map_ids() const;
+  std::vector<KeyFrameId> keyframe_ids(MapId map) const;  ///< ascending
+  size_t num_keyframes(MapId map) const;
+  size_t num_map_points(MapId map) const;  ///< points observed by the map's keyframes
+  std::vector<MapPointId> map_point_ids(MapId map) const;  ///< ascending
+  /// Removes a map: its keyframes (removed ones' poses included) and their points. A map
+  /// removed is gone, as if cleared; the active map is left as it is.
+  void remove_map(MapId map);
+  /// Moves every keyframe of `from` (removed ones included) into `into`, as they are: the
+  /// caller has brought them into `into`'s frame first (a map merge). `into` stays or becomes
+  /// active when `from` was.
+  void move_to_map(MapId from, MapId into);
 
   /// Adds a keyframe and links keypoint i with points[i] wherever it names a point that still
   /// exists and is not yet observed by the keyframe (one lock). Returns the keyframe's id.
@@ -284,6 +323,7 @@ class Map {
   std::unordered_map<KeyFrameId, KeyFrame> keyframes_;
   std::unordered_map<MapPointId, MapPoint> points_;
   struct RetiredKeyFrame {
+    MapId map = 0;
     std::optional<KeyFrameId> parent;
     cubemap::Rigid3d cam_from_parent;  ///< or cam_from_world without a parent
     double scale = 1.0;                ///< its KeyFrame::scale when removed
@@ -295,6 +335,8 @@ class Map {
                                          KeyframePlacement placement);
   KeyFrameId next_keyframe_id_ = 0;
   MapPointId next_point_id_ = 0;
+  MapId active_map_ = 0;
+  MapId next_map_id_ = 1;
   uint64_t epoch_ = 0;
   uint64_t corrections_ = 0;
 };

@@ -44,7 +44,8 @@ struct KeyframeCullingOptions {
 
 /// ORB-SLAM's keyframe culling among `candidates`: a keyframe whose points are, for at least
 /// `redundancy` of them, observed by `min_observers` other keyframes at the same or a finer
-/// level (one level of slack) is removed. The first keyframe (id 0) is never removed.
+/// level (one level of slack) is removed. A map's first keyframe (the root of its spanning
+/// tree: no parent) and the ends of loop edges are never removed.
 /// Returns the removed ids.
 std::vector<KeyFrameId> cull_redundant_keyframes(Map& map,
                                                  const std::vector<KeyFrameId>& candidates,

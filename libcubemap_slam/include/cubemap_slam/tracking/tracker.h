@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -36,6 +37,7 @@ enum class TrackingEvent {
   kRecovered,      ///< found again by the motion model after frames without information
   kReset,          ///< lost with a map too young to relocalize in: the map was cleared
   kUninformative,  ///< too few features to track (a covered lens, a blank frame)
+  kNewMap,         ///< lost where no map relocalizes: a new map of the atlas initialized
 };
 std::string_view event_name(TrackingEvent event);
 
@@ -104,6 +106,13 @@ struct TrackingOptions {
   /// live camera (`run --realtime`), where ORB-SLAM's rule holds: tracking never waits.
   bool wait_for_mapping = true;
   size_t reset_keyframes = 5;  ///< lost with at most this many keyframes: reset, reinitialize
+  /// Atlas (ORB-SLAM3's): while lost, every frame that no map relocalizes also goes to the
+  /// initializer, and once it initializes, a new map starts there and becomes active; the
+  /// maps made before are kept, and relocalization may land in any of them (a relocalization
+  /// into a map other than the one tracking was lost in must pass the jump's decisive
+  /// support). A young map lost (reset_keyframes) is discarded alone. Off: a lost track only
+  /// relocalizes, and a reset clears everything.
+  bool atlas = true;
   /// Localization in a map made before: no keyframe is made and the map is never reset;
   /// a lost track relocalizes.
   bool localization_only = false;
@@ -126,6 +135,7 @@ struct TrackedFrame {
   cubemap::Rigid3d cam_from_reference;
   double reference_scale = 1.0;            ///< the reference's KeyFrame::scale then
   std::optional<KeyFrameId> new_keyframe;  ///< set when this frame became a keyframe
+  MapId map = 0;  ///< the map of the atlas it is posed in (set by SlamSystem::track)
   /// On the frame that completed the initialization: the earlier frames that got their
   /// pose only now, in order: the first frame of the pair (the world origin, the first
   /// keyframe) and the frames between the pair that track against the initial map. On the
@@ -224,7 +234,12 @@ class Tracker {
   std::optional<uint64_t> last_relocalization_index_;
   std::optional<PendingRecovery> pending_;
   /// Camera centres of the last tracked frames with their times (for the top speed).
-  std::deque<std::pair<double, Eigen::Vector3d>> recent_centres_;
+  using Centres = std::deque<std::pair<double, Eigen::Vector3d>>;
+  Centres recent_centres_;
+  /// The same of the other maps of the atlas, as they were when tracking left them: a
+  /// relocalization into one of them is a jump unless within reach of where the camera was
+  /// last seen in it.
+  std::map<MapId, Centres> centres_in_other_maps_;
   /// The last relocalization refused as a jump: its time and camera centre.
   std::optional<std::pair<double, Eigen::Vector3d>> refused_jump_;
   double last_local_map_ratio_ = 0.0;  ///< inliers / points in view of the last local map
