@@ -93,6 +93,11 @@ cubemap_slam_add_test(libcubemap_slam/map_file ONE_PROCESS map_file_test.cc)
 target_compile_definitions(test_libcubemap_slam_map_file PRIVATE
   CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
 
+# Map merging: two maps of a short rendered walk, built apart, merged (about 10 s).
+cubemap_slam_add_test(libcubemap_slam/map_merging map_merging_test.cc)
+target_compile_definitions(test_libcubemap_slam_map_merging PRIVATE
+  CUBEMAP_DEFAULT_VOCABULARY="${PROJECT_SOURCE_DIR}/data/vocabulary/orb_k10_l4.cmvoc")
+
 # Loop closing end to end (a rendered block loop and a straight street, about 3 minutes).
 cubemap_slam_add_end_to_end(loop_closing_end_to_end loop_closing_end_to_end_test.cc 1200
                             GROUPS "LoopClosingEndToEnd.Closes*")

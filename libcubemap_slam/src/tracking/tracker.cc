@@ -172,6 +172,8 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   frame.cam_from_world = second.cam_from_world;
   state_ = TrackingState::kOk;
   reference_ = kf2;
+  // A correction before the next frame re-anchors it here (not in a map tracked before).
+  last_anchor_ = Anchor{kf2, cubemap::Rigid3d(), 1.0};
   last_keyframe_index_ = frame.index;
   motion_.update(std::nullopt);
   motion_.update(frame.cam_from_world, frame.timestamp);
