@@ -16,6 +16,14 @@ std::vector<KeyframeNode> Map::pose_graph(MapId map) const {
   return nodes;
 }
 
+bool Map::point_in_map_locked(const MapPoint& point, MapId map) const {
+  // The reference keyframe (a point just made has no observation yet), else an observer.
+  auto kf = keyframes_.find(point.reference);
+  if (kf == keyframes_.end() && !point.observations.empty())
+    kf = keyframes_.find(point.observations.begin()->first);
+  return kf != keyframes_.end() && kf->second.map == map;
+}
+
 MapId Map::active_map() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   return active_map_;
@@ -69,33 +77,23 @@ size_t Map::num_keyframes(MapId map) const {
 size_t Map::num_map_points(MapId map) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   size_t n = 0;
-  for (const auto& [id, p] : points_) {
-    const auto observer = keyframes_.find(p.observations.begin()->first);
-    if (observer != keyframes_.end() && observer->second.map == map) ++n;
-  }
+  for (const auto& [id, p] : points_) n += point_in_map_locked(p, map);
   return n;
 }
 
 std::vector<MapPointId> Map::map_point_ids(MapId map) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   std::vector<MapPointId> ids;
-  for (const auto& [id, p] : points_) {
-    const auto observer = keyframes_.find(p.observations.begin()->first);
-    if (observer != keyframes_.end() && observer->second.map == map) ids.push_back(id);
-  }
+  for (const auto& [id, p] : points_)
+    if (point_in_map_locked(p, map)) ids.push_back(id);
   std::sort(ids.begin(), ids.end());
   return ids;
 }
 
 void Map::remove_map(MapId map) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  for (auto it = points_.begin(); it != points_.end();) {
-    const auto observer = keyframes_.find(it->second.observations.begin()->first);
-    if (observer != keyframes_.end() && observer->second.map == map)
-      it = points_.erase(it);
-    else
-      ++it;
-  }
+  for (auto it = points_.begin(); it != points_.end();)
+    it = point_in_map_locked(it->second, map) ? points_.erase(it) : std::next(it);
   for (auto it = keyframes_.begin(); it != keyframes_.end();)
     it = it->second.map == map ? keyframes_.erase(it) : std::next(it);
   for (auto it = retired_.begin(); it != retired_.end();)

@@ -317,6 +317,8 @@ class Map {
   void add_observation_locked(MapPointId point, KeyFrameId kf, size_t keypoint);
   void merge_map_points_locked(MapPointId keep, MapPointId drop);
   std::optional<KeyframePlacement> keyframe_placement_locked(KeyFrameId kf) const;
+  /// Whether a point belongs to map `map` of the atlas (its reference keyframe's).
+  bool point_in_map_locked(const MapPoint& point, MapId map) const;
 
   mutable std::mutex mutex_;
   mutable MapUpdateGate update_gate_;
