@@ -603,15 +603,11 @@ void run_slam(const RunOptions& o) {
     std::string others;
     for (const MapId m : maps) {
       if (m == main) continue;
-      size_t n = 0;
-      for (const FrameRecord& r : records) n += r.state == "ok" && r.map == m;
-      others += ", map " + std::to_string(m) + " " + std::to_string(n) + " (trajectory_map" +
-                std::to_string(m) + ".txt)";
+      others += ", map " + std::to_string(m) + " " + std::to_string(tracked_in_map(records, m)) +
+                " (trajectory_map" + std::to_string(m) + ".txt)";
     }
-    size_t in_main = 0;
-    for (const FrameRecord& r : records) in_main += r.state == "ok" && r.map == main;
     std::printf("run: %zu maps: frames tracked in the main map %zu (trajectory.txt)%s\n",
-                maps.size(), in_main, others.c_str());
+                maps.size(), tracked_in_map(records, main), others.c_str());
   }
   if (evaluation) {
     std::printf("run: ATE RMSE %.4f m (%.3f %% of %.2f m path) over %zu poses\n",

@@ -222,12 +222,10 @@ std::string atlas_json(const SlamSystem& system, const std::vector<FrameRecord>&
     json << (k++ ? ", " : "") << "\"" << reason << "\": " << n;
   json << "}, \"maps\": [";
   for (size_t i = 0; i < maps.size(); ++i) {
-    size_t tracked = 0;
-    for (const FrameRecord& f : frames) tracked += f.state == "ok" && f.map == maps[i];
     json << (i ? ", " : "") << "{\"map\": " << maps[i]
          << ", \"keyframes\": " << system.map().num_keyframes(maps[i])
          << ", \"map_points\": " << system.map().num_map_points(maps[i])
-         << ", \"tracked_frames\": " << tracked << "}";
+         << ", \"tracked_frames\": " << tracked_in_map(frames, maps[i]) << "}";
   }
   json << "]}";
   return json.str();
@@ -262,6 +260,12 @@ std::string keyframe_links_json(const cubemap_slam::Map& map) {
 }
 
 }  // namespace
+
+size_t tracked_in_map(const std::vector<FrameRecord>& frames, uint32_t map) {
+  return static_cast<size_t>(std::count_if(frames.begin(), frames.end(), [&](const FrameRecord& f) {
+    return f.state == "ok" && f.map == map;
+  }));
+}
 
 void write_run_outputs(const std::string& folder, const SlamSystem& system,
                        const std::vector<FrameRecord>& frames, const std::string& extra_json) {

@@ -28,6 +28,9 @@ struct FrameRecord {
   std::string note;     ///< why the frame was not tracked, when it was not
 };
 
+/// How many of the frames were tracked in map `map` of the atlas.
+size_t tracked_in_map(const std::vector<FrameRecord>& frames, uint32_t map);
+
 /// What a run writes into its output folder, each file atomically: trajectory.txt (TUM, every
 /// frame tracked in the main map of the atlas, as the final map places it),
 /// trajectory_online.txt (the same as tracking estimated it then), keyframes.txt (TUM),

@@ -168,7 +168,7 @@ FrameReport SlamSystem::track(PreparedFrame frame, uint64_t index, double timest
   place(report.tracked);
   for (TrackedFrame& e : report.tracked.earlier) place(e);
   // Frames of a map a reset discarded drop out of the trajectories by themselves.
-  recorder_.record(report.tracked, map_);
+  recorder_.record(report.tracked);
   return report;
 }
 

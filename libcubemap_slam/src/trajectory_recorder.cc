@@ -4,31 +4,34 @@
 
 namespace cubemap_slam {
 
-void TrajectoryRecorder::record(const TrackedFrame& frame, const Map& map) {
-  for (const TrackedFrame& earlier : frame.earlier) record(earlier, map);
+void TrajectoryRecorder::record(const TrackedFrame& frame) {
+  for (const TrackedFrame& earlier : frame.earlier) record(earlier);
   if (!frame.cam_from_world) return;
   Entry e;
   e.index = frame.index;
   e.timestamp = frame.timestamp;
   e.cam_from_world = *frame.cam_from_world;
-  e.map = map.active_map();
+  e.map = frame.map;
   if (frame.reference) {
     e.reference = *frame.reference;
     e.cam_from_reference = frame.cam_from_reference;
     e.reference_scale = frame.reference_scale;
-    if (const auto m = map.map_of(e.reference)) e.map = *m;
   } else {
     e.reference = kNoKeyframe;
   }
   entries_.push_back(e);
 }
 
-Trajectory TrajectoryRecorder::frames(const Map& map, MapId which) const {
+std::vector<TrajectoryRecorder::Entry> TrajectoryRecorder::in_frame_order() const {
   std::vector<Entry> sorted = entries_;
   std::stable_sort(sorted.begin(), sorted.end(),
                    [](const Entry& a, const Entry& b) { return a.index < b.index; });
+  return sorted;
+}
+
+Trajectory TrajectoryRecorder::frames(const Map& map, MapId which) const {
   Trajectory trajectory;
-  for (const Entry& e : sorted) {
+  for (const Entry& e : in_frame_order()) {
     cubemap::Rigid3d cam_from_world = e.cam_from_world;
     if (e.reference != kNoKeyframe) {
       const auto now = map.map_of(e.reference);
@@ -44,11 +47,8 @@ Trajectory TrajectoryRecorder::frames(const Map& map, MapId which) const {
 }
 
 Trajectory TrajectoryRecorder::online_frames(const Map& map, MapId which) const {
-  std::vector<Entry> sorted = entries_;
-  std::stable_sort(sorted.begin(), sorted.end(),
-                   [](const Entry& a, const Entry& b) { return a.index < b.index; });
   Trajectory trajectory;
-  for (const Entry& e : sorted) {
+  for (const Entry& e : in_frame_order()) {
     if (e.map != which) continue;
     if (e.reference != kNoKeyframe && !map.map_of(e.reference)) continue;  // discarded
     trajectory.push_back({e.timestamp, e.cam_from_world.inverse()});

@@ -212,7 +212,7 @@ TEST_F(LocalMappingTest, RedundantKeyframeIsCulledAndItsFramesStayOnTheTrajector
   f.cam_from_world = cam_from_ref * map_.keyframe(kfs[2])->cam_from_world;
   f.reference = kfs[2];
   f.cam_from_reference = cam_from_ref;
-  recorder.record(f, map_);
+  recorder.record(f);
 
   const auto removed = cull_redundant_keyframes(map_, {kfs[0], kfs[2]});
   ASSERT_EQ(removed, std::vector<KeyFrameId>{kfs[2]});  // never the first keyframe

@@ -17,9 +17,9 @@ namespace cubemap_slam {
 class TrajectoryRecorder {
  public:
   /// Records a tracked frame (and the earlier frames it carries, see TrackedFrame::earlier),
-  /// in the map of the atlas its reference keyframe is in now. Frames without a pose get no
-  /// trajectory entry.
-  void record(const TrackedFrame& frame, const Map& map);
+  /// in the map of the atlas it was posed in (TrackedFrame::map). Frames without a pose get
+  /// no trajectory entry.
+  void record(const TrackedFrame& frame);
 
   /// The trajectory of the frames of one map of the atlas, T_wc, in frame order: each frame
   /// where its reference keyframe is now (after local BA, loop closing, global BA and merges:
@@ -42,6 +42,7 @@ class TrajectoryRecorder {
     double reference_scale = 1.0;     ///< the reference's KeyFrame::scale when tracked
     cubemap::Rigid3d cam_from_world;  ///< as tracked, used if the reference cannot be resolved
   };
+  std::vector<Entry> in_frame_order() const;
   std::vector<Entry> entries_;
 };
 

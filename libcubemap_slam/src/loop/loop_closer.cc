@@ -201,12 +201,7 @@ bool LoopCloser::merge(LoopMatch match, uint64_t epoch, uint64_t corrections) {
     stats_.merges.push_back(event);
     stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);
   }
-  if (!options_.global_bundle_adjustment) return true;
-  const MapId which = merged.into;
-  if (thread_.joinable())
-    global_bundle_ = std::thread([this, epoch, which] { run_global_bundle(epoch, which); });
-  else
-    run_global_bundle(epoch, which);
+  start_global_bundle(epoch, merged.into);
   return true;
 }
 
@@ -260,10 +255,12 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
     stats_.essential_graph_seconds += correction.graph_seconds;
     stats_.longest_mapping_pause_seconds = std::max(stats_.longest_mapping_pause_seconds, pause_s);
   }
+  if (const std::optional<MapId> loop_map = map_.map_of(loop.keyframe))
+    start_global_bundle(epoch, *loop_map);
+}
+
+void LoopCloser::start_global_bundle(uint64_t epoch, MapId which) {
   if (!options_.global_bundle_adjustment) return;
-  const std::optional<MapId> loop_map = map_.map_of(loop.keyframe);
-  if (!loop_map) return;
-  const MapId which = *loop_map;
   if (thread_.joinable())
     global_bundle_ = std::thread([this, epoch, which] { run_global_bundle(epoch, which); });
   else

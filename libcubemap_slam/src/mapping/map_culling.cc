@@ -56,9 +56,9 @@ std::vector<KeyFrameId> cull_redundant_keyframes(Map& map,
   std::vector<KeyFrameId> removed;
   for (KeyFrameId id : candidates) {
     if (map.has_loop_edges(id)) continue;  // loop ends stay
+    if (map.share_observed_elsewhere(id, options.min_observers) < options.redundancy) continue;
     // So does each map's first keyframe (the root of its spanning tree, its gauge).
     if (const auto k = map.keyframe(id); !k || !k->parent) continue;
-    if (map.share_observed_elsewhere(id, options.min_observers) < options.redundancy) continue;
     map.remove_keyframe(id);
     removed.push_back(id);
   }

@@ -118,6 +118,9 @@ class LoopCloser {
   /// Merges the maps of a match across maps; false when it was not applied.
   bool merge(LoopMatch match, uint64_t epoch, uint64_t corrections);
   void stop_global_bundle();
+  /// After a loop or a merge: the global BA of map `which`, in its own thread when threaded
+  /// (nothing with LoopClosingOptions::global_bundle_adjustment off).
+  void start_global_bundle(uint64_t epoch, MapId which);
   /// The global BA of one map of the atlas, the loop's.
   void run_global_bundle(uint64_t epoch, MapId which);
 
