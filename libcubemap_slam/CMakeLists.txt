@@ -29,8 +29,13 @@ add_library(cubemap_slam
   src/io/image_header.cc
   src/io/text_records.cc
   src/io/tum_trajectory.cc
+  src/map/correction_log.cc
+  src/map/covisibility_graph.cc
   src/map/map.cc
   src/map/map_atlas.cc
+  src/map/map_contents.cc
+  src/map/map_elements.cc
+  src/map/map_store.cc
   src/map/map_update_gate.cc
   src/mapping/local_mapper.cc
   src/loop/loop_closer.cc

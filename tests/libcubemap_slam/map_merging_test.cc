@@ -129,9 +129,9 @@ TEST(MapMerging, TwoMapsOfOneRoomMergeIntoOneFrameWithTheirPointsFused) {
   EXPECT_EQ(map.map_ids(), std::vector<MapId>{merged.into});
   EXPECT_EQ(map.active_map(), merged.into);
   EXPECT_EQ(map.num_keyframes(), keyframes);
-  EXPECT_GE(merged.fused, 600u);                         // measured: 1764
-  EXPECT_GE(points - map.num_map_points(), 290u);        // duplicates merged (measured: 875)
-  EXPECT_NO_THROW(Map::check_contents(map.contents()));  // no dangling link
+  EXPECT_GE(merged.fused, 600u);                        // measured: 1764
+  EXPECT_GE(points - map.num_map_points(), 290u);       // duplicates merged (measured: 875)
+  EXPECT_NO_THROW(check_map_contents(map.contents()));  // no dangling link
   EXPECT_TRUE(map.has_loop_edges(match->keyframe));
 
   // Every keyframe of both in one frame: aligned once with the truth, within 1 % of the path.

@@ -289,7 +289,7 @@ SavedMap parse_map(const std::string& bytes, const std::string& name) {
   if (r.remaining() != 0) r.fail("unexpected bytes after the map points");
   // The links, checked the way the map will take them.
   try {
-    Map::check_contents(m);
+    check_map_contents(m);
   } catch (const std::invalid_argument& e) {
     throw cubemap::FileFormatError(name, 0,
                                    std::string("the map does not hang together: ") + e.what());

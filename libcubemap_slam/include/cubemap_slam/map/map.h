@@ -1,154 +1,25 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <array>
 #include <cstdint>
 #include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <shared_mutex>
 #include <unordered_map>
 #include <vector>
 
 #include "cubemap/rigid3.h"
-#include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/map/correction_log.h"
+#include "cubemap_slam/map/map_contents.h"
+#include "cubemap_slam/map/map_correction.h"
+#include "cubemap_slam/map/map_elements.h"
+#include "cubemap_slam/map/map_store.h"
 #include "cubemap_slam/map/map_update_gate.h"
 
 namespace cubemap_slam {
-
-using KeyFrameId = uint64_t;
-using MapPointId = uint64_t;
-/// One map of the atlas: keyframes of different maps share no point and no covisibility, and
-/// each map has its own world frame and scale.
-using MapId = uint32_t;
-inline constexpr MapPointId kNoMapPoint = std::numeric_limits<MapPointId>::max();
-inline constexpr KeyFrameId kNoKeyframe = std::numeric_limits<KeyFrameId>::max();
-
-/// A keyframe: its pose, its (immutable) features, and per keypoint the map point it
-/// observes. Covisibility weights count shared map points; the spanning tree links each
-/// keyframe to the one it shares most with when it was connected.
-struct KeyFrame {
-  KeyFrameId id = 0;
-  MapId map = 0;  ///< the atlas map it belongs to (its world frame)
-  uint64_t frame_index = 0;
-  double timestamp = 0.0;
-  cubemap::Rigid3d cam_from_world;
-  std::shared_ptr<const FrameFeatures> features;
-  std::vector<MapPointId> points;          ///< per keypoint; kNoMapPoint where none
-  std::map<KeyFrameId, int> covisibility;  ///< neighbour -> shared points
-  std::optional<KeyFrameId> parent;
-  std::set<KeyFrameId> children;
-  std::set<KeyFrameId> loop_edges;  ///< keyframes a closed loop linked this one to
-  /// For the first keyframe after a relocalization: the keyframe tracking relocalized
-  /// against. Its pose came from that keyframe's place, not from the keyframe made before
-  /// it, so the trajectory goes on from there (WayFrom).
-  std::optional<KeyFrameId> relocalized_against;
-  /// How much distances in this keyframe's frame shrank through corrections since it was
-  /// made (the product of the KeyframeMove scales it took): a pose recorded relative to it
-  /// has its translation divided by the change of this factor.
-  double scale = 1.0;
-};
-
-/// Where a keyframe is now: its pose, and its correction scale (KeyFrame::scale).
-struct KeyframePlacement {
-  cubemap::Rigid3d cam_from_world;
-  double scale = 1.0;
-  /// The pose of a camera recorded relative to this keyframe (cam_from_keyframe) when the
-  /// keyframe's scale was `scale_then`, placed where the keyframe is now.
-  cubemap::Rigid3d place(const cubemap::Rigid3d& cam_from_keyframe, double scale_then) const;
-};
-
-/// A pose held relative to a keyframe (cam_from_keyframe), placed where the keyframe is now
-/// (keyframe_cam_from_world) after the keyframe's frame shrank by `shrink` (distances in it
-/// divided by it): the offset's translation shrinks with it. Returns cam_from_world.
-cubemap::Rigid3d place_relative(cubemap::Rigid3d cam_from_keyframe, double shrink,
-                                const cubemap::Rigid3d& keyframe_cam_from_world);
-
-/// A map point: its world position and the keyframes (keypoint index) that observe it.
-struct MapPoint {
-  MapPointId id = 0;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  KeyFrameId reference = 0;  ///< the keyframe that created it
-  std::map<KeyFrameId, size_t> observations;
-  std::array<uint8_t, 32> descriptor{};  ///< the reference observation's descriptor
-  int level = 0;                         ///< pyramid level of the first observation
-  int face = 0;                          ///< rig face of the first observation
-  double level_distance = 0.0;           ///< distance from the first observer's centre at `level`
-  /// Tracking statistics (ORB-SLAM's found ratio): frames whose view the point fell in, and
-  /// frames that matched it.
-  uint64_t visible = 1, found = 1;
-};
-
-/// What tracking needs of a map point to search for it in a frame.
-struct TrackingPointView {
-  MapPointId id = 0;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  std::array<uint8_t, 32> descriptor{};
-  int level = 0;
-  double level_distance = 0.0;
-
-  /// The pyramid level the point should appear at from a camera `distance` away: the first
-  /// observation's level, shifted by how much nearer or farther the camera is (ORB-SLAM's
-  /// PredictScale), clamped to [0, num_levels).
-  int predicted_level(double distance, double scale_factor, int num_levels) const;
-};
-
-/// A keyframe's node in the pose graph: its pose and its edges, without features or points.
-struct KeyframeNode {
-  KeyFrameId id = 0;
-  MapId map = 0;
-  cubemap::Rigid3d cam_from_world;
-  std::optional<KeyFrameId> parent;
-  std::map<KeyFrameId, int> covisibility;
-  std::set<KeyFrameId> loop_edges;
-  std::optional<KeyFrameId> relocalized_against;  ///< KeyFrame::relocalized_against
-};
-
-/// How a keyframe moves in a correction of the map (loop closing, global BA): from `before`
-/// to `after` (both cam_from_world), with distances in its camera frame shrinking by
-/// 1 / scale (a similarity correction of a monocular map). A world point that moves with the
-/// keyframe goes to p' = after^-1((before * p) / scale).
-struct KeyframeMove {
-  cubemap::Rigid3d before;
-  cubemap::Rigid3d after;
-  double scale = 1.0;
-};
-
-/// A correction computed on a snapshot of the map, applied in one step by
-/// Map::apply_correction while the other threads went on.
-struct MapCorrection {
-  std::unordered_map<KeyFrameId, KeyframeMove> keyframes;  ///< moved to `after`
-  std::unordered_map<MapPointId, Eigen::Vector3d> points;  ///< set to these positions
-  /// Keyframes with a larger id were added after the snapshot: each follows the nearest of
-  /// its ancestors in `keyframes` (its parent's parent...), or without one the listed
-  /// keyframe it shares most points with, keeping its pose relative to it.
-  KeyFrameId snapshot_newest = kNoKeyframe;
-  /// Points not in `points` move with their reference keyframe (or, when it did not move,
-  /// with the first observer that did).
-  bool move_other_points = true;
-};
-
-/// The map points named in a per-keypoint list (a keyframe's or frame's `points`), in
-/// keypoint order, without the kNoMapPoint entries.
-std::vector<MapPointId> linked_points(const std::vector<MapPointId>& per_keypoint);
-/// Per keypoint of such a list, whether it names a map point (for matching that only uses
-/// keypoints with points).
-std::vector<char> linked_mask(const std::vector<MapPointId>& per_keypoint);
-
-/// Everything a Map holds, as plain values (for saving and loading a map): keyframes and
-/// points in ascending ids, and the next ids to hand out. A keyframe's `points` and
-/// `children` follow from the points' observations and the parents, and are rebuilt from
-/// them by Map::restore.
-struct MapContents {
-  std::vector<KeyFrame> keyframes;
-  std::vector<MapPoint> points;
-  KeyFrameId next_keyframe_id = 0;
-  MapPointId next_point_id = 0;
-  MapId active_map = 0;  ///< the map new keyframes go to
-};
 
 /// The map shared by tracking, local mapping and loop closing: it owns every keyframe
 /// and map point, as tables indexed by ids that are never reused.
@@ -158,6 +29,11 @@ struct MapContents {
 /// map. New keyframes go to the active map. Units that work around a keyframe (tracking's
 /// local map, local mapping) stay in its map by following covisibility; units that take a
 /// whole map (global BA, the essential graph) name it (keyframe_ids(MapId), pose_graph(MapId)).
+///
+/// Its parts, each a unit of its own without locking: the tables of keyframes and points and
+/// their observations (MapStore), the covisibility graph and spanning tree over them
+/// (covisibility_graph.h), the log of corrections with the removed keyframes' poses
+/// (CorrectionLog), and the checks of saved contents (check_map_contents).
 ///
 /// Locking: one mutex guards everything; every public member holds it for its whole call
 /// and returns copies, so no reference into the map outlives the lock. Members never call
@@ -196,8 +72,6 @@ class Map {
   /// keypoint out of range or taken twice, a parent, neighbour or loop edge that is not in
   /// the map, a point's reference that is not, or ids at or past the next ids.
   void restore(MapContents contents);
-  /// The checks of restore alone (what a map file's reader runs before handing it over).
-  static void check_contents(const MapContents& contents);
   /// How many times clear() ran: work computed on an older map must not be applied.
   uint64_t epoch() const;
 
@@ -252,9 +126,6 @@ class Map {
                                       std::shared_ptr<const FrameFeatures> features,
                                       const std::vector<MapPointId>& points,
                                       std::optional<KeyFrameId> relocalized_against = std::nullopt);
-  /// Fuses `drop` into `keep`: drop's observations move to keep where keep has none in that
-  /// keyframe (the others are unlinked), tracking counts add up, and drop is removed.
-  void merge_map_points(MapPointId keep, MapPointId drop);
   /// Fusion of `point` with keypoint `keypoint` of `kf`, in one step: a free keypoint gets
   /// the point (unless kf already observes it elsewhere); a keypoint holding another point
   /// merges the two into the one with more observations. Returns false when nothing changed.
@@ -310,37 +181,17 @@ class Map {
   size_t num_map_points() const;
 
  private:
-  KeyFrame& keyframe_locked(KeyFrameId kf);
-  MapPoint& point_locked(MapPointId point);
-  void erase_observation_locked(MapPointId point, KeyFrameId kf);
-  void remove_map_point_locked(MapPointId point);
-  void add_observation_locked(MapPointId point, KeyFrameId kf, size_t keypoint);
-  void merge_map_points_locked(MapPointId keep, MapPointId drop);
-  std::optional<KeyframePlacement> keyframe_placement_locked(KeyFrameId kf) const;
   /// Whether a point belongs to map `map` of the atlas (its reference keyframe's).
   bool point_in_map_locked(const MapPoint& point, MapId map) const;
 
+  // The parts (each unlocked; every member takes mutex_ before it touches one).
   mutable std::mutex mutex_;
   mutable MapUpdateGate update_gate_;
-  std::unordered_map<KeyFrameId, KeyFrame> keyframes_;
-  std::unordered_map<MapPointId, MapPoint> points_;
-  struct RetiredKeyFrame {
-    MapId map = 0;
-    std::optional<KeyFrameId> parent;
-    cubemap::Rigid3d cam_from_parent;  ///< or cam_from_world without a parent
-    double scale = 1.0;                ///< its KeyFrame::scale when removed
-    double parent_scale = 1.0;         ///< the parent's then
-  };
-  std::unordered_map<KeyFrameId, RetiredKeyFrame> retired_;
-  /// Places the removed keyframes of `chain` (child first) from where its last one's parent is.
-  static KeyframePlacement resolve_chain(const std::vector<const RetiredKeyFrame*>& chain,
-                                         KeyframePlacement placement);
-  KeyFrameId next_keyframe_id_ = 0;
-  MapPointId next_point_id_ = 0;
+  MapStore store_;     ///< keyframes, points and their observations
+  CorrectionLog log_;  ///< corrections applied, removed keyframes' poses
   MapId active_map_ = 0;
   MapId next_map_id_ = 1;
   uint64_t epoch_ = 0;
-  uint64_t corrections_ = 0;
 };
 
 }  // namespace cubemap_slam
