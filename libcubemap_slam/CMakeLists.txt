@@ -74,6 +74,11 @@ add_library(cubemap_slam
   src/tracking/motion_model.cc
   src/tracking/projection_search.cc
   src/tracking/relocalization.cc
+  src/tracking/camera_reach.cc
+  src/tracking/frame_tracking.cc
+  src/tracking/map_reset.cc
+  src/tracking/recovery_confirmation.cc
+  src/tracking/tracked_frame.cc
   src/tracking/tracker.cc
 )
 add_library(cubemap::slam ALIAS cubemap_slam)

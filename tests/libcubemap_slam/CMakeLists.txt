@@ -60,6 +60,7 @@ cubemap_slam_add_test(libcubemap_slam/map_update_gate map_update_gate_test.cc)
 cubemap_slam_add_test(libcubemap_slam/settings settings_test.cc)
 
 cubemap_slam_add_test(libcubemap_slam/tracking_units tracking_units_test.cc)
+cubemap_slam_add_test(libcubemap_slam/tracking_state_units tracking_state_units_test.cc)
 cubemap_slam_add_test(libcubemap_slam/local_mapping local_mapping_test.cc)
 target_link_libraries(test_libcubemap_slam_local_mapping PRIVATE cubemap_slam_test_views)
 

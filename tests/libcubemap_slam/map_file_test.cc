@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "cubemap/builtin_cameras.h"
 #include "cubemap/file_format_error.h"
@@ -273,6 +274,98 @@ TEST(MapFile, AtlasMapsRoundTripAndVersion2FilesLoadAsMapZero) {
   split.map.keyframes[1].parent.reset();
   split.map.keyframes[1].relocalized_against.reset();
   EXPECT_NE(error_of(serialize_map(split)).find("of another map"), std::string::npos);
+}
+
+/// 3 s of a street (another scene than the room), rendered as the room's frames.
+const std::vector<cv::Mat>& street_frames() {
+  static const std::vector<cv::Mat> frames = [] {
+    const synth::Scenario street =
+        synth::make_scenario(synth::ScenarioKind::kBlockForward, 8, false);
+    synth::RenderOptions fast;
+    fast.supersampling = 1;
+    const synth::FisheyeRenderer renderer(cubemap::lafida_cam0_camera(), fast);
+    const auto pose_at = [&](double t) { return street.path->world_from_cam(t); };
+    std::vector<cv::Mat> out;
+    for (int i = 0; i < kMappedFrames; ++i)
+      out.push_back(renderer.render(*street.scene, pose_at, 2.0 + i / kFps, 1.0f, 900 + i));
+    return out;
+  }();
+  return frames;
+}
+
+// An atlas of two maps (the room walked, then the camera carried into a street: a new map)
+// saved, read back bit for bit, and localized in: each scene's frames are posed in its own
+// map, and the map is left as it was.
+TEST(MapFile, AnAtlasRoundTripsAndLocalizesInEachOfItsMaps) {
+  SavedMap atlas;
+  {
+    SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(false));
+    for (int i = 0; i < kMappedFrames; ++i) system.process(room_frames()[i], i, i / kFps);
+    for (int i = 0; i < kMappedFrames; ++i)
+      system.process(street_frames()[i], kMappedFrames + i, (kMappedFrames + i) / kFps);
+    system.finish();
+    atlas = system.saved_map();
+  }
+  std::map<MapId, size_t> keyframes_per_map;
+  for (const KeyFrame& kf : atlas.map.keyframes) ++keyframes_per_map[kf.map];
+  ASSERT_EQ(keyframes_per_map.size(), 2u);
+  const MapId room = atlas.map.keyframes.front().map;
+  const MapId street = keyframes_per_map.rbegin()->first;
+  ASSERT_NE(room, street);
+  std::cout << "atlas: room map " << room << " " << keyframes_per_map[room]
+            << " keyframes, street map " << street << " " << keyframes_per_map[street] << "\n";
+  const std::string path = ::testing::TempDir() + "/atlas_map.bin";
+  write_map_file(path, atlas);
+  const SavedMap loaded = read_map_file(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(serialize_map(loaded), serialize_map(atlas));
+  EXPECT_EQ(loaded.map.active_map, street);
+
+  SlamSystem system(cubemap::lafida_cam0_camera(), Settings{}, options(true));
+  system.load_map(loaded);
+  // The street first (the active map), then the room: every 2nd frame of each.
+  constexpr uint64_t kStreetFirst = 200, kRoomFirst = 300;
+  for (int i = 0; i < kMappedFrames; i += 2)
+    system.process(street_frames()[i], kStreetFirst + i, (kStreetFirst + i) / kFps);
+  for (int i = 0; i < kMappedFrames; i += 2)
+    system.process(room_frames()[i], kRoomFirst + i, (kRoomFirst + i) / kFps);
+  EXPECT_EQ(system.map().num_keyframes(), atlas.map.keyframes.size());  // unchanged
+  EXPECT_EQ(system.main_map(), room);
+  const auto count_within = [](const Trajectory& t, uint64_t first) {
+    size_t n = 0;
+    for (const StampedPose& p : t) {
+      const double f = p.timestamp * kFps;
+      n += f > first - 0.5 && f < first + kMappedFrames;
+    }
+    return n;
+  };
+  const Trajectory in_room = system.trajectory(room);
+  const Trajectory in_street = system.trajectory(street);
+  std::cout << "localized: " << in_room.size() << " frames in the room's map, "
+            << in_street.size() << " in the street's\n";
+  EXPECT_EQ(count_within(in_room, kStreetFirst), 0u);  // no street frame in the room's map
+  EXPECT_EQ(count_within(in_street, kRoomFirst), 0u);
+  EXPECT_GE(count_within(in_room, kRoomFirst), 21u);  // of 23 (measured: 23)
+  EXPECT_GE(count_within(in_street, kStreetFirst), 21u);  // of 23 (measured: 23)
+  // Each localized street frame where its keyframe is, if it was one.
+  std::map<uint64_t, Eigen::Vector3d> keyframe_centres;
+  for (const KeyFrame& kf : atlas.map.keyframes)
+    if (kf.map == street) keyframe_centres[kf.frame_index] = kf.cam_from_world.inverse().translation;
+  double map_path = 0.0, worst = 0.0;
+  for (auto it = std::next(keyframe_centres.begin()); it != keyframe_centres.end(); ++it)
+    map_path += (it->second - std::prev(it)->second).norm();
+  size_t compared = 0;
+  for (const StampedPose& p : in_street) {
+    const auto index = static_cast<uint64_t>(std::lround(p.timestamp * kFps));
+    const auto kf = keyframe_centres.find(index - kStreetFirst + kMappedFrames);
+    if (kf == keyframe_centres.end()) continue;
+    worst = std::max(worst, (p.world_from_cam.translation - kf->second).norm() / map_path);
+    ++compared;
+  }
+  std::cout << "street frames at their keyframes: " << compared << ", worst "
+            << 100.0 * worst << " % of the map's path\n";
+  EXPECT_GE(compared, 3u);
+  EXPECT_LT(worst, 0.00075);  // measured: 0.026 % at 8 keyframes
 }
 
 TEST(MapFile, DamageIsAOneLineError) {

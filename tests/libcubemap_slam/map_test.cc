@@ -1,5 +1,6 @@
 #include "cubemap_slam/map/map.h"
 
+#include "cubemap_slam/map/covisibility_graph.h"
 #include "cubemap_slam/map/frame.h"
 
 #include <gtest/gtest.h>
@@ -335,6 +336,63 @@ TEST(Map, AtlasMapsHoldTheirKeyframesAndPoints) {
   EXPECT_EQ(map.num_keyframes(), 5u);
   EXPECT_EQ(map.num_map_points(), 3u);
   EXPECT_EQ(map.start_new_map(), 3u);  // ids are not reused
+}
+
+// The parts on their own: the tables keep observations both ways, the graph hands a removed
+// keyframe's children and relocalization link on, the log places a removed keyframe.
+TEST(MapParts, StoreGraphAndLogKeepTheirLinks) {
+  MapStore store;
+  std::vector<KeyFrameId> kfs;
+  for (int i = 0; i < 3; ++i) {
+    KeyFrame kf;
+    kf.features = features(20);
+    kf.cam_from_world.translation = Eigen::Vector3d(-i, 0, 0);  // centres at x = 0, 1, 2
+    kfs.push_back(store.add_keyframe(kf));
+  }
+  const MapPointId p = store.add_point(Eigen::Vector3d(0, 0, 5), kfs[0]);
+  const MapPointId q = store.add_point(Eigen::Vector3d(1, 0, 5), kfs[1]);
+  EXPECT_TRUE(store.can_link(p, kfs[0], 3));
+  store.link(p, kfs[0], 3);
+  EXPECT_FALSE(store.can_link(p, kfs[0], 4));  // kf 0 observes p already
+  EXPECT_FALSE(store.can_link(q, kfs[0], 3));  // keypoint 3 is taken
+  store.link(p, kfs[1], 5);
+  store.link(q, kfs[1], 6);
+  store.link(q, kfs[2], 7);
+  store.link(p, kfs[2], 8);
+  // Merging q into p: kf 1 and 2 observe p already, so q's observations are dropped.
+  store.merge_points(p, q);
+  EXPECT_FALSE(store.find_point(q));
+  EXPECT_EQ(store.keyframe(kfs[1]).points[6], kNoMapPoint);
+  EXPECT_EQ(store.point(p).observations.size(), 3u);
+  EXPECT_EQ(store.point(p).visible, 2u);  // the tracking counts add up
+  for (KeyFrameId kf : kfs) update_connections(store, kf, 1);
+  EXPECT_EQ(store.keyframe(kfs[1]).parent, kfs[0]);
+  EXPECT_EQ(store.keyframe(kfs[2]).parent, kfs[0]);  // equal weights: the lowest id
+  store.keyframe(kfs[2]).parent = kfs[1];            // a chain 0 <- 1 <- 2
+  store.keyframe(kfs[0]).children.erase(kfs[2]);
+  store.keyframe(kfs[1]).children.insert(kfs[2]);
+  store.keyframe(kfs[1]).relocalized_against = kfs[0];
+  CorrectionLog log;
+  detach_keyframe(store, kfs[1]);
+  log.retire(store, store.keyframe(kfs[1]));
+  store.remove_keyframe(kfs[1]);
+  EXPECT_EQ(store.keyframe(kfs[2]).parent, kfs[0]);               // its child went to its parent
+  EXPECT_EQ(store.keyframe(kfs[2]).relocalized_against, kfs[0]);  // the link handed on
+  EXPECT_EQ(store.keyframe(kfs[0]).covisibility.count(kfs[1]), 0u);
+  EXPECT_EQ(store.point(p).observations.size(), 2u);
+  // A correction moves keyframe 0 by 1 m along z: the removed keyframe follows it.
+  MapCorrection c;
+  cubemap::Rigid3d after = store.keyframe(kfs[0]).cam_from_world;
+  after.translation.z() -= 1.0;
+  c.keyframes[kfs[0]] = {store.keyframe(kfs[0]).cam_from_world, after, 1.0};
+  EXPECT_EQ(log.apply(store, c), 1u);
+  EXPECT_EQ(log.count(), 1u);
+  const auto placed = log.placement(store, kfs[1]);
+  ASSERT_TRUE(placed);
+  EXPECT_NEAR((placed->cam_from_world.inverse().translation - Eigen::Vector3d(1, 0, 1)).norm(), 0.0,
+              1e-12);
+  EXPECT_EQ(log.retired_map(kfs[1]), MapId{0});
+  EXPECT_FALSE(log.placement(store, 99));
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 
 #include "cubemap_slam/io/tum_trajectory.h"
 #include "cubemap_slam/map/map.h"
-#include "cubemap_slam/tracking/tracker.h"
+#include "cubemap_slam/tracking/tracked_frame.h"
 
 namespace cubemap_slam {
 

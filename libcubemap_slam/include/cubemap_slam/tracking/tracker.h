@@ -1,8 +1,6 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -17,48 +15,26 @@
 #include "cubemap_slam/optim/map_optimization.h"
 #include "cubemap_slam/optim/pose_optimization.h"
 #include "cubemap_slam/rig.h"
+#include "cubemap_slam/tracking/camera_reach.h"
+#include "cubemap_slam/tracking/frame_tracking.h"
 #include "cubemap_slam/tracking/keyframe_decision.h"
 #include "cubemap_slam/tracking/keyframe_matching.h"
 #include "cubemap_slam/tracking/local_map.h"
 #include "cubemap_slam/tracking/motion_model.h"
 #include "cubemap_slam/tracking/projection_search.h"
+#include "cubemap_slam/tracking/recovery_confirmation.h"
 #include "cubemap_slam/tracking/relocalization.h"
+#include "cubemap_slam/tracking/tracked_frame.h"
 
 namespace cubemap_slam {
 
-enum class TrackingState { kNotInitialized, kOk, kLost };
-std::string_view state_name(TrackingState state);
-
-/// What happened to the tracking on a frame, beyond its state.
-enum class TrackingEvent {
-  kNone,
-  kLost,           ///< tracking was ok on the previous frame and failed on this one
-  kRelocalized,    ///< lost before, found again in the map through place recognition
-  kRecovered,      ///< found again by the motion model after frames without information
-  kReset,          ///< lost with a map too young to relocalize in: the map was cleared
-  kUninformative,  ///< too few features to track (a covered lens, a blank frame)
-  kNewMap,         ///< lost where no map relocalizes: a new map of the atlas initialized
-};
-std::string_view event_name(TrackingEvent event);
-
-struct TrackingOptions {
+/// The tracker's options: the steps that give a frame its first pose (FrameTrackingOptions),
+/// the local map and its checks, keyframes, recovery and relocalization, the atlas.
+struct TrackingOptions : FrameTrackingOptions {
   StreamInitializerOptions initializer;
-  ProjectionSearchOptions motion_search;  ///< last frame's points around the predicted pose
-  ProjectionSearchOptions local_search;   ///< the local map's points around the tracked pose
-  DescriptorMatchOptions reference_match;
-  PoseOptimizationOptions pose;
-  FeatureNoise noise;
+  ProjectionSearchOptions local_search;  ///< the local map's points around the tracked pose
   LocalMapOptions local_map;
   KeyframeDecisionOptions keyframes;
-  size_t min_motion_matches = 20;  ///< below this the window doubles, then the model fails
-  /// When the points' own descriptors find fewer than this share of the last frame's points,
-  /// the rest are searched by the descriptors the last frame saw of them. On the random
-  /// population (48 sequences, docs/results.md) this tracked a 10 fps corner that was lost
-  /// for 6 s, and left the ATE as it was (geometric mean 0.98 of it); searching by both
-  /// always tracked the corner too but cost 9 % of ATE (more points tracked, fewer keyframes).
-  double seen_search_below = 0.5;
-  size_t min_pose_inliers = 10;       ///< after motion-model or reference-keyframe tracking
-  size_t min_local_map_inliers = 30;  ///< after tracking the local map
   /// After a recovery (reference-keyframe matching when the motion model failed, or
   /// relocalization) and for `frames_after_relocalization` frames after a relocalization:
   /// the local map must confirm the pose with this many inliers (ORB-SLAM: 50).
@@ -79,26 +55,8 @@ struct TrackingOptions {
   /// After frames without information (a covered lens), the motion model's prediction
   /// across the blackout is tried first, for blackouts up to this long (seconds).
   double max_blackout_prediction_s = 3.0;
-  /// A recovery (relocalization or the motion model across a blackout) is reported only once
-  /// this many following frames tracked too; until then its frames are held back (state
-  /// lost), and dropped if tracking fails in between.
-  size_t recovery_confirmation_frames = 5;
-  /// The same for the motion model across a blackout: the motion itself is evidence.
-  size_t blackout_confirmation_frames = 2;
-  /// A relocalization farther from the last tracked pose than the camera could have gone
-  /// (reach_factor x its recent top speed x (time lost + reach_slack_s)) is a jump: it is
-  /// accepted only on decisive evidence, since repeated structure elsewhere in the map can
-  /// verify on its own (a kidnapped camera still relocalizes, on strong support).
-  double reach_factor = 1.5;
-  double reach_slack_s = 0.25;
-  size_t jump_min_inliers = 150;  ///< of the relocalized pose, for a jump
-  /// A relocalization within reach (as above) of one refused as a jump less than this long
-  /// before is the same jump: a look-alike place verifies frame after frame as the camera
-  /// moves on, and the reach from the last tracked pose grows until it takes the place in
-  /// (a wrong pose 13 m off was accepted so, 1.4 s after the loss, where the look-alike had
-  /// been refused on each of the 27 frames before).
-  double refused_jump_memory_s = 1.0;
-  double jump_min_inlier_ratio = 0.12;  ///< of the local map's points in view, for a jump
+  RecoveryConfirmationOptions confirmation;
+  CameraReachOptions reach;  ///< when a relocalized pose is a jump
   /// Frames from a recording, not a live camera: when a frame holds less than
   /// keyframes.interrupt_ratio of its reference's points while mapping is busy or held by
   /// loop closing, tracking waits after it until mapping accepts a keyframe, so that the
@@ -122,38 +80,6 @@ struct TrackingOptions {
     local_search.ratio = 0.8;
   }
 };
-
-/// How one frame was tracked.
-struct TrackedFrame {
-  uint64_t index = 0;
-  double timestamp = 0.0;
-  TrackingState state = TrackingState::kNotInitialized;
-  std::optional<cubemap::Rigid3d> cam_from_world;
-  size_t tracked_points = 0;  ///< map points matched after the last pose optimisation
-  /// The reference keyframe and the pose relative to it (for the final trajectory).
-  std::optional<KeyFrameId> reference;
-  cubemap::Rigid3d cam_from_reference;
-  double reference_scale = 1.0;            ///< the reference's KeyFrame::scale then
-  std::optional<KeyFrameId> new_keyframe;  ///< set when this frame became a keyframe
-  MapId map = 0;  ///< the map of the atlas it is posed in (set by SlamSystem::track)
-  /// On the frame that completed the initialization: the earlier frames that got their
-  /// pose only now, in order: the first frame of the pair (the world origin, the first
-  /// keyframe) and the frames between the pair that track against the initial map. On the
-  /// frame that confirmed a recovery: the frames held back since it.
-  std::vector<TrackedFrame> earlier;
-  std::string note;  ///< why initialization or tracking failed, when it did
-  TrackingEvent event = TrackingEvent::kNone;
-  /// Seconds tracking waited after this frame for mapping to accept keyframes
-  /// (TrackingOptions::wait_for_mapping).
-  double mapping_wait_s = 0.0;
-  /// Set when relocalization was attempted on this frame.
-  std::optional<RelocalizationResult> relocalization;
-  /// Per keypoint, on a tracked frame (for a viewer): kKeypointMatched to a map point,
-  /// kKeypointOutlier (matched by the local map's search, cut by the pose optimisation), or
-  /// kKeypointFree (not matched: where new points may come from). Empty when not tracked.
-  std::vector<uint8_t> keypoint_states;
-};
-inline constexpr uint8_t kKeypointFree = 0, kKeypointMatched = 1, kKeypointOutlier = 2;
 
 /// The tracking thread's logic (ORB-SLAM's Tracking, cut into units): initialization from
 /// the stream, then per frame the constant-velocity model with a projection search across
@@ -181,23 +107,19 @@ class Tracker {
   TrackedFrame initialize(const Frame& frame);
   /// Tracks a frame on an initialized map while holding the map's gate shared.
   TrackedFrame track_in_steady_map(const Frame& frame);
-  /// Tracks a frame taken between the initial pair against the initial map's `points` from
-  /// `guess`.
-  TrackedFrame track_against_initial_map(const Frame& frame, const cubemap::Rigid3d& guess,
-                                         const std::vector<MapPointId>& points,
-                                         KeyFrameId reference);
-  /// `across_blackout`: the prediction spans frames without information; the reference
-  /// keyframe's neighbourhood is searched besides the last frame's points.
-  bool track_with_motion_model(Frame& frame, bool across_blackout = false);
-  bool track_reference_keyframe(Frame& frame, const cubemap::Rigid3d& guess);
-  /// The last frame's points searched (in a wide window) from the last frame's pose: the
-  /// first frame after a relocalization, before the motion model has a velocity.
-  bool track_from_last_pose(Frame& frame);
+  /// The steps of a frame while tracking is ok: the motion model, the last pose, the
+  /// reference keyframe, then the local map; a frame they all fail may relocalize at once.
+  bool track_while_ok(Frame& frame, TrackedFrame& result);
+  /// The steps of a frame while lost: the motion model across a blackout, relocalization.
+  bool track_while_lost(Frame& frame, TrackedFrame& result);
   /// `recovery`: the pose comes from a recovery (or follows a relocalization closely) and
   /// must pass min_recovery_inliers / min_recovery_inlier_ratio, not the everyday bounds.
   bool track_local_map(Frame& frame, bool recovery);
-  /// Relocalization and the local map's confirmation; on success the frame has its pose.
+  /// Relocalization and the local map's confirmation, weighed against the camera's reach; on
+  /// success the frame has its pose.
   bool relocalize(Frame& frame, TrackedFrame& result);
+  /// A confirmed relocalization in another map of the atlas makes that map active.
+  void follow_into_landed_map();
   void decide_keyframe(const Frame& frame, TrackedFrame& result);
   /// Makes the tracked frame a keyframe, reports it in `result` and lists it for the mapper
   /// (handed over once the frame is done: the mapper may wait, and the gate is held).
@@ -207,17 +129,10 @@ class Tracker {
   /// After loop closing corrected the map: the last frame's pose re-anchored on its
   /// reference keyframe as it is now, so that the motion model predicts in the new frame.
   void follow_map_corrections();
-  /// Clears the map, the database and the mapper's state; the stream initializes again.
+  /// Discards the young active map (discard_active_map); the stream initializes again.
   void reset();
   /// Forgets every frame before (the tracker's own state only).
   void reset_state();
-  /// Holds a recovered frame back, or releases the held frames once confirmed.
-  TrackedFrame confirm_recovery(TrackedFrame result, bool recovered);
-  struct PendingRecovery {
-    TrackingEvent event = TrackingEvent::kNone;
-    std::optional<RelocalizationResult> relocalization;
-    std::vector<TrackedFrame> frames;
-  };
 
   Map& map_;
   const Rig& rig_;
@@ -232,16 +147,8 @@ class Tracker {
   KeyframeDatabase* database_ = nullptr;
   std::unique_ptr<Relocalizer> relocalizer_;
   std::optional<uint64_t> last_relocalization_index_;
-  std::optional<PendingRecovery> pending_;
-  /// Camera centres of the last tracked frames with their times (for the top speed).
-  using Centres = std::deque<std::pair<double, Eigen::Vector3d>>;
-  Centres recent_centres_;
-  /// The same of the other maps of the atlas, as they were when tracking left them: a
-  /// relocalization into one of them is a jump unless within reach of where the camera was
-  /// last seen in it.
-  std::map<MapId, Centres> centres_in_other_maps_;
-  /// The last relocalization refused as a jump: its time and camera centre.
-  std::optional<std::pair<double, Eigen::Vector3d>> refused_jump_;
+  RecoveryConfirmation confirmation_;  ///< a recovery's frames held back until confirmed
+  CameraReach reach_;                  ///< where the camera was seen, per map
   double last_local_map_ratio_ = 0.0;  ///< inliers / points in view of the last local map
   std::vector<char> last_outliers_;    ///< per keypoint, cut by the last local map's optimisation
   /// The last tracked frame's reference keyframe, its pose relative to it and the
