@@ -43,6 +43,7 @@ add_library(cubemap_slam
   src/loop/loop_detector.cc
   src/loop/loop_matching.cc
   src/loop/map_merging.cc
+  src/loop/merge_reach.cc
   src/loop/way_from.cc
   src/mapping/map_culling.cc
   src/mapping/point_creation.cc

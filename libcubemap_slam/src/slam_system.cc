@@ -223,7 +223,9 @@ void SlamSystem::load_map(SavedMap saved) {
           kf.features ? words_of(*vocabulary_, *kf.features, kf.id) : KeyframeWords{kf.id, {}, {}};
     }
   });
+  const KeyFrameId first_of_run = saved.map.next_keyframe_id;
   map_.restore(std::move(saved.map));
+  if (loop_closer_) loop_closer_->set_first_keyframe_of_run(first_of_run);
   for (KeyframeWords& w : words) database_->add(std::move(w));
   tracker_->start_in_loaded_map();
 }

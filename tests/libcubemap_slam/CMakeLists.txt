@@ -75,6 +75,7 @@ target_compile_definitions(test_libcubemap_slam_place_recognition PRIVATE
 cubemap_slam_add_end_to_end(relocalization relocalization_test.cc 900 GROUPS "Relocalization.*")
 
 cubemap_slam_add_test(libcubemap_slam/loop_closing loop_closing_test.cc)
+cubemap_slam_add_test(libcubemap_slam/merge_reach merge_reach_test.cc)
 # Loop detection, verification and closing on a hand-built map of a circular walk.
 cubemap_slam_add_test(libcubemap_slam/loop_units loop_units_test.cc)
 target_link_libraries(test_libcubemap_slam_loop_units PRIVATE cubemap_slam_test_views)

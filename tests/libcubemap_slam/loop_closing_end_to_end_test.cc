@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -73,6 +74,8 @@ struct RunResult {
   size_t relocalizations = 0;
   size_t mapping_waits = 0;  ///< frames after which tracking waited for mapping
   double mapping_wait_s = 0.0;
+  size_t new_maps = 0;  ///< of the atlas, started while lost
+  size_t maps = 0;      ///< at the end
 };
 
 RunResult run(const Sequence& s, bool loop_closing, bool threads) {
@@ -82,6 +85,7 @@ RunResult run(const Sequence& s, bool loop_closing, bool threads) {
   SystemOptions options = system_options(settings, threads);
   options.vocabulary = vocabulary;
   options.loop_closing.enabled = loop_closing;
+  if (std::getenv("NO_REACH")) options.loop_closing.merge_reach.enabled = false;
   SlamSystem system(cubemap::lafida_cam0_camera(), settings, options);
   RunResult r;
   for (size_t i = 0; i < s.images.size(); ++i) {
@@ -91,12 +95,14 @@ RunResult run(const Sequence& s, bool loop_closing, bool threads) {
     r.mapping_wait_s += report.timing.mapping_wait;
     const TrackedFrame& t = report.tracked;
     r.relocalizations += t.event == TrackingEvent::kRelocalized;
+    r.new_maps += t.event == TrackingEvent::kNewMap;
     if (t.event != TrackingEvent::kNone || t.state == TrackingState::kLost)
-      std::cout << "frame " << i << ": " << state_name(t.state) << " "
-                << event_name(t.event) << " " << t.note << "\n";
+      std::cout << "frame " << i << ": " << state_name(t.state) << " " << event_name(t.event) << " "
+                << t.note << "\n";
   }
   system.finish();
   r.loops = system.loop_closing_stats();
+  r.maps = system.maps().size();
   const Trajectory estimate = system.trajectory();
   r.tracked = estimate.size();
   r.final_evaluation = evaluate_trajectory(estimate, s.groundtruth);
@@ -108,6 +114,11 @@ RunResult run(const Sequence& s, bool loop_closing, bool threads) {
             << r.loops.accepted << " of " << r.loops.detected << " detected, longest tracking "
             << 1e3 * r.longest_tracking_s << " ms, waited for mapping after " << r.mapping_waits
             << " frames (" << r.mapping_wait_s << " s)\n";
+  if (r.loops.merges_detected > 0) {
+    std::cout << "merge candidates on " << r.loops.merges_detected << " keyframes:";
+    for (const auto& [reason, n] : r.loops.merge_rejections) std::cout << " " << reason << " " << n;
+    std::cout << "\n";
+  }
   for (const ClosedLoop& loop : r.loops.loops)
     std::cout << "loop: frame " << loop.frame_index << " to " << loop.loop_frame_index << ", "
               << loop.inliers << " inliers, scale " << loop.scale << "\n";
@@ -141,6 +152,33 @@ TEST(LoopClosingEndToEnd, ClosesTheBlockLoopAndHalvesTheError) {
   EXPECT_GT(with.online_evaluation.ate_rmse, with.final_evaluation.ate_rmse);
 }
 
+// The atlas on a drive: the lens covered for 2 s early in the block (no pose, and no map
+// place to relocalize in after it), a new map from there on, merged with the first where the
+// drive comes back to its start: one map with every uncovered frame.
+TEST(LoopClosingEndToEnd, ClosesTheBlockAcrossACoveredLensByMergingTheMaps) {
+  Sequence s = small_block();
+  constexpr size_t kCoverFrom = 60, kCoverTo = 90;
+  for (size_t i = kCoverFrom; i < kCoverTo; ++i)
+    s.images[i] = synth::covered_lens_frame(cubemap::lafida_cam0_camera(), 2.0, 100 + i);
+  s.groundtruth.erase(s.groundtruth.begin() + kCoverFrom, s.groundtruth.begin() + kCoverTo);
+  const RunResult r = run(s, true, false);
+  const size_t uncovered = s.images.size() - (kCoverTo - kCoverFrom);
+  EXPECT_EQ(r.new_maps, 1u);
+  ASSERT_EQ(r.loops.merges.size(), 1u);
+  const MergedMaps& merge = r.loops.merges.front();
+  std::cout << "merged at frame " << merge.frame_index << " with " << merge.other_frame_index
+            << ", scale " << merge.scale << "\n";
+  EXPECT_LT(merge.other_frame_index, kCoverFrom);            // a place of the first map
+  EXPECT_LE(merge.frame_index, (s.revisit_s + 2.0) * kFps);  // measured: 395 (revisit 383)
+  EXPECT_EQ(r.maps, 1u);
+  EXPECT_GE(r.tracked, 0.95 * uncovered);  // measured: 411 of 411
+  // Nothing joins the first map's end to the second's start across the cover: the drift of
+  // the second map over the 300 frames to the revisit (its scale 6 % off at the merge) stays
+  // in the merged one. Measured: 2.95 %; the same render uncovered 0.04 %, and block_forward's
+  // 1794 frames with a 2 s cover 0.123 % (docs/atlas.md).
+  EXPECT_LT(r.final_evaluation.ate_rmse_percent_of_path, 6.0);
+}
+
 // A street without a revisit whose first 80 m of buildings stand again, the same, 110 m on:
 // look-alike places, neither a loop nor a place to relocalize at.
 TEST(LoopClosingEndToEnd, NoLoopOnAStreetWithoutRevisitNotEvenAtItsTwinFacades) {
@@ -151,6 +189,18 @@ TEST(LoopClosingEndToEnd, NoLoopOnAStreetWithoutRevisitNotEvenAtItsTwinFacades) 
   EXPECT_EQ(r.loops.accepted, 0u);
   EXPECT_EQ(r.relocalizations, 0u);
   RecordProperty("loops_detected", std::to_string(r.loops.detected));
+  // The lens covered for 2 s at 75 m: a new map, whose twin facades 110 m on verify as the
+  // first map's start (a merge there put every later pose 100 m off: 30 % of the path). The
+  // camera could not have gone there in 2 s: no merge.
+  Sequence covered = s;
+  for (size_t i = 140; i < 170; ++i)
+    covered.images[i] = synth::covered_lens_frame(cubemap::lafida_cam0_camera(), 2.0, 100 + i);
+  const RunResult c = run(covered, true, false);
+  EXPECT_EQ(c.new_maps, 1u);
+  EXPECT_TRUE(c.loops.merges.empty());
+  EXPECT_GE(c.loops.merge_rejections.count("beyond the camera's reach"), 1u);
+  EXPECT_EQ(c.loops.accepted, 0u);
+  EXPECT_EQ(c.maps, 2u);
 }
 #endif
 

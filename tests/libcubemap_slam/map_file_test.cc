@@ -341,16 +341,17 @@ TEST(MapFile, AnAtlasRoundTripsAndLocalizesInEachOfItsMaps) {
   };
   const Trajectory in_room = system.trajectory(room);
   const Trajectory in_street = system.trajectory(street);
-  std::cout << "localized: " << in_room.size() << " frames in the room's map, "
-            << in_street.size() << " in the street's\n";
+  std::cout << "localized: " << in_room.size() << " frames in the room's map, " << in_street.size()
+            << " in the street's\n";
   EXPECT_EQ(count_within(in_room, kStreetFirst), 0u);  // no street frame in the room's map
   EXPECT_EQ(count_within(in_street, kRoomFirst), 0u);
-  EXPECT_GE(count_within(in_room, kRoomFirst), 21u);  // of 23 (measured: 23)
+  EXPECT_GE(count_within(in_room, kRoomFirst), 21u);      // of 23 (measured: 23)
   EXPECT_GE(count_within(in_street, kStreetFirst), 21u);  // of 23 (measured: 23)
   // Each localized street frame where its keyframe is, if it was one.
   std::map<uint64_t, Eigen::Vector3d> keyframe_centres;
   for (const KeyFrame& kf : atlas.map.keyframes)
-    if (kf.map == street) keyframe_centres[kf.frame_index] = kf.cam_from_world.inverse().translation;
+    if (kf.map == street)
+      keyframe_centres[kf.frame_index] = kf.cam_from_world.inverse().translation;
   double map_path = 0.0, worst = 0.0;
   for (auto it = std::next(keyframe_centres.begin()); it != keyframe_centres.end(); ++it)
     map_path += (it->second - std::prev(it)->second).norm();
@@ -362,8 +363,8 @@ TEST(MapFile, AnAtlasRoundTripsAndLocalizesInEachOfItsMaps) {
     worst = std::max(worst, (p.world_from_cam.translation - kf->second).norm() / map_path);
     ++compared;
   }
-  std::cout << "street frames at their keyframes: " << compared << ", worst "
-            << 100.0 * worst << " % of the map's path\n";
+  std::cout << "street frames at their keyframes: " << compared << ", worst " << 100.0 * worst
+            << " % of the map's path\n";
   EXPECT_GE(compared, 3u);
   EXPECT_LT(worst, 0.00075);  // measured: 0.026 % at 8 keyframes
 }

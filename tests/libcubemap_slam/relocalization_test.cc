@@ -301,17 +301,17 @@ TEST(RelocalizationThreaded, AfterAGapWithTheMappingThread) {
 }
 
 // The atlas with every thread running (the test the ThreadSanitizer build runs with a merge):
-// 3 s of the room, then the camera is 9 s along the path (ground the map does not cover) and
-// walks the path backwards to 3 s, where the first map begins to see what it sees. A new map
-// starts after the jump; loop closing, in its thread, merges the two while tracking and local
+// 3 s of the room, 6 s of frames missing, then the camera is 9 s along the path (ground the
+// map does not cover) and walks the path backwards to 2 s, through what the first map saw. A new
+// map starts after the jump; loop closing, in its thread, merges the two while tracking and local
 // mapping go on.
 TEST(AtlasThreaded, MapsMergeWhileTrackingAndMappingRun) {
 #if defined(CUBEMAP_THREAD_SANITIZER)
   cv::setNumThreads(0);  // OpenCV on the calling thread: its TBB pool is not instrumented
 #endif
   auto shots = walk(0, 90, 0.0);
-  for (uint64_t i = 90; i < 300; ++i)
-    shots.push_back({i, Shot{Shot::kScene, 9.0 - (i - 90) / kFps}});
+  for (uint64_t i = 270; i < 480; ++i)
+    shots.push_back({i, Shot{Shot::kScene, 9.0 - (i - 270) / kFps}});
   const Sequence s = render(shots);
   const RunResult r = run(s, true);
   size_t new_maps = 0;
@@ -326,13 +326,13 @@ TEST(AtlasThreaded, MapsMergeWhileTrackingAndMappingRun) {
   EXPECT_EQ(new_maps, 1u);
   ASSERT_EQ(l.merges.size(), 1u);
   EXPECT_LT(l.merges.front().other_frame_index, 90u);  // the first map's place
-  EXPECT_LE(l.merges.front().frame_index, 295u);       // measured: 255-264 in 6 runs
+  EXPECT_LE(l.merges.front().frame_index, 475u);       // measured: 436-447 in 5 runs
   EXPECT_EQ(r.maps, 1u);
-  EXPECT_GE(r.estimate.size(), 285u);  // >= 95 % of 300 (measured: 300 in 6 runs)
+  EXPECT_GE(r.estimate.size(), 285u);  // >= 95 % of 300 (measured: 300 in 5 runs)
 #if defined(CUBEMAP_THREAD_SANITIZER)
   EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 1.0);  // threads ten times slower
 #else
-  EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 0.1);   // measured: 0.023-0.042 %
+  EXPECT_LT(r.evaluation.ate_rmse_percent_of_path, 0.1);   // measured: 0.019-0.031 % in 5 runs
 #endif
 }
 

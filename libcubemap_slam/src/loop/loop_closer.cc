@@ -130,6 +130,17 @@ void LoopCloser::process(KeyFrameId kf) {
       ++stats_.merges_detected;
       for (const auto& [reason, n] : across.rejections) stats_.merge_rejections[reason] += n;
     }
+    if (across.match) {
+      // A look-alike place verifies as well as the true one: where the camera could not have
+      // gone between the maps, it is not the place.
+      const MergeReach reach =
+          check_merge_reach(map_, *across.match, first_of_run_.load(), options_.merge_reach);
+      if (!reach.within) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        ++stats_.merge_rejections["beyond the camera's reach"];
+        across.match.reset();
+      }
+    }
     if (across.match && merge(*across.match, epoch, corrections)) return;
   }
   LoopMatchAttempt attempt;

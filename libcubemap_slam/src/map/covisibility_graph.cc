@@ -91,10 +91,11 @@ void detach_keyframe(MapStore& store, KeyFrameId id) {
 std::vector<KeyframeNode> pose_graph_nodes(const MapStore& store, std::optional<MapId> map) {
   std::vector<KeyframeNode> nodes;
   nodes.reserve(store.keyframes().size());
-  for (const auto& [id, kf] : store.keyframes())
-    if (!map || kf.map == *map)
-      nodes.push_back({id, kf.map, kf.cam_from_world, kf.parent, kf.covisibility, kf.loop_edges,
-                       kf.relocalized_against});
+  for (const auto& [id, kf] : store.keyframes()) {
+    if (map && kf.map != *map) continue;
+    nodes.push_back({id, kf.map, kf.cam_from_world, kf.parent, kf.covisibility, kf.loop_edges,
+                     kf.relocalized_against, kf.timestamp});
+  }
   std::sort(nodes.begin(), nodes.end(),
             [](const KeyframeNode& a, const KeyframeNode& b) { return a.id < b.id; });
   return nodes;

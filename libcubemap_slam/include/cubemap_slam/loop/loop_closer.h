@@ -16,6 +16,7 @@
 #include "cubemap_slam/loop/loop_detector.h"
 #include "cubemap_slam/loop/loop_matching.h"
 #include "cubemap_slam/loop/map_merging.h"
+#include "cubemap_slam/loop/merge_reach.h"
 #include "cubemap_slam/map/map.h"
 #include "cubemap_slam/mapping/local_mapper.h"
 #include "cubemap_slam/place/keyframe_database.h"
@@ -33,6 +34,9 @@ struct LoopClosingOptions {
   /// (merge_maps), then a global BA follows as after a loop. Tried before loops.
   bool merge_maps = true;
   MapMergeOptions merging;
+  /// A merge must put the maps where the camera could have gone between them
+  /// (check_merge_reach): refused otherwise as a look-alike place.
+  MergeReachOptions merge_reach;
   /// After each closed loop or merge, a global BA in a thread of its own (stopped when another loop
   /// closes first), merged into the map with what mapping added meanwhile.
   bool global_bundle_adjustment = true;
@@ -109,6 +113,9 @@ class LoopCloser {
   /// threads. Rethrows an error one of them met.
   void finish();
   LoopClosingStats stats() const;
+  /// Keyframes with smaller ids were loaded from a map file (made in another run): merges
+  /// take no hand-over between maps from their times. Set before the first keyframe comes.
+  void set_first_keyframe_of_run(KeyFrameId kf) { first_of_run_ = kf; }
 
  private:
   void run();
@@ -132,6 +139,7 @@ class LoopCloser {
   LoopDetector detector_;
   std::optional<KeyFrameId> last_loop_;
   uint64_t epoch_ = 0;
+  std::atomic<KeyFrameId> first_of_run_{0};
 
   mutable std::mutex mutex_;
   std::condition_variable changed_;

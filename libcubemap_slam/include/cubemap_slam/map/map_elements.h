@@ -102,6 +102,7 @@ struct KeyframeNode {
   std::map<KeyFrameId, int> covisibility;
   std::set<KeyFrameId> loop_edges;
   std::optional<KeyFrameId> relocalized_against;  ///< KeyFrame::relocalized_against
+  double timestamp = 0.0;                         ///< of the keyframe's frame
 };
 
 /// The map points named in a per-keypoint list (a keyframe's or frame's `points`), in
