@@ -172,10 +172,9 @@ TEST(LoopClosingEndToEnd, ClosesTheBlockAcrossACoveredLensByMergingTheMaps) {
   EXPECT_LE(merge.frame_index, (s.revisit_s + 2.0) * kFps);  // measured: 395 (revisit 383)
   EXPECT_EQ(r.maps, 1u);
   EXPECT_GE(r.tracked, 0.95 * uncovered);  // measured: 411 of 411
-  // Nothing joins the first map's end to the second's start across the cover: the drift of
-  // the second map over the 300 frames to the revisit (its scale 6 % off at the merge) stays
-  // in the merged one. Measured: 2.95 %; the same render uncovered 0.04 %, and block_forward's
-  // 1794 frames with a 2 s cover 0.123 % (docs/atlas.md).
+  // The map made after the cover is bent as a whole (errors 2-7 m all along, the gap itself
+  // consistent; docs/atlas.md) and nothing across the cover corrects it. Measured: 2.95 %; the
+  // same render uncovered 0.04 %, block_forward's 1794 frames with a 2 s cover 0.12-0.21 %.
   EXPECT_LT(r.final_evaluation.ate_rmse_percent_of_path, 6.0);
 }
 
