@@ -172,9 +172,9 @@ TEST(LoopClosingEndToEnd, ClosesTheBlockAcrossACoveredLensByMergingTheMaps) {
   EXPECT_LE(merge.frame_index, (s.revisit_s + 2.0) * kFps);  // measured: 395 (revisit 383)
   EXPECT_EQ(r.maps, 1u);
   EXPECT_GE(r.tracked, 0.95 * uncovered);  // measured: 411 of 411
-  // The map made after the cover is bent as a whole (errors 2-7 m all along, the gap itself
-  // consistent; docs/atlas.md) and nothing across the cover corrects it. Measured: 2.95 %; the
-  // same render uncovered 0.04 %, block_forward's 1794 frames with a 2 s cover 0.12-0.21 %.
+  // Nothing across the cover joins the two maps: the merged map keeps the newer map's drift
+  // (errors 2-7 m all along; docs/atlas.md). Measured: 2.95 %; the same render uncovered
+  // 0.04 %, block_forward's 1794 frames with a 2 s cover 0.12-0.21 %.
   EXPECT_LT(r.final_evaluation.ate_rmse_percent_of_path, 6.0);
 }
 
