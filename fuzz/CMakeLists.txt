@@ -20,7 +20,9 @@ add_library(cubemap_readers STATIC
   ${slam_src}/rig.cc ${slam_src}/place/vocabulary.cc ${slam_src}/place/vocabulary_io.cc
   ${slam_src}/features/hamming_distance.cc
   ${slam_src}/io/binary_io.cc ${slam_src}/io/map_file.cc ${slam_src}/map/map.cc
-  ${slam_src}/map/map_update_gate.cc ${slam_src}/features/orb_extractor.cc
+  ${slam_src}/map/map_atlas.cc ${slam_src}/map/map_contents.cc ${slam_src}/map/map_elements.cc
+  ${slam_src}/map/map_store.cc ${slam_src}/map/covisibility_graph.cc
+  ${slam_src}/map/correction_log.cc ${slam_src}/map/map_update_gate.cc ${slam_src}/features/orb_extractor.cc
   ${slam_src}/features/face_pyramid.cc ${slam_src}/features/orb_descriptor.cc
   ${slam_src}/features/orb_pattern.cc ${slam_src}/features/quadtree_spread.cc
   ${slam_src}/eval/trajectory_evaluation.cc)

@@ -8,8 +8,11 @@
 #include "cubemap_slam/map/map.h"
 
 namespace cubemap_slam {
+namespace {
 
-using Lock = std::lock_guard<std::mutex>;
+using Lock = std::lock_guard<std::mutex>;  // as in map.cc (one unity build may hold both)
+
+}  // namespace
 
 std::vector<KeyframeNode> Map::pose_graph(MapId map) const {
   const Lock lock(mutex_);
