@@ -9,7 +9,7 @@
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "cubemap_slam/tracking/tracker.h"
+#include "cubemap_slam/tracking/tracked_frame.h"
 
 namespace cubemap_cli {
 using namespace cubemap_slam;

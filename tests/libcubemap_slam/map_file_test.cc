@@ -29,18 +29,23 @@ std::shared_ptr<const Vocabulary> vocabulary() {
   return v;
 }
 
+/// kMappedFrames frames of a scenario's path from `start_s`, one ray per pixel.
+std::vector<cv::Mat> render_walk(synth::ScenarioKind kind, unsigned seed, double start_s,
+                                 uint64_t noise_seed) {
+  const synth::Scenario scenario = synth::make_scenario(kind, seed, false);
+  synth::RenderOptions fast;
+  fast.supersampling = 1;
+  const synth::FisheyeRenderer renderer(cubemap::lafida_cam0_camera(), fast);
+  const auto pose_at = [&](double t) { return scenario.path->world_from_cam(t); };
+  std::vector<cv::Mat> out;
+  for (int i = 0; i < kMappedFrames; ++i)
+    out.push_back(
+        renderer.render(*scenario.scene, pose_at, start_s + i / kFps, 1.0f, noise_seed + i));
+  return out;
+}
+
 const std::vector<cv::Mat>& room_frames() {
-  static const std::vector<cv::Mat> frames = [] {
-    const synth::Scenario room = synth::make_scenario(synth::ScenarioKind::kRoom, 1, false);
-    synth::RenderOptions fast;
-    fast.supersampling = 1;
-    const synth::FisheyeRenderer renderer(cubemap::lafida_cam0_camera(), fast);
-    const auto pose_at = [&](double t) { return room.path->world_from_cam(t); };
-    std::vector<cv::Mat> out;
-    for (int i = 0; i < kMappedFrames; ++i)
-      out.push_back(renderer.render(*room.scene, pose_at, i / kFps, 1.0f, 500 + i));
-    return out;
-  }();
+  static const std::vector<cv::Mat> frames = render_walk(synth::ScenarioKind::kRoom, 1, 0.0, 500);
   return frames;
 }
 
@@ -278,18 +283,8 @@ TEST(MapFile, AtlasMapsRoundTripAndVersion2FilesLoadAsMapZero) {
 
 /// 3 s of a street (another scene than the room), rendered as the room's frames.
 const std::vector<cv::Mat>& street_frames() {
-  static const std::vector<cv::Mat> frames = [] {
-    const synth::Scenario street =
-        synth::make_scenario(synth::ScenarioKind::kBlockForward, 8, false);
-    synth::RenderOptions fast;
-    fast.supersampling = 1;
-    const synth::FisheyeRenderer renderer(cubemap::lafida_cam0_camera(), fast);
-    const auto pose_at = [&](double t) { return street.path->world_from_cam(t); };
-    std::vector<cv::Mat> out;
-    for (int i = 0; i < kMappedFrames; ++i)
-      out.push_back(renderer.render(*street.scene, pose_at, 2.0 + i / kFps, 1.0f, 900 + i));
-    return out;
-  }();
+  static const std::vector<cv::Mat> frames =
+      render_walk(synth::ScenarioKind::kBlockForward, 8, 2.0, 900);
   return frames;
 }
 

@@ -2,6 +2,7 @@
 // another scene, through the whole system with the default vocabulary (synchronous mapping:
 // deterministic). The cases: (a) a gap after which the camera reappears at a mapped
 // place, (b) a covered lens, (c) a kidnap into another scene that must never relocalize.
+#include <glog/logging.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,6 +24,12 @@ namespace cubemap_slam {
 namespace {
 
 constexpr double kFps = 30.0;
+
+// Ceres warns of every rejected step (a point behind a face on a trial step): not news here.
+const bool kQuietSolver = [] {
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  return true;
+}();
 
 /// What frame i of a test sequence shows.
 struct Shot {

@@ -79,7 +79,7 @@ TEST(Relocalizer, ALookAlikeOfTheStartVerifiesAsTheStart) {
   // The start's facade turned half way round the circle; the map holds the start only. The
   // view at the far side is the start's: relocalization alone puts the camera there, which
   // is why the tracker accepts a relocalization far from its last pose only on decisive
-  // evidence (TrackingOptions::reach_factor), and loop closing bounds the correction
+  // evidence (TrackingOptions::reach, CameraReach), and loop closing bounds the correction
   // (LoopMatchOptions::max_correction_ratio).
   const auto walk = mapped_walk(FarSide::kLookAlike);
   const cubemap::Rigid3d far_side = test::circle_pose(test::kAround / 2);

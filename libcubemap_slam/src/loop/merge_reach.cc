@@ -63,8 +63,7 @@ MergeReach check_merge_reach(const Map& map, const LoopMatch& match, KeyFrameId 
     ++out.handovers;
     const double speed = std::max(top_speed(timeline, i, -1, options.speed_keyframes),
                                   top_speed(timeline, i + 1, +1, options.speed_keyframes));
-    const double reach =
-        options.reach_factor * speed * (to.timestamp - from.timestamp + options.reach_slack_s);
+    const double reach = options.reach.distance(speed, to.timestamp - from.timestamp);
     const double distance = (to.centre - from.centre).norm();
     const double ratio = reach > 0 ? distance / reach : (distance > 0 ? 1e9 : 0.0);
     if (ratio > out.worst) out.worst = ratio;

@@ -48,8 +48,7 @@ std::optional<std::string> CameraReach::refuse(const RelocalizedPose& pose) {
       if (dt > 0) top_speed = std::max(top_speed, (c[i].second - c[i - 1].second).norm() / dt);
     }
     const auto reach_after = [&](double since) {
-      return options_.reach_factor * top_speed *
-             (std::max(0.0, pose.timestamp - since) + options_.reach_slack_s);
+      return options_.reach.distance(top_speed, std::max(0.0, pose.timestamp - since));
     };
     reach = reach_after(c.back().first);
     moved = (pose.centre - c.back().second).norm();

@@ -5,6 +5,7 @@
 
 #include "cubemap_slam/loop/loop_matching.h"
 #include "cubemap_slam/map/map.h"
+#include "cubemap_slam/tracking/camera_reach.h"
 
 namespace cubemap_slam {
 
@@ -13,14 +14,13 @@ namespace cubemap_slam {
 /// went from one to the other at known times. Where tracking handed over from one map to the
 /// other (the keyframe made last in one, the next made in the other), the merge's Sim(3) must
 /// put the two keyframes no farther apart than the camera could have gone meanwhile:
-/// reach_factor x its top speed around the hand-over x (time between them + reach_slack_s),
-/// as the tracker's relocalization reach. A look-alike place (a street whose buildings stand
+/// the reach of its top speed around the hand-over over the time between them (ReachModel,
+/// as the tracker's relocalization). A look-alike place (a street whose buildings stand
 /// again farther on) verifies as well as the true one, but puts the new map's start where the
 /// camera could not have been.
 struct MergeReachOptions {
   bool enabled = true;
-  double reach_factor = 1.5;
-  double reach_slack_s = 0.25;
+  ReachModel reach;
   /// The top speed is taken over this many keyframes of each map on its side of the hand-over.
   size_t speed_keyframes = 6;
 };

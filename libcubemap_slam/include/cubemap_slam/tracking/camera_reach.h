@@ -12,14 +12,24 @@
 
 namespace cubemap_slam {
 
+/// How far the camera can have gone in a time, from its top speed: factor x top speed x
+/// (time + slack_s). What relocalization (CameraReach) and map merging (check_merge_reach)
+/// hold a pose to; the figures were chosen on the random population (docs/results.md).
+struct ReachModel {
+  double factor = 1.5;
+  double slack_s = 0.25;
+  double distance(double top_speed, double seconds) const {
+    return factor * top_speed * (seconds + slack_s);
+  }
+};
+
 /// When a relocalized pose is a jump, and what support a jump needs.
 struct CameraReachOptions {
   /// A relocalization farther from the last tracked pose than the camera could have gone
-  /// (reach_factor x its recent top speed x (time lost + reach_slack_s)) is a jump: it is
-  /// accepted only on decisive evidence, since repeated structure elsewhere in the map can
-  /// verify on its own (a kidnapped camera still relocalizes, on strong support).
-  double reach_factor = 1.5;
-  double reach_slack_s = 0.25;
+  /// (the reach of its recent top speed over the time lost) is a jump: it is accepted only
+  /// on decisive evidence, since repeated structure elsewhere in the map can verify on its
+  /// own (a kidnapped camera still relocalizes, on strong support).
+  ReachModel reach;
   size_t jump_min_inliers = 150;  ///< of the relocalized pose, for a jump
   /// A relocalization within reach (as above) of one refused as a jump less than this long
   /// before is the same jump: a look-alike place verifies frame after frame as the camera
