@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace cubemap_slam {
@@ -15,22 +15,20 @@ struct Placed {
   Eigen::Vector3d centre;  ///< in the loop keyframe's world
 };
 
-/// The top speed over up to n consecutive keyframes of one map ending (or starting) at index i
-/// of the timeline, walking in direction step (-1: back in time, +1: on).
-double top_speed(const std::vector<Placed>& timeline, size_t i, int step, size_t n) {
-  double top = 0.0;
-  const Placed* last = &timeline[i];
-  size_t seen = 0;
+/// Timeline entry i and up to n keyframes of its map beside it, walking in direction step
+/// (-1: back in time, +1: on) while in that map, as (time, centre) in time order.
+std::vector<std::pair<double, Eigen::Vector3d>> stretch(const std::vector<Placed>& timeline,
+                                                        size_t i, int step, size_t n) {
+  std::vector<std::pair<double, Eigen::Vector3d>> samples{
+      {timeline[i].timestamp, timeline[i].centre}};
   for (long j = static_cast<long>(i) + step;
-       j >= 0 && j < static_cast<long>(timeline.size()) && seen < n; j += step) {
+       j >= 0 && j < static_cast<long>(timeline.size()) && samples.size() <= n; j += step) {
     const Placed& p = timeline[static_cast<size_t>(j)];
-    if (p.map != last->map) break;  // the map's stretch ends here
-    const double dt = std::abs(p.timestamp - last->timestamp);
-    if (dt > 0) top = std::max(top, (p.centre - last->centre).norm() / dt);
-    last = &p;
-    ++seen;
+    if (p.map != timeline[i].map) break;  // the map's stretch ends here
+    samples.emplace_back(p.timestamp, p.centre);
   }
-  return top;
+  if (step < 0) std::reverse(samples.begin(), samples.end());
+  return samples;
 }
 
 }  // namespace
@@ -61,8 +59,8 @@ MergeReach check_merge_reach(const Map& map, const LoopMatch& match, KeyFrameId 
     const Placed& to = timeline[i + 1];
     if (from.map == to.map || to.timestamp < from.timestamp) continue;
     ++out.handovers;
-    const double speed = std::max(top_speed(timeline, i, -1, options.speed_keyframes),
-                                  top_speed(timeline, i + 1, +1, options.speed_keyframes));
+    const double speed = std::max(top_speed(stretch(timeline, i, -1, options.speed_keyframes)),
+                                  top_speed(stretch(timeline, i + 1, +1, options.speed_keyframes)));
     const double reach = options.reach.distance(speed, to.timestamp - from.timestamp);
     const double distance = (to.centre - from.centre).norm();
     const double ratio = reach > 0 ? distance / reach : (distance > 0 ? 1e9 : 0.0);

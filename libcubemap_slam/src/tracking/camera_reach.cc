@@ -42,13 +42,9 @@ std::optional<std::string> CameraReach::refuse(const RelocalizedPose& pose) {
   if (!never_there) {
     // How far could the camera have gone since it was last tracked (there)?
     const Centres& c = *centres;
-    double top_speed = 0.0;
-    for (size_t i = 1; i < c.size(); ++i) {
-      const double dt = c[i].first - c[i - 1].first;
-      if (dt > 0) top_speed = std::max(top_speed, (c[i].second - c[i - 1].second).norm() / dt);
-    }
+    const double speed = top_speed(c);
     const auto reach_after = [&](double since) {
-      return options_.reach.distance(top_speed, std::max(0.0, pose.timestamp - since));
+      return options_.reach.distance(speed, std::max(0.0, pose.timestamp - since));
     };
     reach = reach_after(c.back().first);
     moved = (pose.centre - c.back().second).norm();

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <deque>
 #include <map>
@@ -22,6 +23,18 @@ struct ReachModel {
     return factor * top_speed * (seconds + slack_s);
   }
 };
+
+/// The highest speed between consecutive samples (time, camera centre) in time order: the
+/// top speed a ReachModel takes.
+template <typename Samples>
+double top_speed(const Samples& samples) {
+  double top = 0.0;
+  for (size_t i = 1; i < samples.size(); ++i) {
+    const double dt = samples[i].first - samples[i - 1].first;
+    if (dt > 0) top = std::max(top, (samples[i].second - samples[i - 1].second).norm() / dt);
+  }
+  return top;
+}
 
 /// When a relocalized pose is a jump, and what support a jump needs.
 struct CameraReachOptions {
