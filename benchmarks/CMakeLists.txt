@@ -70,3 +70,11 @@ if(CUBEMAP_BUILD_TESTS)
            COMMAND loop_closing_benchmark --benchmark_min_time=0.001
                    --benchmark_filter=BM_Sim3Solve|BM_EssentialGraph/100)
 endif()
+
+add_executable(bundle_adjustment_benchmark bundle_adjustment_benchmark.cc)
+target_link_libraries(bundle_adjustment_benchmark PRIVATE cubemap::slam benchmark::benchmark)
+cubemap_enable_warnings(bundle_adjustment_benchmark)
+if(CUBEMAP_BUILD_TESTS)
+  add_test(NAME benchmarks/bundle_adjustment_smoke
+           COMMAND bundle_adjustment_benchmark --benchmark_min_time=0.001)
+endif()
