@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
 
 #include "cubemap/cube_face.h"
@@ -119,6 +120,48 @@ TEST(FaceReprojectionCost, AnalyticJacobiansMatchAutodiffAndThePapersFormulas) {
       EXPECT_NEAR(r1[1], r2[1], 1e-9);
     }
   }
+}
+
+// The tangent layout (what make_face_cost gives for r_u) is J_xi itself with a zero seventh
+// column, and TangentPoseManifold's Plus Jacobian keeps it: the product Ceres forms is the same
+// tangent Jacobian as through the ambient layout and PoseManifold.
+TEST(FaceReprojectionCost, TangentLayoutIsTheTangentJacobianAndItsManifoldKeepsIt) {
+  std::mt19937 rng(23);
+  for (cubemap::CubeFace face : cubemap::kAllCubeFaces) {
+    for (int trial = 0; trial < 5; ++trial) {
+      const State s = random_state(rng, face);
+      std::unique_ptr<ceres::CostFunction> tangent(
+          make_face_cost(ResidualMetric::kReprojection, s.observation));
+      FaceReprojectionCost ambient(s.observation, PoseJacobian::kAmbient);
+      Eigen::Matrix<double, 2, 7, Eigen::RowMajor> j_tangent;
+      Eigen::Matrix<double, 2, 3, Eigen::RowMajor> j_point;
+      double r_tangent[2];
+      const double* parameters[2] = {s.pose, s.point};
+      double* jacobians[2] = {j_tangent.data(), j_point.data()};
+      ASSERT_TRUE(tangent->Evaluate(parameters, r_tangent, jacobians));
+      Eigen::MatrixXd via_ambient, via_ambient_point;
+      tangent_jacobians(ambient, s, 2, &via_ambient, &via_ambient_point);
+      const std::unique_ptr<ceres::Manifold> manifold(
+          make_pose_manifold(ResidualMetric::kReprojection));
+      Eigen::Matrix<double, 7, 6, Eigen::RowMajor> plus;
+      manifold->PlusJacobian(s.pose, plus.data());
+      const Eigen::MatrixXd via_tangent = j_tangent * plus;
+      EXPECT_LT(relative_difference(via_tangent, via_ambient), 1e-12) << cubemap::face_name(face);
+      EXPECT_EQ(j_tangent.col(6).norm(), 0.0);
+      EXPECT_LT(relative_difference(j_point, via_ambient_point), 1e-12);
+      // Plus and Minus are PoseManifold's.
+      double delta[6], a[7], b[7], back[6];
+      for (double& d : delta) d = 0.2 * std::normal_distribution<double>()(rng);
+      manifold->Plus(s.pose, delta, a);
+      PoseManifold().Plus(s.pose, delta, b);
+      for (int i = 0; i < 7; ++i) EXPECT_EQ(a[i], b[i]);
+      manifold->Minus(a, s.pose, back);
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(back[i], delta[i], 1e-9);
+    }
+  }
+  // The autodiff metrics keep the ambient layout and PoseManifold.
+  const std::unique_ptr<ceres::Manifold> other(make_pose_manifold(ResidualMetric::kTangent));
+  EXPECT_NE(dynamic_cast<const PoseManifold*>(other.get()), nullptr);
 }
 
 TEST(FaceReprojectionCost, PoseOnlyVariantMatchesAndBehindTheFaceFails) {

@@ -198,6 +198,24 @@ TEST(Map, PointsOfAreDistinctAndAscending) {
   EXPECT_TRUE(map.points_of({}).empty());
 }
 
+TEST(Map, PointTracksInTheOrderAskedWithObservationsByKeyframe) {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(0, 0.0, cubemap::Rigid3d(), features(20));
+  const KeyFrameId b = map.add_keyframe(1, 0.1, cubemap::Rigid3d(), features(20));
+  const MapPointId p = map.add_map_point(Eigen::Vector3d(1, 2, 3), b);
+  const MapPointId q = map.add_map_point(Eigen::Vector3d(4, 5, 6), a);
+  map.add_observation(p, b, 3);
+  map.add_observation(p, a, 5);
+  map.add_observation(q, a, 7);
+  const std::vector<PointTrack> tracks = map.point_tracks({q, 999, p});
+  ASSERT_EQ(tracks.size(), 2u);  // 999 does not exist
+  EXPECT_EQ(tracks[0].id, q);
+  EXPECT_EQ(tracks[0].position, Eigen::Vector3d(4, 5, 6));
+  ASSERT_EQ(tracks[1].observations.size(), 2u);
+  EXPECT_EQ(tracks[1].observations[0], std::make_pair(a, size_t{5}));
+  EXPECT_EQ(tracks[1].observations[1], std::make_pair(b, size_t{3}));
+}
+
 TEST(Map, RemovedKeyframePoseFollowsItsParent) {
   Map map;
   const cubemap::Rigid3d p0(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0));

@@ -157,6 +157,48 @@ TEST(BundleAdjustment, RecoversPerturbedPosesAndPointsSeenOnAllFaces) {
   EXPECT_LT(errors[errors.size() / 2], 0.01);
 }
 
+// An absolute stop on the cost decrease ends a converging solve sooner and where a full solve
+// ends: the local BA benchmark's kind of problem (poses 1.5 deg and 5 cm off, points 5 cm).
+TEST(BundleAdjustment, StopsOnASmallCostDecreaseNearTheFullSolution) {
+  std::mt19937 rng(19);
+  BundleProblem truth;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d::UnitY()));
+    truth.poses.push_back(cubemap::Rigid3d(q, -(q * Eigen::Vector3d(0.3 * k, 0.05 * k, 0.1 * k))));
+    truth.pose_fixed.push_back(k < 2);
+  }
+  truth.points = scene_points(400, rng);
+  for (size_t j = 0; j < truth.points.size(); ++j)
+    for (size_t k = 0; k < truth.poses.size(); ++k)
+      if (auto o = observe(truth.poses[k], truth.points[j], 1.0, rng))
+        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
+  BundleProblem start = truth;
+  for (size_t k = 2; k < start.poses.size(); ++k)
+    start.poses[k] = perturbed(start.poses[k], 1.5 * kDeg, 0.05, rng);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (Eigen::Vector3d& p : start.points) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  BundleOptions full;
+  full.max_iterations = 50;
+  full.function_tolerance = 1e-12;
+  BundleOptions early = full;
+  early.min_cost_decrease = 0.1;
+  BundleProblem a = start, b = start;
+  const BundleResult full_result = bundle_adjust(a, full);
+  const BundleResult early_result = bundle_adjust(b, early);
+  ASSERT_TRUE(full_result.success && early_result.success);
+  // Measured: 11 iterations against 5; the cost 0.0104 above the full solve's (2307.23).
+  EXPECT_LE(early_result.iterations + 3, full_result.iterations);
+  EXPECT_LT(early_result.final_cost - full_result.final_cost, 0.03);
+  double largest_move = 0.0;
+  for (size_t k = 0; k < a.poses.size(); ++k)
+    largest_move = std::max(largest_move, (a.poses[k].inverse().translation -
+                                           b.poses[k].inverse().translation).norm());
+  EXPECT_LT(largest_move, 7.5e-5);  // measured: 2.5e-5 m (the cameras' centres)
+  BundleOptions negative;
+  negative.min_cost_decrease = -1.0;
+  EXPECT_THROW(negative.validate(), std::invalid_argument);
+}
+
 // RMS distance of the free cameras' centres from the centre of pose 0.
 double spread_from_first(const BundleProblem& problem) {
   const Eigen::Vector3d c0 = problem.poses[0].inverse().translation;

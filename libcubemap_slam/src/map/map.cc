@@ -302,6 +302,21 @@ std::vector<TrackingPointView> Map::tracking_views(const std::vector<MapPointId>
   return views;
 }
 
+std::vector<PointTrack> Map::point_tracks(const std::vector<MapPointId>& ids) const {
+  const Lock lock(mutex_);
+  std::vector<PointTrack> tracks;
+  tracks.reserve(ids.size());
+  for (MapPointId id : ids) {
+    const MapPoint* p = store_.find_point(id);
+    if (!p) continue;
+    PointTrack& t = tracks.emplace_back();
+    t.id = id;
+    t.position = p->position;
+    t.observations.assign(p->observations.begin(), p->observations.end());
+  }
+  return tracks;
+}
+
 std::unordered_map<MapPointId, Eigen::Vector3d> Map::positions(
     const std::vector<MapPointId>& points) const {
   const Lock lock(mutex_);

@@ -22,6 +22,19 @@ class StopFlagCallback final : public ceres::IterationCallback {
   const std::atomic<bool>* stop_;
 };
 
+/// Ends the solve once a successful iteration lowers the cost by less than `min_decrease`.
+class SmallDecreaseCallback final : public ceres::IterationCallback {
+ public:
+  explicit SmallDecreaseCallback(double min_decrease) : min_decrease_(min_decrease) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    const bool small = s.iteration > 0 && s.step_is_successful && s.cost_change < min_decrease_;
+    return small ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double min_decrease_;
+};
+
 /// The free cameras' RMS distance from the centre of the one fixed pose, or nullopt when not
 /// exactly one pose is fixed or no free camera is away from it.
 std::optional<double> spread_from_fixed(const std::vector<cubemap::Rigid3d>& poses,
@@ -56,6 +69,8 @@ void BundleOptions::validate() const {
     throw std::invalid_argument(
         "BundleOptions: max_iterations, huber_chi2 and function_tolerance must be positive");
   }
+  if (!(min_cost_decrease >= 0.0))
+    throw std::invalid_argument("BundleOptions: min_cost_decrease must be zero or positive");
 }
 
 BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options) {
@@ -71,11 +86,14 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
     Eigen::Map<Eigen::Vector3d> point(&points[3 * i]);
     point = problem.points[i];
   }
+  // One robust loss for every residual (outlives the problem, which does not own it).
+  ceres::HuberLoss huber(std::sqrt(options.huber_chi2));
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem ceres_problem(problem_options);
   for (size_t i = 0; i < problem.poses.size(); ++i) {
-    ceres_problem.AddParameterBlock(&poses[7 * i], 7, new PoseManifold);
+    ceres_problem.AddParameterBlock(&poses[7 * i], 7, make_pose_manifold(options.metric));
   }
   ceres::ParameterBlockOrdering* ordering = new ceres::ParameterBlockOrdering;
   for (const BundleObservation& o : problem.observations) {
@@ -94,8 +112,7 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
       delete cost;
       continue;
     }
-    ceres_problem.AddResidualBlock(cost, new ceres::HuberLoss(std::sqrt(options.huber_chi2)), pose,
-                                   point);
+    ceres_problem.AddResidualBlock(cost, &huber, pose, point);
     ordering->AddElementToGroup(point, 0);
   }
   for (size_t i = 0; i < problem.poses.size(); ++i) {
@@ -122,6 +139,8 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
   solver.num_threads = 1;
   StopFlagCallback stop_callback(options.stop);
   if (options.stop) solver.callbacks.push_back(&stop_callback);
+  SmallDecreaseCallback small_decrease_callback(options.min_cost_decrease);
+  if (options.min_cost_decrease > 0.0) solver.callbacks.push_back(&small_decrease_callback);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &ceres_problem, &summary);
   result.success = summary.IsSolutionUsable();

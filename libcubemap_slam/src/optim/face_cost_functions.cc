@@ -64,8 +64,14 @@ bool FaceReprojectionCost::Evaluate(double const* const* parameters, double* res
   const Eigen::Matrix<double, 2, 3> du_dp2 = inv_sigma * du_dp1 * r_face;
   if (jacobians[0]) {
     Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> j(jacobians[0]);
-    j.leftCols<4>() = du_dp2 * rotated_point_quaternion_jacobian(q, p);
-    j.rightCols<3>() = du_dp2;
+    if (layout_ == PoseJacobian::kTangent) {
+      j.leftCols<3>() = du_dp2 * -cubemap::skew(p2);
+      j.block<2, 3>(0, 3) = du_dp2;
+      j.col(6).setZero();
+    } else {
+      j.leftCols<4>() = du_dp2 * rotated_point_quaternion_jacobian(q, p);
+      j.rightCols<3>() = du_dp2;
+    }
   }
   if (jacobians[1]) {
     Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j(jacobians[1]);
@@ -104,7 +110,7 @@ bool FaceReprojectionPoseCost::Evaluate(double const* const* parameters, double*
 ceres::CostFunction* make_face_cost(ResidualMetric metric, const FaceObservation& o) {
   switch (metric) {
     case ResidualMetric::kReprojection:
-      return new FaceReprojectionCost(o);
+      return new FaceReprojectionCost(o, PoseJacobian::kTangent);
     case ResidualMetric::kAngle:
       return bearing_cost<ResidualMetric::kAngle, 1>(o);
     case ResidualMetric::kOneMinusCos:
@@ -121,7 +127,7 @@ ceres::CostFunction* make_face_pose_cost(ResidualMetric metric, const FaceObserv
                                          const Eigen::Vector3d& point) {
   switch (metric) {
     case ResidualMetric::kReprojection:
-      return new FaceReprojectionPoseCost(o, point);
+      return new FaceReprojectionPoseCost(o, point, PoseJacobian::kTangent);
     case ResidualMetric::kAngle:
       return bearing_pose_cost<ResidualMetric::kAngle, 1>(o, point);
     case ResidualMetric::kOneMinusCos:
@@ -132,6 +138,11 @@ ceres::CostFunction* make_face_pose_cost(ResidualMetric metric, const FaceObserv
       return bearing_pose_cost<ResidualMetric::kVectorDifference, 3>(o, point);
   }
   throw std::invalid_argument("unknown residual metric");
+}
+
+ceres::Manifold* make_pose_manifold(ResidualMetric metric) {
+  if (metric == ResidualMetric::kReprojection) return new TangentPoseManifold;
+  return new PoseManifold;
 }
 
 }  // namespace cubemap_slam

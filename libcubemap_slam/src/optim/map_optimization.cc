@@ -4,6 +4,7 @@
 #include <set>
 #include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace cubemap_slam {
 
@@ -70,24 +71,23 @@ MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyF
   for (KeyFrameId id : fixed) add_pose(id, true);
   for (KeyFrameId id : free) add_pose(id, false);
   // Points seen by a free keyframe, with their observations in any keyframe of the problem.
-  std::unordered_map<MapPointId, int> point_index;
+  std::vector<MapPointId> seen_by_free;  // in the order the free keyframes list them
+  std::unordered_set<MapPointId> listed;
   for (const KeyFrame& kf : frames) {
     if (problem.pose_fixed[pose_index[kf.id]]) continue;
-    for (MapPointId p : kf.points) {
-      if (p == kNoMapPoint || point_index.count(p)) continue;
-      const auto point = map.map_point(p);
-      if (!point) continue;
-      point_index[p] = static_cast<int>(problem.points.size());
-      problem.points.push_back(point->position);
-      bundle.points.push_back(p);
-      for (const auto& [kf_id, keypoint] : point->observations) {
-        const auto it = pose_index.find(kf_id);
-        if (it == pose_index.end()) continue;
-        const KeyFrame& observer = frames[it->second];
-        problem.observations.push_back(
-            {it->second, point_index[p],
-             face_observation(rig, *observer.features, keypoint, noise)});
-      }
+    for (MapPointId p : kf.points)
+      if (p != kNoMapPoint && listed.insert(p).second) seen_by_free.push_back(p);
+  }
+  for (const PointTrack& track : map.point_tracks(seen_by_free)) {
+    const int index = static_cast<int>(problem.points.size());
+    problem.points.push_back(track.position);
+    bundle.points.push_back(track.id);
+    for (const auto& [kf_id, keypoint] : track.observations) {
+      const auto it = pose_index.find(kf_id);
+      if (it == pose_index.end()) continue;
+      const KeyFrame& observer = frames[it->second];
+      problem.observations.push_back(
+          {it->second, index, face_observation(rig, *observer.features, keypoint, noise)});
     }
   }
   return bundle;

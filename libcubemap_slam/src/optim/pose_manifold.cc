@@ -73,6 +73,28 @@ bool PoseManifold::MinusJacobian(const double* x, double* jacobian) const {
   return true;
 }
 
+bool TangentPoseManifold::Plus(const double* x, const double* delta, double* out) const {
+  return PoseManifold().Plus(x, delta, out);
+}
+
+bool TangentPoseManifold::PlusJacobian(const double*, double* jacobian) const {
+  Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> j(jacobian);
+  j.setZero();
+  j.topRows<6>().setIdentity();
+  return true;
+}
+
+bool TangentPoseManifold::Minus(const double* y, const double* x, double* out) const {
+  return PoseManifold().Minus(y, x, out);
+}
+
+bool TangentPoseManifold::MinusJacobian(const double*, double* jacobian) const {
+  Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> j(jacobian);
+  j.setZero();
+  j.leftCols<6>().setIdentity();
+  return true;
+}
+
 Eigen::Matrix<double, 3, 4> rotated_point_quaternion_jacobian(const Eigen::Quaterniond& q,
                                                               const Eigen::Vector3d& p) {
   // R p = p + 2 w (v x p) + 2 v (v . p) - 2 p (v . v)

@@ -33,6 +33,8 @@ double whitened_squared_error(ResidualMetric metric, const cubemap::Rigid3d& cam
                               const PointObservation& o) {
   double pose[7];
   pose_to_parameters(cam_from_world, pose);
+  if (metric == ResidualMetric::kReprojection)  // on the stack: map culling calls this per point
+    return squared_error(FaceReprojectionPoseCost(o.observation, o.point_world), pose);
   const std::unique_ptr<ceres::CostFunction> cost(
       make_face_pose_cost(metric, o.observation, o.point_world));
   return squared_error(*cost, pose);
@@ -56,18 +58,19 @@ PoseOptimizationResult optimize_pose(const cubemap::Rigid3d& initial,
   for (size_t i = 0; i < observations.size(); ++i) {
     result.inliers[i] = std::isfinite(squared_error(*costs[i], pose));
   }
+  ceres::HuberLoss huber(std::sqrt(options.chi2));  // shared by the robust rounds' residuals
   for (int round = 0; round < options.rounds; ++round) {
     ceres::Problem::Options problem_options;
     problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
     problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(problem_options);
-    problem.AddParameterBlock(pose, 7, new PoseManifold);
+    problem.AddParameterBlock(pose, 7, make_pose_manifold(options.metric));
     int used = 0;
     const bool robust = round < options.rounds - 1;
     for (size_t i = 0; i < observations.size(); ++i) {
       if (!result.inliers[i]) continue;
-      problem.AddResidualBlock(
-          costs[i].get(), robust ? new ceres::HuberLoss(std::sqrt(options.chi2)) : nullptr, pose);
+      problem.AddResidualBlock(costs[i].get(), robust ? &huber : nullptr, pose);
       ++used;
     }
     if (used < 3) {

@@ -155,6 +155,9 @@ class Map {
   std::optional<KeyframePlacement> keyframe_placement(KeyFrameId kf) const;
   /// The views of the listed points that still exist, in the order given.
   std::vector<TrackingPointView> tracking_views(const std::vector<MapPointId>& points) const;
+  /// The tracks of the listed points that still exist, in the order given (one lock, no
+  /// copies of whole points).
+  std::vector<PointTrack> point_tracks(const std::vector<MapPointId>& points) const;
   /// The positions of the listed points that still exist.
   std::unordered_map<MapPointId, Eigen::Vector3d> positions(
       const std::vector<MapPointId>& points) const;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <utility>
 #include <vector>
 
 #include "cubemap/rigid3.h"
@@ -77,6 +78,14 @@ struct MapPoint {
   /// Tracking statistics (ORB-SLAM's found ratio): frames whose view the point fell in, and
   /// frames that matched it.
   uint64_t visible = 1, found = 1;
+};
+
+/// A map point's position and observations (keyframe, keypoint) in ascending keyframe order:
+/// what bundle adjustment reads of it.
+struct PointTrack {
+  MapPointId id = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::vector<std::pair<KeyFrameId, size_t>> observations;
 };
 
 /// What tracking needs of a map point to search for it in a frame.

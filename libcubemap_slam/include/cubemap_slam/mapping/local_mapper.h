@@ -38,9 +38,14 @@ struct LocalMappingOptions {
   PointCullingOptions point_culling;
   KeyframeCullingOptions keyframe_culling;
   BundleOptions bundle;  ///< its metric is the one of every local BA
-  // ORB-SLAM: 5 + 10. Stopping at a 1e-4 cost change instead of Ceres' 1e-6 saved 10 % of
-  // mapping's time and lost block_left's track in a corner: kept at 1e-6.
-  LocalMappingOptions() { bundle.max_iterations = 10; }
+  /// Local BA: at most 10 iterations (ORB-SLAM: 5 + 10), Ceres' relative 1e-6 cost tolerance
+  /// (1e-4 lost block_left's track in a corner), and done once an iteration gains less than 1
+  /// in absolute terms (whitened cost; chosen on the 48-seed population: ATE and tracking as
+  /// without it, 9 % less CPU per keyframe).
+  LocalMappingOptions() {
+    bundle.max_iterations = 10;
+    bundle.min_cost_decrease = 1.0;
+  }
 };
 
 /// What local mapping did so far.

@@ -29,6 +29,11 @@ struct BundleOptions {
   int max_iterations = 20;
   /// Stop when an iteration lowers the cost by less than this share (Ceres' default 1e-6).
   double function_tolerance = 1e-6;
+  /// Stop when a successful iteration lowers the cost (half the sum of the robustified
+  /// whitened squared errors) by less than this, in absolute terms (0: no such stop). Beside
+  /// the relative function_tolerance: what one iteration still gains of a converged solve is
+  /// a small absolute amount whatever the problem's size.
+  double min_cost_decrease = 0.0;
   double huber_chi2 = 5.991;  ///< Huber threshold on the whitened squared error
   /// When set and true, the solver stops after the current iteration (the result so far is
   /// kept): tracking interrupts local BA this way when it has a keyframe waiting.

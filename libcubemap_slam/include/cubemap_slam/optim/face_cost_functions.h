@@ -49,16 +49,24 @@ struct FaceReprojectionFunctor {
   FaceObservation observation;
 };
 
+/// How an analytic cost lays out the Jacobian of its 7-number pose block. kAmbient: the
+/// derivatives by (qx, qy, qz, qw, tx, ty, tz), for PoseManifold (Ceres multiplies them by its
+/// Plus Jacobian). kTangent: J_xi itself, by the left perturbation xi, in the first six columns
+/// and zeros in the seventh, for TangentPoseManifold (whose Plus Jacobian keeps those six
+/// columns): no quaternion derivative and no 7 x 6 product per residual.
+enum class PoseJacobian { kAmbient, kTangent };
+
 /// r_u with analytic Jacobians. With P2 = T_BW P (camera), P1 = R_CiB P2 (face):
 ///   J_xi = du/dP1 R_CiB [-P2^, I]   (the paper's, w.r.t. the left perturbation of the pose)
 ///   J_p  = du/dP1 R_CiB R_BW
 /// (the paper writes them for measured - projected, hence its minus sign). The pose block's
-/// Jacobian is given in its 7 ambient coordinates so that Ceres, multiplying by
-/// PoseManifold::PlusJacobian, obtains J_xi. Evaluate returns false for a point at or behind
-/// the face plane.
+/// Jacobian is laid out as `layout` says. Evaluate returns false for a point at or behind the
+/// face plane.
 class FaceReprojectionCost final : public ceres::SizedCostFunction<2, 7, 3> {
  public:
-  explicit FaceReprojectionCost(const FaceObservation& observation) : observation_(observation) {}
+  explicit FaceReprojectionCost(const FaceObservation& observation,
+                                PoseJacobian layout = PoseJacobian::kAmbient)
+      : observation_(observation), layout_(layout) {}
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
@@ -68,13 +76,15 @@ class FaceReprojectionCost final : public ceres::SizedCostFunction<2, 7, 3> {
 
  private:
   FaceObservation observation_;
+  PoseJacobian layout_;
 };
 
-/// r_u for tracking: the point is fixed, only the pose moves (analytic).
+/// r_u for tracking: the point is fixed, only the pose moves (analytic, laid out as `layout`).
 class FaceReprojectionPoseCost final : public ceres::SizedCostFunction<2, 7> {
  public:
-  FaceReprojectionPoseCost(const FaceObservation& observation, const Eigen::Vector3d& point_world)
-      : full_(observation), point_(point_world) {}
+  FaceReprojectionPoseCost(const FaceObservation& observation, const Eigen::Vector3d& point_world,
+                           PoseJacobian layout = PoseJacobian::kAmbient)
+      : full_(observation, layout), point_(point_world) {}
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
@@ -174,12 +184,18 @@ struct BearingResidualFunctor {
   double scale;
 };
 
-/// A cost of `metric` for a pose (7) and a point (3) block: analytic for r_u, autodiff for
-/// the others. The caller owns the result (or hands it to a ceres::Problem).
+/// A cost of `metric` for a pose (7) and a point (3) block: analytic for r_u (Jacobian in the
+/// tangent space), autodiff for the others. Its pose block takes make_pose_manifold(metric).
+/// The caller owns the result (or hands it to a ceres::Problem).
 ceres::CostFunction* make_face_cost(ResidualMetric metric, const FaceObservation& observation);
 
 /// The same for a fixed point (pose block only).
 ceres::CostFunction* make_face_pose_cost(ResidualMetric metric, const FaceObservation& observation,
                                          const Eigen::Vector3d& point_world);
+
+/// The manifold of the pose block of make_face_cost's and make_face_pose_cost's costs of
+/// `metric`: TangentPoseManifold for r_u, PoseManifold for the autodiff metrics. The caller
+/// owns the result (or hands it to a ceres::Problem).
+ceres::Manifold* make_pose_manifold(ResidualMetric metric);
 
 }  // namespace cubemap_slam

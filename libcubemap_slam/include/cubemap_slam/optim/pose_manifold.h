@@ -22,6 +22,20 @@ class PoseManifold final : public ceres::Manifold {
   bool MinusJacobian(const double* x, double* jacobian) const override;
 };
 
+/// PoseManifold's Plus and Minus for costs that give their pose Jacobian in its tangent space
+/// already (PoseJacobian::kTangent: J_xi in the first six of seven columns): the Plus Jacobian
+/// is [I6; 0], so Ceres' product with it keeps the cost's J_xi. Every cost on a block with this
+/// manifold must lay its Jacobian out that way.
+class TangentPoseManifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 7; }
+  int TangentSize() const override { return 6; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
 /// Packs a pose into the 7 numbers PoseManifold works on, and back.
 void pose_to_parameters(const cubemap::Rigid3d& pose, double* parameters);
 cubemap::Rigid3d pose_from_parameters(const double* parameters);
