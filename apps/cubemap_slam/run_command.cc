@@ -432,12 +432,13 @@ void run_slam(const RunOptions& o) {
                   << std::endl;
         break;
       }
+      std::optional<std::chrono::steady_clock::time_point> arrival;
       if (o.realtime) {
         // A live camera: frame i arrives (t_i - t_first) after the first one.
         if (i == first) paced_start = std::chrono::steady_clock::now();
-        std::this_thread::sleep_until(
-            paced_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                              std::chrono::duration<double>(loaded.timestamp - first_timestamp)));
+        arrival = paced_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(loaded.timestamp - first_timestamp));
+        std::this_thread::sleep_until(*arrival);
       }
       FrameRecord record;
       record.index = i;
@@ -492,6 +493,7 @@ void run_slam(const RunOptions& o) {
       record.map = report.tracked.map;
       record.timing = report.timing;
       const auto done = std::chrono::steady_clock::now();
+      if (arrival) record.lag_s = std::chrono::duration<double>(done - *arrival).count();
       record.wall_s = std::chrono::duration<double>(done - previous_done).count();
       previous_done = done;
       const double cpu = process_cpu_seconds();
@@ -613,6 +615,15 @@ void run_slam(const RunOptions& o) {
     std::printf("run: ATE RMSE %.4f m (%.3f %% of %.2f m path) over %zu poses\n",
                 evaluation->ate_rmse, evaluation->ate_rmse_percent_of_path, evaluation->path_length,
                 evaluation->matched);
+  }
+  if (const std::optional<RealtimeLag> lag = realtime_lag(records)) {
+    std::printf(
+        "run: realtime: tracking finished frames %.1f ms after their arrival (median; p95 %.1f, "
+        "largest %.1f; first quarter %.1f, last %.1f), %zu of %zu later than a frame period "
+        "(%.1f ms)\n",
+        1e3 * lag->median, 1e3 * lag->p95, 1e3 * lag->largest, 1e3 * lag->first_quarter_mean,
+        1e3 * lag->last_quarter_mean, lag->later_than_a_period, lag->frames,
+        1e3 * lag->frame_period);
   }
   if (system.loop_closing()) {
     const LoopClosingStats l = system.loop_closing_stats();

@@ -184,6 +184,50 @@ std::string run_totals_json(const SlamSystem& system, const std::vector<FrameRec
   return text;
 }
 
+std::optional<RealtimeLag> realtime_lag(const std::vector<FrameRecord>& frames) {
+  std::vector<double> lags, steps;
+  std::optional<double> previous_t;
+  for (const FrameRecord& f : frames) {
+    if (!f.lag_s) continue;
+    lags.push_back(*f.lag_s);
+    if (previous_t) steps.push_back(f.timestamp - *previous_t);
+    previous_t = f.timestamp;
+  }
+  if (lags.empty()) return std::nullopt;
+  RealtimeLag r;
+  r.frames = lags.size();
+  r.frame_period = median(steps);
+  for (double lag : lags) r.later_than_a_period += lag > r.frame_period;
+  auto mean_of = [&](size_t begin, size_t end) {
+    double sum = 0.0;
+    for (size_t i = begin; i < end; ++i) sum += lags[i];
+    return sum / static_cast<double>(end - begin);
+  };
+  const size_t quarter = std::max<size_t>(1, lags.size() / 4);
+  r.first_quarter_mean = mean_of(0, quarter);
+  r.last_quarter_mean = mean_of(lags.size() - quarter, lags.size());
+  std::vector<double> sorted = lags;
+  std::sort(sorted.begin(), sorted.end());
+  r.median = sorted[sorted.size() / 2];
+  r.p95 = sorted[(sorted.size() - 1) * 95 / 100];
+  r.largest = sorted.back();
+  return r;
+}
+
+std::string realtime_json(const std::vector<FrameRecord>& frames) {
+  const std::optional<RealtimeLag> r = realtime_lag(frames);
+  if (!r) return "\"realtime\": {\"enabled\": false}";
+  char text[400];
+  std::snprintf(text, sizeof(text),
+                "\"realtime\": {\"enabled\": true, \"frames\": %zu, \"frame_period_ms\": %.3f, "
+                "\"median_lag_ms\": %.3f, \"p95_lag_ms\": %.3f, \"max_lag_ms\": %.3f, "
+                "\"frames_later_than_a_period\": %zu, \"mean_lag_first_quarter_ms\": %.3f, "
+                "\"mean_lag_last_quarter_ms\": %.3f}",
+                r->frames, 1e3 * r->frame_period, 1e3 * r->median, 1e3 * r->p95, 1e3 * r->largest,
+                r->later_than_a_period, 1e3 * r->first_quarter_mean, 1e3 * r->last_quarter_mean);
+  return text;
+}
+
 namespace {
 
 std::string json_string(const std::string& text) {
@@ -282,7 +326,7 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
   std::ostringstream json;
   json << "{\n  \"totals\": {" << run_totals_json(system, frames) << "},\n  "
        << loop_closing_json(system) << ",\n  " << final_bundle_json(system) << ",\n  "
-       << atlas_json(system, frames);
+       << atlas_json(system, frames) << ",\n  " << realtime_json(frames);
   if (!extra_json.empty()) json << ",\n  " << extra_json;
   json << ",\n  \"mapping_keyframe_ms\": [";
   const std::vector<double> keyframe_seconds = system.mapping_stats().keyframe_seconds;
@@ -309,9 +353,15 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
         1e3 * f.decode_s, 1e3 * f.timing.remap, 1e3 * f.timing.features, 1e3 * f.timing.tracking,
         1e3 * f.timing.mapping_wait, 1e3 * f.wall_s, 1e3 * f.cpu_s, f.rss_mb);
     json << line;
-    if (!f.note.empty()) {
+    if (f.lag_s || !f.note.empty()) {
       json.seekp(-1, std::ios_base::cur);  // the record's closing brace
-      json << ", \"note\": " << json_string(f.note) << "}";
+      if (f.lag_s) {
+        char lag[48];
+        std::snprintf(lag, sizeof(lag), ", \"lag_ms\": %.3f", 1e3 * *f.lag_s);
+        json << lag;
+      }
+      if (!f.note.empty()) json << ", \"note\": " << json_string(f.note);
+      json << "}";
     }
   }
   json << "\n  ]\n}\n";

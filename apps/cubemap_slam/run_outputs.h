@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,8 +26,26 @@ struct FrameRecord {
   /// CPU time of the whole process (every thread) over that same interval.
   double cpu_s = 0.0;
   double rss_mb = 0.0;  ///< resident memory after the frame
+  /// With --realtime: from the frame's arrival (its timestamp after the first frame's, on the
+  /// run's clock) to the end of its tracking.
+  std::optional<double> lag_s;
   std::string note;     ///< why the frame was not tracked, when it was not
 };
+
+/// With --realtime, how late tracking finished the frames after their arrival: the median,
+/// p95 and largest lag, the mean over the first and the last quarter of the frames (a growing
+/// lag shows as the second above the first), the frame period (median timestamp step) and
+/// the frames later than one period. Seconds.
+struct RealtimeLag {
+  double frame_period = 0.0, median = 0.0, p95 = 0.0, largest = 0.0;
+  double first_quarter_mean = 0.0, last_quarter_mean = 0.0;
+  size_t frames = 0, later_than_a_period = 0;
+};
+/// The lag of the frames that have one (nullopt when none has: not a --realtime run).
+std::optional<RealtimeLag> realtime_lag(const std::vector<FrameRecord>& frames);
+
+/// stats.json's "realtime": RealtimeLag in milliseconds, or {"enabled": false}.
+std::string realtime_json(const std::vector<FrameRecord>& frames);
 
 /// How many of the frames were tracked in map `map` of the atlas.
 size_t tracked_in_map(const std::vector<FrameRecord>& frames, uint32_t map);

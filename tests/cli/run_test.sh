@@ -124,6 +124,11 @@ check "--no-mapping-thread: identical keyframes" cmp -s "$work/same1/keyframes.t
 check "--realtime runs" "$cli" run --dataset "$work/room" --out "$work/realtime" --frames 0:8 --realtime \
   --no-mapping-thread >/dev/null 2>&1
 check "--realtime: every frame" test "$(json_number "$work/realtime/stats.json" frames)" -eq 8
+check "--realtime: a lag per frame" test "$(grep -c '"lag_ms": [0-9]' "$work/realtime/stats.json")" -eq 8
+check "--realtime: lag summary" grep -q '"realtime": {"enabled": true, "frames": 8, "frame_period_ms": 33.33' \
+  "$work/realtime/stats.json"
+check "--realtime: largest lag" test -n "$(json_number "$work/realtime/stats.json" max_lag_ms)"
+check "unpaced: no lag" grep -q '"realtime": {"enabled": false}' "$work/out/stats.json"
 check "stats: wall and CPU time per frame" test -n "$(json_number "$work/out/stats.json" cpu_ms_per_frame)"
 check "stats: median time per keyframe" test -n "$(json_number "$work/out/stats.json" median_keyframe_ms)"
 finish_checks
