@@ -65,6 +65,7 @@ struct SystemOptions {
   static BundleOptions final_bundle_defaults() {
     BundleOptions o;
     o.max_iterations = 20;
+    o.min_cost_decrease = 1.0;  // as local mapping's BA
     o.keep_scale = true;
     return o;
   }

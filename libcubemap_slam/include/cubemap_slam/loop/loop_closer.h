@@ -42,9 +42,11 @@ struct LoopClosingOptions {
   bool global_bundle_adjustment = true;
   BundleOptions global_bundle;
   // ORB-SLAM runs 10 g2o iterations; Ceres stops at convergence, which on the block loops
-  // takes more than 10 (docs/results.md).
+  // takes more than 10 (docs/results.md), or once an iteration gains less than 1 (as local
+  // mapping's BA).
   LoopClosingOptions() {
     global_bundle.max_iterations = 30;
+    global_bundle.min_cost_decrease = 1.0;
     global_bundle.keep_scale = true;
   }
 };
