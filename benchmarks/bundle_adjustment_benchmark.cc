@@ -51,8 +51,8 @@ const LocalBundle& local_bundle() {
       const double yaw = 0.01 * k;
       const Eigen::Quaterniond world_from_cam(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()));
       const Eigen::Vector3d centre(step * k, 0.05 * std::sin(0.3 * k), 0.0);
-      b.truth.poses.push_back(cubemap::Rigid3d(world_from_cam.conjugate(),
-                                               -(world_from_cam.conjugate() * centre)));
+      b.truth.poses.push_back(
+          cubemap::Rigid3d(world_from_cam.conjugate(), -(world_from_cam.conjugate() * centre)));
       b.truth.pose_fixed.push_back(k < kFixed);
     }
     for (int j = 0; j < kPoints; ++j) {
@@ -105,10 +105,9 @@ void BM_LocalBundleAdjustment(benchmark::State& state) {
   }
   double angle = 0.0, centre = 0.0;
   for (int k = kFixed; k < kFixed + kFree; ++k) {
-    angle += cubemap::rotation_angle_between(problem.poses[k].rotation,
-                                             bundle.truth.poses[k].rotation);
-    centre += (problem.poses[k].inverse().translation -
-               bundle.truth.poses[k].inverse().translation)
+    angle +=
+        cubemap::rotation_angle_between(problem.poses[k].rotation, bundle.truth.poses[k].rotation);
+    centre += (problem.poses[k].inverse().translation - bundle.truth.poses[k].inverse().translation)
                   .norm();
   }
   state.counters["iterations"] = result.iterations;

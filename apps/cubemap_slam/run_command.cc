@@ -436,8 +436,9 @@ void run_slam(const RunOptions& o) {
       if (o.realtime) {
         // A live camera: frame i arrives (t_i - t_first) after the first one.
         if (i == first) paced_start = std::chrono::steady_clock::now();
-        arrival = paced_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                    std::chrono::duration<double>(loaded.timestamp - first_timestamp));
+        arrival =
+            paced_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>(loaded.timestamp - first_timestamp));
         std::this_thread::sleep_until(*arrival);
       }
       FrameRecord record;

@@ -29,7 +29,7 @@ struct FrameRecord {
   /// With --realtime: from the frame's arrival (its timestamp after the first frame's, on the
   /// run's clock) to the end of its tracking.
   std::optional<double> lag_s;
-  std::string note;     ///< why the frame was not tracked, when it was not
+  std::string note;  ///< why the frame was not tracked, when it was not
 };
 
 /// With --realtime, how late tracking finished the frames after their arrival: the median,

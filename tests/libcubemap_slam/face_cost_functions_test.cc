@@ -123,8 +123,8 @@ TEST(FaceReprojectionCost, AnalyticJacobiansMatchAutodiffAndThePapersFormulas) {
 }
 
 // The tangent layout (what make_face_cost gives for r_u) is J_xi itself with a zero seventh
-// column, and TangentPoseManifold's Plus Jacobian keeps it: the product Ceres forms is the same
-// tangent Jacobian as through the ambient layout and PoseManifold.
+// column, and the tangent PoseManifold's Plus Jacobian keeps it: the product Ceres forms is the
+// same tangent Jacobian as through the ambient layout and its PoseManifold.
 TEST(FaceReprojectionCost, TangentLayoutIsTheTangentJacobianAndItsManifoldKeepsIt) {
   std::mt19937 rng(23);
   for (cubemap::CubeFace face : cubemap::kAllCubeFaces) {
@@ -159,9 +159,11 @@ TEST(FaceReprojectionCost, TangentLayoutIsTheTangentJacobianAndItsManifoldKeepsI
       for (int i = 0; i < 6; ++i) EXPECT_NEAR(back[i], delta[i], 1e-9);
     }
   }
-  // The autodiff metrics keep the ambient layout and PoseManifold.
+  // The autodiff metrics keep the ambient layout.
   const std::unique_ptr<ceres::Manifold> other(make_pose_manifold(ResidualMetric::kTangent));
-  EXPECT_NE(dynamic_cast<const PoseManifold*>(other.get()), nullptr);
+  const auto* pose_manifold = dynamic_cast<const PoseManifold*>(other.get());
+  ASSERT_NE(pose_manifold, nullptr);
+  EXPECT_EQ(pose_manifold->layout(), PoseJacobian::kAmbient);
 }
 
 TEST(FaceReprojectionCost, PoseOnlyVariantMatchesAndBehindTheFaceFails) {

@@ -191,8 +191,8 @@ TEST(BundleAdjustment, StopsOnASmallCostDecreaseNearTheFullSolution) {
   EXPECT_LT(early_result.final_cost - full_result.final_cost, 0.03);
   double largest_move = 0.0;
   for (size_t k = 0; k < a.poses.size(); ++k)
-    largest_move = std::max(largest_move, (a.poses[k].inverse().translation -
-                                           b.poses[k].inverse().translation).norm());
+    largest_move = std::max(
+        largest_move, (a.poses[k].inverse().translation - b.poses[k].inverse().translation).norm());
   EXPECT_LT(largest_move, 7.5e-5);  // measured: 2.5e-5 m (the cameras' centres)
   BundleOptions negative;
   negative.min_cost_decrease = -1.0;

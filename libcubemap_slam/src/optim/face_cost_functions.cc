@@ -141,8 +141,8 @@ ceres::CostFunction* make_face_pose_cost(ResidualMetric metric, const FaceObserv
 }
 
 ceres::Manifold* make_pose_manifold(ResidualMetric metric) {
-  if (metric == ResidualMetric::kReprojection) return new TangentPoseManifold;
-  return new PoseManifold;
+  return new PoseManifold(metric == ResidualMetric::kReprojection ? PoseJacobian::kTangent
+                                                                  : PoseJacobian::kAmbient);
 }
 
 }  // namespace cubemap_slam

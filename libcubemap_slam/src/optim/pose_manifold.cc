@@ -45,6 +45,10 @@ bool PoseManifold::PlusJacobian(const double* x, double* jacobian) const {
   // Row-major 7 x 6 at delta = 0.
   Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> j(jacobian);
   j.setZero();
+  if (layout_ == PoseJacobian::kTangent) {
+    j.topRows<6>().setIdentity();
+    return true;
+  }
   const Eigen::Vector3d v(x[0], x[1], x[2]);
   const double w = x[3];
   // (phi / 2, 1) * q: vector part q_v + (w phi + phi x q_v) / 2, scalar w - phi . q_v / 2.
@@ -69,29 +73,7 @@ bool PoseManifold::MinusJacobian(const double* x, double* jacobian) const {
   Eigen::Matrix<double, 7, 6, Eigen::RowMajor> plus;
   PlusJacobian(x, plus.data());
   Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> j(jacobian);
-  j = (plus.transpose() * plus).inverse() * plus.transpose();
-  return true;
-}
-
-bool TangentPoseManifold::Plus(const double* x, const double* delta, double* out) const {
-  return PoseManifold().Plus(x, delta, out);
-}
-
-bool TangentPoseManifold::PlusJacobian(const double*, double* jacobian) const {
-  Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> j(jacobian);
-  j.setZero();
-  j.topRows<6>().setIdentity();
-  return true;
-}
-
-bool TangentPoseManifold::Minus(const double* y, const double* x, double* out) const {
-  return PoseManifold().Minus(y, x, out);
-}
-
-bool TangentPoseManifold::MinusJacobian(const double*, double* jacobian) const {
-  Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> j(jacobian);
-  j.setZero();
-  j.leftCols<6>().setIdentity();
+  j = (plus.transpose() * plus).inverse() * plus.transpose();  // [I6 0] for kTangent
   return true;
 }
 

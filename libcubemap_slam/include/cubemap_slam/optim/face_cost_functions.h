@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include "cubemap/virtual_pinhole.h"
+#include "cubemap_slam/optim/pose_manifold.h"
 #include "cubemap_slam/optim/residual_metric.h"
 
 namespace cubemap_slam {
@@ -49,18 +50,12 @@ struct FaceReprojectionFunctor {
   FaceObservation observation;
 };
 
-/// How an analytic cost lays out the Jacobian of its 7-number pose block. kAmbient: the
-/// derivatives by (qx, qy, qz, qw, tx, ty, tz), for PoseManifold (Ceres multiplies them by its
-/// Plus Jacobian). kTangent: J_xi itself, by the left perturbation xi, in the first six columns
-/// and zeros in the seventh, for TangentPoseManifold (whose Plus Jacobian keeps those six
-/// columns): no quaternion derivative and no 7 x 6 product per residual.
-enum class PoseJacobian { kAmbient, kTangent };
-
 /// r_u with analytic Jacobians. With P2 = T_BW P (camera), P1 = R_CiB P2 (face):
 ///   J_xi = du/dP1 R_CiB [-P2^, I]   (the paper's, w.r.t. the left perturbation of the pose)
 ///   J_p  = du/dP1 R_CiB R_BW
 /// (the paper writes them for measured - projected, hence its minus sign). The pose block's
-/// Jacobian is laid out as `layout` says. Evaluate returns false for a point at or behind the
+/// Jacobian is laid out as `layout` says (PoseJacobian, with the PoseManifold of the same
+/// layout). Evaluate returns false for a point at or behind the
 /// face plane.
 class FaceReprojectionCost final : public ceres::SizedCostFunction<2, 7, 3> {
  public:
@@ -194,8 +189,8 @@ ceres::CostFunction* make_face_pose_cost(ResidualMetric metric, const FaceObserv
                                          const Eigen::Vector3d& point_world);
 
 /// The manifold of the pose block of make_face_cost's and make_face_pose_cost's costs of
-/// `metric`: TangentPoseManifold for r_u, PoseManifold for the autodiff metrics. The caller
-/// owns the result (or hands it to a ceres::Problem).
+/// `metric`: PoseManifold laid out as they are (kTangent for r_u, kAmbient for the autodiff
+/// metrics). The caller owns the result (or hands it to a ceres::Problem).
 ceres::Manifold* make_pose_manifold(ResidualMetric metric);
 
 }  // namespace cubemap_slam
