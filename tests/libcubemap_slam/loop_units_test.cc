@@ -430,6 +430,45 @@ TEST(LoopCorrection, AKeyframeNewerThanTheLoopsMovesWithIt) {
   EXPECT_LT(turned, 0.00027);
 }
 
+// The loop closer spreads the correction with tracking going on: a keyframe tracking makes
+// between the group's move and the essential graph's result follows the correction with the
+// keyframe it was made from, and the others end where closing the loop at once puts them.
+TEST(LoopCorrection, InTwoPartsWithAKeyframeAddedBetweenMatchesTheWholeCorrection) {
+  const int kf = kAround + 2, loop_kf = 2;
+  CircleWalk whole(default_vocabulary()), parts(default_vocabulary());
+  for (int i = 0; i <= kf; ++i) whole.add_next(), parts.add_next();
+  const LoopMatchAttempt whole_match =
+      match_loop(whole.map, whole.database, whole.rig, kf, {loop_kf}, FeatureNoise());
+  const LoopMatchAttempt parts_match =
+      match_loop(parts.map, parts.database, parts.rig, kf, {loop_kf}, FeatureNoise());
+  ASSERT_TRUE(whole_match.match && parts_match.match);
+  const LoopCorrectionStats whole_stats = correct_loop(whole.map, whole.rig, *whole_match.match);
+  LoopCorrectionStats stats;
+  std::optional<PendingLoopGraph> pending =
+      correct_loop_group(parts.map, parts.rig, *parts_match.match, {}, &stats);
+  ASSERT_TRUE(pending.has_value());
+  const KeyFrameId added = parts.add_next();  // tracking meanwhile, in the moved group
+  const std::optional<KeyFrameId> parent = parts.map.keyframe(added)->parent;
+  ASSERT_TRUE(parent.has_value());
+  const Rigid3d added_relative =
+      *parts.map.keyframe_pose(added) * parts.map.keyframe_pose(*parent)->inverse();
+  const std::optional<MapCorrection> spread = spread_loop_correction(*pending, {}, &stats);
+  ASSERT_TRUE(spread.has_value());
+  parts.map.apply_correction(*spread);
+  EXPECT_TRUE(stats.applied && stats.graph_success && whole_stats.graph_success);
+  EXPECT_EQ(stats.corrected_keyframes, whole_stats.corrected_keyframes);
+  double largest = 0.0;
+  for (KeyFrameId id = 0; id <= static_cast<KeyFrameId>(kf); ++id)
+    largest = std::max(largest, (parts.map.keyframe_pose(id)->inverse().translation -
+                                 whole.map.keyframe_pose(id)->inverse().translation)
+                                    .norm());
+  EXPECT_LT(largest, 1e-9);  // the same graph, the same solve
+  // Rigidly with the keyframe it hangs from (its spanning-tree parent), up to the scale.
+  const Rigid3d added_relative_after =
+      *parts.map.keyframe_pose(added) * parts.map.keyframe_pose(*parent)->inverse();
+  EXPECT_LT(added_relative_after.rotation.angularDistance(added_relative.rotation), 1e-9);
+}
+
 // Mapping may cull the loop keyframe after the loop was verified and before the correction
 // pauses it: nothing moves, and the loop closer does not count it as closed (it reported
 // such a loop as closed with its frame 0, uncorrected).

@@ -222,22 +222,36 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
   double pause_s = 0.0;
   {
     MappingPause pause(mapper_);
-    const auto update = map_.hold_for_update();  // tracking waits for the whole move
-    if (map_.epoch() != epoch) return;
-    if (map_.corrections() != corrections) {
-      // A global BA was merged since the loop was verified: its Sim(3) is stale.
-      LoopMatchAttempt again =
-          match_loop(map_, database_, rig_, loop.keyframe, {loop.loop_keyframe},
-                     options_.correction.noise, options_.matching, loop.keyframe);
-      if (!again.match) {
-        const std::lock_guard<std::mutex> lock(mutex_);
-        ++stats_.rejected;
-        ++stats_.rejections["stale after global BA"];
-        return;
+    std::optional<PendingLoopGraph> pending;
+    {
+      // Tracking waits while the loop's neighbourhood moves and fuses, so that it never
+      // tracks in a half-moved neighbourhood.
+      const auto update = map_.hold_for_update();
+      if (map_.epoch() != epoch) return;
+      if (map_.corrections() != corrections) {
+        // A global BA was merged since the loop was verified: its Sim(3) is stale.
+        LoopMatchAttempt again =
+            match_loop(map_, database_, rig_, loop.keyframe, {loop.loop_keyframe},
+                       options_.correction.noise, options_.matching, loop.keyframe);
+        if (!again.match) {
+          const std::lock_guard<std::mutex> lock(mutex_);
+          ++stats_.rejected;
+          ++stats_.rejections["stale after global BA"];
+          return;
+        }
+        loop = std::move(*again.match);
       }
-      loop = std::move(*again.match);
+      pending = correct_loop_group(map_, rig_, loop, options_.correction, &correction);
     }
-    correction = correct_loop(map_, rig_, loop, options_.correction);
+    // The essential graph is optimised with tracking going on in the corrected
+    // neighbourhood (mapping still paused); what tracking adds meanwhile follows the
+    // correction through its keyframes.
+    if (pending) {
+      const std::optional<MapCorrection> spread =
+          spread_loop_correction(*pending, options_.correction, &correction);
+      const auto update = map_.hold_for_update();
+      if (spread && map_.epoch() == epoch) map_.apply_correction(*spread);
+    }
     pause_s = pause.seconds();
   }
   if (!correction.applied) {

@@ -90,15 +90,39 @@ MapCorrection essential_graph_correction(const EssentialGraph& eg,
 LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop,
                                  const LoopCorrectionOptions& options) {
   LoopCorrectionStats stats;
+  std::optional<PendingLoopGraph> pending = correct_loop_group(map, rig, loop, options, &stats);
+  if (!pending) return stats;
+  if (const std::optional<MapCorrection> spread = spread_loop_correction(*pending, options, &stats))
+    map.apply_correction(*spread);
+  return stats;
+}
+
+std::optional<MapCorrection> spread_loop_correction(PendingLoopGraph& pending,
+                                                    const LoopCorrectionOptions& options,
+                                                    LoopCorrectionStats* stats) {
+  auto mark = std::chrono::steady_clock::now();
+  const PoseGraphResult result = optimize_pose_graph(pending.graph.graph, options.graph);
+  stats->graph_success = result.success;
+  std::optional<MapCorrection> correction;
+  if (result.success)
+    correction = essential_graph_correction(pending.graph, pending.nodes, pending.start);
+  stats->graph_seconds += lap_seconds(mark);
+  return correction;
+}
+
+std::optional<PendingLoopGraph> correct_loop_group(Map& map, const Rig& rig, const LoopMatch& loop,
+                                                   const LoopCorrectionOptions& options,
+                                                   LoopCorrectionStats* out) {
+  LoopCorrectionStats& stats = *out;
   auto mark = std::chrono::steady_clock::now();
   const std::optional<MapId> loop_map = map.map_of(loop.keyframe);
-  if (!loop_map) return stats;
+  if (!loop_map) return std::nullopt;
   const std::vector<KeyframeNode> before = map.pose_graph(*loop_map);
   std::map<KeyFrameId, cubemap::Rigid3d> uncorrected;
   std::map<KeyFrameId, const KeyframeNode*> node_of;
   for (const KeyframeNode& n : before) uncorrected[n.id] = n.cam_from_world, node_of[n.id] = &n;
   const auto current = node_of.find(loop.keyframe);
-  if (current == node_of.end() || !node_of.count(loop.loop_keyframe)) return stats;
+  if (current == node_of.end() || !node_of.count(loop.loop_keyframe)) return std::nullopt;
   stats.applied = true;
 
   // 1. The keyframe's covisible group moves by the loop's Sim(3), with its points; so do the
@@ -156,7 +180,9 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
 
   // 4. The essential graph spreads the correction over the map; its poses start at the
   //    group's corrected similarities and at the other keyframes' poses.
-  const std::vector<KeyframeNode> nodes = map.pose_graph(*loop_map);
+  PendingLoopGraph pending;
+  pending.nodes = map.pose_graph(*loop_map);
+  const std::vector<KeyframeNode>& nodes = pending.nodes;
   //    Links from before the loop between keyframes whose ways from the loop's keyframe
   //    differ by half the way round or more are a joined revisit's, measured with the drift
   //    still in: left out.
@@ -165,16 +191,14 @@ LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop
     return std::isfinite(way_round) &&
            std::abs(from_keyframe.to(a) - from_keyframe.to(b)) > 0.5 * way_round;
   };
-  EssentialGraph eg =
+  pending.graph =
       build_essential_graph(nodes, corrected, uncorrected, new_links, loop.loop_keyframe,
                             options.min_essential_weight, spans_the_loop);
-  stats.graph_keyframes = eg.keyframes.size();
-  stats.graph_edges = eg.graph.edges.size();
-  const PoseGraphResult result = optimize_pose_graph(eg.graph, options.graph);
-  stats.graph_success = result.success;
-  if (result.success) map.apply_correction(essential_graph_correction(eg, nodes, corrected));
+  stats.graph_keyframes = pending.graph.keyframes.size();
+  stats.graph_edges = pending.graph.graph.edges.size();
+  pending.start = std::move(corrected);
   stats.graph_seconds = lap_seconds(mark);
-  return stats;
+  return pending;
 }
 
 MapCorrection global_bundle_adjustment(const Map& map, MapId which, const Rig& rig,

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -71,8 +72,31 @@ MapCorrection essential_graph_correction(const EssentialGraph& optimised,
 /// connections are updated and a loop edge links the two keyframes, then the essential graph
 /// spreads the correction over the map.
 /// Local mapping must be paused by the caller; tracking may go on.
+/// = correct_loop_group, then spread_loop_correction applied to the map.
 LoopCorrectionStats correct_loop(Map& map, const Rig& rig, const LoopMatch& loop,
                                  const LoopCorrectionOptions& options = {});
+
+/// A loop half closed: its group moved, fused and connected in the map, and the essential
+/// graph (built from the map's keyframes then, `nodes`) that is to spread the correction.
+struct PendingLoopGraph {
+  EssentialGraph graph;
+  std::vector<KeyframeNode> nodes;
+  std::map<KeyFrameId, cubemap::Similarity3d> start;  ///< the group's corrected similarities
+};
+
+/// correct_loop's first part, in the map: everything but the essential graph's optimisation,
+/// which it returns (nullopt when nothing was moved: stats->applied false).
+std::optional<PendingLoopGraph> correct_loop_group(Map& map, const Rig& rig, const LoopMatch& loop,
+                                                   const LoopCorrectionOptions& options,
+                                                   LoopCorrectionStats* stats);
+
+/// correct_loop's second part, without the map: the essential graph optimised, as the
+/// correction to apply (nullopt when the optimisation failed). The map may change meanwhile
+/// (tracking's keyframes and points follow the correction through apply_correction), so the
+/// loop closer runs it with tracking going on.
+std::optional<MapCorrection> spread_loop_correction(PendingLoopGraph& pending,
+                                                    const LoopCorrectionOptions& options,
+                                                    LoopCorrectionStats* stats);
 
 /// Global bundle adjustment of a snapshot of one map of the atlas, `which` (every keyframe
 /// free but its oldest, every point), returned as a correction to apply: keyframes and points
