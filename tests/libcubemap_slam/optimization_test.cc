@@ -53,6 +53,36 @@ cubemap::Rigid3d perturbed(const cubemap::Rigid3d& pose, double angle, double sh
           shift * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized());
 }
 
+// `poses` poses along a curve (each turned `yaw_step` rad further about y and moved by
+// (0.3, 0.05, 0.1) m), the first `fixed` of them fixed; `points` points all around, each
+// observed in every pose that sees it with `noise_px` of pixel noise.
+BundleProblem curve_problem(int poses, double yaw_step, int fixed, int points, double noise_px,
+                            std::mt19937& rng) {
+  BundleProblem truth;
+  for (int k = 0; k < poses; ++k) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw_step * k, Eigen::Vector3d::UnitY()));
+    truth.poses.push_back(cubemap::Rigid3d(q, -(q * Eigen::Vector3d(0.3 * k, 0.05 * k, 0.1 * k))));
+    truth.pose_fixed.push_back(k < fixed);
+  }
+  truth.points = scene_points(points, rng);
+  for (size_t j = 0; j < truth.points.size(); ++j)
+    for (size_t k = 0; k < truth.poses.size(); ++k)
+      if (auto o = observe(truth.poses[k], truth.points[j], noise_px, rng))
+        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
+  return truth;
+}
+
+// Where a solve starts from `truth`: the free poses 1.5 degrees and 5 cm off, every point
+// moved by 5 cm of noise per coordinate.
+BundleProblem perturbed_start(const BundleProblem& truth, std::mt19937& rng) {
+  BundleProblem start = truth;
+  for (size_t k = 0; k < start.poses.size(); ++k)
+    if (!start.pose_fixed[k]) start.poses[k] = perturbed(start.poses[k], 1.5 * kDeg, 0.05, rng);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (Eigen::Vector3d& p : start.points) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  return start;
+}
+
 TEST(PoseOptimization, RecoversAPerturbedPoseAndFlagsOutliers) {
   for (ResidualMetric metric : {ResidualMetric::kReprojection, ResidualMetric::kTangent,
                                 ResidualMetric::kVectorDifference, ResidualMetric::kAngle}) {
@@ -111,26 +141,8 @@ TEST(PoseOptimization, TooFewObservationsFail) {
 // Five poses along a curve, points all around; poses 0 and 1 fixed (gauge and scale).
 TEST(BundleAdjustment, RecoversPerturbedPosesAndPointsSeenOnAllFaces) {
   std::mt19937 rng(7);
-  BundleProblem truth;
-  for (int k = 0; k < 5; ++k) {
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.25 * k, Eigen::Vector3d::UnitY()));
-    truth.poses.push_back(cubemap::Rigid3d(q, -(q * Eigen::Vector3d(0.3 * k, 0.05 * k, 0.1 * k))));
-    truth.pose_fixed.push_back(k < 2);
-  }
-  truth.points = scene_points(300, rng);
-  for (size_t j = 0; j < truth.points.size(); ++j) {
-    for (size_t k = 0; k < truth.poses.size(); ++k) {
-      if (auto o = observe(truth.poses[k], truth.points[j], 0.5, rng)) {
-        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
-      }
-    }
-  }
-  BundleProblem problem = truth;
-  for (size_t k = 2; k < problem.poses.size(); ++k)
-    problem.poses[k] = perturbed(problem.poses[k], 1.5 * kDeg, 0.05, rng);
-  std::normal_distribution<double> noise(0.0, 0.05);
-  for (Eigen::Vector3d& p : problem.points)
-    p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  const BundleProblem truth = curve_problem(5, 0.25, 2, 300, 0.5, rng);
+  BundleProblem problem = perturbed_start(truth, rng);
   const BundleResult result = bundle_adjust(problem);
   ASSERT_TRUE(result.success);
   EXPECT_LT(result.final_cost, 0.05 * result.initial_cost);
@@ -161,22 +173,8 @@ TEST(BundleAdjustment, RecoversPerturbedPosesAndPointsSeenOnAllFaces) {
 // ends: the local BA benchmark's kind of problem (poses 1.5 deg and 5 cm off, points 5 cm).
 TEST(BundleAdjustment, StopsOnASmallCostDecreaseNearTheFullSolution) {
   std::mt19937 rng(19);
-  BundleProblem truth;
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d::UnitY()));
-    truth.poses.push_back(cubemap::Rigid3d(q, -(q * Eigen::Vector3d(0.3 * k, 0.05 * k, 0.1 * k))));
-    truth.pose_fixed.push_back(k < 2);
-  }
-  truth.points = scene_points(400, rng);
-  for (size_t j = 0; j < truth.points.size(); ++j)
-    for (size_t k = 0; k < truth.poses.size(); ++k)
-      if (auto o = observe(truth.poses[k], truth.points[j], 1.0, rng))
-        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
-  BundleProblem start = truth;
-  for (size_t k = 2; k < start.poses.size(); ++k)
-    start.poses[k] = perturbed(start.poses[k], 1.5 * kDeg, 0.05, rng);
-  std::normal_distribution<double> noise(0.0, 0.05);
-  for (Eigen::Vector3d& p : start.points) p += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  const BundleProblem truth = curve_problem(8, 0.1, 2, 400, 1.0, rng);
+  const BundleProblem start = perturbed_start(truth, rng);
   BundleOptions full;
   full.max_iterations = 50;
   full.function_tolerance = 1e-12;
@@ -210,19 +208,8 @@ double spread_from_first(const BundleProblem& problem) {
 
 TEST(BundleAdjustment, WithOneFixedPoseKeepsTheScaleAndTheResiduals) {
   std::mt19937 rng(11);
-  BundleProblem truth;
-  for (int k = 0; k < 6; ++k) {
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.2 * k, Eigen::Vector3d::UnitY()));
-    truth.poses.push_back(cubemap::Rigid3d(q, -(q * Eigen::Vector3d(0.3 * k, 0.05 * k, 0.1 * k))));
-    truth.pose_fixed.push_back(k == 0);  // monocular: the scale is a gauge of this problem
-  }
-  truth.points = scene_points(300, rng);
-  for (size_t j = 0; j < truth.points.size(); ++j) {
-    for (size_t k = 0; k < truth.poses.size(); ++k) {
-      if (auto o = observe(truth.poses[k], truth.points[j], 0.5, rng))
-        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
-    }
-  }
+  // One pose fixed: monocular, the scale is a gauge of this problem.
+  const BundleProblem truth = curve_problem(6, 0.2, 1, 300, 0.5, rng);
   // The free cameras start 10 % farther from the fixed one than the points say: the solve has
   // to change their spread (on its own, its walk along the scale is numerical and differs
   // between builds: 0.968 in Release, 1.0036 under ASan with the same start unscaled).

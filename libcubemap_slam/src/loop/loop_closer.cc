@@ -171,15 +171,13 @@ bool LoopCloser::merge(LoopMatch match, uint64_t epoch, uint64_t corrections) {
     MappingPause pause(mapper_);
     if (map_.corrections() != corrections) {
       // A correction moved one of the maps since the match was verified: verify it again.
-      LoopMatchAttempt again =
-          match_loop(map_, database_, rig_, match.keyframe, {match.loop_keyframe},
-                     options_.correction.noise, options_.matching, match.keyframe);
-      if (!again.match) {
+      std::optional<LoopMatch> again = verify_again(match);
+      if (!again) {
         const std::lock_guard<std::mutex> lock(mutex_);
         ++stats_.merge_rejections["stale after a correction"];
         return false;
       }
-      match = std::move(*again.match);
+      match = std::move(*again);
     }
     {
       const auto update = map_.hold_for_update();  // tracking waits for the whole move
@@ -216,6 +214,12 @@ bool LoopCloser::merge(LoopMatch match, uint64_t epoch, uint64_t corrections) {
   return true;
 }
 
+std::optional<LoopMatch> LoopCloser::verify_again(const LoopMatch& match) const {
+  return match_loop(map_, database_, rig_, match.keyframe, {match.loop_keyframe},
+                    options_.correction.noise, options_.matching, match.keyframe)
+      .match;
+}
+
 void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections) {
   stop_global_bundle();  // its snapshot predates this loop
   LoopCorrectionStats correction;
@@ -230,16 +234,14 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
       if (map_.epoch() != epoch) return;
       if (map_.corrections() != corrections) {
         // A global BA was merged since the loop was verified: its Sim(3) is stale.
-        LoopMatchAttempt again =
-            match_loop(map_, database_, rig_, loop.keyframe, {loop.loop_keyframe},
-                       options_.correction.noise, options_.matching, loop.keyframe);
-        if (!again.match) {
+        std::optional<LoopMatch> again = verify_again(loop);
+        if (!again) {
           const std::lock_guard<std::mutex> lock(mutex_);
           ++stats_.rejected;
           ++stats_.rejections["stale after global BA"];
           return;
         }
-        loop = std::move(*again.match);
+        loop = std::move(*again);
       }
       pending = correct_loop_group(map_, rig_, loop, options_.correction, &correction);
     }

@@ -126,6 +126,9 @@ class LoopCloser {
   void close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections);
   /// Merges the maps of a match across maps; false when it was not applied.
   bool merge(LoopMatch match, uint64_t epoch, uint64_t corrections);
+  /// The match's two keyframes verified again on the map as it is now (after a correction
+  /// moved it since the match was verified); nullopt when they no longer match.
+  std::optional<LoopMatch> verify_again(const LoopMatch& match) const;
   void stop_global_bundle();
   /// After a loop or a merge: the global BA of map `which`, in its own thread when threaded
   /// (nothing with LoopClosingOptions::global_bundle_adjustment off).

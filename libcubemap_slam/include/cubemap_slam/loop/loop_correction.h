@@ -38,7 +38,7 @@ struct LoopCorrectionStats {
   size_t graph_keyframes = 0, graph_edges = 0;
   bool graph_success = false;
   double correction_seconds = 0.0;  ///< Sim(3) propagation, fusion and connections
-  double graph_seconds = 0.0;       ///< essential-graph optimisation and its application
+  double graph_seconds = 0.0;       ///< building and optimising the essential graph
 };
 
 /// The essential graph over the map's keyframes (ORB-SLAM's OptimizeEssentialGraph): its
