@@ -11,7 +11,8 @@ add_library(cubemap_readers STATIC
   ${cubemap_src}/pixel_warp.cc ${cubemap_src}/pixel_warp_kernels.cc
   ${cubemap_src}/bearing_correspondence.cc ${cubemap_src}/inlier_metrics.cc
   ${cubemap_src}/triangulation.cc ${cubemap_src}/epipolar.cc
-  ${cubemap_src}/camera_models/camera_file.cc ${cubemap_src}/camera_models/camera_model.cc
+  ${cubemap_src}/camera_models/camera_file.cc ${cubemap_src}/camera_models/camera_rig_file.cc
+  ${cubemap_src}/camera_models/camera_model.cc
   ${cubemap_src}/camera_models/kannala_brandt.cc ${cubemap_src}/camera_models/radial_tangential.cc
   ${slam_src}/optim/residual_metric.cc
   ${slam_src}/io/atomic_file.cc ${slam_src}/io/dataset.cc ${slam_src}/io/gray_image.cc

@@ -1,6 +1,8 @@
 // Any calibration file read_camera_models takes (Kalibr YAML, basalt JSON, OCamCalib, the
 // CubemapSLAM YAML), told by its content; then every camera read projects and unprojects.
+// The same text as a rig (read_camera_rig: the cameras' poses too).
 #include "cubemap/camera_models/camera_file.h"
+#include "cubemap/camera_models/camera_rig_file.h"
 #include "fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -22,6 +24,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           },
           camera);
     }
+  });
+  cubemap_fuzz::expect_parse_or_reject([&] {
+    const cubemap::CameraRig rig =
+        cubemap::parse_camera_rig(cubemap_fuzz::as_text(data, size), "fuzz");
+    for (size_t i = 0; i < rig.size(); ++i) (void)rig.baseline(0, i);
   });
   return 0;
 }

@@ -25,6 +25,7 @@ add_library(cubemap
   src/triangulation.cc
   src/version.cc
   src/camera_models/camera_file.cc
+  src/camera_models/camera_rig_file.cc
   src/camera_models/camera_model.cc
   src/camera_models/kannala_brandt.cc
   src/camera_models/model_comparison.cc

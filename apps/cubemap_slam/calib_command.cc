@@ -1,12 +1,16 @@
 #include "calib_command.h"
 
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "camera_loading.h"
 #include "cubemap/camera_models/camera_file.h"
+#include "cubemap/camera_models/camera_rig_file.h"
 #include "cubemap/camera_models/model_comparison.h"
 #include "cubemap/camera_models/model_fitting.h"
 #include "cubemap_slam/io/atomic_file.h"
@@ -82,6 +86,62 @@ void run_compare(const CompareOptions& o) {
   std::cout << line << "\n";
 }
 
+struct RigOptions {
+  std::string file, out;
+};
+
+/// x, or 0 where printing it to 4 decimals would show "-0.0000".
+double printable(double x) { return std::abs(x) < 5e-5 ? 0.0 : x; }
+
+/// Each camera of a rig (model, size, field of view, where it sits and looks in the body
+/// frame), each pair's baseline and the angle between their optical axes; with `out`, the rig
+/// in our rig YAML with each camera in a file of its own beside it.
+void run_rig(const RigOptions& o) {
+  const cubemap::CameraRig rig = cubemap::read_camera_rig(o.file);
+  std::cout << "calib rig: " << o.file << ": " << rig.size() << " camera"
+            << (rig.size() == 1 ? "" : "s") << ", body frame " << rig.body << "\n";
+  char line[400];
+  for (const cubemap::RigCamera& c : rig.cameras) {
+    const cubemap::Rigid3d body_from_cam = c.cam_from_body.inverse();
+    const Eigen::Vector3d centre = body_from_cam.translation;
+    const Eigen::Vector3d axis = body_from_cam.rotation * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector2i size = cubemap::image_size(c.camera);
+    std::snprintf(line, sizeof(line),
+                  "  %s: %s %dx%d, field of view %.1f deg%s; centre (%.4f, %.4f, %.4f) m, "
+                  "looking along (%.3f, %.3f, %.3f) in the body frame",
+                  c.name.c_str(), std::string(cubemap::model_name(c.camera)).c_str(), size.x(),
+                  size.y(), 2.0 * cubemap::field_of_view_half_angle(c.camera) * 180.0 / M_PI,
+                  cubemap::fov_from_image_extent(c.camera) ? " (to the image corners)" : "",
+                  printable(centre.x()), printable(centre.y()), printable(centre.z()),
+                  printable(axis.x()), printable(axis.y()), printable(axis.z()));
+    std::cout << line << "\n";
+  }
+  for (size_t a = 0; a < rig.size(); ++a)
+    for (size_t b = a + 1; b < rig.size(); ++b) {
+      const cubemap::Rigid3d b_from_a = rig.cam_from_cam(b, a);
+      std::snprintf(line, sizeof(line), "  %s - %s: baseline %.4f m, optical axes %.2f deg apart",
+                    rig.cameras[a].name.c_str(), rig.cameras[b].name.c_str(), rig.baseline(a, b),
+                    cubemap::angle_between(Eigen::Vector3d::UnitZ(),
+                                           b_from_a.rotation * Eigen::Vector3d::UnitZ()) *
+                        180.0 / M_PI);
+      std::cout << line << "\n";
+    }
+  if (o.out.empty()) return;
+  const std::filesystem::path out(o.out);
+  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+  std::vector<std::string> files;
+  for (const cubemap::RigCamera& c : rig.cameras) {
+    const bool ocam = std::holds_alternative<cubemap::OcamModel>(c.camera);
+    files.push_back(out.stem().string() + "_" + c.name + (ocam ? ".txt" : ".yaml"));
+  }
+  for (size_t i = 0; i < rig.size(); ++i)
+    cubemap_slam::write_file_atomically((out.parent_path() / files[i]).string(),
+                                        cubemap::camera_file_text(rig.cameras[i].camera));
+  cubemap_slam::write_file_atomically(o.out, cubemap::camera_rig_text(rig, files));
+  std::cout << "calib rig: wrote " << o.out << " and its " << rig.size() << " camera file"
+            << (rig.size() == 1 ? "" : "s") << "\n";
+}
+
 }  // namespace
 
 void add_calib_command(CLI::App& app) {
@@ -119,6 +179,17 @@ void add_calib_command(CLI::App& app) {
   compare->add_option("--cam-a", c->camera_a, "Camera of the first file")->capture_default_str();
   compare->add_option("--cam-b", c->camera_b, "Camera of the second file")->capture_default_str();
   compare->callback([c]() { run_compare(*c); });
+
+  auto r = std::make_shared<RigOptions>();
+  CLI::App* rig = calib->add_subcommand(
+      "rig",
+      "Print a camera rig (a Kalibr camchain with T_cn_cnm1 or T_cam_imu, basalt's JSON, "
+      "ORB-SLAM3 stereo settings, our rig YAML, or any one-camera file): each camera and where "
+      "it sits in the body frame, each pair's baseline; --out writes it as our rig YAML");
+  rig->add_option("file", r->file, "Calibration file")->required();
+  rig->add_option("--out", r->out,
+                  "Write the rig here (our rig YAML), each camera beside it as <stem>_<camera>");
+  rig->callback([r]() { run_rig(*r); });
 }
 
 }  // namespace cubemap_cli

@@ -2,8 +2,9 @@
 # `cubemap_slam calib convert`: a rendered sequence's OCamCalib camera (190 degrees) to
 # Kannala-Brandt and on to double sphere and back to OCamCalib, each fit's figures, and the
 # errors; `calib compare`: each written file against the source, pixel by pixel (a check that
-# does not take the fitter's word for its RMS). Bounds at most 3x the figures measured (beside
-# each).
+# does not take the fitter's word for its RMS); `calib rig`: a three-camera Kalibr camchain
+# printed, written as our rig YAML and read back, and its errors. Bounds at most 3x the figures
+# measured (beside each).
 set -u
 cli="$1"; work="$2"
 rm -rf "$work"; mkdir -p "$work"
@@ -51,4 +52,36 @@ expect_error "a missing file" "none.yaml: cannot open the camera file" \
 expect_error "a camera the file lacks" "has 1 camera, no camera 2" \
   calib convert --from "$work/kb.yaml" --cam 2 --to ds --out "$work/x.yaml"
 check "no output after an error" test ! -e "$work/x.yaml"
+
+# A camchain: cam1 10 cm to the right of cam0, cam2 turned 90 degrees to the right of cam1.
+camera() {  # camera NAME FX: one Kalibr camera section
+  printf '%s:\n  camera_model: pinhole\n  distortion_model: equidistant\n' "$1"
+  printf '  intrinsics: [%s, %s, 255.0, 256.0]\n' "$2" "$2"
+  printf '  distortion_coeffs: [0.0035, 0.0007, -0.002, 0.0002]\n  resolution: [512, 512]\n'
+}
+{
+  camera cam0 190
+  camera cam1 191
+  printf '  T_cn_cnm1:\n  - [1, 0, 0, -0.1]\n  - [0, 1, 0, 0]\n  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n'
+  camera cam2 192
+  printf '  T_cn_cnm1:\n  - [0, 0, -1, 0]\n  - [0, 1, 0, 0]\n  - [1, 0, 0, 0]\n  - [0, 0, 0, 1]\n'
+} >"$work/chain.yaml"
+check "rig: prints a camchain" "$cli" calib rig "$work/chain.yaml" --out "$work/rig/rig.yaml" \
+  >"$work/rig.txt"
+check "rig: three cameras on cam0" grep -q "3 cameras, body frame cam0" "$work/rig.txt"
+check "rig: cam1 beside cam0" grep -q "cam0 - cam1: baseline 0.1000 m, optical axes 0.00 deg" \
+  "$work/rig.txt"
+check "rig: cam2 looks to the right" grep -q "cam2: kb4 512x512.*centre (0.1000, 0.0000, 0.0000) m, looking along (1.000, 0.000, 0.000)" \
+  "$work/rig.txt"
+check "rig: cam1 - cam2 at 90 deg" grep -q "cam1 - cam2: baseline 0.0000 m, optical axes 90.00 deg" \
+  "$work/rig.txt"
+check "rig: a camera file per camera" test -s "$work/rig/rig_cam2.yaml"
+check "rig: our rig YAML reads back" "$cli" calib rig "$work/rig/rig.yaml" >"$work/rig_back.txt"
+# (a written camera carries its field of view, so it no longer reads as the image corners')
+check "rig: the same rig" diff <(grep -v "calib rig:" "$work/rig.txt" | sed 's/ (to the image corners)//') \
+  <(grep -v "calib rig:" "$work/rig_back.txt")
+{ camera cam0 190; camera cam1 191; } >"$work/no_pose.yaml"
+expect_error "rig: a camera without its pose" "no_pose.yaml:8: cam1.T_cn_cnm1: missing" \
+  calib rig "$work/no_pose.yaml" --out "$work/rig2/rig.yaml"
+check "rig: no output after an error" test ! -e "$work/rig2/rig.yaml"
 finish_checks

@@ -13,4 +13,5 @@ cubemap_add_test(libcubemap/absolute_pose_estimation absolute_pose_estimation_te
 cubemap_add_test(libcubemap/similarity_estimation similarity_estimation_test.cc)
 cubemap_add_test(libcubemap/camera_models camera_models_test.cc)
 cubemap_add_test(libcubemap/camera_file camera_file_test.cc)
+cubemap_add_test(libcubemap/camera_rig camera_rig_test.cc)
 cubemap_add_test(libcubemap/model_fitting model_fitting_test.cc)

@@ -6,18 +6,20 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 
+#include "calibration_file_parts.h"
 #include "cubemap/angle_units.h"
 #include "cubemap/file_format_error.h"
 #include "cubemap/ocam_io.h"
 
 namespace cubemap {
 namespace {
+
+using internal::YamlSection;
 
 /// A comment line our Kalibr files carry (Kalibr's format has no field of view), as our
 /// calib_results.txt files do: the lens' full angle in degrees.
@@ -82,114 +84,6 @@ double pinhole_half_angle(const PinholeRadtanModel& m) {
   }
   return std::min(angle, 89.0 * kRadiansPerDegree);
 }
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileFormatError(path, 0, "cannot open the camera file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// --- YAML files ---------------------------------------------------------------------------
-
-/// A map of a YAML file whose keys errors name as "<name>.<key>" (or "<key>" at the top).
-class YamlSection {
- public:
-  YamlSection(const std::string& path, const std::string& name, const YAML::Node& node)
-      : path_(path), name_(name), node_(node) {}
-
-  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
-  YAML::Node at(const std::string& key) const { return node_[key]; }
-
-  double number(const std::string& key) const {
-    const YAML::Node value = node_[key];
-    if (!value) fail(node_, key, "missing");
-    double x = 0.0;
-    try {
-      x = value.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(value, key, "expected a number, not '" + value.Scalar() + "'");
-    }
-    if (!std::isfinite(x)) fail(value, key, "expected a finite number");
-    return x;
-  }
-
-  /// A whole size from 1 to 100000.
-  int size(const std::string& key) const {
-    const double x = number(key);
-    if (!(x >= 1 && x <= 100000 && x == std::floor(x)))
-      fail(node_[key], key, "expected a whole size from 1 to 100000");
-    return static_cast<int>(x);
-  }
-
-  /// The `data` of an OpenCV matrix (`!!opencv-matrix` with rows, cols, dt, data).
-  std::vector<double> matrix(const std::string& key, size_t count) const {
-    const YAML::Node value = node_[key];
-    if (!value) fail(node_, key, "missing");
-    if (!value.IsMap()) fail(value, key, "expected an OpenCV matrix (rows, cols, dt, data)");
-    return YamlSection(path_, qualified(key), value).numbers("data", count);
-  }
-
-  std::string text(const std::string& key, const std::string& fallback) const {
-    const YAML::Node value = node_[key];
-    if (!value) return fallback;
-    if (!value.IsScalar()) fail(value, key, "expected a name");
-    return value.as<std::string>();
-  }
-
-  std::vector<double> numbers(const std::string& key, size_t count) const {
-    const YAML::Node value = node_[key];
-    if (!value) fail(node_, key, "missing");
-    if (!value.IsSequence() || value.size() != count)
-      fail(value, key, "expected a list of " + std::to_string(count) + " numbers");
-    std::vector<double> out;
-    for (const YAML::Node& x : value) {
-      try {
-        out.push_back(x.as<double>());
-      } catch (const YAML::Exception&) {
-        fail(x, key, "expected a number, not '" + x.Scalar() + "'");
-      }
-      if (!std::isfinite(out.back())) fail(x, key, "expected a finite number");
-    }
-    return out;
-  }
-
-  /// `resolution: [width, height]`, each 1..100000.
-  Eigen::Vector2i resolution() const {
-    const std::vector<double> size = numbers("resolution", 2);
-    for (double s : size)
-      if (!(s >= 1 && s <= 100000 && s == std::floor(s)))
-        fail(node_["resolution"], "resolution", "expected two whole sizes from 1 to 100000");
-    return Eigen::Vector2i(static_cast<int>(size[0]), static_cast<int>(size[1]));
-  }
-
-  void positive_focal(double fx, double fy) const {
-    if (!(fx > 0 && fy > 0))
-      fail(node_["intrinsics"], "intrinsics", "focal lengths must be positive");
-  }
-
-  /// At the node's line, or the camera's where the node is missing.
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
-                         const std::string& problem) const {
-    int line = line_of(at);
-    if (line == 0) line = line_of(node_);
-    throw FileFormatError(path_, line, qualified(key) + ": " + problem);
-  }
-
-  std::string qualified(const std::string& key) const {
-    return name_.empty() ? key : name_ + "." + key;
-  }
-
-  /// 1-based; 0 for a node that is not there (a missing key: Mark() would throw).
-  static int line_of(const YAML::Node& node) {
-    return node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-  }
-
- private:
-  std::string path_, name_;
-  YAML::Node node_;
-};
 
 /// Kalibr's and OpenCV's order: k1 k2 p1 p2.
 RadialTangential radial_tangential(const std::vector<double>& d) {
@@ -266,20 +160,7 @@ std::optional<CameraModel> kalibr_camera(const YamlSection& cam) {
 }
 
 std::vector<CameraModel> read_kalibr(const std::string& path, const YAML::Node& root) {
-  std::map<int, std::pair<std::string, YAML::Node>> cameras;  // by N of camN
-  for (const auto& entry : root) {
-    if (!entry.first.IsScalar()) continue;
-    const std::string key = entry.first.Scalar();
-    if (key.size() > 3 && key.compare(0, 3, "cam") == 0 &&
-        key.find_first_not_of("0123456789", 3) == std::string::npos) {
-      if (key.size() > 3 + 4) {
-        const int line = entry.first.Mark().line;
-        throw FileFormatError(path, line >= 0 ? line + 1 : 0,
-                              key + ": camera numbers have at most 4 digits");
-      }
-      cameras[std::stoi(key.substr(3))] = {key, entry.second};
-    }
-  }
+  const auto cameras = internal::kalibr_camera_sections(path, root);
   std::vector<CameraModel> out;
   for (const auto& [n, named] : cameras) {
     const YamlSection cam(path, named.first, named.second);
@@ -336,11 +217,7 @@ std::vector<CameraModel> read_basalt(const std::string& path, const std::string&
     const std::string type = cam["camera_type"];
     const nlohmann::json& k = cam["intrinsics"];
     const auto number = [&](const char* key) {
-      if (!k.contains(key) || !k[key].is_number())
-        fail(where + ".intrinsics." + key, "expected a number");
-      const double x = k[key];
-      if (!std::isfinite(x)) fail(where + ".intrinsics." + key, "expected a finite number");
-      return x;
+      return internal::json_number(k, key, path, where + ".intrinsics");
     };
     const nlohmann::json& size = calib["resolution"][i];
     const std::string size_key = "value0.resolution[" + std::to_string(i) + "]";
@@ -425,10 +302,10 @@ void check_focal(const YamlSection& file, const std::string& key, double fx, dou
   if (!(fx > 0 && fy > 0)) file.fail(file.at(key), key, "focal lengths must be positive");
 }
 
-/// ORB-SLAM3's settings: `Camera.type` KannalaBrandt8 or PinHole, the intrinsics as
-/// Camera1.fx ... (its newer files) or Camera.fx ..., `Camera.width` / `Camera.height`.
-CameraModel read_orbslam3(const YamlSection& file) {
-  const std::string prefix = file.has("Camera1.fx") ? "Camera1." : "Camera.";
+/// One camera of ORB-SLAM3's settings: `Camera.type` KannalaBrandt8 or PinHole, the
+/// intrinsics as `prefix`fx ... (Camera1. and Camera2. in its newer files, Camera. in older
+/// ones), `Camera.width` / `Camera.height`.
+CameraModel read_orbslam3(const YamlSection& file, const std::string& prefix) {
   const auto number = [&](const std::string& key) { return file.number(prefix + key); };
   const std::string type = file.text("Camera.type", "");
   const int width = file.size("Camera.width"), height = file.size("Camera.height");
@@ -449,6 +326,14 @@ CameraModel read_orbslam3(const YamlSection& file) {
   }
   file.fail(file.at("Camera.type"), "Camera.type",
             "'" + type + "' is not supported (KannalaBrandt8, PinHole)");
+}
+
+/// ORB-SLAM3's cameras: Camera1 (or Camera), and Camera2 of a stereo pair.
+std::vector<CameraModel> read_orbslam3(const YamlSection& file) {
+  if (!file.has("Camera1.fx")) return {read_orbslam3(file, "Camera.")};
+  std::vector<CameraModel> cameras{read_orbslam3(file, "Camera1.")};
+  if (file.has("Camera2.fx")) cameras.push_back(read_orbslam3(file, "Camera2."));
+  return cameras;
 }
 
 /// An OpenCV fisheye calibration as cv::FileStorage writes it: K (3x3) and D (4 values) as
@@ -504,20 +389,9 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
       throw FileFormatError(name, 0, e.what());
     }
   }
-  // YAML: OpenCV's "%YAML:1.0" header is not YAML 1.2's; a blank line in its place keeps the
-  // line numbers.
-  std::string yaml = text;
-  const bool opencv_header = yaml.compare(first == std::string::npos ? 0 : first, 6, "%YAML:") == 0;
-  if (opencv_header) yaml.erase(first, yaml.find('\n', first) - first);
-  YAML::Node root;
-  bool parsed = true;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    if (opencv_header) throw FileFormatError(name, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
-    parsed = false;  // not YAML: perhaps calib_results.txt
-  }
-  if (parsed && root.IsMap()) {
+  const internal::CalibrationYaml yaml = internal::load_calibration_yaml(text, name);
+  const YAML::Node& root = yaml.root;
+  if (yaml.parsed && root.IsMap()) {
     try {
       const YamlSection file(name, "", root);
       bool kalibr = false;
@@ -529,7 +403,7 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
           for (CameraModel& c : cameras) c = with_field_of_view(c, fov / 2.0 * kRadiansPerDegree);
         return cameras;
       }
-      if (file.has("Camera.type") || file.has("Camera1.fx")) return {read_orbslam3(file)};
+      if (file.has("Camera.type") || file.has("Camera1.fx")) return read_orbslam3(file);
       if ((file.has("K") || file.has("camera_matrix")) &&
           (file.has("D") || file.has("distortion_coefficients")))
         return {read_opencv_fisheye(file)};
@@ -538,7 +412,7 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
     } catch (const YAML::Exception& e) {
       throw FileFormatError(name, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
     }
-    if (opencv_header)
+    if (yaml.opencv_header)
       throw FileFormatError(name, 0,
                             "no camera of a known kind (ORB-SLAM3, OpenCV fisheye, CubemapSLAM)");
   }
@@ -551,7 +425,7 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
 }
 
 std::vector<CameraModel> read_camera_models(const std::string& path) {
-  return parse_camera_models(read_text(path), path);
+  return parse_camera_models(internal::read_calibration_text(path), path);
 }
 
 CameraModel read_camera_model(const std::string& path, size_t index) {

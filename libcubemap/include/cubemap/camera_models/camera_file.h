@@ -13,8 +13,8 @@ namespace cubemap {
 ///   `resolution`);
 /// - basalt's calibration JSON (`value0.intrinsics[i].camera_type` kb4 / ds / eucm / ucm /
 ///   pinhole with its `intrinsics`, `value0.resolution[i]`);
-/// - ORB-SLAM3 settings (`Camera.type` KannalaBrandt8 or PinHole, `Camera1.fx`... or
-///   `Camera.fx`..., `Camera.width`, `Camera.height`);
+/// - ORB-SLAM3 settings (`Camera.type` KannalaBrandt8 or PinHole, `Camera1.fx`... and a stereo
+///   pair's `Camera2.fx`..., or `Camera.fx`..., `Camera.width`, `Camera.height`);
 /// - an OpenCV fisheye calibration (`K` and `D`, or `camera_matrix` and
 ///   `distortion_coefficients`, as OpenCV matrices; `image_width`, `image_height`);
 /// - stella_vslam's camera configuration (`Camera:` with `model` fisheye or perspective, fx fy
