@@ -37,6 +37,7 @@ add_executable(cubemap_slam_cli
   cubemap_slam/eval_command.cc
   cubemap_slam/remap_command.cc
   cubemap_slam/synth_command.cc
+  cubemap_slam/synth_rigs.cc
   cubemap_slam/vocab_command.cc
   cubemap_slam/calib_command.cc
   cubemap_slam/report_command.cc

@@ -25,6 +25,7 @@ add_library(cubemap_slam
   src/io/binary_io.cc
   src/io/map_file.cc
   src/io/dataset.cc
+  src/io/rig_dataset.cc
   src/io/gray_image.cc
   src/io/image_header.cc
   src/io/text_records.cc

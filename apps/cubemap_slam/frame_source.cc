@@ -10,6 +10,7 @@
 
 #include "cubemap/file_format_error.h"
 #include "cubemap_slam/io/dataset.h"
+#include "cubemap_slam/io/rig_dataset.h"
 #include "image_files.h"
 
 namespace cubemap_cli {
@@ -45,6 +46,34 @@ class DatasetSource final : public FrameSource {
 
  private:
   cubemap_slam::Dataset dataset_;
+};
+
+/// The frames of a rig dataset that hold one camera's image.
+class RigCameraSource final : public FrameSource {
+ public:
+  RigCameraSource(cubemap_slam::RigDataset d, size_t camera)
+      : dataset_(std::move(d)), camera_(camera) {
+    for (size_t i = 0; i < dataset_.frames().size(); ++i)
+      if (dataset_.frames()[i].images.at(camera_)) frames_.push_back(i);
+  }
+  size_t size() const override { return frames_.size(); }
+  double timestamp(size_t i) const override {
+    return static_cast<double>(dataset_.frames()[frames_[i]].timestamp_ns) * 1e-9;
+  }
+  cubemap_slam::GrayImage load(size_t i) override {
+    return dataset_.load_gray(frames_[i], camera_);
+  }
+  const cubemap::CameraModel& camera() const override {
+    return dataset_.rig().cameras[camera_].camera;
+  }
+  std::optional<cubemap_slam::Trajectory> groundtruth() const override {
+    return dataset_.camera_groundtruth(camera_);
+  }
+
+ private:
+  cubemap_slam::RigDataset dataset_;
+  size_t camera_;
+  std::vector<size_t> frames_;
 };
 
 class ImageFolderSource final : public FrameSource {
@@ -166,6 +195,23 @@ std::vector<double> read_timestamps(const std::string& path) {
 
 std::unique_ptr<FrameSource> open_dataset_source(const std::string& folder) {
   return std::make_unique<DatasetSource>(cubemap_slam::Dataset::open(folder));
+}
+
+std::unique_ptr<FrameSource> open_rig_dataset_source(const std::string& folder, size_t camera,
+                                                     const std::string& calib,
+                                                     std::string* description,
+                                                     std::vector<std::string>* warnings) {
+  cubemap_slam::RigDataset d = cubemap_slam::RigDataset::open(folder, calib);
+  if (camera >= d.rig().size())
+    throw std::runtime_error("--cameras " + std::to_string(camera) + ": the rig of " +
+                             d.calibration_file() + " has " + std::to_string(d.rig().size()) +
+                             " camera(s)");
+  if (description)
+    *description = "camera " + std::to_string(camera) + " (" + d.rig().cameras[camera].name +
+                   ") of a " + std::to_string(d.rig().size()) + "-camera rig (" +
+                   d.calibration_file() + ")";
+  if (warnings) *warnings = d.warnings();
+  return std::make_unique<RigCameraSource>(std::move(d), camera);
 }
 
 std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,

@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cubemap/camera_models/camera_model.h"
 #include "cubemap_slam/io/gray_image.h"
@@ -36,6 +37,16 @@ class FrameSource {
 
 /// A dataset folder (calib_results.txt, images.txt, optional groundtruth.txt).
 std::unique_ptr<FrameSource> open_dataset_source(const std::string& folder);
+
+/// One camera of a rig dataset in the EuRoC / TUM-VI layout (cubemap_slam::RigDataset; the
+/// rig's calibration `calib`, or found in the folder): the frames that have its image, its
+/// ground truth from the body's. `description` gets "camera N of a K-camera rig (FILE)" and
+/// `warnings` the pairing's (frames missing a camera's image). Throws
+/// cubemap::FileFormatError naming the file, std::runtime_error for a camera the rig lacks.
+std::unique_ptr<FrameSource> open_rig_dataset_source(const std::string& folder, size_t camera,
+                                                     const std::string& calib,
+                                                     std::string* description,
+                                                     std::vector<std::string>* warnings);
 
 /// An image folder (images in name order) with a timestamps file (one time in seconds per
 /// line, '#' comments) or, without one, frame i at i / fps.

@@ -19,6 +19,7 @@
 #include "cubemap_slam/eval/trajectory_plot.h"
 #include "cubemap_slam/io/atomic_file.h"
 #include "cubemap_slam/io/map_file.h"
+#include "cubemap_slam/io/rig_dataset.h"
 #include "cubemap_slam/lap_timer.h"
 #include "cubemap_slam/ordered_prefetcher.h"
 #include "cubemap_slam/place/vocabulary_io.h"
@@ -46,6 +47,7 @@ struct RunOptions {
   double fps = 0.0;
   double fov = 0.0;  ///< degrees; 0: Camera.fov, the camera file, or the lens circle
   std::string metric, rig, frames;
+  size_t camera = 0;  ///< the camera of a rig dataset
   bool no_mapping_thread = false;
   int write_every = 100;
   std::string vocab;
@@ -194,6 +196,17 @@ Settings load_settings(const RunOptions& o) {
 std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s) {
   const int given = !o.dataset.empty() + !o.images.empty() + !o.video.empty();
   if (given != 1) throw std::runtime_error("give one of --dataset, --images or --video");
+  if (!o.dataset.empty() && cubemap_slam::RigDataset::has_layout(o.dataset)) {
+    std::string description;
+    std::vector<std::string> warnings;
+    auto source = open_rig_dataset_source(o.dataset, o.camera, o.calib, &description, &warnings);
+    std::cout << "run: " << o.dataset << ": " << description << "\n";
+    for (const std::string& w : warnings) std::cout << "run: warning: " << w << "\n";
+    return source;
+  }
+  if (o.camera != 0)
+    throw std::runtime_error("--cameras " + std::to_string(o.camera) +
+                             ": only a rig dataset (mav0/camN/) has more than one camera");
   if (!o.dataset.empty()) return open_dataset_source(o.dataset);
   const std::string calib = !o.calib.empty() ? o.calib : s.camera_file;
   if (calib.empty()) throw std::runtime_error("--images and --video need --calib (or Camera.file)");
@@ -645,7 +658,11 @@ void add_run_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("run", "Monocular cubemap SLAM on a fisheye sequence");
   cmd->add_option("--dataset", o->dataset,
                   "Dataset folder: calib_results.txt (or camera.yaml / camera.json), images.txt, "
-                  "images, [groundtruth.txt]");
+                  "images, [groundtruth.txt]; or a rig's in the EuRoC / TUM-VI layout (mav0/camN/"
+                  "data.csv, camchain.yaml, dso/camchain.yaml or rig.yaml, or --calib)");
+  cmd->add_option("--cameras", o->camera,
+                  "The camera of a rig dataset to run on, monocular (default 0: trajectory.txt "
+                  "holds its poses)");
   cmd->add_option("--images", o->images, "Image folder (name order), with --timestamps or --fps");
   cmd->add_option("--timestamps", o->timestamps, "One timestamp (s) per image, for --images");
   cmd->add_option("--video", o->video, "Video file (frame i at i / fps)");
@@ -653,7 +670,8 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--calib", o->calib,
                   "Camera for --images / --video: any calibration file (OCamCalib, Kalibr, basalt, "
-                  "ORB-SLAM3, OpenCV, stella_vslam, CubemapSLAM YAML)");
+                  "ORB-SLAM3, OpenCV, stella_vslam, CubemapSLAM YAML); the rig's for a rig "
+                  "dataset");
   cmd->add_option("--settings", o->settings, "Settings file (docs/settings.md)");
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--metric", o->metric, "Optimisation error: ru (default), ra1, ra2, rt, rf");

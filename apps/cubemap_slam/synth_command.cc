@@ -13,6 +13,7 @@
 #include "cubemap/builtin_cameras.h"
 #include "cubemap_slam/io/atomic_file.h"
 #include "cubemap_slam/io/dataset.h"
+#include "cubemap_slam/io/rig_dataset.h"
 #include "cubemap_slam/synth/camera_effects.h"
 #include "cubemap_slam/synth/fisheye_renderer.h"
 #include "cubemap_slam/synth/random_sequence.h"
@@ -20,6 +21,7 @@
 #include "cubemap_slam/synth/texture.h"
 #include "image_files.h"
 #include "progress.h"
+#include "synth_rigs.h"
 
 namespace cubemap_cli {
 namespace fs = std::filesystem;
@@ -53,6 +55,7 @@ struct SynthOptions {
   std::vector<std::string> drop, cover, kidnap;
   std::string kidnap_scenario;
   std::string teleport;  // "A:T": from frame A on, the camera goes on from path time T
+  std::string rig;       // every camera of a rig (synth_rig), in the EuRoC / TUM-VI layout
 };
 
 struct FrameRange {
@@ -196,8 +199,27 @@ SynthPlan plan_synth(const SynthOptions& o) {
   return plan;
 }
 
+/// One camera rendered: its model and where it sits on the body (the path's frame).
+struct View {
+  cubemap::CameraModel camera;
+  cubemap::Rigid3d body_from_cam;
+};
+
+std::vector<View> synth_views(const SynthOptions& o, const cubemap::CameraRig* rig) {
+  if (!rig) return {View{synth_camera(o), cubemap::Rigid3d()}};
+  std::vector<View> views;
+  for (const cubemap::RigCamera& c : rig->cameras)
+    views.push_back({c.camera, c.cam_from_body.inverse()});
+  return views;
+}
+
 void run_synth(const SynthOptions& o) {
-  const cubemap::CameraModel camera = synth_camera(o);
+  if (!o.rig.empty() && (!o.calib.empty() || !o.size.empty()))
+    throw std::runtime_error("--rig: its cameras are the rig's (no --calib or --size with it)");
+  const std::optional<cubemap::CameraRig> rig =
+      o.rig.empty() ? std::nullopt : std::optional<cubemap::CameraRig>(synth_rig(o.rig));
+  const std::vector<View> views = synth_views(o, rig ? &*rig : nullptr);
+  const cubemap::CameraModel& camera = views[0].camera;
   const SynthPlan plan = plan_synth(o);
   const synth::Scenario& scenario = plan.scenario;
   const double fps = plan.fps;
@@ -239,18 +261,33 @@ void run_synth(const SynthOptions& o) {
                                                       : t;
   };
   const fs::path out(o.out);
-  ensure_directory(out / "images");
-  const synth::FisheyeRenderer renderer(camera, plan.render);
+  if (rig)
+    for (size_t c = 0; c < views.size(); ++c)
+      ensure_directory(out / "mav0" / ("cam" + std::to_string(c)) / "data");
+  else
+    ensure_directory(out / "images");
+  std::vector<synth::FisheyeRenderer> renderers;
+  for (const View& v : views) renderers.emplace_back(v.camera, plan.render);
   if (!plan.sequence_json.empty())
     write_file_atomically((out / "sequence.json").string(), plan.sequence_json + "\n");
   std::cout << "synth: " << (o.random ? "" : "scenario ") << plan.name << ", " << frames
-            << " frames at " << fps << " fps, camera " << cubemap::model_name(camera) << " "
-            << cubemap::image_size(camera).x() << "x" << cubemap::image_size(camera).y() << " ("
-            << cubemap::fov_degrees(camera) << " deg), " << scenario.scene->quads.size()
-            << " surfaces, " << scenario.scene->textures.size() << " textures" << std::endl;
+            << " frames at " << fps << " fps, "
+            << (rig ? "rig " + o.rig + " of " + std::to_string(views.size()) + " cameras, cam0 "
+                    : "camera ")
+            << cubemap::model_name(camera) << " " << cubemap::image_size(camera).x() << "x"
+            << cubemap::image_size(camera).y() << " (" << cubemap::fov_degrees(camera) << " deg), "
+            << scenario.scene->quads.size() << " surfaces, " << scenario.scene->textures.size()
+            << " textures" << std::endl;
 
   std::vector<DatasetFrame> listed;
+  std::vector<RigFrame> rig_frames;
   Trajectory groundtruth;
+  const auto write_lists = [&] {
+    if (rig)
+      write_rig_dataset_files(out.string(), *rig, rig_frames, &groundtruth);
+    else
+      write_dataset_files(out.string(), camera, listed, &groundtruth);
+  };
   const auto path = scenario.path;
   const auto pose_at = [path](double t) { return path->world_from_cam(t); };
   Progress progress("synth", static_cast<size_t>(frames));
@@ -261,49 +298,73 @@ void run_synth(const SynthOptions& o) {
       continue;  // a gap in the stream: neither image nor ground truth
     }
     const float gain = static_cast<float>(plan.exposure.gain(t));
-    // Another walk through the same scene gets its own noise.
-    const uint64_t noise_seed =
-        (o.random ? *o.random : o.seed) * 100000ull + i + 50000ull * (o.walk - 1);
-    cv::Mat frame;
-    if (in_any(cover, i)) {
-      frame = synth::covered_lens_frame(camera, std::max(plan.render.noise_sigma, 1.0), noise_seed);
-    } else if (in_any(kidnap, i)) {
-      const auto other_path = elsewhere->path;
-      const double u = std::fmod(t, elsewhere->duration_s);
-      frame = renderer.render(
-          *elsewhere->scene, [other_path](double x) { return other_path->world_from_cam(x); }, u,
-          gain, noise_seed);
-    } else {
-      // The renderer's time drives the path and the scene's moving objects alike.
-      const double shift = t - path_time(i);
-      frame = renderer.render(
-          *scenario.scene, [&](double x) { return pose_at(x - shift); }, t, gain, noise_seed);
+    RigFrame rig_frame;
+    rig_frame.timestamp_ns = std::llround(t * 1e9);
+    for (size_t c = 0; c < views.size(); ++c) {
+      const View& view = views[c];
+      // Another walk through the same scene, and another camera, get their own noise.
+      const uint64_t noise_seed =
+          (o.random ? *o.random : o.seed) * 100000ull + i + 50000ull * (o.walk - 1) + 7919ull * c;
+      const cubemap::Rigid3d body_from_cam = view.body_from_cam;
+      cv::Mat frame;
+      if (in_any(cover, i)) {
+        frame = synth::covered_lens_frame(view.camera, std::max(plan.render.noise_sigma, 1.0),
+                                          noise_seed);
+      } else if (in_any(kidnap, i)) {
+        const auto other_path = elsewhere->path;
+        const double u = std::fmod(t, elsewhere->duration_s);
+        frame = renderers[c].render(
+            *elsewhere->scene,
+            [other_path, body_from_cam](double x) {
+              return other_path->world_from_cam(x) * body_from_cam;
+            },
+            u, gain, noise_seed);
+      } else {
+        // The renderer's time drives the path and the scene's moving objects alike.
+        const double shift = t - path_time(i);
+        frame = renderers[c].render(
+            *scenario.scene, [&](double x) { return pose_at(x - shift) * body_from_cam; }, t, gain,
+            noise_seed);
+      }
+      if (plan.gamma != 1.0) frame = synth::apply_gamma(frame, plan.gamma);
+      const char* extension = plan.jpeg_quality > 0 ? ".jpg" : ".png";
+      std::string name;
+      if (rig) {
+        name = "mav0/cam" + std::to_string(c) + "/data/" +
+               rig_image_name(rig_frame.timestamp_ns, extension);
+      } else {
+        char numbered[32];
+        std::snprintf(numbered, sizeof(numbered), "images/%06d%s", i, extension);
+        name = numbered;
+      }
+      if (plan.jpeg_quality > 0) {
+        std::vector<uchar> bytes;
+        synth::jpeg_round_trip(frame, plan.jpeg_quality, &bytes);
+        write_file_atomically(
+            (out / name).string(),
+            std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+      } else {
+        write_image_atomically(out / name, frame);
+      }
+      rig_frame.images.push_back(name);
+      if (!rig) listed.push_back({t, name, 0});
     }
-    if (plan.gamma != 1.0) frame = synth::apply_gamma(frame, plan.gamma);
-    char name[32];
-    std::snprintf(name, sizeof(name), plan.jpeg_quality > 0 ? "images/%06d.jpg" : "images/%06d.png",
-                  i);
-    if (plan.jpeg_quality > 0) {
-      std::vector<uchar> bytes;
-      synth::jpeg_round_trip(frame, plan.jpeg_quality, &bytes);
-      write_file_atomically(
-          (out / name).string(),
-          std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-    } else {
-      write_image_atomically(out / name, frame);
-    }
-    listed.push_back({t, name, 0});
+    rig_frames.push_back(rig_frame);
     // Frames of another scene have no pose in this one.
     if (!in_any(kidnap, i)) groundtruth.push_back({t, pose_at(path_time(i))});
     // Keep the folder a valid (shorter) dataset should the run stop here.
-    if ((i + 1) % kListRewriteEvery == 0) {
-      write_dataset_files(out.string(), camera, listed, &groundtruth);
-    }
+    if ((i + 1) % kListRewriteEvery == 0) write_lists();
     progress.update(static_cast<size_t>(i + 1));
   }
   progress.finish();
-  if (listed.empty()) throw std::runtime_error("--drop: every frame was dropped");
-  write_dataset_files(out.string(), camera, listed, &groundtruth);
+  if (rig_frames.empty()) throw std::runtime_error("--drop: every frame was dropped");
+  write_lists();
+  if (rig) {
+    std::cout << "synth: wrote " << rig_frames.size() << " of " << frames << " frames of "
+              << views.size() << " cameras (mav0/camN/data.csv), mav0/mocap0/data.csv (the "
+              << "body, " << rig->body << ") and rig.yaml to " << out.string() << std::endl;
+    return;
+  }
   std::cout << "synth: wrote " << listed.size() << " of " << frames
             << " frames, images.txt, groundtruth.txt and "
             << fs::path(dataset_camera_file(out.string())).filename().string() << " to "
@@ -384,6 +445,11 @@ void add_synth_command(CLI::App& app) {
                   "(a jump to another, possibly mapped, place)");
   cmd->add_option("--kidnap-scenario", o->kidnap_scenario,
                   "The other scene of --kidnap (default: block_forward, or room for the others)");
+  cmd->add_option("--rig", o->rig,
+                  "Render every camera of a rig: stereo (two 512x512 195-degree KB cameras 10 cm "
+                  "apart), lafida3 (three 190-degree OCamCalib cameras: front, left, right), "
+                  "dual360 (two 200-degree fisheyes back to back, 3 cm apart) or a rig "
+                  "calibration file; written in the EuRoC / TUM-VI layout (mav0/camN/)");
   cmd->add_option("--out", o->out, "Output dataset folder")->required();
   cmd->footer(
       "Writes DIR/images/NNNNNN.png, images.txt, groundtruth.txt (TUM, T_wc) and the camera "

@@ -32,6 +32,10 @@ add_test(NAME cli/calib
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calib_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/calib_work)
 set_tests_properties(cli/calib PROPERTIES TIMEOUT 300)
+add_test(NAME cli/rig
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rig_test.sh $<TARGET_FILE:cubemap_slam_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/rig_work)
+set_tests_properties(cli/rig PROPERTIES TIMEOUT 600 LABELS end_to_end)
 add_test(NAME cli/models
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/models_test.sh $<TARGET_FILE:cubemap_slam_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/models_work)

@@ -47,6 +47,7 @@ cubemap_enable_warnings(cubemap_slam_test_views)
 
 cubemap_slam_add_test(libcubemap_slam/trajectory_evaluation trajectory_evaluation_test.cc)
 cubemap_slam_add_test(libcubemap_slam/dataset dataset_test.cc)
+cubemap_slam_add_test(libcubemap_slam/rig_dataset rig_dataset_test.cc)
 cubemap_slam_add_test(libcubemap_slam/fisheye_renderer fisheye_renderer_test.cc)
 cubemap_slam_add_test(libcubemap_slam/random_sequence random_sequence_test.cc)
 cubemap_slam_add_test(libcubemap_slam/face_cost_functions face_cost_functions_test.cc)

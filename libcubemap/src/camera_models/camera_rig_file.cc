@@ -254,8 +254,8 @@ std::string camera_rig_text(const CameraRig& rig, const std::vector<std::string>
     out << YAML::Key << "index" << YAML::Value << 0;
     out << YAML::Key << "T_cam_body" << YAML::Value << YAML::BeginSeq;
     for (int row = 0; row < 3; ++row)
-      out << YAML::Flow << YAML::BeginSeq << r(row, 0) << r(row, 1) << r(row, 2) << t[row]
-          << YAML::EndSeq;
+      out << YAML::Flow << YAML::BeginSeq << r(row, 0) + 0.0 << r(row, 1) + 0.0 << r(row, 2) + 0.0
+          << t[row] + 0.0 << YAML::EndSeq;
     out << YAML::Flow << YAML::BeginSeq << 0.0 << 0.0 << 0.0 << 1.0 << YAML::EndSeq;
     out << YAML::EndSeq << YAML::EndMap;
   }

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Rig datasets: `synth --rig` renders every camera of a rig in the EuRoC / TUM-VI layout
+# (mav0/camN/data.csv, mav0/mocap0/data.csv, rig.yaml), `run --dataset` reads the layout and
+# `--cameras N` runs monocular on one of its cameras against that camera's ground truth (the
+# body's moved by the rig's extrinsics); the errors. Bounds at most 3x the figures measured
+# (beside each; AMD EPYC, without the mapping thread, so the same on any machine).
+set -u
+cli="$1"; work="$2"
+rm -rf "$work"; mkdir -p "$work"
+source "$(dirname "$0")/check_helpers.sh"
+
+stereo="$work/stereo"
+check "synth a stereo rig" "$cli" synth --scenario room --frames 150 --supersampling 1 \
+  --rig stereo --out "$stereo" >"$work/synth.txt"
+check "synth: says the rig" grep -q "rig stereo of 2 cameras" "$work/synth.txt"
+check "rig.yaml" grep -q "name: cam1" "$stereo/rig.yaml"
+check "150 images of cam1" test "$(grep -vc '^#' "$stereo/mav0/cam1/data.csv")" -eq 150
+check "the body's ground truth" test "$(grep -vc '^#' "$stereo/mav0/mocap0/data.csv")" -eq 150
+check "the rig: cam1 10 cm right of cam0" sh -c \
+  "'$cli' calib rig '$stereo/rig.yaml' | grep -q 'cam0 - cam1: baseline 0.1000 m'"
+for c in 0 1; do
+  out="$work/run$c"
+  check "run on camera $c" "$cli" run --dataset "$stereo" --cameras "$c" --out "$out" \
+    --no-report --no-mapping-thread >"$out.txt" 2>&1
+  check "camera $c: says which" grep -q "camera $c (cam$c) of a 2-camera rig" "$out.txt"
+  check "camera $c: all frames tracked" test "$(json_number "$out/stats.json" tracked_frames)" -eq 150
+  # Against the camera's own ground truth: 0.043 % (cam0), 0.038 % (cam1).
+  check "camera $c: ATE within 0.13 %" at_most \
+    "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.13
+done
+# cam1's path is not cam0's: its ground truth is the body's moved by the rig (3.28 m against
+# 3.20 m).
+check "cam1's own path" at_least "$(json_number "$work/run1/evaluation.json" path_length_m)" 3.25
+check "cam0's own path" at_most "$(json_number "$work/run0/evaluation.json" path_length_m)" 3.23
+check "lafida3: three cameras" "$cli" synth --scenario block_forward --frames 2 \
+  --supersampling 1 --rig lafida3 --out "$work/lafida3" >/dev/null
+check "lafida3: cam2's images" test -s "$work/lafida3/mav0/cam2/data/33333333.png"
+check "dual360: two cameras" "$cli" synth --scenario room --frames 1 --supersampling 1 \
+  --rig dual360 --out "$work/dual360" >/dev/null
+check "dual360: back to back" sh -c \
+  "'$cli' calib rig '$work/dual360/rig.yaml' | grep -q 'baseline 0.0300 m, optical axes 180.00 deg'"
+
+expect_error "a camera the rig lacks" "--cameras 2: the rig of .*rig.yaml has 2 camera(s)" \
+  run --dataset "$stereo" --cameras 2 --out "$work/x"
+"$cli" synth --scenario room --frames 2 --supersampling 1 --out "$work/mono" >/dev/null 2>&1
+expect_error "--cameras on a one-camera dataset" "only a rig dataset" \
+  run --dataset "$work/mono" --cameras 1 --out "$work/x"
+expect_error "an unknown rig" "--rig: 'trio' is neither stereo, lafida3, dual360 nor a calibration file" \
+  synth --scenario room --frames 1 --rig trio --out "$work/y"
+expect_error "--rig with --calib" "no --calib or --size with it" \
+  synth --scenario room --frames 1 --rig stereo --calib "$stereo/rig_cam0.yaml" --out "$work/y"
+rm -f "$stereo/rig.yaml"
+expect_error "a rig dataset without its calibration" "give the rig's calibration with --calib" \
+  run --dataset "$stereo" --out "$work/x"
+check "--calib names it" "$cli" run --dataset "$stereo" --calib "$work/dual360/rig.yaml" \
+  --frames 0:3 --out "$work/z" --no-report --no-mapping-thread >/dev/null 2>&1
+finish_checks
