@@ -50,7 +50,7 @@ expect_error "an unknown rig" "--rig: 'trio' is neither stereo, lafida3, dual360
 expect_error "--rig with --calib" "no --calib or --size with it" \
   synth --scenario room --frames 1 --rig stereo --calib "$stereo/rig_cam0.yaml" --out "$work/y"
 rm -f "$stereo/rig.yaml"
-expect_error "a rig dataset without its calibration" "give the rig's calibration with --calib" \
+expect_error "a rig dataset without its calibration" "give the rig.s calibration with --calib" \
   run --dataset "$stereo" --out "$work/x"
 check "--calib names it" "$cli" run --dataset "$stereo" --calib "$work/dual360/rig.yaml" \
   --frames 0:3 --out "$work/z" --no-report --no-mapping-thread >/dev/null 2>&1

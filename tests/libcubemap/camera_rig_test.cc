@@ -155,6 +155,57 @@ TEST(CameraRig, KalibrCamchainAgreesWithBasaltOnTheSameCameras) {
   EXPECT_LT((a - b).norm(), 0.33);
 }
 
+/// A EuRoC mav0/camN/sensor.yaml with the dataset's published calibration of that camera.
+std::string euroc_sensor(const std::string& t_bs, const std::string& intrinsics,
+                         const std::string& distortion) {
+  return "# General sensor definitions.\nsensor_type: camera\ncomment: VI-Sensor cam\n\n"
+         "# Sensor extrinsics wrt. the body-frame.\nT_BS:\n  cols: 4\n  rows: 4\n  data: [" +
+         t_bs +
+         ",\n         0.0, 0.0, 0.0, 1.0]\n\n# Camera specific definitions.\nrate_hz: 20\n"
+         "resolution: [752, 480]\ncamera_model: pinhole\nintrinsics: [" +
+         intrinsics +
+         "] #fu, fv, cu, cv\ndistortion_model: radial-tangential\n"
+         "distortion_coefficients: [" +
+         distortion + "]\n";
+}
+
+TEST(CameraRig, EurocSensorFilesAgreeWithBasaltsEurocCalibration) {
+  const auto folder = temp_folder("euroc");
+  const CameraRig cam0 = read_camera_rig(write_file(
+      folder / "cam0_sensor.yaml",
+      euroc_sensor("0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975,\n"
+                   "0.999557249008, 0.0149672133247, 0.025715529948, -0.064676986768,\n"
+                   "-0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949",
+                   "458.654, 457.296, 367.215, 248.375",
+                   "-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05")));
+  const CameraRig cam1 = read_camera_rig(write_file(
+      folder / "cam1_sensor.yaml",
+      euroc_sensor("0.0125552670891, -0.999755099723, 0.0182237714554, -0.0198435579556,\n"
+                   "0.999598781151, 0.0130119051815, 0.0251588363115, 0.0453689425024,\n"
+                   "-0.0253898008918, 0.0179005838253, 0.999517347078, 0.00786212447038",
+                   "457.587, 456.134, 379.999, 255.238",
+                   "-0.28368365, 0.07451284, -0.00010473, -3.55590700e-05")));
+  ASSERT_EQ(cam0.size(), 1u);
+  EXPECT_EQ(cam0.body, "imu");
+  const auto& pinhole = std::get<PinholeRadtanModel>(cam1.cameras[0].camera);
+  EXPECT_DOUBLE_EQ(pinhole.fx, 457.587);
+  EXPECT_DOUBLE_EQ(pinhole.distortion.k1, -0.28368365);
+  EXPECT_EQ(pinhole.width, 752);
+  // Body from sensor, inverted: cam0's centre is T_BS's translation.
+  EXPECT_NEAR(cam0.cameras[0].cam_from_body.inverse().translation.y(), -0.064676986768, 1e-12);
+  CameraRig pair = cam0;
+  pair.cameras.push_back(cam1.cameras[0]);
+  // EuRoC's own calibration: 0.110078 m and 0.818 deg between the two (numpy, from T_BS);
+  // basalt's of the same rig (shared data): 0.110232 m and 0.849 deg.
+  EXPECT_NEAR(pair.baseline(0, 1), 0.110078, 1e-6);
+  CUBEMAP_REQUIRE_SHARED_DATA(data);
+  const CameraRig basalt = read_camera_rig(data + "/calib/basalt/euroc_ds_calib.json");
+  EXPECT_NEAR(pair.baseline(0, 1), basalt.baseline(0, 1), 0.5e-3);  // 0.15 mm apart
+  EXPECT_LT(
+      rotation_angle_between(pair.cam_from_cam(1, 0).rotation, basalt.cam_from_cam(1, 0).rotation),
+      0.1 * kDeg);  // 0.03 deg apart
+}
+
 TEST(CameraRig, OrbSlam3StereoSettings) {
   const Rigid3d c1_c2 = pose(0.002, 0.04, -0.001, Eigen::Vector3d(0.101, 0.002, 0.001));
   const Eigen::Matrix3d r = c1_c2.rotation_matrix();

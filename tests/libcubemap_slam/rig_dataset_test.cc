@@ -183,6 +183,35 @@ TEST_F(RigDatasetTest, TumViCamchainInDsoAndEurocGroundTruth) {
             1e-12);
 }
 
+TEST_F(RigDatasetTest, EurocSensorFilesWhenNoRigFile) {
+  const cubemap::CameraRig rig = imu_rig();
+  write_dataset(rig);
+  fs::remove(dir_ / "rig.yaml");
+  for (size_t c = 0; c < 2; ++c) {
+    // T_BS: the body (IMU) from the sensor, as EuRoC's sensor.yaml holds it.
+    const cubemap::Rigid3d body_from_cam = rig.cameras[c].cam_from_body.inverse();
+    const Eigen::Matrix3d r = body_from_cam.rotation_matrix();
+    std::ostringstream data;
+    data.precision(17);
+    for (int i = 0; i < 3; ++i)
+      data << r(i, 0) << ", " << r(i, 1) << ", " << r(i, 2) << ", " << body_from_cam.translation[i]
+           << ", ";
+    write("mav0/cam" + std::to_string(c) + "/sensor.yaml",
+          "sensor_type: camera\nT_BS:\n  cols: 4\n  rows: 4\n  data: [" + data.str() +
+              "0, 0, 0, 1]\nrate_hz: 20\nresolution: [754, 480]\ncamera_model: pinhole\n"
+              "intrinsics: [458.654, 457.296, 367.215, 248.375]\n"
+              "distortion_model: radial-tangential\n"
+              "distortion_coefficients: [-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05]\n");
+  }
+  const RigDataset d = RigDataset::open(dir_.string());
+  EXPECT_EQ(d.calibration_file(), (dir_ / "mav0" / "cam*" / "sensor.yaml").string());
+  EXPECT_EQ(d.rig().body, "imu");
+  ASSERT_EQ(d.rig().size(), 2u);
+  EXPECT_EQ(d.rig().cameras[1].name, "cam1");
+  EXPECT_EQ(cubemap::model_name(d.rig().cameras[1].camera), "pinhole-radtan");
+  EXPECT_NEAR(d.rig().baseline(0, 1), rig.baseline(0, 1), 1e-12);
+}
+
 TEST_F(RigDatasetTest, ErrorsNameTheFileAndLine) {
   write_dataset(imu_rig());
   write("mav0/cam1/data.csv", "#timestamp [ns],filename\n1000000000000,a.png\nsoon,b.png\n");
@@ -203,7 +232,8 @@ TEST_F(RigDatasetTest, ErrorsNameTheFileAndLine) {
   EXPECT_NE(error_of_open().find("mav0/mocap0/data.csv:2: the quaternion is not a rotation"),
             std::string::npos);
   fs::remove(dir_ / "rig.yaml");
-  EXPECT_NE(error_of_open().find("no camchain.yaml, dso/camchain.yaml or rig.yaml"),
+  EXPECT_NE(error_of_open().find(
+                "no camchain.yaml, dso/camchain.yaml, rig.yaml or mav0/camN/sensor.yaml"),
             std::string::npos);
 }
 

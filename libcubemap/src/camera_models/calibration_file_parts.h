@@ -29,6 +29,7 @@ class YamlSection {
       : path_(path), name_(name), node_(node) {}
 
   bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+  const std::string& path() const { return path_; }
   YAML::Node at(const std::string& key) const { return node_[key]; }
 
   double number(const std::string& key) const {

@@ -179,6 +179,23 @@ std::vector<CameraModel> read_kalibr(const std::string& path, const YAML::Node& 
   return out;
 }
 
+/// A EuRoC sensor.yaml (mav0/camN/sensor.yaml): Kalibr's keys at the top, with its own names
+/// `distortion_coefficients` and `radial-tangential`.
+CameraModel read_euroc_sensor(const YamlSection& file, const YAML::Node& root) {
+  YAML::Node as_kalibr = YAML::Clone(root);
+  const std::string distortion = file.text("distortion_model", "none");
+  as_kalibr["distortion_model"] = distortion == "radial-tangential" ? "radtan" : distortion;
+  if (file.has("distortion_coefficients"))
+    as_kalibr["distortion_coeffs"] = root["distortion_coefficients"];
+  const YamlSection camera(file.path(), "", as_kalibr);
+  const std::optional<CameraModel> model = kalibr_camera(camera);
+  if (!model)
+    file.fail(root["camera_model"], "camera_model",
+              "'" + file.text("camera_model", "") + "' with distortion_model '" + distortion +
+                  "' is not supported (pinhole with radial-tangential, equidistant or none)");
+  return *model;
+}
+
 // --- basalt calibration JSON ------------------------------------------------------------
 
 std::vector<CameraModel> read_basalt(const std::string& path, const std::string& text) {
@@ -403,6 +420,7 @@ std::vector<CameraModel> parse_camera_models(const std::string& text, const std:
           for (CameraModel& c : cameras) c = with_field_of_view(c, fov / 2.0 * kRadiansPerDegree);
         return cameras;
       }
+      if (file.has("camera_model") && file.has("T_BS")) return {read_euroc_sensor(file, root)};
       if (file.has("Camera.type") || file.has("Camera1.fx")) return read_orbslam3(file);
       if ((file.has("K") || file.has("camera_matrix")) &&
           (file.has("D") || file.has("distortion_coefficients")))

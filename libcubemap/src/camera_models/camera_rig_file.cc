@@ -218,6 +218,14 @@ CameraRig parse_camera_rig(const std::string& text, const std::string& name) {
         kalibr = kalibr || (entry.second.IsMap() && entry.second["camera_model"]);
       if (kalibr) return kalibr_rig(name, root, parse_camera_models(text, name));
       const YamlSection file(name, "", root);
+      if (file.has("camera_model") && file.has("T_BS")) {
+        // A EuRoC sensor.yaml: one camera on the body (the IMU), T_BS = body_from_sensor.
+        CameraRig rig;
+        rig.body = "imu";
+        rig.cameras.push_back({parse_camera_models(text, name).at(0),
+                               opencv_transform(file, "T_BS", 4).inverse(), "cam0"});
+        return rig;
+      }
       if (file.has("Camera.type") || file.has("Camera1.fx"))
         return orbslam3_rig(file, parse_camera_models(text, name));
     } catch (const YAML::Exception& e) {

@@ -124,11 +124,25 @@ RigDataset RigDataset::open(const std::string& folder, const std::string& calib)
     if (fs::exists(fs::path(folder) / name, error))
       d.calibration_file_ = (fs::path(folder) / name).string();
   }
-  if (d.calibration_file_.empty())
-    throw cubemap::FileFormatError(folder, 0,
-                                   "no camchain.yaml, dso/camchain.yaml or rig.yaml: give the "
-                                   "rig's calibration with --calib");
-  d.rig_ = cubemap::read_camera_rig(d.calibration_file_);
+  if (!d.calibration_file_.empty()) {
+    d.rig_ = cubemap::read_camera_rig(d.calibration_file_);
+  } else {
+    // EuRoC: each camera's sensor.yaml, its T_BS on the body.
+    d.calibration_file_ = (mav0 / "cam*" / "sensor.yaml").string();
+    d.rig_.body = "imu";
+    for (size_t c = 0; c < cameras; ++c) {
+      const fs::path sensor = mav0 / ("cam" + std::to_string(c)) / "sensor.yaml";
+      std::error_code error;
+      if (!fs::exists(sensor, error))
+        throw cubemap::FileFormatError(folder, 0,
+                                       "no camchain.yaml, dso/camchain.yaml, rig.yaml or "
+                                       "mav0/camN/sensor.yaml: give the rig's calibration with "
+                                       "--calib");
+      cubemap::RigCamera camera = cubemap::read_camera_rig(sensor.string()).cameras.at(0);
+      camera.name = "cam" + std::to_string(c);
+      d.rig_.cameras.push_back(camera);
+    }
+  }
   if (d.rig_.size() != cameras)
     throw cubemap::FileFormatError(d.calibration_file_, 0,
                                    std::to_string(d.rig_.size()) + " camera(s), the folder " +

@@ -11,6 +11,8 @@ namespace cubemap {
 /// - Kalibr camchain YAML (`cam0:` ... with `camera_model` pinhole / omni / ds / eucm,
 ///   `intrinsics`, `distortion_model` none / radtan / equidistant, `distortion_coeffs`,
 ///   `resolution`);
+/// - a EuRoC sensor.yaml (`camera_model` pinhole, `intrinsics`, `distortion_model`
+///   radial-tangential or equidistant, `distortion_coefficients`, `resolution`, `T_BS`);
 /// - basalt's calibration JSON (`value0.intrinsics[i].camera_type` kb4 / ds / eucm / ucm /
 ///   pinhole with its `intrinsics`, `value0.resolution[i]`);
 /// - ORB-SLAM3 settings (`Camera.type` KannalaBrandt8 or PinHole, `Camera1.fx`... and a stereo

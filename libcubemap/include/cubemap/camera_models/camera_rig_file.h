@@ -15,6 +15,8 @@ namespace cubemap {
 /// - ORB-SLAM3 settings: Camera1 is the body; a stereo pair's Camera2 sits where
 ///   `Stereo.T_c1_c2` (a 4x4 OpenCV matrix mapping camera 2 to camera 1) or the older `Tlr`
 ///   (3x4, right to left) puts it;
+/// - a EuRoC sensor.yaml: one camera, the body the IMU, `T_BS` (rows, cols, data: body from
+///   sensor) its pose;
 /// - our rig YAML (camera_rig_text): `rig:` with `body` and `cameras`, each a calibration
 ///   `file` (any kind read_camera_models reads; relative paths from the rig file's folder),
 ///   the camera's `index` in it (default 0), its `name` and `T_cam_body` (4x4);

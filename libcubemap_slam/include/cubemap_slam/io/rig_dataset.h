@@ -22,7 +22,8 @@ struct RigFrame {
 /// body in `mav0/state_groundtruth_estimate0/data.csv` (EuRoC) or `mav0/mocap0/data.csv`
 /// (TUM-VI): timestamp [ns], position, quaternion w x y z (further columns ignored).
 /// The rig's calibration: `calib` when given, else the first of `camchain.yaml`,
-/// `dso/camchain.yaml` (as TUM-VI ships it), `rig.yaml` in the folder (read_camera_rig).
+/// `dso/camchain.yaml` (as TUM-VI ships it), `rig.yaml` in the folder (read_camera_rig), else
+/// every camera's `mav0/camN/sensor.yaml` (as EuRoC ships them; the body is the IMU).
 class RigDataset {
  public:
   /// Reads and checks the folder: a calibration with as many cameras as `mav0/cam*` folders
