@@ -18,6 +18,7 @@
 #include "cubemap/builtin_cameras.h"
 #include "cubemap/camera_models/camera_file.h"
 #include "cubemap/camera_models/camera_model.h"
+#include "cubemap/camera_models/camera_rig_file.h"
 #include "cubemap/cube_face.h"
 #include "cubemap/cubemap_remapper.h"
 #include "cubemap/essential_estimation.h"
@@ -236,6 +237,35 @@ PYBIND11_MODULE(cubemap, m) {
         return cameras_of(cubemap::parse_camera_models(text, name));
       },
       py::arg("text"), py::arg("name") = "<text>", "read_cameras of a file's text.");
+  m.def(
+      "read_rig",
+      [](const std::string& path) {
+        const cubemap::CameraRig rig = cubemap::read_camera_rig(path);
+        py::list cameras;
+        for (const cubemap::RigCamera& c : rig.cameras) {
+          py::array_t<double> pose({4, 4});
+          auto t = pose.mutable_unchecked<2>();
+          const Eigen::Matrix3d r = c.cam_from_body.rotation_matrix();
+          for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j)
+              t(i, j) = i == 3 ? (j == 3 ? 1.0 : 0.0)
+                               : (j == 3 ? c.cam_from_body.translation(i) : r(i, j));
+          py::dict camera;
+          camera["name"] = c.name;
+          camera["camera"] = Camera{c.camera};
+          camera["cam_from_body"] = pose;
+          cameras.append(camera);
+        }
+        py::dict out;
+        out["body"] = rig.body;
+        out["cameras"] = cameras;
+        return out;
+      },
+      py::arg("path"),
+      "The cameras of a rig with their poses: {'body': name, 'cameras': [{'name', 'camera', "
+      "'cam_from_body' (4x4, x_cam = T x_body)}]}, from a Kalibr camchain, basalt JSON, "
+      "ORB-SLAM3 stereo settings, a EuRoC sensor.yaml, our rig YAML or a one-camera file. "
+      "Raises cubemap.FileFormatError naming the file, line and key.");
   m.def(
       "camera_file_text",
       [](const Camera& camera) { return cubemap::camera_file_text(camera.model); },

@@ -120,6 +120,18 @@ def test_the_shared_calibrations_read(shared_data):
     assert ocam.model == "ocam" and ocam.width == 754
 
 
+def test_a_rig_reads_with_its_poses(shared_data):
+    rig = cubemap.read_rig(f"{shared_data}/calib/basalt/tumvi_512_ds_calib.json")
+    assert rig["body"] == "imu" and [c["name"] for c in rig["cameras"]] == ["cam0", "cam1"]
+    assert rig["cameras"][1]["camera"].model == "ds"
+    t0, t1 = (np.linalg.inv(c["cam_from_body"]) for c in rig["cameras"])
+    # TUM-VI's published stereo baseline (camera_rig_test.cc: 0.101000 m).
+    assert abs(np.linalg.norm(t0[:3, 3] - t1[:3, 3]) - 0.101000) < 1e-6
+    np.testing.assert_allclose(t0[3], [0, 0, 0, 1])
+    with pytest.raises(cubemap.FileFormatError, match="cam1.T_cn_cnm1: missing"):
+        cubemap.read_rig(f"{shared_data}/calib/tumvi_512_kalibr_equidistant.yaml")
+
+
 def test_remap_samples_the_fisheye_where_the_camera_projects():
     camera = cubemap.lafida_cam0()
     remapper = cubemap.CubemapRemapper(camera, face_size=64)
