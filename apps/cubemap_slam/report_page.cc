@@ -133,6 +133,10 @@ json summary_rows(const json& stats, const std::optional<TrajectoryEvaluation>& 
                     number(atlas.value("maps_left", 1.0), 0) +
                     " left (the trajectory is the main map's)");
   }
+  if (const json scale = stats.value("scale", json::object()); !scale.empty())
+    add("scale", scale.value("fixed_by_rig", false)
+                     ? "metric, fixed by the rig"
+                     : "not fixed (one camera): evaluated after a Sim(3) alignment");
   const json events = stats.value("tracking_events", json::object());
   add("lost / relocalized",
       number(events.value("lost", 0.0), 0) + " / " + number(events.value("relocalized", 0.0), 0));

@@ -326,7 +326,10 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
   std::ostringstream json;
   json << "{\n  \"totals\": {" << run_totals_json(system, frames) << "},\n  "
        << loop_closing_json(system) << ",\n  " << final_bundle_json(system) << ",\n  "
-       << atlas_json(system, frames) << ",\n  " << realtime_json(frames);
+       << atlas_json(system, frames) << ",\n  "
+       << realtime_json(frames)
+       // One camera: the map's scale is its initialization's, arbitrary (a rig would fix it).
+       << ",\n  \"scale\": {\"fixed_by_rig\": false, \"cameras\": 1}";
   if (!extra_json.empty()) json << ",\n  " << extra_json;
   json << ",\n  \"mapping_keyframe_ms\": [";
   const std::vector<double> keyframe_seconds = system.mapping_stats().keyframe_seconds;

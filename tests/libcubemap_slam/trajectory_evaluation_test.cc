@@ -78,6 +78,30 @@ TEST(TrajectoryEvaluation, SE3AlignmentOfARigidCopyIsExact) {
   EXPECT_LT(ev.rpe_translation_percent, 1e-6);
 }
 
+TEST(TrajectoryEvaluation, ScaleErrorOfAnEstimateTooLarge) {
+  // An estimate 10 % too large (a rig whose scale is off), in its own frame.
+  const Trajectory gt = helix(100);
+  Trajectory est = gt;
+  const cubemap::Rigid3d offset(
+      Eigen::Quaterniond(Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitX())),
+      Eigen::Vector3d(-2, 0.5, 1));
+  for (StampedPose& p : est) {
+    p.world_from_cam = offset * p.world_from_cam;
+    p.world_from_cam.translation *= 1.1;
+  }
+  EvaluationOptions se3;
+  se3.with_scale = false;
+  const TrajectoryEvaluation metric = evaluate_trajectory(est, gt, se3);
+  EXPECT_NEAR(metric.scale_error_percent, 10.0, 1e-9);
+  EXPECT_GT(metric.ate_rmse, 0.05);  // no scale in the alignment: the error shows
+  const TrajectoryEvaluation sim3 = evaluate_trajectory(est, gt);
+  EXPECT_NEAR(sim3.scale_error_percent, 10.0, 1e-9);
+  EXPECT_LT(sim3.ate_rmse, 1e-9);
+  EXPECT_NE(evaluation_to_json(sim3).find("\"scale_error_percent\": "), std::string::npos);
+  // The exact copy: no scale error.
+  EXPECT_NEAR(evaluate_trajectory(gt, gt, se3).scale_error_percent, 0.0, 1e-9);
+}
+
 TEST(TrajectoryEvaluation, AssociatesNearestTimestampsOnce) {
   Trajectory gt = helix(10, 1.0), est = helix(10, 1.0);
   for (StampedPose& p : est) p.timestamp += 0.3;

@@ -72,6 +72,9 @@ TrajectoryEvaluation evaluate_trajectory(const Trajectory& estimate, const Traje
   }
   ev.alignment = options.fixed_alignment ? *options.fixed_alignment
                                          : umeyama_alignment(from, to, options.with_scale);
+  const double fitted_scale =
+      options.with_scale ? ev.alignment.scale : umeyama_alignment(from, to, true).scale;
+  ev.scale_error_percent = fitted_scale > 0 ? 100.0 * (1.0 / fitted_scale - 1.0) : 0.0;
   double sum_squared = 0.0;
   for (size_t k = 0; k < from.size(); ++k) {
     const double error = (to[k] - ev.alignment * from[k]).norm();
@@ -129,6 +132,7 @@ std::string evaluation_to_json(const TrajectoryEvaluation& ev) {
       {"rmse", ev.ate_rmse}, {"mean", ev.ate_mean}, {"median", ev.ate_median}, {"max", ev.ate_max}};
   j["path_length_m"] = ev.path_length;
   j["ate_rmse_percent_of_path"] = ev.ate_rmse_percent_of_path;
+  j["scale_error_percent"] = ev.scale_error_percent;
   j["rpe"] = {{"pairs", ev.rpe_pairs},
               {"translation_percent", ev.rpe_translation_percent},
               {"rotation_deg_per_m", ev.rpe_rotation_deg_per_m}};
@@ -150,7 +154,9 @@ std::string evaluation_to_table(const TrajectoryEvaluation& ev) {
       << ev.path_length << " m path)\n"
       << "ATE mean/median/max " << ev.ate_mean << " / " << ev.ate_median << " / " << ev.ate_max
       << " m\n"
-      << "scale              " << ev.alignment.scale << "\n"
+      << "scale              " << ev.alignment.scale << " (alignment); the estimate "
+      << (ev.scale_error_percent >= 0 ? "+" : "") << ev.scale_error_percent
+      << " % against the truth\n"
       << "RPE per metre      " << ev.rpe_translation_percent << " %, " << ev.rpe_rotation_deg_per_m
       << " deg/m (" << ev.rpe_pairs << " pairs)\n";
   return out.str();

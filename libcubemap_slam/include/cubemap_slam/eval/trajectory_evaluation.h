@@ -40,6 +40,10 @@ struct TrajectoryEvaluation {
   size_t rpe_pairs = 0;
   double rpe_translation_percent = 0;  ///< mean translational drift per metre, %
   double rpe_rotation_deg_per_m = 0;   ///< mean rotational drift per metre
+  /// The estimate's size against the truth, 100 (1 / s - 1) with s the scale of a Sim(3) fit
+  /// of the matched positions (fitted also for a 6-DoF evaluation): +10 when the estimate is
+  /// 10 % too large. Meaningful where the scale was measured (a rig), not for monocular runs.
+  double scale_error_percent = 0;
   std::vector<double> errors;          ///< per matched pose, metres
   std::vector<std::pair<size_t, size_t>> matches;
 };
