@@ -119,8 +119,7 @@ std::vector<Corner> OrbExtractor::detect_corners(const cv::Mat& level_image,
                                                  const PyramidLevelLayout& level) const {
   // ORB-SLAM's rule per cell: the FAST corners at the initial threshold, or at the lower one
   // in a cell that has none. FAST runs once at the initial threshold over the keypoints' area
-  // (with FAST's 3-pixel ring), then at the lower threshold only on the cells left empty (its
-  // non-maximum suppression spans the empty cells of a run, as the first pass spans them all).
+  // (with FAST's 3-pixel ring), then at the lower threshold only on the cells left empty.
   const cv::Rect image_rect(cv::Point(), level_image.size());
   const cv::Rect& area = level.keypoint_area;
   const int cell = options_.cell_size_px;
@@ -143,23 +142,8 @@ std::vector<Corner> OrbExtractor::detect_corners(const cv::Mat& level_image,
     }
   };
   collect(area, options_.initial_fast_threshold, true);
-  // The empty cells side by side in a row go to FAST together: one call per run instead of
-  // one per cell (a call's set-up and its 3-pixel ring cost as much as a small cell's pixels).
-  const std::vector<cv::Rect>& cells = level.cells;
-  for (size_t i = 0; i < cells.size();) {
-    if (strong_cell[cell_of(cells[i].x, cells[i].y)]) {
-      ++i;
-      continue;
-    }
-    cv::Rect run = cells[i];
-    size_t next = i + 1;
-    while (next < cells.size() && cells[next].y == run.y && cells[next].x == run.br().x &&
-           !strong_cell[cell_of(cells[next].x, cells[next].y)]) {
-      run |= cells[next];
-      ++next;
-    }
-    collect(run, options_.min_fast_threshold, false);
-    i = next;
+  for (const cv::Rect& c : level.cells) {
+    if (!strong_cell[cell_of(c.x, c.y)]) collect(c, options_.min_fast_threshold, false);
   }
   return corners;
 }
