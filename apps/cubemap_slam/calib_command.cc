@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -14,6 +13,7 @@
 #include "cubemap/camera_models/model_comparison.h"
 #include "cubemap/camera_models/model_fitting.h"
 #include "cubemap_slam/io/atomic_file.h"
+#include "cubemap_slam/io/rig_dataset.h"
 
 namespace cubemap_cli {
 namespace {
@@ -127,17 +127,7 @@ void run_rig(const RigOptions& o) {
       std::cout << line << "\n";
     }
   if (o.out.empty()) return;
-  const std::filesystem::path out(o.out);
-  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-  std::vector<std::string> files;
-  for (const cubemap::RigCamera& c : rig.cameras) {
-    const bool ocam = std::holds_alternative<cubemap::OcamModel>(c.camera);
-    files.push_back(out.stem().string() + "_" + c.name + (ocam ? ".txt" : ".yaml"));
-  }
-  for (size_t i = 0; i < rig.size(); ++i)
-    cubemap_slam::write_file_atomically((out.parent_path() / files[i]).string(),
-                                        cubemap::camera_file_text(rig.cameras[i].camera));
-  cubemap_slam::write_file_atomically(o.out, cubemap::camera_rig_text(rig, files));
+  cubemap_slam::write_camera_rig(o.out, rig);
   std::cout << "calib rig: wrote " << o.out << " and its " << rig.size() << " camera file"
             << (rig.size() == 1 ? "" : "s") << "\n";
 }

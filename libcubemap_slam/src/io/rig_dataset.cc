@@ -241,6 +241,19 @@ GrayImage RigDataset::load_gray(size_t frame, size_t camera) const {
   return gray;
 }
 
+void write_camera_rig(const std::string& path, const cubemap::CameraRig& rig) {
+  const fs::path out(path);
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  std::vector<std::string> files;
+  for (const cubemap::RigCamera& c : rig.cameras) {
+    const bool ocam = std::holds_alternative<cubemap::OcamModel>(c.camera);
+    files.push_back(out.stem().string() + "_" + c.name + (ocam ? ".txt" : ".yaml"));
+    write_file_atomically((out.parent_path() / files.back()).string(),
+                          cubemap::camera_file_text(c.camera));
+  }
+  write_file_atomically(path, cubemap::camera_rig_text(rig, files));
+}
+
 std::string rig_image_name(int64_t timestamp_ns, const std::string& extension) {
   return std::to_string(timestamp_ns) + extension;
 }
@@ -249,14 +262,8 @@ void write_rig_dataset_files(const std::string& folder, const cubemap::CameraRig
                              const std::vector<RigFrame>& frames,
                              const Trajectory* body_groundtruth) {
   const fs::path top(folder), mav0 = top / "mav0";
-  std::vector<std::string> camera_files;
-  for (size_t c = 0; c < rig.size(); ++c)
-    fs::create_directories(mav0 / ("cam" + std::to_string(c)) / "data");
   for (size_t c = 0; c < rig.size(); ++c) {
-    const bool ocam = std::holds_alternative<cubemap::OcamModel>(rig.cameras[c].camera);
-    camera_files.push_back("rig_cam" + std::to_string(c) + (ocam ? ".txt" : ".yaml"));
-    write_file_atomically((top / camera_files.back()).string(),
-                          cubemap::camera_file_text(rig.cameras[c].camera));
+    fs::create_directories(mav0 / ("cam" + std::to_string(c)) / "data");
     std::ostringstream list;
     list << "#timestamp [ns],filename\n";
     for (const RigFrame& f : frames)
@@ -264,7 +271,7 @@ void write_rig_dataset_files(const std::string& folder, const cubemap::CameraRig
         list << f.timestamp_ns << ',' << fs::path(*f.images[c]).filename().string() << '\n';
     write_file_atomically((mav0 / ("cam" + std::to_string(c)) / "data.csv").string(), list.str());
   }
-  write_file_atomically((top / "rig.yaml").string(), cubemap::camera_rig_text(rig, camera_files));
+  write_camera_rig((top / "rig.yaml").string(), rig);
   if (!body_groundtruth) return;
   std::ostringstream gt;
   gt << "#timestamp [ns], p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], "

@@ -61,9 +61,14 @@ class RigDataset {
   std::optional<Trajectory> body_groundtruth_;
 };
 
+/// The rig as our rig YAML at `path` (camera_rig_text), each camera's calibration beside it
+/// as <stem>_<camera name>.txt (OCamCalib) or .yaml (Kalibr); the folder is made. Every file
+/// is written atomically.
+void write_camera_rig(const std::string& path, const cubemap::CameraRig& rig);
+
 /// Writes the text files of a rig dataset: each camera's data.csv, the body's ground truth as
-/// mav0/mocap0/data.csv (when given) and the rig as rig.yaml with each camera's calibration
-/// beside it (camera_rig_text); the images are the caller's. Every file is written atomically.
+/// mav0/mocap0/data.csv (when given) and the rig as rig.yaml (write_camera_rig); the images
+/// are the caller's. Every file is written atomically.
 void write_rig_dataset_files(const std::string& folder, const cubemap::CameraRig& rig,
                              const std::vector<RigFrame>& frames,
                              const Trajectory* body_groundtruth);
