@@ -12,6 +12,8 @@ add_library(cubemap
   src/cubemap_remapper.cc
   src/epipolar.cc
   src/essential_estimation.cc
+  src/generalized_absolute_pose.cc
+  src/generalized_relative_pose.cc
   src/inlier_metrics.cc
   src/key_value_file.cc
   src/lens_field_of_view.cc
@@ -20,6 +22,7 @@ add_library(cubemap
   src/pixel_warp.cc
   src/pixel_warp_kernels.cc
   src/pose_recovery.cc
+  src/rig_face_views.cc
   src/similarity3.cc
   src/similarity_estimation.cc
   src/triangulation.cc

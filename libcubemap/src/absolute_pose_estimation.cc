@@ -27,6 +27,12 @@ class AbsolutePoseEstimator {
  public:
   using Model = Rigid3d;
 
+  /// i -> squared pixel error of correspondence i under `pose`.
+  auto squared_error(const Model& pose) const {
+    return
+        [this, &pose](size_t i) { return face_reprojection_error_squared(pose, data_[i], faces_); };
+  }
+
   AbsolutePoseEstimator(const std::vector<PointBearing>& data, const FaceViews& faces,
                         const AbsolutePoseOptions& options)
       : data_(data), faces_(faces), options_(options) {
@@ -68,27 +74,15 @@ class AbsolutePoseEstimator {
   }
 
   double score_model(const Model& pose, double bail_out, size_t* num_inliers) const {
-    double score = 0.0;
-    *num_inliers = 0;
-    for (size_t i = 0; i < data_.size(); ++i) {
-      const double e2 = face_reprojection_error_squared(pose, data_[i], faces_);
-      if (e2 < thresholds_[i]) {
-        score += e2 / thresholds_[i];
-        ++*num_inliers;
-      } else {
-        score += 1.0;
-      }
-      if (score > bail_out) return score;
-    }
-    return score;
+    return msac_score(data_.size(), thresholds_, squared_error(pose), bail_out, num_inliers);
   }
 
   void refine_model(Model* pose) const {
     if (!options_.refine) return;
     std::vector<int> inliers;
-    for (size_t i = 0; i < data_.size(); ++i)
-      if (face_reprojection_error_squared(*pose, data_[i], faces_) < thresholds_[i])
-        inliers.push_back(static_cast<int>(i));
+    const std::vector<char> flags = this->inliers(*pose, nullptr);
+    for (size_t i = 0; i < flags.size(); ++i)
+      if (flags[i]) inliers.push_back(static_cast<int>(i));
     if (inliers.size() < 6) return;
     opengv::absolute_pose::CentralAbsoluteAdapter adapter(bearings_, points_);
     const Rigid3d world_from_cam = pose->inverse();
@@ -100,13 +94,7 @@ class AbsolutePoseEstimator {
   }
 
   std::vector<char> inliers(const Model& pose, size_t* count) const {
-    std::vector<char> flags(data_.size(), 0);
-    *count = 0;
-    for (size_t i = 0; i < data_.size(); ++i) {
-      flags[i] = face_reprojection_error_squared(pose, data_[i], faces_) < thresholds_[i];
-      *count += flags[i];
-    }
-    return flags;
+    return inlier_flags(data_.size(), thresholds_, squared_error(pose), count);
   }
 
  private:

@@ -62,6 +62,37 @@ struct has_local_optimization<Estimator,
                                   std::declval<typename Estimator::Model*>()))>> : std::true_type {
 };
 
+/// MSAC's score of squared errors against per-datum bounds: e2 / bound for an inlier
+/// (e2 < bound), 1 otherwise, summed over i < n; returns early once above `bail_out`.
+template <typename SquaredError>
+double msac_score(size_t n, const std::vector<double>& bounds, const SquaredError& squared_error,
+                  double bail_out, size_t* num_inliers) {
+  double score = 0.0;
+  *num_inliers = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double e2 = squared_error(i);
+    if (e2 < bounds[i]) {
+      score += e2 / bounds[i];
+      ++*num_inliers;
+    } else {
+      score += 1.0;
+    }
+    if (score > bail_out) return score;
+  }
+  return score;
+}
+
+/// Per datum: 1 where its squared error is below its bound; `count` (optional) gets the sum.
+template <typename SquaredError>
+std::vector<char> inlier_flags(size_t n, const std::vector<double>& bounds,
+                               const SquaredError& squared_error, size_t* count) {
+  std::vector<char> flags(n, 0);
+  size_t inliers = 0;
+  for (size_t i = 0; i < n; ++i) inliers += flags[i] = squared_error(i) < bounds[i];
+  if (count) *count = inliers;
+  return flags;
+}
+
 /// RANSAC with MSAC scoring over an estimator (PoseLib's shape):
 ///   using Model;  size_t sample_size() const;  size_t num_data() const;
 ///   void generate_models(const std::vector<size_t>& sample, std::vector<Model>* models) const;
