@@ -41,10 +41,13 @@ if ! unit_tests; then
   unit_tests --rerun-failed
 fi
 # The command-line tool end to end under all three sanitizers: the small city block at 15
-# frames/s with a jump 3 s back along the path at frame 120 (a relocalization) and its loop
-# closed at the end (then a global BA), with the mapping and loop closing threads. It must
-# exit without a report, and must have relocalized and closed the loop (else it tested less
-# than it says).
+# frames/s, the stream cut for 3 s after frame 119 and going on from 3 s back along the path
+# (a relocalization 12 m off, within the camera's reach over the gap) and its loop closed at
+# the end (then a global BA), with the mapping and loop closing threads. It must exit without
+# a report, and must have relocalized and closed the loop (else it tested less than it says).
+# Without the gap the jump is beyond reach and is accepted only on decisive support (150
+# inliers), which thread timing decides: 119 in one ASan run, 196-351 in plain ones; that run
+# started a new map instead and never merged it (the hand-over was beyond reach as well).
 work="build-asan/end_to_end"
 rm -rf "$work"
 # The sequence is the run's input, not what it checks: rendered by the plain build when there
@@ -52,7 +55,7 @@ rm -rf "$work"
 renderer=build-asan/apps/cubemap_slam
 [ -x build-test/apps/cubemap_slam ] && renderer=build-test/apps/cubemap_slam
 "$renderer" synth --scenario small_block --fps 15 --supersampling 1 \
-  --teleport 120:5 --frames 490 --out "$work/block" >/dev/null
+  --drop 120:165 --teleport 165:5 --frames 535 --out "$work/block" >/dev/null
 ASAN_OPTIONS="detect_leaks=1" LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" \
   UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   build-asan/apps/cubemap_slam run --dataset "$work/block" --out "$work/out" >"$work/run.txt" 2>&1 ||
