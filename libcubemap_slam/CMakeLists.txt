@@ -17,6 +17,7 @@ add_library(cubemap_slam
   src/features/orb_extractor.cc
   src/features/orb_pattern.cc
   src/features/quadtree_spread.cc
+  src/features/stereo_matching.cc
   src/eval/trajectory_plot.cc
   src/init/initial_map.cc
   src/init/stream_initializer.cc
@@ -62,6 +63,7 @@ add_library(cubemap_slam
   src/optim/pose_optimization.cc
   src/optim/residual_metric.cc
   src/optim/similarity_refinement.cc
+  src/synth/builtin_rigs.cc
   src/synth/camera_effects.cc
   src/synth/fisheye_renderer.cc
   src/synth/random_scenes.cc

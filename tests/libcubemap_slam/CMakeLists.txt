@@ -54,6 +54,7 @@ cubemap_slam_add_test(libcubemap_slam/face_cost_functions face_cost_functions_te
 cubemap_slam_add_test(libcubemap_slam/optimization optimization_test.cc)
 cubemap_slam_add_test(libcubemap_slam/orb_extractor orb_extractor_test.cc)
 cubemap_slam_add_test(libcubemap_slam/orb_features orb_features_test.cc)
+cubemap_slam_add_test(libcubemap_slam/stereo_matching stereo_matching_test.cc)
 cubemap_slam_add_test(libcubemap_slam/ordered_prefetcher ordered_prefetcher_test.cc)
 cubemap_slam_add_test(libcubemap_slam/two_view_initializer two_view_initializer_test.cc)
 cubemap_slam_add_test(libcubemap_slam/map map_test.cc)
