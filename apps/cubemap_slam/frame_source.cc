@@ -1,6 +1,7 @@
 #include "frame_source.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -51,8 +52,8 @@ class DatasetSource final : public FrameSource {
 /// The frames of a rig dataset that hold one camera's image.
 class RigCameraSource final : public FrameSource {
  public:
-  RigCameraSource(cubemap_slam::RigDataset d, size_t camera)
-      : dataset_(std::move(d)), camera_(camera) {
+  RigCameraSource(cubemap_slam::RigDataset d, size_t camera, std::optional<size_t> partner)
+      : dataset_(std::move(d)), camera_(camera), partner_(partner) {
     for (size_t i = 0; i < dataset_.frames().size(); ++i)
       if (dataset_.frames()[i].images.at(camera_)) frames_.push_back(i);
   }
@@ -69,10 +70,21 @@ class RigCameraSource final : public FrameSource {
   std::optional<cubemap_slam::Trajectory> groundtruth() const override {
     return dataset_.camera_groundtruth(camera_);
   }
+  std::optional<Partner> partner() const override {
+    if (!partner_) return std::nullopt;
+    const cubemap::CameraRig& rig = dataset_.rig();
+    return Partner{rig.cameras[*partner_].camera, rig.cam_from_cam(*partner_, camera_),
+                   rig.cameras[*partner_].name};
+  }
+  cv::Mat load_partner(size_t i) override {
+    if (!partner_ || !dataset_.frames()[frames_[i]].images.at(*partner_)) return {};
+    return dataset_.load_gray(frames_[i], *partner_).image;
+  }
 
  private:
   cubemap_slam::RigDataset dataset_;
   size_t camera_;
+  std::optional<size_t> partner_;
   std::vector<size_t> frames_;
 };
 
@@ -200,18 +212,34 @@ std::unique_ptr<FrameSource> open_dataset_source(const std::string& folder) {
 std::unique_ptr<FrameSource> open_rig_dataset_source(const std::string& folder, size_t camera,
                                                      const std::string& calib,
                                                      std::string* description,
-                                                     std::vector<std::string>* warnings) {
+                                                     std::vector<std::string>* warnings,
+                                                     std::optional<size_t> partner) {
   cubemap_slam::RigDataset d = cubemap_slam::RigDataset::open(folder, calib);
-  if (camera >= d.rig().size())
-    throw std::runtime_error("--cameras " + std::to_string(camera) + ": the rig of " +
-                             d.calibration_file() + " has " + std::to_string(d.rig().size()) +
-                             " camera(s)");
-  if (description)
+  for (const std::optional<size_t>& c : {std::optional<size_t>(camera), partner}) {
+    if (c && *c >= d.rig().size())
+      throw std::runtime_error("--cameras " + std::to_string(*c) + ": the rig of " +
+                               d.calibration_file() + " has " + std::to_string(d.rig().size()) +
+                               " camera(s)");
+  }
+  if (partner && *partner == camera)
+    throw std::runtime_error("--cameras: camera " + std::to_string(camera) + " twice");
+  if (partner && !(d.rig().baseline(camera, *partner) > 0.0))
+    throw std::runtime_error("--cameras: cameras " + std::to_string(camera) + " and " +
+                             std::to_string(*partner) + " of " + d.calibration_file() +
+                             " share their centre (no stereo baseline)");
+  if (description) {
     *description = "camera " + std::to_string(camera) + " (" + d.rig().cameras[camera].name +
                    ") of a " + std::to_string(d.rig().size()) + "-camera rig (" +
                    d.calibration_file() + ")";
+    if (partner) {
+      char baseline[32];
+      std::snprintf(baseline, sizeof(baseline), "%.3f", d.rig().baseline(camera, *partner));
+      *description += ", stereo partner camera " + std::to_string(*partner) + " (" +
+                      d.rig().cameras[*partner].name + ", " + baseline + " m away)";
+    }
+  }
   if (warnings) *warnings = d.warnings();
-  return std::make_unique<RigCameraSource>(std::move(d), camera);
+  return std::make_unique<RigCameraSource>(std::move(d), camera, partner);
 }
 
 std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,

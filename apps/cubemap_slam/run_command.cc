@@ -47,7 +47,7 @@ struct RunOptions {
   double fps = 0.0;
   double fov = 0.0;  ///< degrees; 0: Camera.fov, the camera file, or the lens circle
   std::string metric, rig, frames;
-  size_t camera = 0;  ///< the camera of a rig dataset
+  std::string cameras;  ///< of a rig dataset: "N" (monocular) or "N,M" (M its stereo partner)
   bool no_mapping_thread = false;
   int write_every = 100;
   std::string vocab;
@@ -193,19 +193,36 @@ Settings load_settings(const RunOptions& o) {
   return s;
 }
 
+/// --cameras: "N" or "N,M" (camera N tracked, camera M its stereo partner); empty: camera 0.
+std::pair<size_t, std::optional<size_t>> parse_cameras(const std::string& text) {
+  if (text.empty()) return {0, std::nullopt};
+  unsigned long a = 0, b = 0;
+  char comma = 0, extra = 0;
+  const int n = std::sscanf(text.c_str(), "%lu%c%lu%c", &a, &comma, &b, &extra);
+  if (n == 1 && text.find_first_not_of("0123456789") == std::string::npos) return {a, std::nullopt};
+  if (n == 3 && comma == ',' && text.find_first_not_of("0123456789,") == std::string::npos)
+    return {a, b};
+  throw std::runtime_error(
+      "--cameras: expected N (one camera) or N,M (camera N with camera M "
+      "as its stereo partner), got '" +
+      text + "'");
+}
+
 std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s) {
   const int given = !o.dataset.empty() + !o.images.empty() + !o.video.empty();
   if (given != 1) throw std::runtime_error("give one of --dataset, --images or --video");
   if (!o.dataset.empty() && cubemap_slam::RigDataset::has_layout(o.dataset)) {
     std::string description;
     std::vector<std::string> warnings;
-    auto source = open_rig_dataset_source(o.dataset, o.camera, o.calib, &description, &warnings);
+    const auto [camera, partner] = parse_cameras(o.cameras);
+    auto source =
+        open_rig_dataset_source(o.dataset, camera, o.calib, &description, &warnings, partner);
     std::cout << "run: " << o.dataset << ": " << description << "\n";
     for (const std::string& w : warnings) std::cout << "run: warning: " << w << "\n";
     return source;
   }
-  if (o.camera != 0)
-    throw std::runtime_error("--cameras " + std::to_string(o.camera) +
+  if (!o.cameras.empty() && o.cameras != "0")
+    throw std::runtime_error("--cameras " + o.cameras +
                              ": only a rig dataset (mav0/camN/) has more than one camera");
   if (!o.dataset.empty()) return open_dataset_source(o.dataset);
   const std::string calib = !o.calib.empty() ? o.calib : s.camera_file;
@@ -239,7 +256,10 @@ LoadedFrame load_and_prepare(FrameSource& source, const SlamSystem& system, size
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     frame.format = image.format;
     frame.image = image.image;
-    frame.prepared = system.prepare(image.image);
+    if (system.has_stereo_partner())
+      frame.prepared = system.prepare(image.image, source.load_partner(index));
+    else
+      frame.prepared = system.prepare(image.image);
   } catch (const EndOfStream& e) {
     frame.end_of_stream = true;
     frame.error = e.what();
@@ -375,6 +395,8 @@ void run_slam(const RunOptions& o) {
   // A live camera does not wait for mapping; a recording does when the map runs out.
   system_opts.tracking.wait_for_mapping = !o.realtime;
   system_opts.localization_only = o.localize;
+  if (const auto partner = source->partner())
+    system_opts.stereo = SystemOptions::StereoPartner{partner->camera, partner->partner_from_cam};
   SlamSystem system(camera, settings, system_opts);
   if (!o.load_map.empty()) load_map_into(system, o.load_map);
   char fov_text[32];
@@ -660,9 +682,10 @@ void add_run_command(CLI::App& app) {
                   "Dataset folder: calib_results.txt (or camera.yaml / camera.json), images.txt, "
                   "images, [groundtruth.txt]; or a rig's in the EuRoC / TUM-VI layout (mav0/camN/"
                   "data.csv, camchain.yaml, dso/camchain.yaml or rig.yaml, or --calib)");
-  cmd->add_option("--cameras", o->camera,
-                  "The camera of a rig dataset to run on, monocular (default 0: trajectory.txt "
-                  "holds its poses)");
+  cmd->add_option("--cameras", o->cameras,
+                  "The cameras of a rig dataset to run on: N, monocular (default 0: "
+                  "trajectory.txt holds its poses); N,M, camera N tracked with camera M as its "
+                  "stereo partner (each map starts from one stereo frame, metric)");
   cmd->add_option("--images", o->images, "Image folder (name order), with --timestamps or --fps");
   cmd->add_option("--timestamps", o->timestamps, "One timestamp (s) per image, for --images");
   cmd->add_option("--video", o->video, "Video file (frame i at i / fps)");

@@ -239,6 +239,14 @@ std::string json_string(const std::string& text) {
   return out + "\"";
 }
 
+/// Whether the main map holds a stereo partner's keyframe: it started from a stereo frame, so
+/// its scale is the rig's (metric).
+bool scale_fixed_by_rig(const SlamSystem& system) {
+  for (KeyFrameId id : system.map().keyframe_ids(system.main_map()))
+    if (const auto kf = system.map().keyframe(id); kf && kf->camera != 0) return true;
+  return false;
+}
+
 /// stats.json's "atlas": the maps left at the end (the main one first: the run's map), with
 /// their keyframes, points and tracked frames, how many maps tracking started, and the
 /// merges (the frames of the two keyframes that matched, the map moved and the one it joined).
@@ -328,8 +336,10 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
        << loop_closing_json(system) << ",\n  " << final_bundle_json(system) << ",\n  "
        << atlas_json(system, frames) << ",\n  "
        << realtime_json(frames)
-       // One camera: the map's scale is its initialization's, arbitrary (a rig would fix it).
-       << ",\n  \"scale\": {\"fixed_by_rig\": false, \"cameras\": 1}";
+       // A monocular map's scale is its initialization's, arbitrary; a stereo initialization
+       // of the main map (a partner keyframe in it) made it metric.
+       << ",\n  \"scale\": {\"fixed_by_rig\": " << (scale_fixed_by_rig(system) ? "true" : "false")
+       << ", \"cameras\": " << (system.has_stereo_partner() ? 2 : 1) << "}";
   if (!extra_json.empty()) json << ",\n  " << extra_json;
   json << ",\n  \"mapping_keyframe_ms\": [";
   const std::vector<double> keyframe_seconds = system.mapping_stats().keyframe_seconds;

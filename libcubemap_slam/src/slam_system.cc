@@ -86,11 +86,42 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   return o;
 }
 
+namespace {
+
+/// Throws std::invalid_argument unless `image` is 8-bit gray of the camera's size.
+void check_gray_image(const cv::Mat& image, const cubemap::CameraModel& camera,
+                      const std::string& whose) {
+  const Eigen::Vector2i size = cubemap::image_size(camera);
+  if (image.type() == CV_8UC1 && image.cols == size.x() && image.rows == size.y()) return;
+  throw std::invalid_argument("expected " + (whose.empty() ? std::string("an") : whose) +
+                              " 8-bit gray image of " + std::to_string(size.x()) + "x" +
+                              std::to_string(size.y()) + ", got " + std::to_string(image.cols) +
+                              "x" + std::to_string(image.rows) + " with " +
+                              std::to_string(image.channels()) + " channel(s)");
+}
+
+}  // namespace
+
 SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& settings,
                        const SystemOptions& options)
     : camera_(camera) {
   rig_ = std::make_unique<Rig>(make_rig(settings, camera_));
   extractor_ = std::make_unique<OrbExtractor>(*rig_, settings.orb);
+  TrackingOptions tracking = options.tracking;
+  if (options.stereo) {
+    if (!rig_->is_cube())
+      throw std::invalid_argument("a stereo partner needs the cube rig (Rig.type: cube)");
+    partner_camera_ = options.stereo->camera;
+    partner_rig_ = std::make_unique<Rig>(
+        Rig::cube(*partner_camera_, rig_->faces().front().width, rig_->margin()));
+    partner_extractor_ = std::make_unique<OrbExtractor>(*partner_rig_, settings.orb);
+    StereoInitializerOptions stereo = tracking.stereo.value_or(StereoInitializerOptions{});
+    stereo.partner_from_cam = options.stereo->partner_from_cam;
+    stereo.matching.epipolar.level_scale_factor = settings.orb.scale_factor;
+    tracking.stereo = stereo;
+  } else {
+    tracking.stereo.reset();
+  }
   vocabulary_ = options.vocabulary;
   if (vocabulary_ && !vocabulary_->empty())
     database_ = std::make_unique<KeyframeDatabase>(*vocabulary_);
@@ -101,7 +132,6 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
     loop_closer_ = std::make_unique<LoopCloser>(map_, *rig_, *database_, *mapper_, loop);
     mapper_->set_keyframe_listener([this](KeyFrameId kf) { loop_closer_->enqueue(kf); });
   }
-  TrackingOptions tracking = options.tracking;
   tracking.localization_only = options.localization_only;
   tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, tracking, database_.get());
   final_bundle_adjustment_ = options.final_bundle_adjustment && !options.localization_only;
@@ -128,16 +158,22 @@ FrameReport SlamSystem::process(const cv::Mat& fisheye_gray, uint64_t index, dou
   return track(prepare(fisheye_gray), index, timestamp);
 }
 
+PreparedFrame SlamSystem::prepare(const cv::Mat& fisheye_gray, const cv::Mat& partner_gray) const {
+  if (!partner_rig_) throw std::invalid_argument("prepare: the system has no stereo partner");
+  PreparedFrame frame = prepare(fisheye_gray);
+  if (partner_gray.empty()) return frame;
+  check_gray_image(partner_gray, *partner_camera_, "the stereo partner's");
+  const auto start = std::chrono::steady_clock::now();
+  RigImages images;
+  partner_rig_->render(partner_gray, images);
+  frame.partner_features =
+      std::make_shared<const FrameFeatures>(partner_extractor_->extract(images));
+  frame.features_s += seconds_since(start);
+  return frame;
+}
+
 PreparedFrame SlamSystem::prepare(const cv::Mat& fisheye_gray) const {
-  const Eigen::Vector2i size = cubemap::image_size(camera_);
-  if (fisheye_gray.type() != CV_8UC1 || fisheye_gray.cols != size.x() ||
-      fisheye_gray.rows != size.y()) {
-    throw std::invalid_argument("expected an 8-bit gray image of " + std::to_string(size.x()) +
-                                "x" + std::to_string(size.y()) + ", got " +
-                                std::to_string(fisheye_gray.cols) + "x" +
-                                std::to_string(fisheye_gray.rows) + " with " +
-                                std::to_string(fisheye_gray.channels()) + " channel(s)");
-  }
+  check_gray_image(fisheye_gray, camera_, "");
   PreparedFrame frame;
   auto start = std::chrono::steady_clock::now();
   RigImages images;
@@ -156,7 +192,9 @@ FrameReport SlamSystem::track(PreparedFrame frame, uint64_t index, double timest
   report.keypoints = frame.features ? frame.features->size() : 0;
   report.features = frame.features;
   const auto start = std::chrono::steady_clock::now();
-  report.tracked = tracker_->track(Frame(index, timestamp, std::move(frame.features)));
+  Frame input(index, timestamp, std::move(frame.features));
+  input.partner_features = std::move(frame.partner_features);
+  report.tracked = tracker_->track(input);
   report.timing.tracking = seconds_since(start);
   report.timing.mapping_wait = report.tracked.mapping_wait_s;
   // The map of the atlas each posed frame is in.

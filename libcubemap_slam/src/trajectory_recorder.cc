@@ -60,7 +60,7 @@ Trajectory TrajectoryRecorder::keyframes(const Map& map, MapId which) {
   Trajectory trajectory;
   for (KeyFrameId id : map.keyframe_ids(which)) {
     const auto kf = map.keyframe(id);
-    if (kf) trajectory.push_back({kf->timestamp, kf->cam_from_world.inverse()});
+    if (kf && kf->camera == 0) trajectory.push_back({kf->timestamp, kf->cam_from_world.inverse()});
   }
   std::sort(trajectory.begin(), trajectory.end(),
             [](const StampedPose& a, const StampedPose& b) { return a.timestamp < b.timestamp; });

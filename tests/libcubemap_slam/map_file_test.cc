@@ -231,20 +231,20 @@ TEST(MapFile, LocalizedPosesAreWhereTheCameraWas) {
 TEST(MapFile, RelocalizationLinksRoundTripAndVersion1FilesStillLoad) {
   const SavedMap& tiny = tiny_map();
   const std::string bytes = serialize_map(tiny);
-  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 3u);
+  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 4u);
   const SavedMap back = parse_map(bytes, "map.bin");
   ASSERT_EQ(back.map.keyframes.size(), 2u);
   EXPECT_FALSE(back.map.keyframes[0].relocalized_against.has_value());
   EXPECT_EQ(back.map.keyframes[1].relocalized_against, std::optional<KeyFrameId>(0));
   const std::string old = serialize_map(tiny, 1);
   EXPECT_EQ(static_cast<uint8_t>(old[8]), 1u);
-  // Two flags, one id, two keyframes' maps and the active map fewer.
-  EXPECT_EQ(old.size() + 1 + 8 + 1 + 3 * 4, bytes.size());
+  // Two flags, one id, two keyframes' maps and cameras and the active map fewer.
+  EXPECT_EQ(old.size() + 1 + 8 + 1 + 5 * 4, bytes.size());
   const SavedMap from_old = parse_map(old, "map.bin");
   EXPECT_FALSE(from_old.map.keyframes[1].relocalized_against.has_value());
   EXPECT_EQ(from_old.map.keyframes[1].parent, back.map.keyframes[1].parent);
   EXPECT_EQ(from_old.map.points.size(), back.map.points.size());
-  EXPECT_THROW(serialize_map(tiny, 4), std::invalid_argument);
+  EXPECT_THROW(serialize_map(tiny, 5), std::invalid_argument);
   SavedMap dangling = tiny;
   dangling.map.keyframes[1].relocalized_against = 7;
   EXPECT_NE(error_of(serialize_map(dangling)).find("relocalized against, 7, is not in its map"),
@@ -279,6 +279,21 @@ TEST(MapFile, AtlasMapsRoundTripAndVersion2FilesLoadAsMapZero) {
   split.map.keyframes[1].parent.reset();
   split.map.keyframes[1].relocalized_against.reset();
   EXPECT_NE(error_of(serialize_map(split)).find("of another map"), std::string::npos);
+}
+
+// Version 4 keeps each keyframe's camera of the rig (a stereo partner's keyframe is camera
+// 1); a version 3 file's keyframes are camera 0's; another camera is refused.
+TEST(MapFile, KeyframeCamerasRoundTripAndVersion3FilesLoadAsCameraZero) {
+  SavedMap stereo = tiny_map();
+  stereo.map.keyframes[1].camera = 1;
+  const SavedMap back = parse_map(serialize_map(stereo), "map.bin");
+  EXPECT_EQ(back.map.keyframes[0].camera, 0u);
+  EXPECT_EQ(back.map.keyframes[1].camera, 1u);
+  const SavedMap old = parse_map(serialize_map(stereo, 3), "map.bin");
+  EXPECT_EQ(old.map.keyframes[1].camera, 0u);
+  stereo.map.keyframes[1].camera = 2;
+  EXPECT_NE(error_of(serialize_map(stereo)).find("a keyframe's camera must be 0 or 1"),
+            std::string::npos);
 }
 
 /// 3 s of a street (another scene than the room), rendered as the room's frames.

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "cubemap/camera_models/camera_model.h"
 #include "cubemap_slam/features/orb_extractor.h"
@@ -32,6 +33,7 @@ struct FrameTiming {
 /// A frame rendered into the rig and described, ready for tracking (SlamSystem::prepare).
 struct PreparedFrame {
   std::shared_ptr<const FrameFeatures> features;
+  std::shared_ptr<const FrameFeatures> partner_features;  ///< the stereo partner's, or null
   double remap = 0.0;       ///< seconds
   double features_s = 0.0;  ///< seconds
 };
@@ -57,6 +59,15 @@ struct SystemOptions {
   /// Localization in a loaded map (load_map): tracking only, no keyframes, no mapping, no
   /// loop closing.
   bool localization_only = false;
+  /// A stereo partner of the camera: a second camera of the rig at partner_from_cam
+  /// (x_partner = partner_from_cam * x_cam) whose frames prepare() takes beside the camera's.
+  /// Each map then starts from one stereo frame, metric (TrackingOptions::stereo); the
+  /// camera alone is tracked. Needs the cube rig.
+  struct StereoPartner {
+    cubemap::CameraModel camera;
+    cubemap::Rigid3d partner_from_cam;
+  };
+  std::optional<StereoPartner> stereo;
   /// A global BA of every keyframe and point once mapping and loop closing are done (finish()),
   /// the first keyframe fixed and the map's scale kept, in two rounds of half the iterations
   /// with the outlier observations removed after each; not in localization.
@@ -101,6 +112,12 @@ class SlamSystem {
   /// it may run on another thread while track() handles the frame before (a pipeline);
   /// throws std::invalid_argument for an image that is not 8-bit gray of the camera's size.
   PreparedFrame prepare(const cv::Mat& fisheye_gray) const;
+  /// The same with the stereo partner's frame of the same instant (SystemOptions::stereo; an
+  /// empty `partner_gray` leaves the frame without partner features). Throws
+  /// std::invalid_argument for a partner image not of the partner's size, or without a partner.
+  PreparedFrame prepare(const cv::Mat& fisheye_gray, const cv::Mat& partner_gray) const;
+  /// Whether the system has a stereo partner (SystemOptions::stereo).
+  bool has_stereo_partner() const { return partner_rig_ != nullptr; }
   /// Tracks a prepared frame; frames must come in order.
   FrameReport track(PreparedFrame frame, uint64_t index, double timestamp);
   /// What this system's maps are built with (camera, rig, ORB pyramid, vocabulary).
@@ -154,6 +171,9 @@ class SlamSystem {
   cubemap::CameraModel camera_;
   std::unique_ptr<Rig> rig_;
   std::unique_ptr<OrbExtractor> extractor_;
+  std::optional<cubemap::CameraModel> partner_camera_;
+  std::unique_ptr<Rig> partner_rig_;  ///< the partner's cube faces, the camera's size
+  std::unique_ptr<OrbExtractor> partner_extractor_;
   Map map_;
   std::shared_ptr<const Vocabulary> vocabulary_;
   std::unique_ptr<KeyframeDatabase> database_;  ///< outlives the mapper and the tracker

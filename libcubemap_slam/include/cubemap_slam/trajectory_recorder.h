@@ -29,7 +29,7 @@ class TrajectoryRecorder {
   /// The frames tracked in map `which` as tracking estimated them then, never corrected
   /// afterwards (frames of a map merged into it later are in another frame, and left out).
   Trajectory online_frames(const Map& map, MapId which) const;
-  /// The keyframes of map `which`, T_wc, by time.
+  /// The keyframes of map `which` taken by camera 0, T_wc, by time.
   static Trajectory keyframes(const Map& map, MapId which);
 
  private:

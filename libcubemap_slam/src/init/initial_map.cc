@@ -8,13 +8,14 @@ std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map, const TwoViewIniti
                                                     std::shared_ptr<const FrameFeatures> frame1,
                                                     uint64_t index1, double timestamp1,
                                                     std::shared_ptr<const FrameFeatures> frame2,
-                                                    uint64_t index2, double timestamp2) {
+                                                    uint64_t index2, double timestamp2,
+                                                    uint32_t second_camera) {
   if (!init.success)
     throw std::invalid_argument("build_initial_map: the initialization failed: " + init.reason);
   const KeyFrameId first =
       map.add_keyframe(index1, timestamp1, cubemap::Rigid3d(), std::move(frame1));
   const KeyFrameId second =
-      map.add_keyframe(index2, timestamp2, init.cam2_from_world, std::move(frame2));
+      map.add_keyframe(index2, timestamp2, init.cam2_from_world, std::move(frame2), second_camera);
   for (size_t i = 0; i < init.points.size(); ++i) {
     const MapPointId point = map.add_map_point(init.points[i], first);
     map.add_observation(point, first, init.matches[i].index1);

@@ -15,7 +15,8 @@ namespace {
 constexpr char kMagic[8] = {'C', 'M', 'M', 'A', 'P', '\0', '\0', '\0'};
 // Version 2 added each keyframe's relocalization link (KeyFrame::relocalized_against);
 // version 1 files still load, without it. Version 3 added the atlas: each keyframe's map
-// (KeyFrame::map) and the active map; older files hold one map, map 0.
+// (KeyFrame::map) and the active map; older files hold one map, map 0. Version 4 added each
+// keyframe's camera of the rig (KeyFrame::camera); older files' keyframes are camera 0's.
 constexpr uint32_t kVersion = kMapFileVersion;
 constexpr uint32_t kOldestVersion = 1;
 
@@ -74,6 +75,7 @@ void put_keyframe(BinaryWriter& w, const KeyFrame& kf, uint32_t version) {
     if (kf.relocalized_against) w.put<uint64_t>(*kf.relocalized_against);
   }
   if (version >= 3) w.put<uint32_t>(kf.map);
+  if (version >= 4) w.put<uint32_t>(kf.camera);
   const size_t n = kf.features ? kf.features->size() : 0;
   w.put<uint32_t>(static_cast<uint32_t>(n));
   for (size_t i = 0; i < n; ++i) {
@@ -114,6 +116,11 @@ KeyFrame get_keyframe(BinaryReader& r, const MapProvenance& p, uint32_t version)
     if (relocalized) kf.relocalized_against = r.get<uint64_t>("the relocalization keyframe");
   }
   if (version >= 3) kf.map = r.get<uint32_t>("the keyframe's map");
+  if (version >= 4) {
+    const size_t camera_at = r.position();
+    kf.camera = r.get<uint32_t>("the keyframe's camera");
+    if (kf.camera > 1) r.fail_at(camera_at, "a keyframe's camera must be 0 or 1");
+  }
   const size_t n = r.get_count("the keypoint count", kKeypointBytes);
   std::vector<FaceKeypoint> keypoints(n);
   for (FaceKeypoint& k : keypoints) {

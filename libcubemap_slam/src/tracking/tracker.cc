@@ -103,7 +103,58 @@ TrackedFrame Tracker::track(const Frame& input) {
   return reported;
 }
 
+void Tracker::begin_new_map(TrackedFrame& result) {
+  // Lost in ground no map covers: the maps made so far are kept, the new one is active.
+  if (map_.num_keyframes() == 0) return;
+  reach_.leave(map_.active_map());
+  map_.start_new_map();
+  result.event = TrackingEvent::kNewMap;
+}
+
+void Tracker::start_on_keyframe(const Frame& input, KeyFrameId kf, TrackedFrame& result) {
+  // The keyframe as local mapping left it (synchronous mapping refines it at once).
+  const KeyFrame keyframe = map_.keyframe(kf).value();
+  Frame frame = input;
+  frame.partner_features.reset();
+  frame.points = keyframe.points;
+  frame.cam_from_world = keyframe.cam_from_world;
+  initializer_.reset();
+  state_ = TrackingState::kOk;
+  reference_ = kf;
+  // A correction before the next frame re-anchors it here (not in a map tracked before).
+  last_anchor_ = Anchor{kf, cubemap::Rigid3d(), 1.0};
+  last_keyframe_index_ = frame.index;
+  motion_.update(std::nullopt);
+  motion_.update(frame.cam_from_world, frame.timestamp);
+  last_frame_ = frame;
+  result.state = state_;
+  result.cam_from_world = frame.cam_from_world;
+  result.tracked_points = frame.num_matched();
+  result.reference = kf;
+  result.new_keyframe = kf;
+}
+
+std::optional<TrackedFrame> Tracker::initialize_from_stereo(const Frame& input) {
+  if (!options_.stereo || !input.features || !input.partner_features) return std::nullopt;
+  const TwoViewInitialization init = initialize_stereo(
+      *input.features, rig_.faces(), *input.partner_features, rig_.faces(), *options_.stereo);
+  if (!init.success) return std::nullopt;
+  TrackedFrame result;
+  result.index = input.index;
+  result.timestamp = input.timestamp;
+  begin_new_map(result);
+  // The partner's keyframe: camera 1 at the same instant.
+  const auto [kf, partner] =
+      build_initial_map(map_, init, input.features, input.index, input.timestamp,
+                        input.partner_features, input.index, input.timestamp, 1);
+  mapper_.enqueue(kf);
+  mapper_.enqueue(partner);
+  start_on_keyframe(input, kf, result);
+  return result;
+}
+
 TrackedFrame Tracker::initialize(const Frame& input) {
+  if (std::optional<TrackedFrame> stereo = initialize_from_stereo(input)) return *stereo;
   TrackedFrame result;
   result.index = input.index;
   result.timestamp = input.timestamp;
@@ -112,35 +163,14 @@ TrackedFrame Tracker::initialize(const Frame& input) {
     result.note = initializer_.last_failure();
     return result;
   }
-  // Lost in ground no map covers: the maps made so far are kept, the new one is active.
-  if (map_.num_keyframes() > 0) {
-    reach_.leave(map_.active_map());
-    map_.start_new_map();
-    result.event = TrackingEvent::kNewMap;
-  }
+  begin_new_map(result);
   const auto [kf1, kf2] = build_initial_map(
       map_, init->result, init->first.features, init->first.index, init->first.timestamp,
       init->second.features, init->second.index, init->second.timestamp);
   mapper_.enqueue(kf1);
   mapper_.enqueue(kf2);
-  // The second keyframe as local mapping left it (synchronous mapping refines it at once).
-  const KeyFrame second = map_.keyframe(kf2).value();
-  Frame frame = input;
-  frame.points = second.points;
-  frame.cam_from_world = second.cam_from_world;
-  state_ = TrackingState::kOk;
-  reference_ = kf2;
-  // A correction before the next frame re-anchors it here (not in a map tracked before).
-  last_anchor_ = Anchor{kf2, cubemap::Rigid3d(), 1.0};
-  last_keyframe_index_ = frame.index;
-  motion_.update(std::nullopt);
-  motion_.update(frame.cam_from_world, frame.timestamp);
-  last_frame_ = frame;
-  result.state = state_;
-  result.cam_from_world = frame.cam_from_world;
-  result.tracked_points = frame.num_matched();
-  result.reference = kf2;
-  result.new_keyframe = kf2;
+  start_on_keyframe(input, kf2, result);
+  const Frame& frame = *last_frame_;
 
   TrackedFrame origin;
   origin.index = init->first.index;

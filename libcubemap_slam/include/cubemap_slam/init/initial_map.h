@@ -10,13 +10,15 @@ namespace cubemap_slam {
 
 /// Puts a successful two-view initialization into `map`: two keyframes (the first at the
 /// world origin), one map point per triangulated match observed by both, covisibility and
-/// spanning tree. Returns the two keyframe ids. Throws std::invalid_argument if
-/// `initialization` did not succeed.
+/// spanning tree. `second_camera` is the rig's camera of frame 2 (KeyFrame::camera: 1 for a
+/// stereo initialization's partner). Returns the two keyframe ids. Throws
+/// std::invalid_argument if `initialization` did not succeed.
 std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map,
                                                     const TwoViewInitialization& initialization,
                                                     std::shared_ptr<const FrameFeatures> frame1,
                                                     uint64_t index1, double timestamp1,
                                                     std::shared_ptr<const FrameFeatures> frame2,
-                                                    uint64_t index2, double timestamp2);
+                                                    uint64_t index2, double timestamp2,
+                                                    uint32_t second_camera = 0);
 
 }  // namespace cubemap_slam

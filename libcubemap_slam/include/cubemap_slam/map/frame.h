@@ -17,6 +17,9 @@ struct Frame {
   uint64_t index = 0;
   double timestamp = 0.0;
   std::shared_ptr<const FrameFeatures> features;
+  /// The stereo partner's features at the same instant, measured on the same faces (a new
+  /// map starts from a stereo frame); null without a partner.
+  std::shared_ptr<const FrameFeatures> partner_features;
   std::optional<cubemap::Rigid3d> cam_from_world;  ///< empty until tracked
   std::vector<MapPointId> points;                  ///< per keypoint; kNoMapPoint where none
 

@@ -41,9 +41,10 @@ namespace cubemap_slam {
 /// to the removed element: no "bad" element stays behind.
 class Map {
  public:
+  /// A keyframe of the active map; `camera` is the rig's camera that took it (KeyFrame).
   KeyFrameId add_keyframe(uint64_t frame_index, double timestamp,
                           const cubemap::Rigid3d& cam_from_world,
-                          std::shared_ptr<const FrameFeatures> features);
+                          std::shared_ptr<const FrameFeatures> features, uint32_t camera = 0);
   MapPointId add_map_point(const Eigen::Vector3d& position, KeyFrameId reference);
 
   /// Links keypoint `keypoint` of keyframe `kf` with `point` (both ways). Throws

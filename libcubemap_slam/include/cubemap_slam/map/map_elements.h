@@ -31,6 +31,9 @@ inline constexpr KeyFrameId kNoKeyframe = std::numeric_limits<KeyFrameId>::max()
 struct KeyFrame {
   KeyFrameId id = 0;
   MapId map = 0;  ///< the atlas map it belongs to (its world frame)
+  /// The rig's camera that took it: 0, the tracked one; 1, its stereo partner at the same
+  /// instant (a stereo initialization's second keyframe). The trajectories hold camera 0's.
+  uint32_t camera = 0;
   uint64_t frame_index = 0;
   double timestamp = 0.0;
   cubemap::Rigid3d cam_from_world;

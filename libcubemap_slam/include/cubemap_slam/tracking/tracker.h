@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cubemap/rigid3.h"
+#include "cubemap_slam/init/stereo_initializer.h"
 #include "cubemap_slam/init/stream_initializer.h"
 #include "cubemap_slam/map/frame.h"
 #include "cubemap_slam/map/map.h"
@@ -32,6 +33,10 @@ namespace cubemap_slam {
 /// the local map and its checks, keyframes, recovery and relocalization, the atlas.
 struct TrackingOptions : FrameTrackingOptions {
   StreamInitializerOptions initializer;
+  /// With a stereo partner: a map (the first, or a new one of the atlas) starts from one
+  /// frame whose partner features give enough stereo points, metric and at once; frames
+  /// without them go to the monocular initializer.
+  std::optional<StereoInitializerOptions> stereo;
   ProjectionSearchOptions local_search;  ///< the local map's points around the tracked pose
   LocalMapOptions local_map;
   KeyframeDecisionOptions keyframes;
@@ -105,6 +110,13 @@ class Tracker {
 
  private:
   TrackedFrame initialize(const Frame& frame);
+  /// A new map from one stereo frame (TrackingOptions::stereo); empty when it has too few
+  /// stereo points.
+  std::optional<TrackedFrame> initialize_from_stereo(const Frame& frame);
+  /// A new map of the atlas when there are keyframes already (the old maps are kept).
+  void begin_new_map(TrackedFrame& result);
+  /// Tracking goes on from a new map's keyframe `kf`, which `frame` is.
+  void start_on_keyframe(const Frame& frame, KeyFrameId kf, TrackedFrame& result);
   /// Tracks a frame on an initialized map while holding the map's gate shared.
   TrackedFrame track_in_steady_map(const Frame& frame);
   /// The steps of a frame while tracking is ok: the motion model, the last pose, the
