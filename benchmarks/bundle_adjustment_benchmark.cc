@@ -78,7 +78,7 @@ const LocalBundle& local_bundle() {
         o.pixel = fp.pixel;
         o.bearing = cube.to_bearing(fp);
         o.sigma_px = 1.0;
-        b.truth.observations.push_back({k, index, o});
+        b.truth.observations.push_back({k, index, o, std::nullopt});
       }
     }
     b.start = b.truth;

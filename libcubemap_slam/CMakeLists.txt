@@ -56,6 +56,7 @@ add_library(cubemap_slam
   src/place/training_descriptors.cc
   src/place/vocabulary.cc
   src/place/vocabulary_io.cc
+  src/optim/attached_camera_cost.cc
   src/optim/bundle_adjustment.cc
   src/optim/face_cost_functions.cc
   src/optim/map_optimization.cc

@@ -68,7 +68,7 @@ BundleProblem curve_problem(int poses, double yaw_step, int fixed, int points, d
   for (size_t j = 0; j < truth.points.size(); ++j)
     for (size_t k = 0; k < truth.poses.size(); ++k)
       if (auto o = observe(truth.poses[k], truth.points[j], noise_px, rng))
-        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o});
+        truth.observations.push_back({static_cast<int>(k), static_cast<int>(j), *o, std::nullopt});
   return truth;
 }
 

@@ -106,9 +106,9 @@ TwoViewInitialization initialize_two_view(const Rig& rig, const FrameFeatures& f
     const int point = static_cast<int>(problem.points.size());
     problem.points.push_back(pose.points[m]);
     problem.observations.push_back(
-        {0, point, face_observation(rig, frame1, matches[m].index1, noise)});
+        {0, point, face_observation(rig, frame1, matches[m].index1, noise), std::nullopt});
     problem.observations.push_back(
-        {1, point, face_observation(rig, frame2, matches[m].index2, noise)});
+        {1, point, face_observation(rig, frame2, matches[m].index2, noise), std::nullopt});
     used.push_back(m);
   }
   if (!bundle_adjust(problem, options.bundle).success) {

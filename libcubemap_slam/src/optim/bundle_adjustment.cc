@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "cubemap_slam/optim/attached_camera_cost.h"
 #include "cubemap_slam/optim/pose_manifold.h"
 
 namespace cubemap_slam {
@@ -107,7 +108,10 @@ BundleResult bundle_adjust(BundleProblem& problem, const BundleOptions& options)
     // Skip what cannot be evaluated at the start (a point behind its face).
     double residual[3];
     const double* parameters[2] = {pose, point};
-    ceres::CostFunction* cost = make_face_cost(options.metric, o.observation);
+    ceres::CostFunction* cost =
+        o.camera_from_pose
+            ? make_attached_face_cost(options.metric, o.observation, *o.camera_from_pose)
+            : make_face_cost(options.metric, o.observation);
     if (!cost->Evaluate(parameters, residual, nullptr)) {
       delete cost;
       continue;

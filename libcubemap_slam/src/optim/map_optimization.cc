@@ -86,8 +86,9 @@ MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyF
       const auto it = pose_index.find(kf_id);
       if (it == pose_index.end()) continue;
       const KeyFrame& observer = frames[it->second];
-      problem.observations.push_back(
-          {it->second, index, face_observation(rig, *observer.features, keypoint, noise)});
+      problem.observations.push_back({it->second, index,
+                                      face_observation(rig, *observer.features, keypoint, noise),
+                                      std::nullopt});
     }
   }
   return bundle;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <optional>
 #include <vector>
 
 #include "cubemap/rigid3.h"
@@ -13,6 +14,9 @@ struct BundleObservation {
   int pose = 0;
   int point = 0;
   FaceObservation observation;
+  /// Set: the measurement is of a camera rigidly attached to the pose's (a rig's other
+  /// camera), at camera_from_pose (AttachedCameraCost).
+  std::optional<cubemap::Rigid3d> camera_from_pose;
 };
 
 /// Poses (cam_from_world), points (world) and observations; poses marked fixed do not move
