@@ -129,6 +129,7 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
   if (database_ && options.loop_closing.enabled && !options.localization_only) {
     LoopClosingOptions loop = options.loop_closing;
     loop.correction.noise = options.mapping.noise;
+    if (options.stereo) loop.global_bundle.keep_scale = false;
     loop_closer_ = std::make_unique<LoopCloser>(map_, *rig_, *database_, *mapper_, loop);
     mapper_->set_keyframe_listener([this](KeyFrameId kf) { loop_closer_->enqueue(kf); });
   }
@@ -136,7 +137,9 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
   tracker_ = std::make_unique<Tracker>(map_, *rig_, *mapper_, tracking, database_.get());
   final_bundle_adjustment_ = options.final_bundle_adjustment && !options.localization_only;
   final_bundle_ = options.final_bundle;
-  final_bundle_.keep_scale = true;  // one fixed keyframe: the scale is the problem's gauge
+  // One fixed keyframe: the scale is the problem's gauge, unless a stereo partner's
+  // measurements (attached to their keyframes) fix it.
+  final_bundle_.keep_scale = !options.stereo;
   final_bundle_.stop = nullptr;
   final_bundle_.validate();
   noise_ = options.mapping.noise;

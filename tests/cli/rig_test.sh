@@ -33,9 +33,9 @@ done
 check "cam1's own path" at_least "$(json_number "$work/run1/evaluation.json" path_length_m)" 3.25
 check "cam0's own path" at_most "$(json_number "$work/run0/evaluation.json" path_length_m)" 3.23
 # Stereo: camera 0 tracked, camera 1 its partner; the map starts from the first stereo frame,
-# metric. Measured: 150 of 150 frames tracked from frame 0, scale -0.88 %, ATE after a rigid
-# alignment (no scale) 0.258 % of the path (the monocular mapping after it lets the scale
-# drift: no stereo keyframes yet).
+# metric, and every keyframe gets its partner's keyframe (stereo points, one pose in BA).
+# Measured: 150 of 150 frames tracked from frame 0, ATE after a rigid alignment (no scale)
+# 0.048 % of the path, scale -0.092 %, after Sim(3) 0.040 % (monocular cam0 0.043 %).
 out="$work/stereo_run"
 check "stereo run" "$cli" run --dataset "$stereo" --cameras 0,1 --out "$out" --no-report \
   --no-mapping-thread >"$out.txt" 2>&1
@@ -43,15 +43,22 @@ check "stereo: says the partner" grep -q "stereo partner camera 1 (cam1, 0.100 m
 check "stereo: all frames tracked" test "$(json_number "$out/stats.json" tracked_frames)" -eq 150
 check "stereo: tracked from the first frame" test "$(awk '!/^#/ {print $1; exit}' "$out/trajectory.txt")" = 0.000000000
 check "stereo: the scale fixed by the rig" grep -q '"fixed_by_rig": true, "cameras": 2' "$out/stats.json"
-# The map's keyframes but the partner's (all of them in the keyframe database).
-check "stereo: keyframes.txt holds camera 0's keyframes" test \
-  "$(grep -vc '^#' "$out/keyframes.txt")" -eq "$(( $(json_number "$out/stats.json" database_keyframes) - 1 ))"
+# keyframes.txt: camera 0's keyframes, one per instant (a partner's would repeat its time).
+# The map's keyframes (the totals' first count) hold the partners' too: measured 51, 31 of
+# them camera 0's, 20 partners.
+map_keyframes=$(sed -n 's/^ *"totals": {[^}]*"keyframes": \([0-9]*\).*/\1/p' "$out/stats.json")
+check "stereo: partners' keyframes in the map" test \
+  "$(( ${map_keyframes:-0} - $(grep -vc '^#' "$out/keyframes.txt") ))" -ge 7
+check "stereo: keyframes.txt without them" test \
+  "$(awk '!/^#/ {print $1}' "$out/keyframes.txt" | sort | uniq -d | wc -l)" -eq 0
+check "stereo: ATE after Sim(3) within 0.12 %" at_most \
+  "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.12
 check "stereo: rigid alignment" "$cli" eval --est "$out/trajectory.txt" --gt "$out/groundtruth.txt" \
   --se3 --json "$out/se3.json" >/dev/null
-check "stereo: ATE without scale within 0.78 %" at_most \
-  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.78
+check "stereo: ATE without scale within 0.15 %" at_most \
+  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.15
 scale=$(json_number "$out/se3.json" scale_error_percent)
-check "stereo: scale within 2.7 %" at_most "${scale#-}" 2.7
+check "stereo: scale within 0.28 %" at_most "${scale#-}" 0.28
 expect_error "a partner at the camera" "--cameras: camera 0 twice" \
   run --dataset "$stereo" --cameras 0,0 --out "$work/x"
 expect_error "a bad camera list" "--cameras: expected N (one camera) or N,M" \

@@ -238,8 +238,8 @@ TEST(MapFile, RelocalizationLinksRoundTripAndVersion1FilesStillLoad) {
   EXPECT_EQ(back.map.keyframes[1].relocalized_against, std::optional<KeyFrameId>(0));
   const std::string old = serialize_map(tiny, 1);
   EXPECT_EQ(static_cast<uint8_t>(old[8]), 1u);
-  // Two flags, one id, two keyframes' maps and cameras and the active map fewer.
-  EXPECT_EQ(old.size() + 1 + 8 + 1 + 5 * 4, bytes.size());
+  // Two flags, one id, two keyframes' maps, cameras and rig flags and the active map fewer.
+  EXPECT_EQ(old.size() + 1 + 8 + 1 + 5 * 4 + 2, bytes.size());
   const SavedMap from_old = parse_map(old, "map.bin");
   EXPECT_FALSE(from_old.map.keyframes[1].relocalized_against.has_value());
   EXPECT_EQ(from_old.map.keyframes[1].parent, back.map.keyframes[1].parent);
@@ -285,12 +285,25 @@ TEST(MapFile, AtlasMapsRoundTripAndVersion2FilesLoadAsMapZero) {
 // 1); a version 3 file's keyframes are camera 0's; another camera is refused.
 TEST(MapFile, KeyframeCamerasRoundTripAndVersion3FilesLoadAsCameraZero) {
   SavedMap stereo = tiny_map();
+  const cubemap::Rigid3d from_base(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-0.1, 0, 0));
   stereo.map.keyframes[1].camera = 1;
+  stereo.map.keyframes[1].rig_base = stereo.map.keyframes[0].id;
+  stereo.map.keyframes[1].cam_from_base = from_base;
+  stereo.map.keyframes[0].rig_partner = stereo.map.keyframes[1].id;
   const SavedMap back = parse_map(serialize_map(stereo), "map.bin");
   EXPECT_EQ(back.map.keyframes[0].camera, 0u);
   EXPECT_EQ(back.map.keyframes[1].camera, 1u);
+  EXPECT_EQ(back.map.keyframes[1].rig_base, stereo.map.keyframes[0].id);
+  EXPECT_EQ(back.map.keyframes[0].rig_partner, stereo.map.keyframes[1].id);
+  EXPECT_EQ(back.map.keyframes[1].cam_from_base.translation, from_base.translation);
   const SavedMap old = parse_map(serialize_map(stereo, 3), "map.bin");
   EXPECT_EQ(old.map.keyframes[1].camera, 0u);
+  EXPECT_FALSE(old.map.keyframes[1].rig_base.has_value());
+  SavedMap unlinked = stereo;
+  unlinked.map.keyframes[1].rig_base.reset();
+  unlinked.map.keyframes[0].rig_partner.reset();
+  EXPECT_NE(error_of(serialize_map(unlinked)).find("a partner's keyframe (camera 1) has a base"),
+            std::string::npos);
   stereo.map.keyframes[1].camera = 2;
   EXPECT_NE(error_of(serialize_map(stereo)).find("a keyframe's camera must be 0 or 1"),
             std::string::npos);

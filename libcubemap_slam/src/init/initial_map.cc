@@ -14,8 +14,11 @@ std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map, const TwoViewIniti
     throw std::invalid_argument("build_initial_map: the initialization failed: " + init.reason);
   const KeyFrameId first =
       map.add_keyframe(index1, timestamp1, cubemap::Rigid3d(), std::move(frame1));
+  // A stereo partner is attached to the first keyframe (the world: its pose is cam_from_base).
   const KeyFrameId second =
-      map.add_keyframe(index2, timestamp2, init.cam2_from_world, std::move(frame2), second_camera);
+      second_camera != 0
+          ? map.add_partner_keyframe(first, init.cam2_from_world, std::move(frame2))
+          : map.add_keyframe(index2, timestamp2, init.cam2_from_world, std::move(frame2));
   for (size_t i = 0; i < init.points.size(); ++i) {
     const MapPointId point = map.add_map_point(init.points[i], first);
     map.add_observation(point, first, init.matches[i].index1);

@@ -216,6 +216,12 @@ MapCorrection global_bundle_adjustment(const Map& map, MapId which, const Rig& r
   if (!result->success) return c;
   for (size_t i = 0; i < bundle.keyframes.size(); ++i)
     c.keyframes[bundle.keyframes[i]] = {before[i], bundle.problem.poses[i], 1.0};
+  // A stereo partner moves with its base.
+  for (const MapBundle::AttachedPartner& a : bundle.partners) {
+    const auto i = static_cast<size_t>(a.pose);
+    c.keyframes[a.partner] = {a.cam_from_base * before[i],
+                              a.cam_from_base * bundle.problem.poses[i], 1.0};
+  }
   for (size_t j = 0; j < bundle.points.size(); ++j)
     c.points[bundle.points[j]] = bundle.problem.points[j];
   c.snapshot_newest = *std::max_element(bundle.keyframes.begin(), bundle.keyframes.end());

@@ -61,6 +61,27 @@ KeyFrameId Map::add_keyframe(uint64_t frame_index, double timestamp,
   return store_.add_keyframe(std::move(kf));
 }
 
+KeyFrameId Map::add_partner_keyframe(KeyFrameId base, const cubemap::Rigid3d& cam_from_base,
+                                     std::shared_ptr<const FrameFeatures> features) {
+  const Lock lock(mutex_);
+  const KeyFrame* b = store_.find_keyframe(base);
+  if (!b || b->camera != 0 || b->rig_partner)
+    throw std::invalid_argument("add_partner_keyframe: keyframe " + std::to_string(base) +
+                                " is not a camera-0 keyframe without a partner");
+  KeyFrame kf;
+  kf.map = b->map;
+  kf.camera = 1;
+  kf.rig_base = base;
+  kf.cam_from_base = cam_from_base;
+  kf.frame_index = b->frame_index;
+  kf.timestamp = b->timestamp;
+  kf.cam_from_world = cam_from_base * b->cam_from_world;
+  kf.features = std::move(features);
+  const KeyFrameId id = store_.add_keyframe(std::move(kf));
+  store_.keyframe(base).rig_partner = id;
+  return id;
+}
+
 KeyFrameId Map::add_keyframe_with_points(uint64_t frame_index, double timestamp,
                                          const cubemap::Rigid3d& cam_from_world,
                                          std::shared_ptr<const FrameFeatures> features,
@@ -108,10 +129,20 @@ void Map::remove_map_point(MapPointId point) {
 
 void Map::remove_keyframe(KeyFrameId id) {
   const Lock lock(mutex_);
-  store_.keyframe(id);  // throws before anything changes
+  const KeyFrame& kf = store_.keyframe(id);  // throws before anything changes
+  const std::optional<KeyFrameId> partner = kf.rig_partner, base = kf.rig_base;
   detach_keyframe(store_, id);
   log_.retire(store_, store_.keyframe(id));
   store_.remove_keyframe(id);
+  // A partner goes with its base; a base loses its partner's link.
+  if (partner && store_.find_keyframe(*partner)) {
+    detach_keyframe(store_, *partner);
+    log_.retire(store_, store_.keyframe(*partner));
+    store_.remove_keyframe(*partner);
+  }
+  if (base)
+    if (const auto it = store_.keyframes().find(*base); it != store_.keyframes().end())
+      it->second.rig_partner.reset();
 }
 
 bool Map::fuse_observation(MapPointId point, KeyFrameId kf, size_t keypoint) {
@@ -145,7 +176,11 @@ void Map::add_tracking_counts(const std::vector<MapPointId>& visible,
 
 void Map::set_keyframe_pose(KeyFrameId id, const cubemap::Rigid3d& cam_from_world) {
   const Lock lock(mutex_);
-  store_.keyframe(id).cam_from_world = cam_from_world;
+  KeyFrame& kf = store_.keyframe(id);
+  kf.cam_from_world = cam_from_world;
+  if (kf.rig_partner)
+    if (const auto it = store_.keyframes().find(*kf.rig_partner); it != store_.keyframes().end())
+      it->second.cam_from_world = it->second.cam_from_base * cam_from_world;
 }
 
 void Map::set_map_point_position(MapPointId id, const Eigen::Vector3d& position) {

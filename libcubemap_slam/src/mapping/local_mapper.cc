@@ -214,17 +214,6 @@ void LocalMapper::process(KeyFrameId kf) {
     free.erase(first);
     fixed.push_back(0);
   }
-  // A stereo partner's keyframe holds: its pose is its camera-0 keyframe's moved by the rig,
-  // and with both fixed the baseline keeps the map's scale.
-  for (auto it = free.begin(); it != free.end();) {
-    const auto other = map_.keyframe(*it);
-    if (other && other->camera != 0) {
-      fixed.push_back(*it);
-      it = free.erase(it);
-    } else {
-      ++it;
-    }
-  }
   if (fixed.empty() && free.size() > 1) {
     const auto oldest = std::min_element(free.begin(), free.end());
     fixed.push_back(*oldest);

@@ -57,38 +57,67 @@ MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyF
   MapBundle bundle;
   BundleProblem& problem = bundle.problem;
   std::unordered_map<KeyFrameId, int> pose_index;
-  std::vector<KeyFrame> frames;
-  auto add_pose = [&](KeyFrameId id, bool is_fixed) {
-    if (pose_index.count(id)) return;
-    auto kf = map.keyframe(id);
-    if (!kf) return;
-    pose_index[id] = static_cast<int>(problem.poses.size());
-    problem.poses.push_back(kf->cam_from_world);
+  std::vector<KeyFrame> frames;  // per pose
+  // A stereo partner's measurements go on its base's pose (AttachedCameraCost) when the base
+  // is in the problem; a partner without its base holds.
+  std::unordered_map<KeyFrameId, std::pair<int, KeyFrame>> attached;
+  std::vector<KeyFrame> partners;
+  auto add_pose = [&](KeyFrame kf, bool is_fixed) {
+    if (pose_index.count(kf.id)) return;
+    pose_index[kf.id] = static_cast<int>(problem.poses.size());
+    problem.poses.push_back(kf.cam_from_world);
     problem.pose_fixed.push_back(is_fixed);
-    bundle.keyframes.push_back(id);
-    frames.push_back(std::move(*kf));
+    bundle.keyframes.push_back(kf.id);
+    frames.push_back(std::move(kf));
   };
-  for (KeyFrameId id : fixed) add_pose(id, true);
-  for (KeyFrameId id : free) add_pose(id, false);
-  // Points seen by a free keyframe, with their observations in any keyframe of the problem.
+  for (const auto& [ids, is_fixed] : {std::pair{&fixed, true}, std::pair{&free, false}}) {
+    for (KeyFrameId id : *ids) {
+      auto kf = map.keyframe(id);
+      if (!kf) continue;
+      if (kf->rig_base)
+        partners.push_back(std::move(*kf));
+      else
+        add_pose(std::move(*kf), is_fixed);
+    }
+  }
+  for (KeyFrame& partner : partners) {
+    const auto base = pose_index.find(*partner.rig_base);
+    if (base != pose_index.end()) {
+      const KeyFrameId id = partner.id;
+      bundle.partners.push_back({id, base->second, partner.cam_from_base});
+      attached.emplace(id, std::pair<int, KeyFrame>(base->second, std::move(partner)));
+    } else {
+      add_pose(std::move(partner), true);
+    }
+  }
+  // Points seen by a free keyframe (or a partner attached to one), with their observations in
+  // any keyframe of the problem.
   std::vector<MapPointId> seen_by_free;  // in the order the free keyframes list them
   std::unordered_set<MapPointId> listed;
-  for (const KeyFrame& kf : frames) {
-    if (problem.pose_fixed[pose_index[kf.id]]) continue;
+  const auto list_points = [&](const KeyFrame& kf) {
     for (MapPointId p : kf.points)
       if (p != kNoMapPoint && listed.insert(p).second) seen_by_free.push_back(p);
-  }
+  };
+  for (const KeyFrame& kf : frames)
+    if (!problem.pose_fixed[pose_index[kf.id]]) list_points(kf);
+  for (const auto& [id, base_and_partner] : attached)
+    if (!problem.pose_fixed[base_and_partner.first]) list_points(base_and_partner.second);
   for (const PointTrack& track : map.point_tracks(seen_by_free)) {
     const int index = static_cast<int>(problem.points.size());
     problem.points.push_back(track.position);
     bundle.points.push_back(track.id);
     for (const auto& [kf_id, keypoint] : track.observations) {
-      const auto it = pose_index.find(kf_id);
-      if (it == pose_index.end()) continue;
-      const KeyFrame& observer = frames[it->second];
-      problem.observations.push_back({it->second, index,
-                                      face_observation(rig, *observer.features, keypoint, noise),
-                                      std::nullopt});
+      if (const auto it = pose_index.find(kf_id); it != pose_index.end()) {
+        const KeyFrame& observer = frames[it->second];
+        problem.observations.push_back({it->second, index,
+                                        face_observation(rig, *observer.features, keypoint, noise),
+                                        std::nullopt});
+      } else if (const auto a = attached.find(kf_id); a != attached.end()) {
+        const KeyFrame& partner = a->second.second;
+        problem.observations.push_back({a->second.first, index,
+                                        face_observation(rig, *partner.features, keypoint, noise),
+                                        partner.cam_from_base});
+      }
     }
   }
   return bundle;

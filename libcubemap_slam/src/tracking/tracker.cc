@@ -431,12 +431,41 @@ void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result,
       map_.add_keyframe_with_points(frame.index, frame.timestamp, *frame.cam_from_world,
                                     frame.features, frame.points, relocalized_against);
   keyframes_to_map_.push_back(kf);  // to the mapper once the frame is done
+  add_stereo_partner(kf, frame);
   reference_ = kf;
   last_keyframe_index_ = frame.index;
   result.new_keyframe = kf;
   result.reference = kf;
   result.cam_from_reference = cubemap::Rigid3d();  // the keyframe's pose is the frame's
   result.reference_scale = 1.0;
+}
+
+void Tracker::add_stereo_partner(KeyFrameId kf, const Frame& frame) {
+  if (!options_.stereo || !frame.features || !frame.partner_features || !frame.cam_from_world)
+    return;
+  const std::vector<StereoMatch> matches =
+      match_stereo(*frame.features, rig_.faces(), *frame.partner_features, rig_.faces(),
+                   options_.stereo->partner_from_cam, options_.stereo->matching);
+  if (matches.size() < options_.stereo->min_keyframe_points) return;
+  const KeyFrameId partner =
+      map_.add_partner_keyframe(kf, options_.stereo->partner_from_cam, frame.partner_features);
+  const auto keyframe = map_.keyframe(kf);
+  if (!keyframe) return;
+  const cubemap::Rigid3d world_from_cam = frame.cam_from_world->inverse();
+  for (const StereoMatch& m : matches) {
+    const MapPointId seen = keyframe->points[m.keypoint0];
+    if (seen != kNoMapPoint) {
+      map_.try_add_observation(seen, partner, m.keypoint1);
+      continue;
+    }
+    // (Mapping may have linked the keypoint meanwhile, fusing a neighbour's point.)
+    const MapPointId point = map_.add_map_point(world_from_cam * m.point, kf);
+    if (!map_.try_add_observation(point, kf, m.keypoint0) ||
+        !map_.try_add_observation(point, partner, m.keypoint1))
+      map_.remove_map_point(point);
+  }
+  map_.update_connections(partner);
+  map_.update_connections(kf);
 }
 
 // --- The map changing under the tracker ---------------------------------------------------

@@ -15,6 +15,8 @@ struct StereoInitializerOptions {
   /// Fewer stereo points than this: no map from this frame (ORB-SLAM's stereo initialization
   /// asks for 500 keypoints with depth; our rendered stereo frames give 260-1000 matches).
   size_t min_points = 100;
+  /// A keyframe gets its partner's keyframe when they have this many stereo matches.
+  size_t min_keyframe_points = 20;
 };
 
 /// The initial map of one stereo frame, as a two-view initialization with frame 2 the partner

@@ -46,6 +46,12 @@ class Map {
                           const cubemap::Rigid3d& cam_from_world,
                           std::shared_ptr<const FrameFeatures> features, uint32_t camera = 0);
   MapPointId add_map_point(const Eigen::Vector3d& position, KeyFrameId reference);
+  /// A stereo partner's keyframe (camera 1) of keyframe `base`, at the same instant, at
+  /// cam_from_base * base's pose and attached to it (KeyFrame::rig_base): set_keyframe_pose of
+  /// the base moves it too, and removing the base removes it. Throws std::invalid_argument for
+  /// an unknown base, a base of another camera or one with a partner already.
+  KeyFrameId add_partner_keyframe(KeyFrameId base, const cubemap::Rigid3d& cam_from_base,
+                                  std::shared_ptr<const FrameFeatures> features);
 
   /// Links keypoint `keypoint` of keyframe `kf` with `point` (both ways). Throws
   /// std::invalid_argument for unknown ids, a keypoint out of range or already linked.

@@ -34,6 +34,12 @@ struct KeyFrame {
   /// The rig's camera that took it: 0, the tracked one; 1, its stereo partner at the same
   /// instant (a stereo initialization's second keyframe). The trajectories hold camera 0's.
   uint32_t camera = 0;
+  /// A partner's (camera != 0): the camera-0 keyframe of the same instant it is attached to,
+  /// at cam_from_base (x_this = cam_from_base * x_base): its pose follows the base's, and it
+  /// goes when the base goes. On a camera-0 keyframe: its partner, if it has one.
+  std::optional<KeyFrameId> rig_base;
+  std::optional<KeyFrameId> rig_partner;
+  cubemap::Rigid3d cam_from_base;
   uint64_t frame_index = 0;
   double timestamp = 0.0;
   cubemap::Rigid3d cam_from_world;

@@ -33,11 +33,20 @@ struct MapBundle {
   BundleProblem problem;
   std::vector<KeyFrameId> keyframes;  ///< per pose
   std::vector<MapPointId> points;     ///< per point
+  /// Stereo partners whose measurements went on their base's pose (KeyFrame::rig_base): the
+  /// partner, the base's pose index, and where the partner sits from it.
+  struct AttachedPartner {
+    KeyFrameId partner = 0;
+    int pose = 0;
+    cubemap::Rigid3d cam_from_base;
+  };
+  std::vector<AttachedPartner> partners;
 };
 
 /// The keyframes in `fixed` and `free` (those still in the map), every point a free keyframe
 /// observes, and their observations in any of these keyframes: a snapshot, read under the
-/// map's lock call by call.
+/// map's lock call by call. A stereo partner's measurements go on its base's pose when the
+/// base is among them (MapBundle::partners), else the partner holds.
 MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyFrameId>& free,
                           const std::vector<KeyFrameId>& fixed, const FeatureNoise& noise);
 

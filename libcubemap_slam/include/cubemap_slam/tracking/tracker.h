@@ -138,6 +138,10 @@ class Tracker {
   /// `relocalized_against`: the keyframe a confirmed relocalization placed the frame from.
   void insert_keyframe(const Frame& frame, TrackedFrame& result,
                        std::optional<KeyFrameId> relocalized_against = std::nullopt);
+  /// With a stereo partner: keyframe `kf` (made of `frame`) gets its partner's keyframe, which
+  /// observes the frame's matched points it sees (stereo matches) and new metric points where
+  /// the frame's keypoint had none. Fewer than min_keyframe_points stereo matches: no partner.
+  void add_stereo_partner(KeyFrameId kf, const Frame& frame);
   /// After loop closing corrected the map: the last frame's pose re-anchored on its
   /// reference keyframe as it is now, so that the motion model predicts in the new frame.
   void follow_map_corrections();
