@@ -19,11 +19,19 @@ const cubemap::FaceViews& faces() {
   return views;
 }
 
+/// Three normal draws in order (a constructor's arguments are evaluated in no fixed order).
+Eigen::Vector3d normal3(std::mt19937& rng) {
+  std::normal_distribution<double> normal;
+  const double x = normal(rng), y = normal(rng), z = normal(rng);
+  return Eigen::Vector3d(x, y, z);
+}
+
 cubemap::Rigid3d random_pose(std::mt19937& rng, double translation) {
   std::normal_distribution<double> normal;
-  const Eigen::Quaterniond q =
-      Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
-  return cubemap::Rigid3d(q, translation * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+  const double w = normal(rng);
+  const Eigen::Vector3d v = normal3(rng);
+  const Eigen::Quaterniond q = Eigen::Quaterniond(w, v.x(), v.y(), v.z()).normalized();
+  return cubemap::Rigid3d(q, translation * normal3(rng));
 }
 
 /// The measurement of a point (camera frame) on the cube face it falls on, `noise_px` off.
@@ -33,7 +41,8 @@ FaceObservation observe(const Eigen::Vector3d& in_cam, double noise_px, std::mt1
   FaceObservation o;
   o.face = faces()[static_cast<size_t>(m.face)];
   o.face.project(in_cam, &o.pixel);
-  o.pixel += noise_px * Eigen::Vector2d(normal(rng), normal(rng));
+  const double du = normal(rng), dv = normal(rng);
+  o.pixel += noise_px * Eigen::Vector2d(du, dv);
   o.bearing = o.face.unproject(o.pixel);
   o.sigma_px = 1.0;
   return o;
@@ -81,9 +90,8 @@ TEST_P(AttachedCamera, CostIsTheAttachedCamerasAndItsJacobiansMatchCentralDiffer
     const cubemap::Rigid3d cam_from_world = random_pose(rng, 1.0);
     const cubemap::Rigid3d attached_from_cam = random_pose(rng, 0.1);
     const cubemap::Rigid3d attached_from_world = attached_from_cam * cam_from_world;
-    const Eigen::Vector3d in_attached =
-        (1.0 + 4.0 * std::abs(normal(rng))) *
-        Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const double depth = 1.0 + 4.0 * std::abs(normal(rng));
+    const Eigen::Vector3d in_attached = depth * normal3(rng).normalized();
     const FaceObservation o = observe(in_attached, 1.0, rng);
     double pose[7], attached_pose[7], point[3];
     pose_to_parameters(cam_from_world, pose);
@@ -148,10 +156,10 @@ double scale_after_bundle(bool with_partner) {
     truth.push_back(cubemap::Rigid3d(q, -(q * centre)));
   }
   std::vector<Eigen::Vector3d> points;
-  for (int j = 0; j < 300; ++j)
-    points.push_back(Eigen::Vector3d(0.75, 0.0, 0.25) +
-                     (2.0 + 3.0 * std::abs(normal(rng))) *
-                         Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized());
+  for (int j = 0; j < 300; ++j) {
+    const double distance = 2.0 + 3.0 * std::abs(normal(rng));
+    points.push_back(Eigen::Vector3d(0.75, 0.0, 0.25) + distance * normal3(rng).normalized());
+  }
   const double start_scale = 1.15;
   const Eigen::Vector3d origin = truth[0].inverse().translation;
   for (size_t i = 0; i < truth.size(); ++i) {
@@ -162,8 +170,7 @@ double scale_after_bundle(bool with_partner) {
     problem.pose_fixed.push_back(i == 0);
   }
   for (size_t j = 0; j < points.size(); ++j) {
-    problem.points.push_back(origin + start_scale * (points[j] - origin) +
-                             0.01 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+    problem.points.push_back(origin + start_scale * (points[j] - origin) + 0.01 * normal3(rng));
     for (size_t i = 0; i < truth.size(); ++i) {
       problem.observations.push_back({static_cast<int>(i), static_cast<int>(j),
                                       observe(truth[i] * points[j], 0.5, rng), std::nullopt});
@@ -173,8 +180,11 @@ double scale_after_bundle(bool with_partner) {
              observe(partner_from_cam * (truth[i] * points[j]), 0.5, rng), partner_from_cam});
     }
   }
+  // Converged tightly, so that what is measured is the estimate's error, not where a build's
+  // floating point made the solver stop.
   BundleOptions options;
-  options.max_iterations = 50;
+  options.max_iterations = 200;
+  options.function_tolerance = 1e-14;
   EXPECT_TRUE(bundle_adjust(problem, options).success);
   const double walked = (truth.back().inverse().translation - origin).norm();
   return (problem.poses.back().inverse().translation - origin).norm() / walked;
@@ -185,9 +195,9 @@ TEST(AttachedCamera, APartnersMeasurementsFixABundlesScale) {
   const double mono = scale_after_bundle(false);
   RecordProperty("stereo_scale", std::to_string(stereo));
   RecordProperty("mono_scale", std::to_string(mono));
-  // Measured: 0.99975 with the partner, 1.15011 without (where it started).
-  EXPECT_NEAR(stereo, 1.0, 0.00075);
-  EXPECT_NEAR(mono, 1.15, 0.0004);
+  // Measured: 0.998835 with the partner (0.5 px noise), 1.149674 without (where it started).
+  EXPECT_NEAR(stereo, 1.0, 0.0035);
+  EXPECT_NEAR(mono, 1.15, 0.001);
 }
 
 }  // namespace
