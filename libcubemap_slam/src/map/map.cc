@@ -49,11 +49,10 @@ std::vector<uint64_t> ascending_ids(const Table& table) {
 
 KeyFrameId Map::add_keyframe(uint64_t frame_index, double timestamp,
                              const cubemap::Rigid3d& cam_from_world,
-                             std::shared_ptr<const FrameFeatures> features, uint32_t camera) {
+                             std::shared_ptr<const FrameFeatures> features) {
   const Lock lock(mutex_);
   KeyFrame kf;
   kf.map = active_map_;
-  kf.camera = camera;
   kf.frame_index = frame_index;
   kf.timestamp = timestamp;
   kf.cam_from_world = cam_from_world;

@@ -60,8 +60,9 @@ MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyF
   std::vector<KeyFrame> frames;  // per pose
   // A stereo partner's measurements go on its base's pose (AttachedCameraCost) when the base
   // is in the problem; a partner without its base holds.
-  std::unordered_map<KeyFrameId, std::pair<int, KeyFrame>> attached;
-  std::vector<KeyFrame> partners;
+  std::vector<KeyFrame> partners;                         // read, then attached or added
+  std::vector<KeyFrame> attached;                         // per bundle.partners
+  std::unordered_map<KeyFrameId, size_t> attached_index;  // into attached
   auto add_pose = [&](KeyFrame kf, bool is_fixed) {
     if (pose_index.count(kf.id)) return;
     pose_index[kf.id] = static_cast<int>(problem.poses.size());
@@ -83,9 +84,9 @@ MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyF
   for (KeyFrame& partner : partners) {
     const auto base = pose_index.find(*partner.rig_base);
     if (base != pose_index.end()) {
-      const KeyFrameId id = partner.id;
-      bundle.partners.push_back({id, base->second, partner.cam_from_base});
-      attached.emplace(id, std::pair<int, KeyFrame>(base->second, std::move(partner)));
+      attached_index[partner.id] = attached.size();
+      bundle.partners.push_back({partner.id, base->second, partner.cam_from_base});
+      attached.push_back(std::move(partner));
     } else {
       add_pose(std::move(partner), true);
     }
@@ -100,8 +101,8 @@ MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyF
   };
   for (const KeyFrame& kf : frames)
     if (!problem.pose_fixed[pose_index[kf.id]]) list_points(kf);
-  for (const auto& [id, base_and_partner] : attached)
-    if (!problem.pose_fixed[base_and_partner.first]) list_points(base_and_partner.second);
+  for (size_t i = 0; i < attached.size(); ++i)
+    if (!problem.pose_fixed[bundle.partners[i].pose]) list_points(attached[i]);
   for (const PointTrack& track : map.point_tracks(seen_by_free)) {
     const int index = static_cast<int>(problem.points.size());
     problem.points.push_back(track.position);
@@ -112,11 +113,12 @@ MapBundle read_map_bundle(const Map& map, const Rig& rig, const std::vector<KeyF
         problem.observations.push_back({it->second, index,
                                         face_observation(rig, *observer.features, keypoint, noise),
                                         std::nullopt});
-      } else if (const auto a = attached.find(kf_id); a != attached.end()) {
-        const KeyFrame& partner = a->second.second;
-        problem.observations.push_back({a->second.first, index,
-                                        face_observation(rig, *partner.features, keypoint, noise),
-                                        partner.cam_from_base});
+      } else if (const auto a = attached_index.find(kf_id); a != attached_index.end()) {
+        const MapBundle::AttachedPartner& link = bundle.partners[a->second];
+        problem.observations.push_back(
+            {link.pose, index,
+             face_observation(rig, *attached[a->second].features, keypoint, noise),
+             link.cam_from_base});
       }
     }
   }

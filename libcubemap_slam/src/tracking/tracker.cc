@@ -146,7 +146,7 @@ std::optional<TrackedFrame> Tracker::initialize_from_stereo(const Frame& input) 
   // The partner's keyframe: camera 1 at the same instant.
   const auto [kf, partner] =
       build_initial_map(map_, init, input.features, input.index, input.timestamp,
-                        input.partner_features, input.index, input.timestamp, 1);
+                        input.partner_features, input.index, input.timestamp, true);
   mapper_.enqueue(kf);
   mapper_.enqueue(partner);
   start_on_keyframe(input, kf, result);

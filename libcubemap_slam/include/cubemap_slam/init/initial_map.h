@@ -10,8 +10,9 @@ namespace cubemap_slam {
 
 /// Puts a successful two-view initialization into `map`: two keyframes (the first at the
 /// world origin), one map point per triangulated match observed by both, covisibility and
-/// spanning tree. `second_camera` is the rig's camera of frame 2 (KeyFrame::camera: 1 for a
-/// stereo initialization's partner). Returns the two keyframe ids. Throws
+/// spanning tree. `second_is_partner`: frame 2 is frame 1's stereo partner at the same instant
+/// (a stereo initialization), its keyframe attached to frame 1's (Map::add_partner_keyframe;
+/// index2 and timestamp2 are frame 1's). Returns the two keyframe ids. Throws
 /// std::invalid_argument if `initialization` did not succeed.
 std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map,
                                                     const TwoViewInitialization& initialization,
@@ -19,6 +20,6 @@ std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map,
                                                     uint64_t index1, double timestamp1,
                                                     std::shared_ptr<const FrameFeatures> frame2,
                                                     uint64_t index2, double timestamp2,
-                                                    uint32_t second_camera = 0);
+                                                    bool second_is_partner = false);
 
 }  // namespace cubemap_slam

@@ -41,10 +41,10 @@ namespace cubemap_slam {
 /// to the removed element: no "bad" element stays behind.
 class Map {
  public:
-  /// A keyframe of the active map; `camera` is the rig's camera that took it (KeyFrame).
+  /// A keyframe of the active map, camera 0's (a partner's: add_partner_keyframe).
   KeyFrameId add_keyframe(uint64_t frame_index, double timestamp,
                           const cubemap::Rigid3d& cam_from_world,
-                          std::shared_ptr<const FrameFeatures> features, uint32_t camera = 0);
+                          std::shared_ptr<const FrameFeatures> features);
   MapPointId add_map_point(const Eigen::Vector3d& position, KeyFrameId reference);
   /// A stereo partner's keyframe (camera 1) of keyframe `base`, at the same instant, at
   /// cam_from_base * base's pose and attached to it (KeyFrame::rig_base): set_keyframe_pose of
