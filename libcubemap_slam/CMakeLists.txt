@@ -11,6 +11,7 @@ add_library(cubemap_slam
   src/system_info.cc
   src/eval/trajectory_evaluation.cc
   src/features/bow_matching.cc
+  src/features/deferred_features.cc
   src/features/face_pyramid.cc
   src/features/orb_descriptor.cc
   src/features/hamming_distance.cc

@@ -1,5 +1,6 @@
 #include "frame_source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -52,8 +53,8 @@ class DatasetSource final : public FrameSource {
 /// The frames of a rig dataset that hold one camera's image.
 class RigCameraSource final : public FrameSource {
  public:
-  RigCameraSource(cubemap_slam::RigDataset d, size_t camera, std::optional<size_t> partner)
-      : dataset_(std::move(d)), camera_(camera), partner_(partner) {
+  RigCameraSource(cubemap_slam::RigDataset d, size_t camera, std::vector<size_t> partners)
+      : dataset_(std::move(d)), camera_(camera), partners_(std::move(partners)) {
     for (size_t i = 0; i < dataset_.frames().size(); ++i)
       if (dataset_.frames()[i].images.at(camera_)) frames_.push_back(i);
   }
@@ -70,21 +71,25 @@ class RigCameraSource final : public FrameSource {
   std::optional<cubemap_slam::Trajectory> groundtruth() const override {
     return dataset_.camera_groundtruth(camera_);
   }
-  std::optional<Partner> partner() const override {
-    if (!partner_) return std::nullopt;
+  std::vector<Partner> partners() const override {
     const cubemap::CameraRig& rig = dataset_.rig();
-    return Partner{rig.cameras[*partner_].camera, rig.cam_from_cam(*partner_, camera_),
-                   rig.cameras[*partner_].name};
+    std::vector<Partner> out;
+    for (size_t p : partners_)
+      out.push_back({rig.cameras[p].camera, rig.cam_from_cam(p, camera_), rig.cameras[p].name});
+    return out;
   }
-  cv::Mat load_partner(size_t i) override {
-    if (!partner_ || !dataset_.frames()[frames_[i]].images.at(*partner_)) return {};
-    return dataset_.load_gray(frames_[i], *partner_).image;
+  std::vector<cv::Mat> load_partners(size_t i) override {
+    std::vector<cv::Mat> images(partners_.size());
+    for (size_t k = 0; k < partners_.size(); ++k)
+      if (dataset_.frames()[frames_[i]].images.at(partners_[k]))
+        images[k] = dataset_.load_gray(frames_[i], partners_[k]).image;
+    return images;
   }
 
  private:
   cubemap_slam::RigDataset dataset_;
   size_t camera_;
-  std::optional<size_t> partner_;
+  std::vector<size_t> partners_;
   std::vector<size_t> frames_;
 };
 
@@ -213,33 +218,36 @@ std::unique_ptr<FrameSource> open_rig_dataset_source(const std::string& folder, 
                                                      const std::string& calib,
                                                      std::string* description,
                                                      std::vector<std::string>* warnings,
-                                                     std::optional<size_t> partner) {
+                                                     const std::vector<size_t>& partners) {
   cubemap_slam::RigDataset d = cubemap_slam::RigDataset::open(folder, calib);
-  for (const std::optional<size_t>& c : {std::optional<size_t>(camera), partner}) {
-    if (c && *c >= d.rig().size())
-      throw std::runtime_error("--cameras " + std::to_string(*c) + ": the rig of " +
+  std::vector<size_t> cameras{camera};
+  cameras.insert(cameras.end(), partners.begin(), partners.end());
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const size_t c = cameras[i];
+    if (c >= d.rig().size())
+      throw std::runtime_error("--cameras " + std::to_string(c) + ": the rig of " +
                                d.calibration_file() + " has " + std::to_string(d.rig().size()) +
                                " camera(s)");
+    if (std::find(cameras.begin(), cameras.begin() + i, c) != cameras.begin() + i)
+      throw std::runtime_error("--cameras: camera " + std::to_string(c) + " twice");
+    if (i > 0 && !(d.rig().baseline(camera, c) > 0.0))
+      throw std::runtime_error("--cameras: cameras " + std::to_string(camera) + " and " +
+                               std::to_string(c) + " of " + d.calibration_file() +
+                               " share their centre (no stereo baseline)");
   }
-  if (partner && *partner == camera)
-    throw std::runtime_error("--cameras: camera " + std::to_string(camera) + " twice");
-  if (partner && !(d.rig().baseline(camera, *partner) > 0.0))
-    throw std::runtime_error("--cameras: cameras " + std::to_string(camera) + " and " +
-                             std::to_string(*partner) + " of " + d.calibration_file() +
-                             " share their centre (no stereo baseline)");
   if (description) {
     *description = "camera " + std::to_string(camera) + " (" + d.rig().cameras[camera].name +
                    ") of a " + std::to_string(d.rig().size()) + "-camera rig (" +
                    d.calibration_file() + ")";
-    if (partner) {
+    for (size_t p : partners) {
       char baseline[32];
-      std::snprintf(baseline, sizeof(baseline), "%.3f", d.rig().baseline(camera, *partner));
-      *description += ", stereo partner camera " + std::to_string(*partner) + " (" +
-                      d.rig().cameras[*partner].name + ", " + baseline + " m away)";
+      std::snprintf(baseline, sizeof(baseline), "%.3f", d.rig().baseline(camera, p));
+      *description += ", partner camera " + std::to_string(p) + " (" + d.rig().cameras[p].name +
+                      ", " + baseline + " m away)";
     }
   }
   if (warnings) *warnings = d.warnings();
-  return std::make_unique<RigCameraSource>(std::move(d), camera, partner);
+  return std::make_unique<RigCameraSource>(std::move(d), camera, partners);
 }
 
 std::unique_ptr<FrameSource> open_image_folder_source(const std::string& folder,

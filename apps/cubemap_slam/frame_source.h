@@ -33,17 +33,17 @@ class FrameSource {
   virtual cubemap_slam::GrayImage load(size_t index) = 0;
   virtual const cubemap::CameraModel& camera() const = 0;
   virtual std::optional<cubemap_slam::Trajectory> groundtruth() const { return std::nullopt; }
-  /// A stereo partner of the camera: a second camera of a rig, where it sits
+  /// A partner camera of the camera: another camera of a rig, where it sits
   /// (partner_from_cam) and its name.
   struct Partner {
     cubemap::CameraModel camera;
     cubemap::Rigid3d partner_from_cam;
     std::string name;
   };
-  virtual std::optional<Partner> partner() const { return std::nullopt; }
-  /// The partner's image of frame `index` (8-bit gray of its size); empty where the frame
-  /// has none. Throws as load().
-  virtual cv::Mat load_partner(size_t /*index*/) { return {}; }
+  virtual std::vector<Partner> partners() const { return {}; }
+  /// The partners' images of frame `index` (8-bit gray of their sizes), one per partner;
+  /// empty where the frame has none. Throws as load().
+  virtual std::vector<cv::Mat> load_partners(size_t /*index*/) { return {}; }
 };
 
 /// A dataset folder (calib_results.txt, images.txt, optional groundtruth.txt).
@@ -54,12 +54,13 @@ std::unique_ptr<FrameSource> open_dataset_source(const std::string& folder);
 /// ground truth from the body's. `description` gets "camera N of a K-camera rig (FILE)" and
 /// `warnings` the pairing's (frames missing a camera's image). Throws
 /// cubemap::FileFormatError naming the file, std::runtime_error for a camera the rig lacks.
-/// `partner`: another camera of the rig as the stereo partner (FrameSource::partner).
+/// `partners`: other cameras of the rig as partner cameras (FrameSource::partners), each
+/// with a baseline to `camera`.
 std::unique_ptr<FrameSource> open_rig_dataset_source(const std::string& folder, size_t camera,
                                                      const std::string& calib,
                                                      std::string* description,
                                                      std::vector<std::string>* warnings,
-                                                     std::optional<size_t> partner = {});
+                                                     const std::vector<size_t>& partners = {});
 
 /// An image folder (images in name order) with a timestamps file (one time in seconds per
 /// line, '#' comments) or, without one, frame i at i / fps.

@@ -47,7 +47,7 @@ struct RunOptions {
   double fps = 0.0;
   double fov = 0.0;  ///< degrees; 0: Camera.fov, the camera file, or the lens circle
   std::string metric, rig, frames;
-  std::string cameras;  ///< of a rig dataset: "N" (monocular) or "N,M" (M its stereo partner)
+  std::string cameras;  ///< of a rig dataset: "N" (monocular) or "N,M[,K...]" (N's partners)
   bool no_mapping_thread = false;
   int write_every = 100;
   std::string vocab;
@@ -193,19 +193,26 @@ Settings load_settings(const RunOptions& o) {
   return s;
 }
 
-/// --cameras: "N" or "N,M" (camera N tracked, camera M its stereo partner); empty: camera 0.
-std::pair<size_t, std::optional<size_t>> parse_cameras(const std::string& text) {
-  if (text.empty()) return {0, std::nullopt};
-  unsigned long a = 0, b = 0;
-  char comma = 0, extra = 0;
-  const int n = std::sscanf(text.c_str(), "%lu%c%lu%c", &a, &comma, &b, &extra);
-  if (n == 1 && text.find_first_not_of("0123456789") == std::string::npos) return {a, std::nullopt};
-  if (n == 3 && comma == ',' && text.find_first_not_of("0123456789,") == std::string::npos)
-    return {a, b};
-  throw std::runtime_error(
-      "--cameras: expected N (one camera) or N,M (camera N with camera M "
-      "as its stereo partner), got '" +
-      text + "'");
+/// --cameras: "N" or "N,M[,K...]" (camera N tracked, the others its partner cameras); empty:
+/// camera 0. Returns the tracked camera and the partners.
+std::pair<size_t, std::vector<size_t>> parse_cameras(const std::string& text) {
+  if (text.empty()) return {0, {}};
+  std::vector<size_t> cameras;
+  size_t at = 0;
+  while (true) {
+    const size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    if (item.empty() || item.size() > 6 ||
+        item.find_first_not_of("0123456789") != std::string::npos)
+      throw std::runtime_error(
+          "--cameras: expected N (one camera) or N,M[,K...] (camera N with the others as its "
+          "partner cameras), got '" +
+          text + "'");
+    cameras.push_back(std::stoul(item));
+    if (end == text.size()) break;
+    at = end + 1;
+  }
+  return {cameras.front(), std::vector<size_t>(cameras.begin() + 1, cameras.end())};
 }
 
 std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s) {
@@ -214,9 +221,9 @@ std::unique_ptr<FrameSource> open_source(const RunOptions& o, const Settings& s)
   if (!o.dataset.empty() && cubemap_slam::RigDataset::has_layout(o.dataset)) {
     std::string description;
     std::vector<std::string> warnings;
-    const auto [camera, partner] = parse_cameras(o.cameras);
+    const auto [camera, partners] = parse_cameras(o.cameras);
     auto source =
-        open_rig_dataset_source(o.dataset, camera, o.calib, &description, &warnings, partner);
+        open_rig_dataset_source(o.dataset, camera, o.calib, &description, &warnings, partners);
     std::cout << "run: " << o.dataset << ": " << description << "\n";
     for (const std::string& w : warnings) std::cout << "run: warning: " << w << "\n";
     return source;
@@ -256,8 +263,8 @@ LoadedFrame load_and_prepare(FrameSource& source, const SlamSystem& system, size
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     frame.format = image.format;
     frame.image = image.image;
-    if (system.has_stereo_partner())
-      frame.prepared = system.prepare(image.image, source.load_partner(index));
+    if (system.num_partners() > 0)
+      frame.prepared = system.prepare(image.image, source.load_partners(index));
     else
       frame.prepared = system.prepare(image.image);
   } catch (const EndOfStream& e) {
@@ -395,8 +402,8 @@ void run_slam(const RunOptions& o) {
   // A live camera does not wait for mapping; a recording does when the map runs out.
   system_opts.tracking.wait_for_mapping = !o.realtime;
   system_opts.localization_only = o.localize;
-  if (const auto partner = source->partner())
-    system_opts.stereo = SystemOptions::StereoPartner{partner->camera, partner->partner_from_cam};
+  for (const FrameSource::Partner& partner : source->partners())
+    system_opts.partners.push_back({partner.camera, partner.partner_from_cam});
   SlamSystem system(camera, settings, system_opts);
   if (!o.load_map.empty()) load_map_into(system, o.load_map);
   char fov_text[32];
@@ -684,8 +691,10 @@ void add_run_command(CLI::App& app) {
                   "data.csv, camchain.yaml, dso/camchain.yaml or rig.yaml, or --calib)");
   cmd->add_option("--cameras", o->cameras,
                   "The cameras of a rig dataset to run on: N, monocular (default 0: "
-                  "trajectory.txt holds its poses); N,M, camera N tracked with camera M as its "
-                  "stereo partner (each map starts from one stereo frame, metric)");
+                  "trajectory.txt holds its poses); N,M[,K...], camera N tracked with the others "
+                  "as its partner cameras (a stereo pair, or cameras whose views overlap N's: "
+                  "each map starts from one stereo frame, metric, and keyframes get the "
+                  "partners' keyframes)");
   cmd->add_option("--images", o->images, "Image folder (name order), with --timestamps or --fps");
   cmd->add_option("--timestamps", o->timestamps, "One timestamp (s) per image, for --images");
   cmd->add_option("--video", o->video, "Video file (frame i at i / fps)");

@@ -108,20 +108,18 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
   rig_ = std::make_unique<Rig>(make_rig(settings, camera_));
   extractor_ = std::make_unique<OrbExtractor>(*rig_, settings.orb);
   TrackingOptions tracking = options.tracking;
-  if (options.stereo) {
-    if (!rig_->is_cube())
-      throw std::invalid_argument("a stereo partner needs the cube rig (Rig.type: cube)");
-    partner_camera_ = options.stereo->camera;
-    partner_rig_ = std::make_unique<Rig>(
-        Rig::cube(*partner_camera_, rig_->faces().front().width, rig_->margin()));
-    partner_extractor_ = std::make_unique<OrbExtractor>(*partner_rig_, settings.orb);
-    StereoInitializerOptions stereo = tracking.stereo.value_or(StereoInitializerOptions{});
-    stereo.partner_from_cam = options.stereo->partner_from_cam;
-    stereo.matching.epipolar.level_scale_factor = settings.orb.scale_factor;
-    tracking.stereo = stereo;
-  } else {
-    tracking.stereo.reset();
+  if (!options.partners.empty() && !rig_->is_cube())
+    throw std::invalid_argument("partner cameras need the cube rig (Rig.type: cube)");
+  tracking.partners.clear();
+  for (const SystemOptions::PartnerCamera& p : options.partners) {
+    Partner partner{p.camera, nullptr, nullptr};
+    partner.rig = std::make_unique<Rig>(
+        Rig::cube(partner.camera, rig_->faces().front().width, rig_->margin()));
+    partner.extractor = std::make_unique<OrbExtractor>(*partner.rig, settings.orb);
+    partners_.push_back(std::move(partner));
+    tracking.partners.push_back(p.partner_from_cam);
   }
+  tracking.stereo.matching.epipolar.level_scale_factor = settings.orb.scale_factor;
   vocabulary_ = options.vocabulary;
   if (vocabulary_ && !vocabulary_->empty())
     database_ = std::make_unique<KeyframeDatabase>(*vocabulary_);
@@ -129,7 +127,7 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
   if (database_ && options.loop_closing.enabled && !options.localization_only) {
     LoopClosingOptions loop = options.loop_closing;
     loop.correction.noise = options.mapping.noise;
-    if (options.stereo) loop.global_bundle.keep_scale = false;
+    if (!options.partners.empty()) loop.global_bundle.keep_scale = false;
     loop_closer_ = std::make_unique<LoopCloser>(map_, *rig_, *database_, *mapper_, loop);
     mapper_->set_keyframe_listener([this](KeyFrameId kf) { loop_closer_->enqueue(kf); });
   }
@@ -139,7 +137,7 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
   final_bundle_ = options.final_bundle;
   // One fixed keyframe: the scale is the problem's gauge, unless a stereo partner's
   // measurements (attached to their keyframes) fix it.
-  final_bundle_.keep_scale = !options.stereo;
+  final_bundle_.keep_scale = options.partners.empty();
   final_bundle_.stop = nullptr;
   final_bundle_.validate();
   noise_ = options.mapping.noise;
@@ -161,17 +159,26 @@ FrameReport SlamSystem::process(const cv::Mat& fisheye_gray, uint64_t index, dou
   return track(prepare(fisheye_gray), index, timestamp);
 }
 
-PreparedFrame SlamSystem::prepare(const cv::Mat& fisheye_gray, const cv::Mat& partner_gray) const {
-  if (!partner_rig_) throw std::invalid_argument("prepare: the system has no stereo partner");
+PreparedFrame SlamSystem::prepare(const cv::Mat& fisheye_gray,
+                                  const std::vector<cv::Mat>& partner_grays) const {
+  if (partner_grays.size() != partners_.size())
+    throw std::invalid_argument("prepare: " + std::to_string(partner_grays.size()) +
+                                " partner images for " + std::to_string(partners_.size()) +
+                                " partner cameras");
   PreparedFrame frame = prepare(fisheye_gray);
-  if (partner_gray.empty()) return frame;
-  check_gray_image(partner_gray, *partner_camera_, "the stereo partner's");
-  const auto start = std::chrono::steady_clock::now();
-  RigImages images;
-  partner_rig_->render(partner_gray, images);
-  frame.partner_features =
-      std::make_shared<const FrameFeatures>(partner_extractor_->extract(images));
-  frame.features_s += seconds_since(start);
+  frame.partner_features.resize(partners_.size());
+  for (size_t k = 0; k < partners_.size(); ++k) {
+    const cv::Mat& gray = partner_grays[k];
+    if (gray.empty()) continue;
+    check_gray_image(gray, partners_[k].camera, "partner camera " + std::to_string(k + 1) + "'s");
+    // The rig and extractor are const and outlive every frame tracked by this system.
+    frame.partner_features[k] = std::make_shared<const DeferredFeatures>(
+        [rig = partners_[k].rig.get(), extractor = partners_[k].extractor.get(), gray] {
+          RigImages images;
+          rig->render(gray, images);
+          return extractor->extract(images);
+        });
+  }
   return frame;
 }
 
@@ -199,6 +206,12 @@ FrameReport SlamSystem::track(PreparedFrame frame, uint64_t index, double timest
   input.partner_features = std::move(frame.partner_features);
   report.tracked = tracker_->track(input);
   report.timing.tracking = seconds_since(start);
+  // Partners described during tracking: their time counts as features, not tracking.
+  for (const std::shared_ptr<const DeferredFeatures>& partner : input.partner_features)
+    if (partner && partner->computed()) {
+      report.timing.features += partner->seconds();
+      report.timing.tracking -= partner->seconds();
+    }
   report.timing.mapping_wait = report.tracked.mapping_wait_s;
   // The map of the atlas each posed frame is in.
   const auto place = [&](TrackedFrame& t) {

@@ -33,41 +33,63 @@ done
 check "cam1's own path" at_least "$(json_number "$work/run1/evaluation.json" path_length_m)" 3.25
 check "cam0's own path" at_most "$(json_number "$work/run0/evaluation.json" path_length_m)" 3.23
 # Stereo: camera 0 tracked, camera 1 its partner; the map starts from the first stereo frame,
-# metric, and every keyframe gets its partner's keyframe (stereo points, one pose in BA).
-# Measured: 150 of 150 frames tracked from frame 0, ATE after a rigid alignment (no scale)
-# 0.048 % of the path, scale -0.092 %, after Sim(3) 0.040 % (monocular cam0 0.043 %).
+# metric, and every keyframe gets its partner's keyframe (observing the local map's points,
+# one pose in BA). Measured: 150 of 150 frames tracked from frame 0, ATE after a rigid
+# alignment (no scale) 0.040 % of the path, scale 0.028 %, after Sim(3) 0.039 % (monocular
+# cam0 0.043 %).
 out="$work/stereo_run"
 check "stereo run" "$cli" run --dataset "$stereo" --cameras 0,1 --out "$out" --no-report \
   --no-mapping-thread >"$out.txt" 2>&1
-check "stereo: says the partner" grep -q "stereo partner camera 1 (cam1, 0.100 m away)" "$out.txt"
+check "stereo: says the partner" grep -q "partner camera 1 (cam1, 0.100 m away)" "$out.txt"
 check "stereo: all frames tracked" test "$(json_number "$out/stats.json" tracked_frames)" -eq 150
 check "stereo: tracked from the first frame" test "$(awk '!/^#/ {print $1; exit}' "$out/trajectory.txt")" = 0.000000000
 check "stereo: the scale fixed by the rig" grep -q '"fixed_by_rig": true, "cameras": 2' "$out/stats.json"
 # keyframes.txt: camera 0's keyframes, one per instant (a partner's would repeat its time).
-# The map's keyframes (the totals' first count) hold the partners' too: measured 51, 31 of
-# them camera 0's, 20 partners.
+# The map's keyframes (the totals' first count) hold the partners' too: measured 36, 23 of
+# them camera 0's, 13 partners.
 map_keyframes=$(sed -n 's/^ *"totals": {[^}]*"keyframes": \([0-9]*\).*/\1/p' "$out/stats.json")
 check "stereo: partners' keyframes in the map" test \
   "$(( ${map_keyframes:-0} - $(grep -vc '^#' "$out/keyframes.txt") ))" -ge 7
 check "stereo: keyframes.txt without them" test \
   "$(awk '!/^#/ {print $1}' "$out/keyframes.txt" | sort | uniq -d | wc -l)" -eq 0
-check "stereo: ATE after Sim(3) within 0.12 %" at_most \
-  "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.12
+check "stereo: ATE after Sim(3) within 0.117 %" at_most \
+  "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.117
 check "stereo: rigid alignment" "$cli" eval --est "$out/trajectory.txt" --gt "$out/groundtruth.txt" \
   --se3 --json "$out/se3.json" >/dev/null
-check "stereo: ATE without scale within 0.15 %" at_most \
-  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.15
+check "stereo: ATE without scale within 0.12 %" at_most \
+  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.12
 scale=$(json_number "$out/se3.json" scale_error_percent)
-check "stereo: scale within 0.28 %" at_most "${scale#-}" 0.28
+check "stereo: scale within 0.084 %" at_most "${scale#-}" 0.084
 expect_error "a partner at the camera" "--cameras: camera 0 twice" \
   run --dataset "$stereo" --cameras 0,0 --out "$work/x"
 expect_error "a bad camera list" "--cameras: expected N (one camera) or N,M" \
   run --dataset "$stereo" --cameras 0,x --out "$work/x"
 expect_error "a partner the rig lacks" "--cameras 3: the rig of" \
   run --dataset "$stereo" --cameras 0,3 --out "$work/x"
-check "lafida3: three cameras" "$cli" synth --scenario block_forward --frames 2 \
+expect_error "a camera twice among partners" "--cameras: camera 1 twice" \
+  run --dataset "$stereo" --cameras 0,1,1 --out "$work/x"
+# Three cameras (front, left, right, 6.4 cm from the front one): camera 0 tracked, both others
+# its partners. Measured: 100 of 100 frames from frame 0, 30 keyframes of which 12 partners',
+# ATE without scale 0.209 % of the path, scale -0.65 % (monocular cam0 after Sim(3) 0.070 %).
+check "lafida3: three cameras" "$cli" synth --scenario room --frames 100 \
   --supersampling 1 --rig lafida3 --out "$work/lafida3" >/dev/null
 check "lafida3: cam2's images" test -s "$work/lafida3/mav0/cam2/data/33333333.png"
+out="$work/lafida3_run"
+check "lafida3 run" "$cli" run --dataset "$work/lafida3" --cameras 0,1,2 --out "$out" \
+  --no-report --no-mapping-thread >"$out.txt" 2>&1
+check "lafida3: says both partners" grep -q "partner camera 1 (cam1, 0.064 m away), partner camera 2 (cam2, 0.064 m away)" "$out.txt"
+check "lafida3: all frames tracked" test "$(json_number "$out/stats.json" tracked_frames)" -eq 100
+check "lafida3: tracked from the first frame" test "$(awk '!/^#/ {print $1; exit}' "$out/trajectory.txt")" = 0.000000000
+check "lafida3: the scale fixed by the rig" grep -q '"fixed_by_rig": true, "cameras": 3' "$out/stats.json"
+map_keyframes=$(sed -n 's/^ *"totals": {[^}]*"keyframes": \([0-9]*\).*/\1/p' "$out/stats.json")
+check "lafida3: partners' keyframes in the map" test \
+  "$(( ${map_keyframes:-0} - $(grep -vc '^#' "$out/keyframes.txt") ))" -ge 4
+check "lafida3: rigid alignment" "$cli" eval --est "$out/trajectory.txt" --gt "$out/groundtruth.txt" \
+  --se3 --json "$out/se3.json" >/dev/null
+check "lafida3: ATE without scale within 0.63 %" at_most \
+  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.63
+scale=$(json_number "$out/se3.json" scale_error_percent)
+check "lafida3: scale within 1.95 %" at_most "${scale#-}" 1.95
 check "dual360: two cameras" "$cli" synth --scenario room --frames 1 --supersampling 1 \
   --rig dual360 --out "$work/dual360" >/dev/null
 check "dual360: back to back" sh -c \

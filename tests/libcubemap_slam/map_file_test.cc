@@ -231,20 +231,21 @@ TEST(MapFile, LocalizedPosesAreWhereTheCameraWas) {
 TEST(MapFile, RelocalizationLinksRoundTripAndVersion1FilesStillLoad) {
   const SavedMap& tiny = tiny_map();
   const std::string bytes = serialize_map(tiny);
-  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 4u);
+  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 5u);
   const SavedMap back = parse_map(bytes, "map.bin");
   ASSERT_EQ(back.map.keyframes.size(), 2u);
   EXPECT_FALSE(back.map.keyframes[0].relocalized_against.has_value());
   EXPECT_EQ(back.map.keyframes[1].relocalized_against, std::optional<KeyFrameId>(0));
   const std::string old = serialize_map(tiny, 1);
   EXPECT_EQ(static_cast<uint8_t>(old[8]), 1u);
-  // Two flags, one id, two keyframes' maps, cameras and rig flags and the active map fewer.
-  EXPECT_EQ(old.size() + 1 + 8 + 1 + 5 * 4 + 2, bytes.size());
+  // Two flags, one id, two keyframes' maps, cameras and rig partner counts and the active map
+  // fewer.
+  EXPECT_EQ(old.size() + 1 + 8 + 1 + 5 * 4 + 2 * 4, bytes.size());
   const SavedMap from_old = parse_map(old, "map.bin");
   EXPECT_FALSE(from_old.map.keyframes[1].relocalized_against.has_value());
   EXPECT_EQ(from_old.map.keyframes[1].parent, back.map.keyframes[1].parent);
   EXPECT_EQ(from_old.map.points.size(), back.map.points.size());
-  EXPECT_THROW(serialize_map(tiny, 5), std::invalid_argument);
+  EXPECT_THROW(serialize_map(tiny, 6), std::invalid_argument);
   SavedMap dangling = tiny;
   dangling.map.keyframes[1].relocalized_against = 7;
   EXPECT_NE(error_of(serialize_map(dangling)).find("relocalized against, 7, is not in its map"),
@@ -282,30 +283,53 @@ TEST(MapFile, AtlasMapsRoundTripAndVersion2FilesLoadAsMapZero) {
 }
 
 // Version 4 keeps each keyframe's camera of the rig (a stereo partner's keyframe is camera
-// 1); a version 3 file's keyframes are camera 0's; another camera is refused.
+// 1), version 5 a base's several partners (one per camera); a version 3 file's keyframes are
+// camera 0's; a version 4 file's camera past 1 is refused, as a partner without a base.
 TEST(MapFile, KeyframeCamerasRoundTripAndVersion3FilesLoadAsCameraZero) {
   SavedMap stereo = tiny_map();
   const cubemap::Rigid3d from_base(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-0.1, 0, 0));
   stereo.map.keyframes[1].camera = 1;
   stereo.map.keyframes[1].rig_base = stereo.map.keyframes[0].id;
   stereo.map.keyframes[1].cam_from_base = from_base;
-  stereo.map.keyframes[0].rig_partner = stereo.map.keyframes[1].id;
-  const SavedMap back = parse_map(serialize_map(stereo), "map.bin");
-  EXPECT_EQ(back.map.keyframes[0].camera, 0u);
-  EXPECT_EQ(back.map.keyframes[1].camera, 1u);
-  EXPECT_EQ(back.map.keyframes[1].rig_base, stereo.map.keyframes[0].id);
-  EXPECT_EQ(back.map.keyframes[0].rig_partner, stereo.map.keyframes[1].id);
-  EXPECT_EQ(back.map.keyframes[1].cam_from_base.translation, from_base.translation);
+  stereo.map.keyframes[0].rig_partners = {stereo.map.keyframes[1].id};
+  for (uint32_t version : {4u, 5u}) {
+    const SavedMap back = parse_map(serialize_map(stereo, version), "map.bin");
+    EXPECT_EQ(back.map.keyframes[0].camera, 0u);
+    EXPECT_EQ(back.map.keyframes[1].camera, 1u);
+    EXPECT_EQ(back.map.keyframes[1].rig_base, stereo.map.keyframes[0].id);
+    EXPECT_EQ(back.map.keyframes[0].rig_partners, stereo.map.keyframes[0].rig_partners);
+    EXPECT_EQ(back.map.keyframes[1].cam_from_base.translation, from_base.translation);
+  }
   const SavedMap old = parse_map(serialize_map(stereo, 3), "map.bin");
   EXPECT_EQ(old.map.keyframes[1].camera, 0u);
   EXPECT_FALSE(old.map.keyframes[1].rig_base.has_value());
   SavedMap unlinked = stereo;
   unlinked.map.keyframes[1].rig_base.reset();
-  unlinked.map.keyframes[0].rig_partner.reset();
-  EXPECT_NE(error_of(serialize_map(unlinked)).find("a partner's keyframe (camera 1) has a base"),
+  unlinked.map.keyframes[0].rig_partners.clear();
+  EXPECT_NE(error_of(serialize_map(unlinked)).find("a partner's keyframe (camera > 0) has a base"),
             std::string::npos);
-  stereo.map.keyframes[1].camera = 2;
-  EXPECT_NE(error_of(serialize_map(stereo)).find("a keyframe's camera must be 0 or 1"),
+
+  // A three-camera rig: keyframe 0 with partners of cameras 1 and 2.
+  SavedMap rig = stereo;
+  KeyFrame third = rig.map.keyframes[1];
+  third.id = 2;
+  third.camera = 2;
+  third.parent.reset();
+  third.relocalized_against.reset();
+  third.covisibility.clear();
+  third.points.assign(third.points.size(), kNoMapPoint);
+  rig.map.keyframes.push_back(third);
+  rig.map.keyframes[0].rig_partners.push_back(2);
+  rig.map.next_keyframe_id = 3;
+  const SavedMap back = parse_map(serialize_map(rig), "map.bin");
+  ASSERT_EQ(back.map.keyframes.size(), 3u);
+  EXPECT_EQ(back.map.keyframes[0].rig_partners, (std::vector<KeyFrameId>{1, 2}));
+  EXPECT_EQ(back.map.keyframes[2].camera, 2u);
+  EXPECT_EQ(back.map.keyframes[2].rig_base, KeyFrameId{0});
+  EXPECT_NE(error_of(serialize_map(rig, 4)).find("a keyframe's camera must be 0 or 1"),
+            std::string::npos);
+  rig.map.keyframes[2].camera = 65;
+  EXPECT_NE(error_of(serialize_map(rig)).find("a keyframe's camera is past the rig's 64"),
             std::string::npos);
 }
 

@@ -45,6 +45,38 @@ TEST(Map, IdsObservationsAndExplicitRemoval) {
   EXPECT_EQ(map.num_map_points(), 0u);
 }
 
+// A keyframe's partner cameras (a rig): one keyframe per camera attached to it, moved with
+// it and removed with it; a second partner of one camera, or a partner of a partner, refused.
+TEST(Map, PartnerKeyframesFollowTheirBase) {
+  Map map;
+  const KeyFrameId base = map.add_keyframe(3, 0.3, cubemap::Rigid3d(), features(20));
+  const cubemap::Rigid3d left(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1, 0, 0));
+  const cubemap::Rigid3d right(Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitY())),
+                               Eigen::Vector3d(-0.05, 0, 0.04));
+  const KeyFrameId one = map.add_partner_keyframe(base, 1, left, features(20));
+  const KeyFrameId two = map.add_partner_keyframe(base, 2, right, features(20));
+  EXPECT_THROW(map.add_partner_keyframe(base, 2, right, features(20)), std::invalid_argument);
+  EXPECT_THROW(map.add_partner_keyframe(base, 0, right, features(20)), std::invalid_argument);
+  EXPECT_THROW(map.add_partner_keyframe(one, 3, right, features(20)), std::invalid_argument);
+  EXPECT_EQ(map.keyframe(base)->rig_partners, (std::vector<KeyFrameId>{one, two}));
+  EXPECT_EQ(map.keyframe(two)->camera, 2u);
+  EXPECT_EQ(map.keyframe(two)->rig_base, base);
+  EXPECT_EQ(map.keyframe(two)->frame_index, 3u);
+  const cubemap::Rigid3d moved(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())),
+                               Eigen::Vector3d(1, 2, 3));
+  map.set_keyframe_pose(base, moved);
+  for (const auto& [id, from_base] : {std::pair{one, left}, std::pair{two, right}}) {
+    const cubemap::Rigid3d expected = from_base * moved;
+    EXPECT_LT((map.keyframe(id)->cam_from_world.translation - expected.translation).norm(), 1e-12);
+    EXPECT_LT(map.keyframe(id)->cam_from_world.rotation.angularDistance(expected.rotation), 1e-12);
+  }
+  map.remove_keyframe(one);  // a partner alone: its base forgets it
+  EXPECT_EQ(map.keyframe(base)->rig_partners, (std::vector<KeyFrameId>{two}));
+  map.remove_keyframe(base);  // the base: its partners go with it
+  EXPECT_FALSE(map.keyframe(two));
+  EXPECT_EQ(map.num_keyframes(), 0u);
+}
+
 // The link a relocalization left (KeyFrame::relocalized_against) survives culling: a keyframe
 // relocalized against a removed one goes on from the removed one's parent; a removed
 // relocalized keyframe hands its link to the next keyframe made.

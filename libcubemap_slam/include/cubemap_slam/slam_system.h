@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cubemap/camera_models/camera_model.h"
+#include "cubemap_slam/features/deferred_features.h"
 #include "cubemap_slam/features/orb_extractor.h"
 #include "cubemap_slam/io/map_file.h"
 #include "cubemap_slam/loop/loop_closer.h"
@@ -33,7 +34,9 @@ struct FrameTiming {
 /// A frame rendered into the rig and described, ready for tracking (SlamSystem::prepare).
 struct PreparedFrame {
   std::shared_ptr<const FrameFeatures> features;
-  std::shared_ptr<const FrameFeatures> partner_features;  ///< the stereo partner's, or null
+  /// The partner cameras' (SystemOptions::partners), described when tracking first needs
+  /// them; null where a partner's frame is missing.
+  std::vector<std::shared_ptr<const DeferredFeatures>> partner_features;
   double remap = 0.0;       ///< seconds
   double features_s = 0.0;  ///< seconds
 };
@@ -59,15 +62,16 @@ struct SystemOptions {
   /// Localization in a loaded map (load_map): tracking only, no keyframes, no mapping, no
   /// loop closing.
   bool localization_only = false;
-  /// A stereo partner of the camera: a second camera of the rig at partner_from_cam
-  /// (x_partner = partner_from_cam * x_cam) whose frames prepare() takes beside the camera's.
-  /// Each map then starts from one stereo frame, metric (TrackingOptions::stereo); the
-  /// camera alone is tracked. Needs the cube rig.
-  struct StereoPartner {
+  /// A partner camera of the tracked one: another camera of the rig at partner_from_cam
+  /// (x_partner = partner_from_cam * x_cam) whose frames prepare() takes beside the camera's,
+  /// a stereo partner or any camera whose view overlaps the tracked one's. With partners, each
+  /// map starts from one stereo frame, metric, and keyframes get the partners' keyframes
+  /// (TrackingOptions::partners); the camera alone is tracked. Needs the cube rig.
+  struct PartnerCamera {
     cubemap::CameraModel camera;
     cubemap::Rigid3d partner_from_cam;
   };
-  std::optional<StereoPartner> stereo;
+  std::vector<PartnerCamera> partners;  ///< camera k of the rig at k - 1
   /// A global BA of every keyframe and point once mapping and loop closing are done (finish()),
   /// the first keyframe fixed and the map's scale kept, in two rounds of half the iterations
   /// with the outlier observations removed after each; not in localization.
@@ -112,12 +116,15 @@ class SlamSystem {
   /// it may run on another thread while track() handles the frame before (a pipeline);
   /// throws std::invalid_argument for an image that is not 8-bit gray of the camera's size.
   PreparedFrame prepare(const cv::Mat& fisheye_gray) const;
-  /// The same with the stereo partner's frame of the same instant (SystemOptions::stereo; an
-  /// empty `partner_gray` leaves the frame without partner features). Throws
-  /// std::invalid_argument for a partner image not of the partner's size, or without a partner.
-  PreparedFrame prepare(const cv::Mat& fisheye_gray, const cv::Mat& partner_gray) const;
-  /// Whether the system has a stereo partner (SystemOptions::stereo).
-  bool has_stereo_partner() const { return partner_rig_ != nullptr; }
+  /// The same with the partner cameras' frames of the same instant, one per partner
+  /// (SystemOptions::partners; an empty image leaves the frame without that partner's
+  /// features). The partners' faces and features are made only when tracking asks for them
+  /// (DeferredFeatures). Throws std::invalid_argument for a partner image not of its camera's
+  /// size, or another number of images than partners.
+  PreparedFrame prepare(const cv::Mat& fisheye_gray,
+                        const std::vector<cv::Mat>& partner_grays) const;
+  /// How many partner cameras the system has (SystemOptions::partners).
+  size_t num_partners() const { return partners_.size(); }
   /// Tracks a prepared frame; frames must come in order.
   FrameReport track(PreparedFrame frame, uint64_t index, double timestamp);
   /// What this system's maps are built with (camera, rig, ORB pyramid, vocabulary).
@@ -171,9 +178,13 @@ class SlamSystem {
   cubemap::CameraModel camera_;
   std::unique_ptr<Rig> rig_;
   std::unique_ptr<OrbExtractor> extractor_;
-  std::optional<cubemap::CameraModel> partner_camera_;
-  std::unique_ptr<Rig> partner_rig_;  ///< the partner's cube faces, the camera's size
-  std::unique_ptr<OrbExtractor> partner_extractor_;
+  /// A partner camera's model, cube faces (the camera's size) and extractor.
+  struct Partner {
+    cubemap::CameraModel camera;
+    std::unique_ptr<Rig> rig;
+    std::unique_ptr<OrbExtractor> extractor;
+  };
+  std::vector<Partner> partners_;
   Map map_;
   std::shared_ptr<const Vocabulary> vocabulary_;
   std::unique_ptr<KeyframeDatabase> database_;  ///< outlives the mapper and the tracker

@@ -17,9 +17,11 @@ constexpr char kMagic[8] = {'C', 'M', 'M', 'A', 'P', '\0', '\0', '\0'};
 // version 1 files still load, without it. Version 3 added the atlas: each keyframe's map
 // (KeyFrame::map) and the active map; older files hold one map, map 0. Version 4 added each
 // keyframe's camera of the rig (KeyFrame::camera) and its rig link (a partner's base and
-// pose from it, a base's partner); older files' keyframes are camera 0's, unlinked.
+// pose from it, a base's partner); older files' keyframes are camera 0's, unlinked. Version
+// 5 lets a base have several partners (one per camera of the rig): it lists them.
 constexpr uint32_t kVersion = kMapFileVersion;
 constexpr uint32_t kOldestVersion = 1;
+constexpr uint32_t kMaxRigCameras = 64;
 
 bool is_supported_version(uint32_t version) {
   return version >= kOldestVersion && version <= kVersion;
@@ -78,9 +80,17 @@ void put_keyframe(BinaryWriter& w, const KeyFrame& kf, uint32_t version) {
   if (version >= 3) w.put<uint32_t>(kf.map);
   if (version >= 4) {
     w.put<uint32_t>(kf.camera);
-    const std::optional<KeyFrameId> link = kf.camera != 0 ? kf.rig_base : kf.rig_partner;
-    w.put<uint8_t>(link ? 1 : 0);
-    if (link) w.put<uint64_t>(*link);
+    if (kf.camera != 0 || version == 4) {
+      const std::optional<KeyFrameId> link =
+          kf.camera != 0            ? kf.rig_base
+          : kf.rig_partners.empty() ? std::nullopt
+                                    : std::optional<KeyFrameId>(kf.rig_partners.front());
+      w.put<uint8_t>(link ? 1 : 0);
+      if (link) w.put<uint64_t>(*link);
+    } else {
+      w.put<uint32_t>(static_cast<uint32_t>(kf.rig_partners.size()));
+      for (KeyFrameId partner : kf.rig_partners) w.put<uint64_t>(partner);
+    }
     if (kf.camera != 0) put_pose(w, kf.cam_from_base);
   }
   const size_t n = kf.features ? kf.features->size() : 0;
@@ -126,11 +136,26 @@ KeyFrame get_keyframe(BinaryReader& r, const MapProvenance& p, uint32_t version)
   if (version >= 4) {
     const size_t camera_at = r.position();
     kf.camera = r.get<uint32_t>("the keyframe's camera");
-    if (kf.camera > 1) r.fail_at(camera_at, "a keyframe's camera must be 0 or 1");
-    const size_t link_at = r.position();
-    const uint8_t linked = r.get<uint8_t>("the rig link flag");
-    if (linked > 1) r.fail_at(link_at, "the rig link flag must be 0 or 1");
-    if (linked) (kf.camera != 0 ? kf.rig_base : kf.rig_partner) = r.get<uint64_t>("the rig link");
+    if (version == 4 && kf.camera > 1) r.fail_at(camera_at, "a keyframe's camera must be 0 or 1");
+    if (kf.camera > kMaxRigCameras)
+      r.fail_at(camera_at, "a keyframe's camera is past the rig's " +
+                               std::to_string(kMaxRigCameras) + " cameras");
+    if (kf.camera != 0 || version == 4) {
+      const size_t link_at = r.position();
+      const uint8_t linked = r.get<uint8_t>("the rig link flag");
+      if (linked > 1) r.fail_at(link_at, "the rig link flag must be 0 or 1");
+      if (linked) {
+        const KeyFrameId link = r.get<uint64_t>("the rig link");
+        if (kf.camera != 0)
+          kf.rig_base = link;
+        else
+          kf.rig_partners.push_back(link);
+      }
+    } else {
+      const size_t partners = r.get_count("the rig partner count", 8);
+      for (size_t i = 0; i < partners; ++i)
+        kf.rig_partners.push_back(r.get<uint64_t>("a rig partner"));
+    }
     if (kf.camera != 0) kf.cam_from_base = get_pose(r);
   }
   const size_t n = r.get_count("the keypoint count", kKeypointBytes);

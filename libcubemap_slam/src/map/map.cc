@@ -60,16 +60,24 @@ KeyFrameId Map::add_keyframe(uint64_t frame_index, double timestamp,
   return store_.add_keyframe(std::move(kf));
 }
 
-KeyFrameId Map::add_partner_keyframe(KeyFrameId base, const cubemap::Rigid3d& cam_from_base,
+KeyFrameId Map::add_partner_keyframe(KeyFrameId base, uint32_t camera,
+                                     const cubemap::Rigid3d& cam_from_base,
                                      std::shared_ptr<const FrameFeatures> features) {
   const Lock lock(mutex_);
   const KeyFrame* b = store_.find_keyframe(base);
-  if (!b || b->camera != 0 || b->rig_partner)
+  const auto has_camera = [&](const KeyFrame& base_kf) {
+    for (KeyFrameId p : base_kf.rig_partners)
+      if (const KeyFrame* partner = store_.find_keyframe(p); partner && partner->camera == camera)
+        return true;
+    return false;
+  };
+  if (camera == 0 || !b || b->camera != 0 || has_camera(*b))
     throw std::invalid_argument("add_partner_keyframe: keyframe " + std::to_string(base) +
-                                " is not a camera-0 keyframe without a partner");
+                                " is not a camera-0 keyframe without a partner of camera " +
+                                std::to_string(camera));
   KeyFrame kf;
   kf.map = b->map;
-  kf.camera = 1;
+  kf.camera = camera;
   kf.rig_base = base;
   kf.cam_from_base = cam_from_base;
   kf.frame_index = b->frame_index;
@@ -77,7 +85,7 @@ KeyFrameId Map::add_partner_keyframe(KeyFrameId base, const cubemap::Rigid3d& ca
   kf.cam_from_world = cam_from_base * b->cam_from_world;
   kf.features = std::move(features);
   const KeyFrameId id = store_.add_keyframe(std::move(kf));
-  store_.keyframe(base).rig_partner = id;
+  store_.keyframe(base).rig_partners.push_back(id);
   return id;
 }
 
@@ -129,19 +137,23 @@ void Map::remove_map_point(MapPointId point) {
 void Map::remove_keyframe(KeyFrameId id) {
   const Lock lock(mutex_);
   const KeyFrame& kf = store_.keyframe(id);  // throws before anything changes
-  const std::optional<KeyFrameId> partner = kf.rig_partner, base = kf.rig_base;
+  const std::vector<KeyFrameId> partners = kf.rig_partners;
+  const std::optional<KeyFrameId> base = kf.rig_base;
   detach_keyframe(store_, id);
   log_.retire(store_, store_.keyframe(id));
   store_.remove_keyframe(id);
-  // A partner goes with its base; a base loses its partner's link.
-  if (partner && store_.find_keyframe(*partner)) {
-    detach_keyframe(store_, *partner);
-    log_.retire(store_, store_.keyframe(*partner));
-    store_.remove_keyframe(*partner);
-  }
+  // Partners go with their base; a base loses its partner's link.
+  for (KeyFrameId partner : partners)
+    if (store_.find_keyframe(partner)) {
+      detach_keyframe(store_, partner);
+      log_.retire(store_, store_.keyframe(partner));
+      store_.remove_keyframe(partner);
+    }
   if (base)
-    if (const auto it = store_.keyframes().find(*base); it != store_.keyframes().end())
-      it->second.rig_partner.reset();
+    if (const auto it = store_.keyframes().find(*base); it != store_.keyframes().end()) {
+      std::vector<KeyFrameId>& links = it->second.rig_partners;
+      links.erase(std::remove(links.begin(), links.end(), id), links.end());
+    }
 }
 
 bool Map::fuse_observation(MapPointId point, KeyFrameId kf, size_t keypoint) {
@@ -177,8 +189,8 @@ void Map::set_keyframe_pose(KeyFrameId id, const cubemap::Rigid3d& cam_from_worl
   const Lock lock(mutex_);
   KeyFrame& kf = store_.keyframe(id);
   kf.cam_from_world = cam_from_world;
-  if (kf.rig_partner)
-    if (const auto it = store_.keyframes().find(*kf.rig_partner); it != store_.keyframes().end())
+  for (KeyFrameId partner : kf.rig_partners)
+    if (const auto it = store_.keyframes().find(partner); it != store_.keyframes().end())
       it->second.cam_from_world = it->second.cam_from_base * cam_from_world;
 }
 

@@ -41,14 +41,16 @@ void check_map_contents(const MapContents& contents) {
         (*kf.relocalized_against == kf.id || !known(*kf.relocalized_against, kf.map)))
       fail(keyframe_name(kf.id) + ": the keyframe it was relocalized against, " +
            std::to_string(*kf.relocalized_against) + ", is not in its map");
-    for (const std::optional<KeyFrameId>& link : {kf.rig_base, kf.rig_partner})
-      if (link && (*link == kf.id || !known(*link, kf.map)))
-        fail(keyframe_name(kf.id) + ": its rig partner " + std::to_string(*link) +
+    std::vector<KeyFrameId> links = kf.rig_partners;
+    if (kf.rig_base) links.push_back(*kf.rig_base);
+    for (KeyFrameId link : links)
+      if (link == kf.id || !known(link, kf.map))
+        fail(keyframe_name(kf.id) + ": its rig partner " + std::to_string(link) +
              " is not in its map");
-    if ((kf.camera != 0) != kf.rig_base.has_value() || (kf.rig_base && kf.rig_partner))
+    if ((kf.camera != 0) != kf.rig_base.has_value() || (kf.rig_base && !kf.rig_partners.empty()))
       fail(keyframe_name(kf.id) +
-           ": a partner's keyframe (camera 1) has a base, a camera-0 one "
-           "may have a partner");
+           ": a partner's keyframe (camera > 0) has a base, a camera-0 one "
+           "may have partners");
   }
   std::unordered_set<MapPointId> seen;
   for (const MapPoint& p : contents.points) {

@@ -115,7 +115,7 @@ void Tracker::start_on_keyframe(const Frame& input, KeyFrameId kf, TrackedFrame&
   // The keyframe as local mapping left it (synchronous mapping refines it at once).
   const KeyFrame keyframe = map_.keyframe(kf).value();
   Frame frame = input;
-  frame.partner_features.reset();
+  frame.partner_features.clear();
   frame.points = keyframe.points;
   frame.cam_from_world = keyframe.cam_from_world;
   initializer_.reset();
@@ -135,20 +135,39 @@ void Tracker::start_on_keyframe(const Frame& input, KeyFrameId kf, TrackedFrame&
 }
 
 std::optional<TrackedFrame> Tracker::initialize_from_stereo(const Frame& input) {
-  if (!options_.stereo || !input.features || !input.partner_features) return std::nullopt;
-  const TwoViewInitialization init = initialize_stereo(
-      *input.features, rig_.faces(), *input.partner_features, rig_.faces(), *options_.stereo);
+  if (!input.features) return std::nullopt;
+  // The partner giving the most stereo points. (Pooling the points of partners that each
+  // give too few, as a three-camera rig's narrow overlaps do, made maps of the fields' edges
+  // only; on rendered rigs they were lost within frames.)
+  TwoViewInitialization init;
+  uint32_t camera = 0;
+  const size_t partners = std::min(options_.partners.size(), input.partner_features.size());
+  for (size_t k = 0; k < partners; ++k) {
+    if (!input.partner_features[k]) continue;
+    TwoViewInitialization candidate =
+        initialize_stereo(*input.features, rig_.faces(), *input.partner_features[k]->get(),
+                          rig_.faces(), options_.partners[k], options_.stereo);
+    if (candidate.success && (!init.success || candidate.points.size() > init.points.size())) {
+      init = std::move(candidate);
+      camera = static_cast<uint32_t>(k + 1);
+    }
+  }
   if (!init.success) return std::nullopt;
   TrackedFrame result;
   result.index = input.index;
   result.timestamp = input.timestamp;
   begin_new_map(result);
-  // The partner's keyframe: camera 1 at the same instant.
-  const auto [kf, partner] =
-      build_initial_map(map_, init, input.features, input.index, input.timestamp,
-                        input.partner_features, input.index, input.timestamp, true);
+  // The partner's keyframe at the same instant; the other partners' beside it, observing
+  // the points they see.
+  const auto [kf, partner_kf] = build_initial_map(
+      map_, init, input.features, input.index, input.timestamp,
+      input.partner_features[camera - 1]->get(), input.index, input.timestamp, camera);
+  Frame first = input;
+  first.cam_from_world = cubemap::Rigid3d();
+  reference_ = kf;
+  add_stereo_partners(kf, first, camera);
   mapper_.enqueue(kf);
-  mapper_.enqueue(partner);
+  mapper_.enqueue(partner_kf);
   start_on_keyframe(input, kf, result);
   return result;
 }
@@ -431,7 +450,7 @@ void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result,
       map_.add_keyframe_with_points(frame.index, frame.timestamp, *frame.cam_from_world,
                                     frame.features, frame.points, relocalized_against);
   keyframes_to_map_.push_back(kf);  // to the mapper once the frame is done
-  add_stereo_partner(kf, frame);
+  add_stereo_partners(kf, frame);
   reference_ = kf;
   last_keyframe_index_ = frame.index;
   result.new_keyframe = kf;
@@ -440,32 +459,33 @@ void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result,
   result.reference_scale = 1.0;
 }
 
-void Tracker::add_stereo_partner(KeyFrameId kf, const Frame& frame) {
-  if (!options_.stereo || !frame.features || !frame.partner_features || !frame.cam_from_world)
-    return;
-  const std::vector<StereoMatch> matches =
-      match_stereo(*frame.features, rig_.faces(), *frame.partner_features, rig_.faces(),
-                   options_.stereo->partner_from_cam, options_.stereo->matching);
-  if (matches.size() < options_.stereo->min_keyframe_points) return;
-  const KeyFrameId partner =
-      map_.add_partner_keyframe(kf, options_.stereo->partner_from_cam, frame.partner_features);
-  const auto keyframe = map_.keyframe(kf);
-  if (!keyframe) return;
-  const cubemap::Rigid3d world_from_cam = frame.cam_from_world->inverse();
-  for (const StereoMatch& m : matches) {
-    const MapPointId seen = keyframe->points[m.keypoint0];
-    if (seen != kNoMapPoint) {
-      map_.try_add_observation(seen, partner, m.keypoint1);
-      continue;
-    }
-    // (Mapping may have linked the keypoint meanwhile, fusing a neighbour's point.)
-    const MapPointId point = map_.add_map_point(world_from_cam * m.point, kf);
-    if (!map_.try_add_observation(point, kf, m.keypoint0) ||
-        !map_.try_add_observation(point, partner, m.keypoint1))
-      map_.remove_map_point(point);
+void Tracker::add_stereo_partners(KeyFrameId kf, const Frame& frame, uint32_t skip) {
+  if (!frame.features || !frame.cam_from_world) return;
+  const size_t partners = std::min(options_.partners.size(), frame.partner_features.size());
+  std::optional<LocalMap> local;
+  bool added = false;
+  for (size_t k = 0; k < partners; ++k) {
+    const uint32_t camera = static_cast<uint32_t>(k + 1);
+    if (camera == skip || !frame.partner_features[k]) continue;
+    const std::shared_ptr<const FrameFeatures>& features = frame.partner_features[k]->get();
+    // The local map's points the partner sees: projected with the rig's pose, matched in a
+    // window around the prediction. No new points from the pair's own triangulation: keeping
+    // those with enough parallax keeps the far ones whose noise made the parallax larger,
+    // depths biased low, and on rendered streets the scale then drifted by 1-2 % over 50 m
+    // (0.1 % without them); mapping triangulates new points across keyframes.
+    if (!local) local = build_local_map(map_, frame, reference_, options_.local_map);
+    Frame seen(frame.index, frame.timestamp, features);
+    search_by_projection(seen, options_.partners[k] * *frame.cam_from_world, map_, local->points,
+                         rig_, options_.local_search);
+    if (seen.num_matched() < options_.stereo.min_keyframe_points) continue;
+    const KeyFrameId partner =
+        map_.add_partner_keyframe(kf, camera, options_.partners[k], features);
+    for (size_t i = 0; i < seen.points.size(); ++i)
+      if (seen.points[i] != kNoMapPoint) map_.try_add_observation(seen.points[i], partner, i);
+    map_.update_connections(partner);
+    added = true;
   }
-  map_.update_connections(partner);
-  map_.update_connections(kf);
+  if (added) map_.update_connections(kf);
 }
 
 // --- The map changing under the tracker ---------------------------------------------------

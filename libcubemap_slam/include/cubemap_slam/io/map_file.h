@@ -32,7 +32,7 @@ std::string rig_signature(const Rig& rig);
 
 /// The map file version written (older ones still read: 1, without relocalization links; 2,
 /// without the atlas: one map, map 0).
-inline constexpr uint32_t kMapFileVersion = 4;
+inline constexpr uint32_t kMapFileVersion = 5;
 
 /// Our binary map format (version 3, little-endian):
 ///   "CMMAP\0\0\0", u32 version, u64 payload size P, P payload bytes, u64 FNV-1a of every

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cubemap/rigid3.h"
+#include "cubemap_slam/features/deferred_features.h"
 #include "cubemap_slam/features/orb_extractor.h"
 #include "cubemap_slam/map/map.h"
 
@@ -17,9 +18,11 @@ struct Frame {
   uint64_t index = 0;
   double timestamp = 0.0;
   std::shared_ptr<const FrameFeatures> features;
-  /// The stereo partner's features at the same instant, measured on the same faces (a new
-  /// map starts from a stereo frame); null without a partner.
-  std::shared_ptr<const FrameFeatures> partner_features;
+  /// The partner cameras' features at the same instant (camera k at k - 1), measured on the
+  /// same faces, described when first asked for (a new map starts from a stereo frame, a
+  /// keyframe gets its partners); empty without partners, null where a partner's frame is
+  /// missing.
+  std::vector<std::shared_ptr<const DeferredFeatures>> partner_features;
   std::optional<cubemap::Rigid3d> cam_from_world;  ///< empty until tracked
   std::vector<MapPointId> points;                  ///< per keypoint; kNoMapPoint where none
 

@@ -46,11 +46,12 @@ class Map {
                           const cubemap::Rigid3d& cam_from_world,
                           std::shared_ptr<const FrameFeatures> features);
   MapPointId add_map_point(const Eigen::Vector3d& position, KeyFrameId reference);
-  /// A stereo partner's keyframe (camera 1) of keyframe `base`, at the same instant, at
+  /// A partner camera's keyframe (`camera` > 0) of keyframe `base`, at the same instant, at
   /// cam_from_base * base's pose and attached to it (KeyFrame::rig_base): set_keyframe_pose of
   /// the base moves it too, and removing the base removes it. Throws std::invalid_argument for
-  /// an unknown base, a base of another camera or one with a partner already.
-  KeyFrameId add_partner_keyframe(KeyFrameId base, const cubemap::Rigid3d& cam_from_base,
+  /// camera 0, an unknown base, a base of another camera or one with this camera's partner.
+  KeyFrameId add_partner_keyframe(KeyFrameId base, uint32_t camera,
+                                  const cubemap::Rigid3d& cam_from_base,
                                   std::shared_ptr<const FrameFeatures> features);
 
   /// Links keypoint `keypoint` of keyframe `kf` with `point` (both ways). Throws

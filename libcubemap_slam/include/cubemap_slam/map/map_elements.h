@@ -31,14 +31,14 @@ inline constexpr KeyFrameId kNoKeyframe = std::numeric_limits<KeyFrameId>::max()
 struct KeyFrame {
   KeyFrameId id = 0;
   MapId map = 0;  ///< the atlas map it belongs to (its world frame)
-  /// The rig's camera that took it: 0, the tracked one; 1, its stereo partner at the same
-  /// instant (a stereo initialization's second keyframe). The trajectories hold camera 0's.
+  /// The rig's camera that took it: 0, the tracked one; k > 0, its k-th partner camera at
+  /// the same instant (SystemOptions::partners). The trajectories hold camera 0's.
   uint32_t camera = 0;
   /// A partner's (camera != 0): the camera-0 keyframe of the same instant it is attached to,
   /// at cam_from_base (x_this = cam_from_base * x_base): its pose follows the base's, and it
-  /// goes when the base goes. On a camera-0 keyframe: its partner, if it has one.
+  /// goes when the base goes. On a camera-0 keyframe: its partners, by camera.
   std::optional<KeyFrameId> rig_base;
-  std::optional<KeyFrameId> rig_partner;
+  std::vector<KeyFrameId> rig_partners;
   cubemap::Rigid3d cam_from_base;
   uint64_t frame_index = 0;
   double timestamp = 0.0;

@@ -33,10 +33,13 @@ namespace cubemap_slam {
 /// the local map and its checks, keyframes, recovery and relocalization, the atlas.
 struct TrackingOptions : FrameTrackingOptions {
   StreamInitializerOptions initializer;
-  /// With a stereo partner: a map (the first, or a new one of the atlas) starts from one
-  /// frame whose partner features give enough stereo points, metric and at once; frames
-  /// without them go to the monocular initializer.
-  std::optional<StereoInitializerOptions> stereo;
+  /// The rig's partner cameras: camera k's pose from the tracked camera 0 at partners[k - 1]
+  /// (x_k = partners[k - 1] * x_0); empty, a monocular camera. With partners, a map (the
+  /// first, or a new one of the atlas) starts from one frame whose features and a partner's
+  /// give enough stereo points (the partner with the most), metric and at once; frames without
+  /// them go to the monocular initializer. Every keyframe gets the partners' keyframes.
+  std::vector<cubemap::Rigid3d> partners;
+  StereoInitializerOptions stereo;       ///< how partners are matched
   ProjectionSearchOptions local_search;  ///< the local map's points around the tracked pose
   LocalMapOptions local_map;
   KeyframeDecisionOptions keyframes;
@@ -138,10 +141,10 @@ class Tracker {
   /// `relocalized_against`: the keyframe a confirmed relocalization placed the frame from.
   void insert_keyframe(const Frame& frame, TrackedFrame& result,
                        std::optional<KeyFrameId> relocalized_against = std::nullopt);
-  /// With a stereo partner: keyframe `kf` (made of `frame`) gets its partner's keyframe, which
-  /// observes the frame's matched points it sees (stereo matches) and new metric points where
-  /// the frame's keypoint had none. Fewer than min_keyframe_points stereo matches: no partner.
-  void add_stereo_partner(KeyFrameId kf, const Frame& frame);
+  /// With partner cameras: keyframe `kf` (made of `frame`) gets a keyframe of each partner
+  /// (but `skip`, 1-based, 0 for none) that sees at least min_keyframe_points of the local
+  /// map's points (projected with the rig's pose), observing them.
+  void add_stereo_partners(KeyFrameId kf, const Frame& frame, uint32_t skip = 0);
   /// After loop closing corrected the map: the last frame's pose re-anchored on its
   /// reference keyframe as it is now, so that the motion model predicts in the new frame.
   void follow_map_corrections();
