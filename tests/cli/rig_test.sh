@@ -35,7 +35,7 @@ check "cam0's own path" at_most "$(json_number "$work/run0/evaluation.json" path
 # Stereo: camera 0 tracked, camera 1 its partner; the map starts from the first stereo frame,
 # metric, and every keyframe gets its partner's keyframe (observing the local map's points,
 # one pose in BA). Measured: 150 of 150 frames tracked from frame 0, ATE after a rigid
-# alignment (no scale) 0.040 % of the path, scale 0.028 %, after Sim(3) 0.039 % (monocular
+# alignment (no scale) 0.045 % of the path, scale 0.0033 %, after Sim(3) 0.045 % (monocular
 # cam0 0.043 %).
 out="$work/stereo_run"
 check "stereo run" "$cli" run --dataset "$stereo" --cameras 0,1 --out "$out" --no-report \
@@ -45,8 +45,8 @@ check "stereo: all frames tracked" test "$(json_number "$out/stats.json" tracked
 check "stereo: tracked from the first frame" test "$(awk '!/^#/ {print $1; exit}' "$out/trajectory.txt")" = 0.000000000
 check "stereo: the scale fixed by the rig" grep -q '"fixed_by_rig": true, "cameras": 2' "$out/stats.json"
 # keyframes.txt: camera 0's keyframes, one per instant (a partner's would repeat its time).
-# The map's keyframes (the totals' first count) hold the partners' too: measured 36, 23 of
-# them camera 0's, 13 partners.
+# The map's keyframes (the totals' first count) hold the partners' too: measured 32, 25 of
+# them camera 0's, 7 partners.
 map_keyframes=$(sed -n 's/^ *"totals": {[^}]*"keyframes": \([0-9]*\).*/\1/p' "$out/stats.json")
 check "stereo: partners' keyframes in the map" test \
   "$(( ${map_keyframes:-0} - $(grep -vc '^#' "$out/keyframes.txt") ))" -ge 7
@@ -59,7 +59,7 @@ check "stereo: rigid alignment" "$cli" eval --est "$out/trajectory.txt" --gt "$o
 check "stereo: ATE without scale within 0.12 %" at_most \
   "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.12
 scale=$(json_number "$out/se3.json" scale_error_percent)
-check "stereo: scale within 0.084 %" at_most "${scale#-}" 0.084
+check "stereo: scale within 0.0099 %" at_most "${scale#-}" 0.0099
 expect_error "a partner at the camera" "--cameras: camera 0 twice" \
   run --dataset "$stereo" --cameras 0,0 --out "$work/x"
 expect_error "a bad camera list" "--cameras: expected N (one camera) or N,M" \
@@ -69,8 +69,8 @@ expect_error "a partner the rig lacks" "--cameras 3: the rig of" \
 expect_error "a camera twice among partners" "--cameras: camera 1 twice" \
   run --dataset "$stereo" --cameras 0,1,1 --out "$work/x"
 # Three cameras (front, left, right, 6.4 cm from the front one): camera 0 tracked, both others
-# its partners. Measured: 100 of 100 frames from frame 0, 30 keyframes of which 12 partners',
-# ATE without scale 0.209 % of the path, scale -0.65 % (monocular cam0 after Sim(3) 0.070 %).
+# its partners. Measured: 100 of 100 frames from frame 0, 26 keyframes of which 6 partners',
+# ATE without scale 0.121 % of the path, scale -0.26 % (monocular cam0 after Sim(3) 0.070 %).
 check "lafida3: three cameras" "$cli" synth --scenario room --frames 100 \
   --supersampling 1 --rig lafida3 --out "$work/lafida3" >/dev/null
 check "lafida3: cam2's images" test -s "$work/lafida3/mav0/cam2/data/33333333.png"
@@ -86,10 +86,10 @@ check "lafida3: partners' keyframes in the map" test \
   "$(( ${map_keyframes:-0} - $(grep -vc '^#' "$out/keyframes.txt") ))" -ge 4
 check "lafida3: rigid alignment" "$cli" eval --est "$out/trajectory.txt" --gt "$out/groundtruth.txt" \
   --se3 --json "$out/se3.json" >/dev/null
-check "lafida3: ATE without scale within 0.63 %" at_most \
-  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.63
+check "lafida3: ATE without scale within 0.36 %" at_most \
+  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.36
 scale=$(json_number "$out/se3.json" scale_error_percent)
-check "lafida3: scale within 1.95 %" at_most "${scale#-}" 1.95
+check "lafida3: scale within 0.76 %" at_most "${scale#-}" 0.76
 check "dual360: two cameras" "$cli" synth --scenario room --frames 1 --supersampling 1 \
   --rig dual360 --out "$work/dual360" >/dev/null
 check "dual360: back to back" sh -c \
