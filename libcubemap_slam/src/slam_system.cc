@@ -277,10 +277,18 @@ void SlamSystem::load_map(SavedMap saved) {
           kf.features ? words_of(*vocabulary_, *kf.features, kf.id) : KeyframeWords{kf.id, {}, {}};
     }
   });
+  std::vector<uint32_t> saved_cameras;
+  for (const KeyFrame& kf : saved.map.keyframes) saved_cameras.push_back(kf.camera);
   const KeyFrameId first_of_run = saved.map.next_keyframe_id;
   map_.restore(std::move(saved.map));
   if (loop_closer_) loop_closer_->set_first_keyframe_of_run(first_of_run);
-  for (KeyframeWords& w : words) database_->add(std::move(w));
+  // A partner camera's keyframe for guided matching only, as in a live run.
+  for (size_t i = 0; i < words.size(); ++i) {
+    if (saved_cameras[i] == 0)
+      database_->add(std::move(words[i]));
+    else
+      database_->add_unindexed(std::move(words[i]));
+  }
   tracker_->start_in_loaded_map();
 }
 

@@ -214,9 +214,16 @@ TEST_F(LocalMappingTest, RedundantKeyframeIsCulledAndItsFramesStayOnTheTrajector
   f.cam_from_reference = cam_from_ref;
   recorder.record(f);
 
+  // A partner camera's keyframe beside keyframe 2 (a rig) goes with it, and is reported.
+  const KeyFrameId partner = map_.add_partner_keyframe(
+      kfs[2], 1, cubemap::Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1, 0, 0)),
+      map_.keyframe(kfs[2])->features);
+
   const auto removed = cull_redundant_keyframes(map_, {kfs[0], kfs[2]});
-  ASSERT_EQ(removed, std::vector<KeyFrameId>{kfs[2]});  // never the first keyframe
+  // Never the first keyframe.
+  ASSERT_EQ(removed, (std::vector<KeyFrameId>{kfs[2], partner}));
   EXPECT_FALSE(map_.keyframe(kfs[2]));
+  EXPECT_FALSE(map_.keyframe(partner));
   // Move its parent: the culled keyframe's frame follows it.
   const KeyFrameId parent = *map_.keyframe(kfs[3])->parent;
   const cubemap::Rigid3d shift(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.5, 0, 0));

@@ -337,5 +337,47 @@ TEST(KeyframeDatabase, ProposesTheKeyframeOfTheSamePlaceAndForgetsErasedOnes) {
   EXPECT_TRUE(database.relocalization_candidates(query.bow, map).empty());
 }
 
+TEST(KeyframeDatabase, UnindexedWordsServeMatchingButNoQuery) {
+  std::mt19937 rng(13);
+  std::vector<OrbDescriptor> centres;
+  for (int i = 0; i < 200; ++i) centres.push_back(random_descriptor(rng));
+  VocabularyTrainingOptions options;
+  options.branching = 8;
+  options.levels = 3;
+  const Vocabulary vocabulary = Vocabulary::train(clustered_images(centres, 40, 200, rng), options);
+  Map map;
+  KeyframeDatabase database(vocabulary);
+  std::vector<OrbDescriptor> place;
+  for (int n = 0; n < 150; ++n) place.push_back(perturbed(centres[n], 6, rng));
+  const auto features = features_of(place);
+  const KeyFrameId a = map.add_keyframe(0, 0, cubemap::Rigid3d(), features);
+  const KeyFrameId b = map.add_keyframe(1, 1, cubemap::Rigid3d(), features);
+  database.add_keyframe(a, *features);
+  database.add_unindexed(words_of(vocabulary, *features, b));
+  EXPECT_EQ(database.size(), 1u);  // the indexed one
+  ASSERT_NE(database.words(b), nullptr);
+  EXPECT_EQ(database.words(b)->bow.entries, database.words(a)->bow.entries);
+  const KeyframeWords query = words_of(vocabulary, *features);
+  const auto proposed = [&] {
+    std::vector<KeyFrameId> ids;
+    for (const auto& c : database.relocalization_candidates(query.bow, map))
+      ids.push_back(c.keyframe);
+    return ids;
+  };
+  EXPECT_EQ(proposed(), std::vector<KeyFrameId>{a});
+  // An indexed entry made unindexed leaves the inverted file; and back.
+  database.add_unindexed(words_of(vocabulary, *features, a));
+  EXPECT_TRUE(proposed().empty());
+  EXPECT_EQ(database.size(), 0u);
+  database.add_keyframe(b, *features);
+  EXPECT_EQ(proposed(), std::vector<KeyFrameId>{b});
+  database.erase(a);
+  EXPECT_EQ(database.words(a), nullptr);
+  database.add_unindexed(words_of(vocabulary, *features, a));
+  database.clear();
+  EXPECT_EQ(database.words(a), nullptr);
+  EXPECT_EQ(database.words(b), nullptr);
+}
+
 }  // namespace
 }  // namespace cubemap_slam

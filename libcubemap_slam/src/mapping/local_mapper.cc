@@ -163,6 +163,19 @@ void LocalMapper::notify_listener(KeyFrameId kf) {
   if (listener && map_.has_keyframe(kf)) listener(kf);
 }
 
+void LocalMapper::add_words(const KeyFrame& keyframe) {
+  // Place recognition holds the tracked camera's keyframes; a rig's partner keyframes keep
+  // their words for guided matching only, computed once here.
+  const Vocabulary& vocabulary = database_->vocabulary();
+  if (keyframe.features && keyframe.camera == 0)
+    database_->add_keyframe(keyframe.id, *keyframe.features);
+  else if (keyframe.features && !database_->words(keyframe.id))
+    database_->add_unindexed(words_of(vocabulary, *keyframe.features, keyframe.id));
+  for (KeyFrameId p : keyframe.rig_partners)
+    if (const auto partner = map_.keyframe(p); partner && partner->features && !database_->words(p))
+      database_->add_unindexed(words_of(vocabulary, *partner->features, p));
+}
+
 void LocalMapper::process(KeyFrameId kf) {
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = thread_cpu_seconds();
@@ -171,7 +184,7 @@ void LocalMapper::process(KeyFrameId kf) {
   {
     const auto keyframe = map_.keyframe(kf);
     if (!keyframe) return;  // removed before its turn
-    if (database_ && keyframe->features) database_->add_keyframe(kf, *keyframe->features);
+    if (database_) add_words(*keyframe);
   }
   done.database_seconds = lap_seconds(mark);
   map_.update_connections(kf);

@@ -58,9 +58,12 @@ std::vector<KeyFrameId> cull_redundant_keyframes(Map& map,
     if (map.has_loop_edges(id)) continue;  // loop ends stay
     if (map.share_observed_elsewhere(id, options.min_observers) < options.redundancy) continue;
     // So does each map's first keyframe (the root of its spanning tree, its gauge).
-    if (const auto k = map.keyframe(id); !k || !k->parent) continue;
+    const auto k = map.keyframe(id);
+    if (!k || !k->parent) continue;
     map.remove_keyframe(id);
     removed.push_back(id);
+    // A base's partner cameras' keyframes go with it.
+    removed.insert(removed.end(), k->rig_partners.begin(), k->rig_partners.end());
   }
   return removed;
 }

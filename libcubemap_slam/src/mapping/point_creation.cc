@@ -106,13 +106,9 @@ std::vector<MapPointId> create_map_points(Map& map, const Rig& rig, KeyFrameId k
     if (depth <= 0.0 || baseline / depth < options.min_baseline_ratio) continue;
     const cubemap::Rigid3d other_from_kf = other->cam_from_world * kf->cam_from_world.inverse();
     const cubemap::Rigid3d world_from_kf = kf->cam_from_world.inverse();
-    std::shared_ptr<const KeyframeWords> other_words =
+    // (A partner camera's keyframe has its words there too, outside the inverted file.)
+    const std::shared_ptr<const KeyframeWords> other_words =
         database ? database->words(other_id) : nullptr;
-    // A partner camera's keyframe has no entry (place recognition holds camera 0's): its
-    // words for a guided search all the same.
-    if (database && !other_words && other->camera != 0)
-      other_words = std::make_shared<const KeyframeWords>(
-          words_of(database->vocabulary(), *other->features, other_id));
     const bool guided = kf_words && other_words;
     for (const TwoViewMatch& m : match_for_triangulation(
              *kf, *other, *metric, options, guided ? &kf_words->features : nullptr,

@@ -41,13 +41,26 @@ void KeyframeDatabase::add(KeyframeWords words) {
   auto entry = std::make_shared<const KeyframeWords>(std::move(words));
   const std::lock_guard<std::mutex> lock(mutex_);
   if (const auto old = entries_.find(id); old != entries_.end()) unlink_locked(*old->second);
+  unindexed_.erase(id);
   for (const auto& [w, weight] : entry->bow.entries)
     if (w < inverted_.size()) inverted_[w].push_back(id);
   entries_[id] = std::move(entry);
 }
 
+void KeyframeDatabase::add_unindexed(KeyframeWords words) {
+  const KeyFrameId id = words.id;
+  auto entry = std::make_shared<const KeyframeWords>(std::move(words));
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (const auto old = entries_.find(id); old != entries_.end()) {
+    unlink_locked(*old->second);
+    entries_.erase(old);
+  }
+  unindexed_[id] = std::move(entry);
+}
+
 void KeyframeDatabase::erase(KeyFrameId kf) {
   const std::lock_guard<std::mutex> lock(mutex_);
+  unindexed_.erase(kf);
   const auto it = entries_.find(kf);
   if (it == entries_.end()) return;
   unlink_locked(*it->second);
@@ -58,6 +71,7 @@ void KeyframeDatabase::clear() {
   const std::lock_guard<std::mutex> lock(mutex_);
   for (auto& list : inverted_) list.clear();
   entries_.clear();
+  unindexed_.clear();
 }
 
 size_t KeyframeDatabase::size() const {
@@ -67,8 +81,9 @@ size_t KeyframeDatabase::size() const {
 
 std::shared_ptr<const KeyframeWords> KeyframeDatabase::words(KeyFrameId kf) const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  const auto it = entries_.find(kf);
-  return it == entries_.end() ? nullptr : it->second;
+  if (const auto it = entries_.find(kf); it != entries_.end()) return it->second;
+  const auto it = unindexed_.find(kf);
+  return it == unindexed_.end() ? nullptr : it->second;
 }
 
 std::vector<PlaceCandidate> KeyframeDatabase::relocalization_candidates(

@@ -117,6 +117,9 @@ class LocalMapper {
 
  private:
   void process(KeyFrameId kf);
+  /// A new keyframe's words into the database: indexed for camera 0's, unindexed for its
+  /// partner cameras' keyframes.
+  void add_words(const KeyFrame& keyframe);
   void run();
   void notify_listener(KeyFrameId kf);
 

@@ -46,7 +46,7 @@ struct KeyframeCullingOptions {
 /// `redundancy` of them, observed by `min_observers` other keyframes at the same or a finer
 /// level (one level of slack) is removed. A map's first keyframe (the root of its spanning
 /// tree: no parent) and the ends of loop edges are never removed.
-/// Returns the removed ids.
+/// Returns the removed ids, with those of a removed base's partner keyframes.
 std::vector<KeyFrameId> cull_redundant_keyframes(Map& map,
                                                  const std::vector<KeyFrameId>& candidates,
                                                  const KeyframeCullingOptions& options = {});

@@ -53,13 +53,18 @@ class KeyframeDatabase {
   const Vocabulary& vocabulary() const { return vocabulary_; }
   /// Adds or replaces a keyframe's entry.
   void add(KeyframeWords words);
+  /// Adds or replaces a keyframe's words outside the inverted file: words() serves them (for
+  /// guided matching), no query proposes the keyframe (a rig's partner camera: place
+  /// recognition holds the tracked camera's keyframes).
+  void add_unindexed(KeyframeWords words);
   /// Computes a keyframe's words from its features and adds them.
   void add_keyframe(KeyFrameId kf, const FrameFeatures& features);
   /// Removes a keyframe (nothing happens for an unknown id).
   void erase(KeyFrameId kf);
   void clear();
+  /// The keyframes queries can propose (unindexed entries not counted).
   size_t size() const;
-  /// The entry of a keyframe, if it has one.
+  /// The entry of a keyframe, if it has one (indexed or not).
   std::shared_ptr<const KeyframeWords> words(KeyFrameId kf) const;
 
   /// Relocalization candidates for a frame's bag of words (ORB-SLAM's
@@ -93,7 +98,8 @@ class KeyframeDatabase {
   const Vocabulary& vocabulary_;
   mutable std::mutex mutex_;
   std::vector<std::vector<KeyFrameId>> inverted_;  ///< per word
-  std::unordered_map<KeyFrameId, std::shared_ptr<const KeyframeWords>> entries_;
+  std::unordered_map<KeyFrameId, std::shared_ptr<const KeyframeWords>> entries_;  ///< indexed
+  std::unordered_map<KeyFrameId, std::shared_ptr<const KeyframeWords>> unindexed_;
 };
 
 }  // namespace cubemap_slam
