@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -48,6 +49,7 @@ struct RunOptions {
   double fov = 0.0;  ///< degrees; 0: Camera.fov, the camera file, or the lens circle
   std::string metric, rig, frames;
   std::string cameras;  ///< of a rig dataset: "N" (monocular) or "N,M[,K...]" (N's partners)
+  bool track_partners = false;  ///< the partners' faces in every frame's tracking
   bool no_mapping_thread = false;
   int write_every = 100;
   std::string vocab;
@@ -402,6 +404,8 @@ void run_slam(const RunOptions& o) {
   // A live camera does not wait for mapping; a recording does when the map runs out.
   system_opts.tracking.wait_for_mapping = !o.realtime;
   system_opts.localization_only = o.localize;
+  if (o.track_partners)
+    system_opts.tracking.partner_tracking_below = std::numeric_limits<size_t>::max();
   for (const FrameSource::Partner& partner : source->partners())
     system_opts.partners.push_back({partner.camera, partner.partner_from_cam});
   SlamSystem system(camera, settings, system_opts);
@@ -695,6 +699,10 @@ void add_run_command(CLI::App& app) {
                   "as its partner cameras (a stereo pair, or cameras whose views overlap N's: "
                   "each map starts from one stereo frame, metric, and keyframes get the "
                   "partners' keyframes)");
+  cmd->add_flag("--track-partners", o->track_partners,
+                "With partner cameras: every frame is tracked on their faces too, not only "
+                "camera N's (their features described for every frame; docs/results.md has "
+                "what it gains and costs)");
   cmd->add_option("--images", o->images, "Image folder (name order), with --timestamps or --fps");
   cmd->add_option("--timestamps", o->timestamps, "One timestamp (s) per image, for --images");
   cmd->add_option("--video", o->video, "Video file (frame i at i / fps)");

@@ -32,34 +32,42 @@ done
 # 3.20 m).
 check "cam1's own path" at_least "$(json_number "$work/run1/evaluation.json" path_length_m)" 3.25
 check "cam0's own path" at_most "$(json_number "$work/run0/evaluation.json" path_length_m)" 3.23
+# A rig run and the checks every one gets: every frame tracked from the first, the scale
+# fixed by the rig, partner keyframes in the map beside camera 0's (keyframes.txt lists
+# camera 0's, one per instant; the totals' first count holds both), the ATE after a rigid
+# alignment (no scale) and the scale error within their bounds.
+# check_rig_run NAME DATASET CAMERAS FRAMES RIG_CAMERAS MIN_PARTNER_KEYFRAMES SE3_BOUND SCALE_BOUND
+check_rig_run() {
+  local name="$1" dataset="$2" cameras="$3" frames="$4" count="$5" partners="$6" se3="$7" sc="$8"
+  out="$work/${name}_run"
+  check "$name run" "$cli" run --dataset "$dataset" --cameras "$cameras" --out "$out" \
+    --no-report --no-mapping-thread >"$out.txt" 2>&1
+  check "$name: all frames tracked" test "$(json_number "$out/stats.json" tracked_frames)" -eq "$frames"
+  check "$name: tracked from the first frame" test "$(awk '!/^#/ {print $1; exit}' "$out/trajectory.txt")" = 0.000000000
+  check "$name: the scale fixed by the rig" grep -q "\"fixed_by_rig\": true, \"cameras\": $count" "$out/stats.json"
+  local map_keyframes
+  map_keyframes=$(sed -n 's/^ *"totals": {[^}]*"keyframes": \([0-9]*\).*/\1/p' "$out/stats.json")
+  check "$name: partners' keyframes in the map" test \
+    "$(( ${map_keyframes:-0} - $(grep -vc '^#' "$out/keyframes.txt") ))" -ge "$partners"
+  check "$name: rigid alignment" "$cli" eval --est "$out/trajectory.txt" --gt "$out/groundtruth.txt" \
+    --se3 --json "$out/se3.json" >/dev/null
+  check "$name: ATE without scale within $se3 %" at_most \
+    "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" "$se3"
+  local scale
+  scale=$(json_number "$out/se3.json" scale_error_percent)
+  check "$name: scale within $sc %" at_most "${scale#-}" "$sc"
+}
 # Stereo: camera 0 tracked, camera 1 its partner; the map starts from the first stereo frame,
 # metric, and every keyframe gets its partner's keyframe (observing the local map's points,
-# one pose in BA). Measured: 150 of 150 frames tracked from frame 0, ATE after a rigid
-# alignment (no scale) 0.045 % of the path, scale 0.0033 %, after Sim(3) 0.045 % (monocular
-# cam0 0.043 %).
-out="$work/stereo_run"
-check "stereo run" "$cli" run --dataset "$stereo" --cameras 0,1 --out "$out" --no-report \
-  --no-mapping-thread >"$out.txt" 2>&1
+# one pose in BA). Measured: 150 of 150 frames tracked from frame 0, 32 keyframes of which 7
+# partners', ATE after a rigid alignment (no scale) 0.045 % of the path, scale 0.0033 %,
+# after Sim(3) 0.045 % (monocular cam0 0.043 %).
+check_rig_run stereo "$stereo" 0,1 150 2 7 0.12 0.0099
 check "stereo: says the partner" grep -q "partner camera 1 (cam1, 0.100 m away)" "$out.txt"
-check "stereo: all frames tracked" test "$(json_number "$out/stats.json" tracked_frames)" -eq 150
-check "stereo: tracked from the first frame" test "$(awk '!/^#/ {print $1; exit}' "$out/trajectory.txt")" = 0.000000000
-check "stereo: the scale fixed by the rig" grep -q '"fixed_by_rig": true, "cameras": 2' "$out/stats.json"
-# keyframes.txt: camera 0's keyframes, one per instant (a partner's would repeat its time).
-# The map's keyframes (the totals' first count) hold the partners' too: measured 32, 25 of
-# them camera 0's, 7 partners.
-map_keyframes=$(sed -n 's/^ *"totals": {[^}]*"keyframes": \([0-9]*\).*/\1/p' "$out/stats.json")
-check "stereo: partners' keyframes in the map" test \
-  "$(( ${map_keyframes:-0} - $(grep -vc '^#' "$out/keyframes.txt") ))" -ge 7
-check "stereo: keyframes.txt without them" test \
+check "stereo: keyframes.txt without partners' keyframes" test \
   "$(awk '!/^#/ {print $1}' "$out/keyframes.txt" | sort | uniq -d | wc -l)" -eq 0
 check "stereo: ATE after Sim(3) within 0.117 %" at_most \
   "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.117
-check "stereo: rigid alignment" "$cli" eval --est "$out/trajectory.txt" --gt "$out/groundtruth.txt" \
-  --se3 --json "$out/se3.json" >/dev/null
-check "stereo: ATE without scale within 0.12 %" at_most \
-  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.12
-scale=$(json_number "$out/se3.json" scale_error_percent)
-check "stereo: scale within 0.0099 %" at_most "${scale#-}" 0.0099
 expect_error "a partner at the camera" "--cameras: camera 0 twice" \
   run --dataset "$stereo" --cameras 0,0 --out "$work/x"
 expect_error "a bad camera list" "--cameras: expected N (one camera) or N,M" \
@@ -74,22 +82,16 @@ expect_error "a camera twice among partners" "--cameras: camera 1 twice" \
 check "lafida3: three cameras" "$cli" synth --scenario room --frames 100 \
   --supersampling 1 --rig lafida3 --out "$work/lafida3" >/dev/null
 check "lafida3: cam2's images" test -s "$work/lafida3/mav0/cam2/data/33333333.png"
-out="$work/lafida3_run"
-check "lafida3 run" "$cli" run --dataset "$work/lafida3" --cameras 0,1,2 --out "$out" \
-  --no-report --no-mapping-thread >"$out.txt" 2>&1
+check_rig_run lafida3 "$work/lafida3" 0,1,2 100 3 4 0.36 0.76
 check "lafida3: says both partners" grep -q "partner camera 1 (cam1, 0.064 m away), partner camera 2 (cam2, 0.064 m away)" "$out.txt"
-check "lafida3: all frames tracked" test "$(json_number "$out/stats.json" tracked_frames)" -eq 100
-check "lafida3: tracked from the first frame" test "$(awk '!/^#/ {print $1; exit}' "$out/trajectory.txt")" = 0.000000000
-check "lafida3: the scale fixed by the rig" grep -q '"fixed_by_rig": true, "cameras": 3' "$out/stats.json"
-map_keyframes=$(sed -n 's/^ *"totals": {[^}]*"keyframes": \([0-9]*\).*/\1/p' "$out/stats.json")
-check "lafida3: partners' keyframes in the map" test \
-  "$(( ${map_keyframes:-0} - $(grep -vc '^#' "$out/keyframes.txt") ))" -ge 4
-check "lafida3: rigid alignment" "$cli" eval --est "$out/trajectory.txt" --gt "$out/groundtruth.txt" \
-  --se3 --json "$out/se3.json" >/dev/null
-check "lafida3: ATE without scale within 0.36 %" at_most \
-  "$(json_number "$out/se3.json" ate_rmse_percent_of_path)" 0.36
-scale=$(json_number "$out/se3.json" scale_error_percent)
-check "lafida3: scale within 0.76 %" at_most "${scale#-}" 0.76
+# Sideways along a street: the partners' overlaps give too few stereo points for a map of
+# their own (62-113 per partner on these views), so the map starts monocular from frames 0
+# and 1 and their stereo depths make it metric at once. Measured (60 frames): 4 partner
+# keyframes, ATE without scale 0.290 %, scale -0.94 % (with the monocular map's own scale,
+# before it was made metric: 2.007 % and -4.52 %).
+check "lafida3 sideways" "$cli" synth --scenario block_left --frames 60 --supersampling 1 \
+  --rig lafida3 --out "$work/lafida3_left" >/dev/null
+check_rig_run lafida3_left "$work/lafida3_left" 0,1,2 60 3 2 0.87 2.8
 check "dual360: two cameras" "$cli" synth --scenario room --frames 1 --supersampling 1 \
   --rig dual360 --out "$work/dual360" >/dev/null
 check "dual360: back to back" sh -c \

@@ -4,12 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
+#include <optional>
 #include <random>
 
 #include "cubemap/bearing_correspondence.h"
 #include "cubemap/cube_face.h"
 #include "cubemap_slam/optim/bundle_adjustment.h"
+#include "cubemap_slam/optim/pose_optimization.h"
 
 namespace cubemap_slam {
 namespace {
@@ -133,6 +136,46 @@ TEST_P(AttachedCamera, CostIsTheAttachedCamerasAndItsJacobiansMatchCentralDiffer
   EXPECT_LT(worst_point, 3e-7);
 }
 
+// Tracking's pose-only form (the point fixed): the same residual and pose Jacobian as the
+// (pose, point) cost's.
+TEST_P(AttachedCamera, PoseOnlyCostIsThePoseAndPointCostsWithThePointFixed) {
+  const ResidualMetric metric = GetParam();
+  std::mt19937 rng(32);
+  double worst_residual = 0.0, worst_jacobian = 0.0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const cubemap::Rigid3d cam_from_world = random_pose(rng, 1.0);
+    const cubemap::Rigid3d attached_from_cam = random_pose(rng, 0.1);
+    const cubemap::Rigid3d attached_from_world = attached_from_cam * cam_from_world;
+    const Eigen::Vector3d in_attached = 3.0 * normal3(rng).normalized();
+    const FaceObservation o = observe(in_attached, 1.0, rng);
+    const Eigen::Vector3d point_world = attached_from_world.inverse() * in_attached;
+    double pose[7];
+    pose_to_parameters(cam_from_world, pose);
+    const std::unique_ptr<ceres::CostFunction> pose_only(
+        make_attached_face_pose_cost(metric, o, point_world, attached_from_cam));
+    const std::unique_ptr<ceres::CostFunction> full(
+        make_attached_face_cost(metric, o, attached_from_cam));
+    ASSERT_EQ(pose_only->parameter_block_sizes(), std::vector<int32_t>{7});
+    const int n = full->num_residuals();
+    ASSERT_EQ(pose_only->num_residuals(), n);
+    Eigen::VectorXd r(n), r_full(n);
+    Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor> j(n, 7), j_full(n, 7);
+    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> j_point(n, 3);
+    const double* parameters[1] = {pose};
+    const double* full_parameters[2] = {pose, point_world.data()};
+    double* jacobians[1] = {j.data()};
+    double* full_jacobians[2] = {j_full.data(), j_point.data()};
+    ASSERT_TRUE(pose_only->Evaluate(parameters, r.data(), jacobians));
+    ASSERT_TRUE(full->Evaluate(full_parameters, r_full.data(), full_jacobians));
+    worst_residual = std::max(worst_residual, (r - r_full).norm());
+    worst_jacobian = std::max(worst_jacobian,
+                              (j - j_full).norm() / std::max(1.0, Eigen::MatrixXd(j_full).norm()));
+  }
+  // Measured: residuals 0 apart, Jacobians 0 (relative).
+  EXPECT_LT(worst_residual, 1e-12);
+  EXPECT_LT(worst_jacobian, 1e-9);
+}
+
 INSTANTIATE_TEST_SUITE_P(Metrics, AttachedCamera,
                          ::testing::Values(ResidualMetric::kReprojection, ResidualMetric::kAngle,
                                            ResidualMetric::kTangent),
@@ -198,6 +241,66 @@ TEST(AttachedCamera, APartnersMeasurementsFixABundlesScale) {
   // Measured: 0.998835 with the partner (0.5 px noise), 1.149674 without (where it started).
   EXPECT_NEAR(stereo, 1.0, 0.0035);
   EXPECT_NEAR(mono, 1.15, 0.001);
+}
+
+// Tracking with a rig's partner: a frame's pose from the points its partner sees alone, and
+// from both cameras' measurements together, each recovered from a perturbed start.
+TEST(AttachedCamera, APartnersMeasurementsTrackTheFramesPose) {
+  std::mt19937 rng(33);
+  std::normal_distribution<double> normal;
+  const cubemap::Rigid3d cam_from_world = random_pose(rng, 1.0);
+  // Camera 1 of a lafida3-like rig: 90 deg round, 6.4 cm off.
+  const cubemap::Rigid3d partner_from_cam(
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())),
+      Eigen::Vector3d(0.045, 0, -0.045));
+  const cubemap::Rigid3d partner_from_world = partner_from_cam * cam_from_world;
+  const auto observations = [&](const cubemap::Rigid3d& camera_from_world, int n,
+                                std::optional<cubemap::Rigid3d> attached) {
+    std::vector<PointObservation> out;
+    for (int i = 0; i < n; ++i) {
+      const double depth = 2.0 + 6.0 * std::abs(normal(rng));
+      const Eigen::Vector3d in_camera = depth * normal3(rng).normalized();
+      out.push_back(
+          {camera_from_world.inverse() * in_camera, observe(in_camera, 0.5, rng), attached});
+    }
+    return out;
+  };
+  const cubemap::Rigid3d start =
+      cubemap::Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitZ())),
+                       Eigen::Vector3d(0.05, -0.03, 0.04)) *
+      cam_from_world;
+  const auto error = [&](const PoseOptimizationResult& r) {
+    const double centre =
+        (r.cam_from_world.inverse().translation - cam_from_world.inverse().translation).norm();
+    const double angle = r.cam_from_world.rotation.angularDistance(cam_from_world.rotation);
+    return std::pair{centre, angle * 180 / M_PI};
+  };
+  const std::vector<PointObservation> partner_only =
+      observations(partner_from_world, 150, partner_from_cam);
+  const PoseOptimizationResult from_partner = optimize_pose(start, partner_only);
+  ASSERT_TRUE(from_partner.success);
+  EXPECT_EQ(from_partner.num_inliers, 150u);
+  const auto [partner_centre, partner_angle] = error(from_partner);
+  // Both cameras, the partner's measurements among camera 0's.
+  std::vector<PointObservation> both = observations(cam_from_world, 150, std::nullopt);
+  both.insert(both.end(), partner_only.begin(), partner_only.end());
+  const PoseOptimizationResult from_both = optimize_pose(start, both);
+  ASSERT_TRUE(from_both.success);
+  const auto [both_centre, both_angle] = error(from_both);
+  // The partner's measurements taken as camera 0's: the pose off by the rig's transform.
+  std::vector<PointObservation> unattached = partner_only;
+  for (PointObservation& o : unattached) o.camera_from_pose.reset();
+  const auto [wrong_centre, wrong_angle] = error(optimize_pose(start, unattached));
+  RecordProperty("partner_only_centre_mm", std::to_string(partner_centre * 1e3));
+  RecordProperty("both_centre_mm", std::to_string(both_centre * 1e3));
+  // Measured: partner only 1.86 mm, 0.0181 deg; both cameras 0.64 mm, 0.0111 deg; the
+  // partner's measurements as camera 0's 62 mm, 90.0 deg.
+  EXPECT_LT(partner_centre, 5.6e-3);
+  EXPECT_LT(partner_angle, 0.054);
+  EXPECT_LT(both_centre, 1.9e-3);
+  EXPECT_LT(both_angle, 0.033);
+  EXPECT_GT(wrong_angle, 45.0);
+  EXPECT_GT(wrong_centre, 0.03);
 }
 
 }  // namespace

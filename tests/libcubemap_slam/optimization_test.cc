@@ -103,7 +103,7 @@ TEST(PoseOptimization, RecoversAPerturbedPoseAndFlagsOutliers) {
       const bool outlier = unit(rng) < 0.1;
       if (outlier) o->pixel += Eigen::Vector2d(25.0, -18.0);
       ++per_face[cubemap::index_of(cubemap::face_of_bearing(o->bearing))];
-      observations.push_back({world, *o});
+      observations.push_back({world, *o, std::nullopt});
       is_outlier.push_back(outlier);
     }
     for (int f = 0; f < 5; ++f) EXPECT_GT(per_face[f], 10);
@@ -133,7 +133,7 @@ TEST(PoseOptimization, TooFewObservationsFail) {
   std::vector<PointObservation> two;
   for (int i = 0; i < 2; ++i) {
     const Eigen::Vector3d p(0.5 * i, 0.1, 3.0);
-    two.push_back({p, *observe(cubemap::Rigid3d(), p, 0.0, rng)});
+    two.push_back({p, *observe(cubemap::Rigid3d(), p, 0.0, rng), std::nullopt});
   }
   EXPECT_FALSE(optimize_pose(cubemap::Rigid3d(), two).success);
 }

@@ -43,14 +43,17 @@ struct DepthErrors {
   double wrong_share = 0.0;       ///< share more than 30 % off (a wrong match)
 };
 
-DepthErrors stereo_depth_errors(synth::ScenarioKind kind, double time) {
+DepthErrors stereo_depth_errors(synth::ScenarioKind kind, double time,
+                                const char* rig_name = "stereo", size_t partner = 1) {
   const synth::Scenario scenario = synth::make_scenario(kind, 3, false);
-  const cubemap::CameraRig rig = *synth::builtin_rig("stereo");
+  const cubemap::CameraRig rig = *synth::builtin_rig(rig_name);
   const cubemap::Rigid3d world_from_body = scenario.path->world_from_cam(time);
   const CameraFrame left = render_and_extract(scenario, rig.cameras[0], world_from_body, time);
-  const CameraFrame right = render_and_extract(scenario, rig.cameras[1], world_from_body, time);
-  const std::vector<StereoMatch> matches = match_stereo(
-      left.features, left.rig.faces(), right.features, right.rig.faces(), rig.cam_from_cam(1, 0));
+  const CameraFrame right =
+      render_and_extract(scenario, rig.cameras[partner], world_from_body, time);
+  const std::vector<StereoMatch> matches =
+      match_stereo(left.features, left.rig.faces(), right.features, right.rig.faces(),
+                   rig.cam_from_cam(partner, 0));
   const synth::Scene::Snapshot snapshot =
       scenario.scene->snapshot(time, left.world_from_cam.translation);
   std::vector<double> ratios;
@@ -101,6 +104,19 @@ TEST(StereoMatching, StreetFrameGivesMetricDepthsBiasedLowByFarPoints) {
   EXPECT_NEAR(e.median_ratio, 1.0, 0.033);
   EXPECT_LT(e.median_abs_error, 0.16);
   EXPECT_LT(e.wrong_share, 0.35);
+}
+
+// A three-camera rig's front and right cameras (90 deg apart, 6.4 cm): their overlap, seen
+// obliquely by both, on the sideways block.
+TEST(StereoMatching, RotatedCamerasOverlapGivesMetricDepths) {
+  const DepthErrors e = stereo_depth_errors(synth::ScenarioKind::kBlockLeft, 5.0, "lafida3", 2);
+  RecordProperty("matches", std::to_string(e.matches));
+  RecordProperty("median_ratio", std::to_string(e.median_ratio));
+  // Measured: 113 matches, median ratio 0.9575, median |error| 7.9 %, 15.0 % wrong.
+  EXPECT_GE(e.matches, 38u);
+  EXPECT_NEAR(e.median_ratio, 1.0, 0.128);
+  EXPECT_LT(e.median_abs_error, 0.24);
+  EXPECT_LT(e.wrong_share, 0.45);
 }
 
 TEST(StereoMatching, TwoCamerasAtOneCentreAreRefused) {

@@ -1,10 +1,12 @@
 #include "cubemap_slam/init/two_view_initializer.h"
 
 #include "cubemap_slam/init/initial_map.h"
+#include "cubemap_slam/init/stereo_initializer.h"
 #include "cubemap_slam/optim/map_optimization.h"
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <set>
 
 #include "cubemap/builtin_cameras.h"
@@ -134,6 +136,53 @@ TEST(TwoViewInitializer, TooFewFeaturesIsAReason) {
   const TwoViewInitialization init = initialize_two_view(rig, FrameFeatures(), FrameFeatures());
   EXPECT_FALSE(init.success);
   EXPECT_EQ(init.reason, "only 0 matches (need 100)");
+}
+
+// A monocular initialization on a rig made metric by its frames' stereo depths: the median
+// ratio, unmoved by a fifth of wrong matches, and nothing below the number asked for.
+TEST(StereoInitializer, MetricScaleOfAMonocularInitialization) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  const double unit = 1.0 / 7.0;  // the monocular map's metre
+  const cubemap::Rigid3d cam2_from_world(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY())),
+      Eigen::Vector3d(-0.3, 0.0, 0.05));
+  TwoViewInitialization init;
+  init.success = true;
+  init.cam2_from_world = cam2_from_world;
+  init.cam2_from_world.translation *= unit;
+  std::vector<Eigen::Vector3d> truth;
+  std::vector<StereoDepth> depths;
+  for (size_t i = 0; i < 200; ++i) {
+    const Eigen::Vector3d p(4 * uniform(rng), 2 * uniform(rng), 6 + 3 * uniform(rng));
+    truth.push_back(p);
+    init.matches.push_back({i, 1000 + i});
+    init.points.push_back(unit * p);
+    if (i % 4 == 3) continue;  // no stereo depth
+    // A fifth wrong (depths of another point), the rest 2 % noisy; some from frame 2.
+    const bool second = i % 5 == 0;
+    const double depth = (second ? cam2_from_world * p : p).norm();
+    const double seen =
+        i % 5 == 1 ? depth * (0.2 + 0.5 * (uniform(rng) + 1)) : depth * (1 + noise(rng));
+    depths.push_back({second ? 2 : 1, second ? 1000 + i : i, seen});
+  }
+  depths.push_back({1, 5000, 1.0});  // a keypoint without a point: ignored
+  const std::optional<double> scale = metric_scale(init, depths, 20);
+  ASSERT_TRUE(scale.has_value());
+  RecordProperty("scale", std::to_string(*scale));
+  // Measured: 6.9614 (0.55 % low: the wrong fifth, mostly too near, pulls the median down).
+  EXPECT_NEAR(*scale, 7.0, 7.0 * 0.0165);
+  scale_initialization(init, *scale);
+  EXPECT_NEAR((init.points[10] - truth[10]).norm() / truth[10].norm(), 0.0, 0.0165);
+  EXPECT_NEAR(init.cam2_from_world.translation.norm(), cam2_from_world.translation.norm(),
+              0.0165 * cam2_from_world.translation.norm());
+  // Too few depths, or a failed initialization: no scale.
+  EXPECT_FALSE(
+      metric_scale(init, std::vector<StereoDepth>(depths.begin(), depths.begin() + 19), 20));
+  TwoViewInitialization failed = init;
+  failed.success = false;
+  EXPECT_FALSE(metric_scale(failed, depths, 20));
 }
 
 }  // namespace

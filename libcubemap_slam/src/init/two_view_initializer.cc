@@ -121,7 +121,7 @@ TwoViewInitialization initialize_two_view(const Rig& rig, const FrameFeatures& f
     bool good = true;
     for (int view = 0; view < 2; ++view) {
       const BundleObservation& o = problem.observations[2 * p + view];
-      const PointObservation po{problem.points[p], o.observation};
+      const PointObservation po{problem.points[p], o.observation, std::nullopt};
       good = good && whitened_squared_error(ResidualMetric::kReprojection, problem.poses[view],
                                             po) <= options.bundle.huber_chi2;
       good = good && (problem.poses[view] * problem.points[p]).dot(o.observation.bearing) > 0.0;

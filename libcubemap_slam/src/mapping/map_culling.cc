@@ -38,7 +38,8 @@ size_t remove_outlier_observations(Map& map, const Rig& rig, const std::vector<K
     for (size_t i = 0; i < kf->points.size(); ++i) {
       const auto it = positions.find(kf->points[i]);
       if (it == positions.end()) continue;
-      const PointObservation o{it->second, face_observation(rig, *kf->features, i, noise)};
+      const PointObservation o{it->second, face_observation(rig, *kf->features, i, noise),
+                               std::nullopt};
       const double e = whitened_squared_error(metric, kf->cam_from_world, o);
       if (std::isfinite(e) && e <= chi2) continue;
       map.erase_observation(it->first, id);

@@ -26,10 +26,12 @@ AttachedCameraCost::AttachedCameraCost(ceres::CostFunction* inner,
                                        const cubemap::Rigid3d& camera_from_pose,
                                        PoseJacobian layout)
     : inner_(inner), attach_(camera_from_pose), layout_(layout) {
-  if (!inner_ || inner_->parameter_block_sizes() != std::vector<int32_t>{7, 3})
-    throw std::invalid_argument("AttachedCameraCost: the inner cost must take (pose 7, point 3)");
+  if (!inner_ || (inner_->parameter_block_sizes() != std::vector<int32_t>{7, 3} &&
+                  inner_->parameter_block_sizes() != std::vector<int32_t>{7}))
+    throw std::invalid_argument(
+        "AttachedCameraCost: the inner cost must take (pose 7, point 3) or (pose 7)");
   set_num_residuals(inner_->num_residuals());
-  *mutable_parameter_block_sizes() = {7, 3};
+  *mutable_parameter_block_sizes() = inner_->parameter_block_sizes();
 }
 
 bool AttachedCameraCost::Evaluate(double const* const* parameters, double* residuals,
@@ -44,7 +46,8 @@ bool AttachedCameraCost::Evaluate(double const* const* parameters, double* resid
   Eigen::Map<Eigen::Vector3d> attached_t(attached + 4);
   attached_q = left_product_matrix(attach_.rotation) * q;
   attached_t = attach_.rotation * t + attach_.translation;
-  const double* inner_parameters[2] = {attached, parameters[1]};
+  const bool with_point = parameter_block_sizes().size() == 2;
+  const double* inner_parameters[2] = {attached, with_point ? parameters[1] : nullptr};
   const int n = num_residuals();
   std::vector<double> inner_pose_jacobian;
   double* inner_jacobians[2] = {nullptr, nullptr};
@@ -53,7 +56,7 @@ bool AttachedCameraCost::Evaluate(double const* const* parameters, double* resid
       inner_pose_jacobian.resize(static_cast<size_t>(n) * 7);
       inner_jacobians[0] = inner_pose_jacobian.data();
     }
-    inner_jacobians[1] = jacobians[1];  // the point's is the attached camera's own
+    if (with_point) inner_jacobians[1] = jacobians[1];  // the attached camera's own
   }
   if (!inner_->Evaluate(inner_parameters, residuals, jacobians ? inner_jacobians : nullptr))
     return false;
@@ -82,6 +85,16 @@ ceres::CostFunction* make_attached_face_cost(ResidualMetric metric,
   const PoseJacobian layout =
       metric == ResidualMetric::kReprojection ? PoseJacobian::kTangent : PoseJacobian::kAmbient;
   return new AttachedCameraCost(make_face_cost(metric, observation), camera_from_pose, layout);
+}
+
+ceres::CostFunction* make_attached_face_pose_cost(ResidualMetric metric,
+                                                  const FaceObservation& observation,
+                                                  const Eigen::Vector3d& point_world,
+                                                  const cubemap::Rigid3d& camera_from_pose) {
+  const PoseJacobian layout =
+      metric == ResidualMetric::kReprojection ? PoseJacobian::kTangent : PoseJacobian::kAmbient;
+  return new AttachedCameraCost(make_face_pose_cost(metric, observation, point_world),
+                                camera_from_pose, layout);
 }
 
 }  // namespace cubemap_slam

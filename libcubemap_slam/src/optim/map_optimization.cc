@@ -1,5 +1,6 @@
 #include "cubemap_slam/optim/map_optimization.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -25,29 +26,52 @@ FaceObservation face_observation(const Rig& rig, const FrameFeatures& features, 
 
 PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const Rig& rig,
                                            const FeatureNoise& noise,
-                                           const PoseOptimizationOptions& options) {
+                                           const PoseOptimizationOptions& options,
+                                           const std::vector<cubemap::Rigid3d>& partner_from_cam) {
   if (!frame.cam_from_world || !frame.features) {
     throw std::invalid_argument(
         "optimize_frame_pose: the frame needs features and an initial pose");
   }
-  const auto positions = map.positions(linked_points(frame.points));
+  // The cameras searched: the frame's own (0) and its partners' with matches.
+  struct Camera {
+    std::vector<MapPointId>* points;
+    const FrameFeatures* features;
+    std::optional<cubemap::Rigid3d> from_cam;
+  };
+  std::vector<Camera> cameras{{&frame.points, frame.features.get(), std::nullopt}};
+  const size_t partners = std::min(
+      {frame.partner_points.size(), frame.partner_features.size(), partner_from_cam.size()});
+  for (size_t k = 0; k < partners; ++k)
+    if (!frame.partner_points[k].empty() && frame.partner_features[k])
+      cameras.push_back(
+          {&frame.partner_points[k], frame.partner_features[k]->get().get(), partner_from_cam[k]});
+  std::vector<MapPointId> linked;
+  for (const Camera& c : cameras)
+    for (MapPointId p : *c.points)
+      if (p != kNoMapPoint) linked.push_back(p);
+  const auto positions = map.positions(linked);
   std::vector<PointObservation> observations;
-  std::vector<size_t> keypoints;
-  for (size_t i = 0; i < frame.points.size(); ++i) {
-    if (frame.points[i] == kNoMapPoint) continue;
-    const auto it = positions.find(frame.points[i]);
-    if (it == positions.end()) {
-      frame.points[i] = kNoMapPoint;  // removed by mapping meanwhile
-      continue;
+  std::vector<std::pair<size_t, size_t>> keypoints;  // (camera, keypoint)
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    std::vector<MapPointId>& points = *cameras[c].points;
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (points[i] == kNoMapPoint) continue;
+      const auto it = positions.find(points[i]);
+      if (it == positions.end()) {
+        points[i] = kNoMapPoint;  // removed by mapping meanwhile
+        continue;
+      }
+      observations.push_back(
+          {it->second, face_observation(rig, *cameras[c].features, i, noise), cameras[c].from_cam});
+      keypoints.emplace_back(c, i);
     }
-    observations.push_back({it->second, face_observation(rig, *frame.features, i, noise)});
-    keypoints.push_back(i);
   }
   PoseOptimizationResult result = optimize_pose(*frame.cam_from_world, observations, options);
   if (!result.success) return result;
   frame.cam_from_world = result.cam_from_world;
   for (size_t n = 0; n < keypoints.size(); ++n) {
-    if (!result.inliers[n]) frame.points[keypoints[n]] = kNoMapPoint;
+    if (!result.inliers[n])
+      (*cameras[keypoints[n].first].points)[keypoints[n].second] = kNoMapPoint;
   }
   return result;
 }

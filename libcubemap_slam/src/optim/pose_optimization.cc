@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "cubemap_slam/optim/attached_camera_cost.h"
 #include "cubemap_slam/optim/pose_manifold.h"
 
 namespace cubemap_slam {
@@ -32,7 +33,8 @@ double squared_error(const ceres::CostFunction& cost, const double* pose) {
 double whitened_squared_error(ResidualMetric metric, const cubemap::Rigid3d& cam_from_world,
                               const PointObservation& o) {
   double pose[7];
-  pose_to_parameters(cam_from_world, pose);
+  pose_to_parameters(o.camera_from_pose ? *o.camera_from_pose * cam_from_world : cam_from_world,
+                     pose);
   if (metric == ResidualMetric::kReprojection)  // on the stack: map culling calls this per point
     return squared_error(FaceReprojectionPoseCost(o.observation, o.point_world), pose);
   const std::unique_ptr<ceres::CostFunction> cost(
@@ -51,7 +53,10 @@ PoseOptimizationResult optimize_pose(const cubemap::Rigid3d& initial,
   // One cost per observation, shared by every round's problem and by the inlier decisions.
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   for (const PointObservation& o : observations) {
-    costs.emplace_back(make_face_pose_cost(options.metric, o.observation, o.point_world));
+    costs.emplace_back(o.camera_from_pose
+                           ? make_attached_face_pose_cost(options.metric, o.observation,
+                                                          o.point_world, *o.camera_from_pose)
+                           : make_face_pose_cost(options.metric, o.observation, o.point_world));
   }
   // Points behind their face at the start cannot be evaluated: outliers until re-decided.
   result.inliers.resize(observations.size());

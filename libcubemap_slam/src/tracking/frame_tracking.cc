@@ -26,7 +26,10 @@ bool pose_holds(Frame& frame, const Map& map, const Rig& rig, const FrameTrackin
 
 }  // namespace
 
-void clear_matches(Frame& frame) { frame.points.assign(frame.points.size(), kNoMapPoint); }
+void clear_matches(Frame& frame) {
+  frame.points.assign(frame.points.size(), kNoMapPoint);
+  frame.partner_points.clear();
+}
 
 bool track_with_motion_model(Frame& frame, const MotionModel& motion, const Frame& last,
                              std::optional<KeyFrameId> reference, const Map& map, const Rig& rig,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <tuple>
 
 #include "cubemap_slam/init/initial_map.h"
 #include "cubemap_slam/tracking/map_reset.h"
@@ -165,11 +166,33 @@ std::optional<TrackedFrame> Tracker::initialize_from_stereo(const Frame& input) 
   Frame first = input;
   first.cam_from_world = cubemap::Rigid3d();
   reference_ = kf;
+  last_local_points_.reset();  // (if any, of this frame in the map it was lost in)
   add_stereo_partners(kf, first, camera);
   mapper_.enqueue(kf);
   mapper_.enqueue(partner_kf);
   start_on_keyframe(input, kf, result);
   return result;
+}
+
+bool Tracker::make_metric(StreamInitialization& init) const {
+  if (options_.partners.empty()) return false;
+  std::vector<StereoDepth> depths;
+  for (const auto& [number, frame] : {std::pair{1, &init.first}, std::pair{2, &init.second}}) {
+    if (!frame->features) continue;
+    const size_t partners = std::min(options_.partners.size(), frame->partner_features.size());
+    for (size_t k = 0; k < partners; ++k) {
+      if (!frame->partner_features[k]) continue;
+      for (const StereoMatch& m :
+           match_stereo(*frame->features, rig_.faces(), *frame->partner_features[k]->get(),
+                        rig_.faces(), options_.partners[k], options_.stereo.matching))
+        depths.push_back({number, m.keypoint0, m.point.norm()});
+    }
+  }
+  const std::optional<double> scale =
+      metric_scale(init.result, depths, options_.stereo.min_scale_points);
+  if (!scale) return false;
+  scale_initialization(init.result, *scale);
+  return true;
 }
 
 TrackedFrame Tracker::initialize(const Frame& input) {
@@ -182,10 +205,25 @@ TrackedFrame Tracker::initialize(const Frame& input) {
     result.note = initializer_.last_failure();
     return result;
   }
+  // On a rig whose partners saw too little of the view in stereo for a map of their own: the
+  // monocular map made metric by the depths they did see.
+  const bool metric = make_metric(*init);
   begin_new_map(result);
   const auto [kf1, kf2] = build_initial_map(
       map_, init->result, init->first.features, init->first.index, init->first.timestamp,
       init->second.features, init->second.index, init->second.timestamp);
+  if (metric) {
+    for (const auto& [kf, frame, pose] :
+         {std::tuple{kf1, &init->first, cubemap::Rigid3d()},
+          std::tuple{kf2, &init->second, init->result.cam2_from_world}}) {
+      Frame f = *frame;
+      f.cam_from_world = pose;
+      f.points = map_.keyframe(kf)->points;
+      f.partner_points.clear();
+      reference_ = kf;
+      add_stereo_partners(kf, f);
+    }
+  }
   mapper_.enqueue(kf1);
   mapper_.enqueue(kf2);
   start_on_keyframe(input, kf2, result);
@@ -342,20 +380,27 @@ bool Tracker::track_while_lost(Frame& frame, TrackedFrame& result) {
 // --- Steps --------------------------------------------------------------------------------
 
 bool Tracker::track_local_map(Frame& frame, bool recovery) {
-  const LocalMap local = build_local_map(map_, frame, reference_, options_.local_map);
+  LocalMap local = build_local_map(map_, frame, reference_, options_.local_map);
   if (local.reference) reference_ = local.reference;
   std::vector<MapPointId> visible = linked_points(frame.points);
   search_by_projection(frame, *frame.cam_from_world, map_, local.points, rig_,
                        options_.local_search, &visible);
   const std::vector<char> searched = linked_mask(frame.points);
+  search_partners(frame, local.points, &visible);
+  if (!options_.partners.empty()) last_local_points_.emplace(frame.index, std::move(local.points));
   const PoseOptimizationResult r =
-      optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose);
+      optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose, options_.partners);
   last_outliers_.assign(frame.points.size(), 0);
   for (size_t i = 0; i < frame.points.size(); ++i)
     last_outliers_[i] = searched[i] && frame.points[i] == kNoMapPoint;
   // A pose not yet confirmed leaves the points' statistics alone.
-  if (!confirmation_.pending() && !recovery)
-    map_.add_tracking_counts(visible, linked_points(frame.points));
+  if (!confirmation_.pending() && !recovery) {
+    std::vector<MapPointId> found = linked_points(frame.points);
+    for (const std::vector<MapPointId>& partner : frame.partner_points)
+      for (MapPointId p : partner)
+        if (p != kNoMapPoint) found.push_back(p);
+    map_.add_tracking_counts(visible, found);
+  }
   const size_t min_inliers =
       recovery ? options_.min_recovery_inliers : options_.min_local_map_inliers;
   const double ratio =
@@ -365,6 +410,23 @@ bool Tracker::track_local_map(Frame& frame, bool recovery) {
                       : static_cast<double>(r.num_inliers) / static_cast<double>(visible.size());
   return r.success && r.num_inliers >= min_inliers &&
          static_cast<double>(r.num_inliers) >= ratio * static_cast<double>(visible.size());
+}
+
+void Tracker::search_partners(Frame& frame, const std::vector<MapPointId>& local,
+                              std::vector<MapPointId>* visible) {
+  frame.partner_points.clear();
+  const size_t partners = std::min(options_.partners.size(), frame.partner_features.size());
+  if (partners == 0 || frame.num_matched() >= options_.partner_tracking_below) return;
+  frame.partner_points.resize(partners);
+  for (size_t k = 0; k < partners; ++k) {
+    if (!frame.partner_features[k]) continue;
+    Frame seen(frame.index, frame.timestamp, frame.partner_features[k]->get());
+    std::vector<MapPointId> in_view;
+    search_by_projection(seen, options_.partners[k] * *frame.cam_from_world, map_, local, rig_,
+                         options_.local_search, &in_view);
+    visible->insert(visible->end(), in_view.begin(), in_view.end());
+    frame.partner_points[k] = std::move(seen.points);
+  }
 }
 
 bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {
@@ -462,7 +524,12 @@ void Tracker::insert_keyframe(const Frame& frame, TrackedFrame& result,
 void Tracker::add_stereo_partners(KeyFrameId kf, const Frame& frame, uint32_t skip) {
   if (!frame.features || !frame.cam_from_world) return;
   const size_t partners = std::min(options_.partners.size(), frame.partner_features.size());
-  std::optional<LocalMap> local;
+  if (partners == 0) return;
+  // The local map the frame was just tracked against (a new map's first frame builds one).
+  if (!last_local_points_ || last_local_points_->first != frame.index)
+    last_local_points_.emplace(frame.index,
+                               build_local_map(map_, frame, reference_, options_.local_map).points);
+  const std::vector<MapPointId>& local = last_local_points_->second;
   bool added = false;
   for (size_t k = 0; k < partners; ++k) {
     const uint32_t camera = static_cast<uint32_t>(k + 1);
@@ -473,10 +540,12 @@ void Tracker::add_stereo_partners(KeyFrameId kf, const Frame& frame, uint32_t sk
     // those with enough parallax keeps the far ones whose noise made the parallax larger,
     // depths biased low, and on rendered streets the scale then drifted by 1-2 % over 50 m
     // (0.1 % without them); mapping triangulates new points across keyframes.
-    if (!local) local = build_local_map(map_, frame, reference_, options_.local_map);
     Frame seen(frame.index, frame.timestamp, features);
-    search_by_projection(seen, options_.partners[k] * *frame.cam_from_world, map_, local->points,
-                         rig_, options_.local_search);
+    if (k < frame.partner_points.size() && !frame.partner_points[k].empty())
+      seen.points = frame.partner_points[k];  // tracked with the frame
+    else
+      search_by_projection(seen, options_.partners[k] * *frame.cam_from_world, map_, local, rig_,
+                           options_.local_search);
     if (seen.num_matched() < options_.stereo.min_keyframe_points) continue;
     const KeyFrameId partner =
         map_.add_partner_keyframe(kf, camera, options_.partners[k], features);
@@ -518,6 +587,7 @@ void Tracker::reset_state() {
   confirmation_.cancel();
   reach_.forget_active();
   last_anchor_.reset();
+  last_local_points_.reset();
   state_ = TrackingState::kNotInitialized;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
+#include <vector>
 
 #include "cubemap_slam/features/stereo_matching.h"
 #include "cubemap_slam/init/two_view_initializer.h"
@@ -17,6 +19,10 @@ struct StereoInitializerOptions {
   /// A keyframe gets a partner's keyframe when the partner sees this many of its local map's
   /// points.
   size_t min_keyframe_points = 20;
+  /// A monocular initialization on a rig whose partners gave too few stereo points for a map
+  /// of their own is made metric when at least this many of its points have a stereo depth
+  /// (metric_scale).
+  size_t min_scale_points = 20;
 };
 
 /// The initial map of one stereo frame, as a two-view initialization with frame 2 the partner
@@ -29,5 +35,22 @@ TwoViewInitialization initialize_stereo(const FrameFeatures& cam, const cubemap:
                                         const cubemap::FaceViews& partner_faces,
                                         const cubemap::Rigid3d& partner_from_cam,
                                         const StereoInitializerOptions& options);
+
+/// The depth of a point of the initialization as the stereo pair at one of its frames saw it.
+struct StereoDepth {
+  int frame = 1;         ///< 1 or 2: the initialization's frame, as a camera of a rig
+  size_t keypoint = 0;   ///< the frame's keypoint
+  double depth_m = 0.0;  ///< from the frame's camera (StereoMatch::point's norm)
+};
+
+/// The factor that makes a monocular two-view initialization metric: the median over its
+/// points with a stereo depth (a match of the same keypoint) of that depth over the point's
+/// distance from the frame's camera; nullopt with fewer than `min_points` such points. The
+/// median keeps it from the stereo matches' wrong share (15-22 % on a lafida3 rig's overlaps).
+std::optional<double> metric_scale(const TwoViewInitialization& init,
+                                   const std::vector<StereoDepth>& depths, size_t min_points);
+
+/// The initialization scaled by `factor` (points and frame 2's position).
+void scale_initialization(TwoViewInitialization& init, double factor);
 
 }  // namespace cubemap_slam

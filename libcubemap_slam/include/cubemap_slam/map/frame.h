@@ -25,6 +25,9 @@ struct Frame {
   std::vector<std::shared_ptr<const DeferredFeatures>> partner_features;
   std::optional<cubemap::Rigid3d> cam_from_world;  ///< empty until tracked
   std::vector<MapPointId> points;                  ///< per keypoint; kNoMapPoint where none
+  /// Per partner camera (k at k - 1), per keypoint of its features, the map point matched
+  /// by tracking (kNoMapPoint where none); empty where the partner was not searched.
+  std::vector<std::vector<MapPointId>> partner_points;
 
   Frame() = default;
   Frame(uint64_t frame_index, double time, std::shared_ptr<const FrameFeatures> f)

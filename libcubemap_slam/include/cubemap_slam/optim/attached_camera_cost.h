@@ -13,13 +13,13 @@ namespace cubemap_slam {
 
 /// A per-face cost of a camera rigidly attached to the one whose pose the block holds (a
 /// rig's other camera at camera_from_pose: x_camera = camera_from_pose * x_pose_camera), on
-/// the same (pose, point) blocks: the inner cost (make_face_cost's, for the attached camera's
-/// measurement) is evaluated at camera_from_pose * pose and its pose Jacobian carried back to
-/// the block's pose in the inner cost's layout. kTangent: J_xi Ad, with
-/// Ad = [R 0; [t]x R  R] of camera_from_pose = (R, t) for PoseManifold's left perturbation;
-/// kAmbient: the quaternion's derivative through q_camera = q_attach q and the translation's
-/// through t_camera = R t + t_attach. So a rig's cameras share one pose per frame in a BA and
-/// the rig's baseline holds the scale.
+/// the same (pose, point) blocks, or the pose alone for a pose-only inner cost: the inner cost
+/// (make_face_cost's, for the attached camera's measurement) is evaluated at camera_from_pose *
+/// pose and its pose Jacobian carried back to the block's pose in the inner cost's layout.
+/// kTangent: J_xi Ad, with Ad = [R 0; [t]x R  R] of camera_from_pose = (R, t) for PoseManifold's
+/// left perturbation; kAmbient: the quaternion's derivative through q_camera = q_attach q and the
+/// translation's through t_camera = R t + t_attach. So a rig's cameras share one pose per frame in
+/// a BA and the rig's baseline holds the scale.
 class AttachedCameraCost final : public ceres::CostFunction {
  public:
   AttachedCameraCost(ceres::CostFunction* inner, const cubemap::Rigid3d& camera_from_pose,
@@ -37,5 +37,12 @@ class AttachedCameraCost final : public ceres::CostFunction {
 ceres::CostFunction* make_attached_face_cost(ResidualMetric metric,
                                              const FaceObservation& observation,
                                              const cubemap::Rigid3d& camera_from_pose);
+
+/// make_face_pose_cost's cost (a fixed point) for a measurement of the camera at
+/// camera_from_pose.
+ceres::CostFunction* make_attached_face_pose_cost(ResidualMetric metric,
+                                                  const FaceObservation& observation,
+                                                  const Eigen::Vector3d& point_world,
+                                                  const cubemap::Rigid3d& camera_from_pose);
 
 }  // namespace cubemap_slam

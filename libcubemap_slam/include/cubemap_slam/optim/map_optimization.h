@@ -22,11 +22,14 @@ FaceObservation face_observation(const Rig& rig, const FrameFeatures& features, 
                                  const FeatureNoise& noise);
 
 /// Optimises frame.cam_from_world (which must be set: the initial guess) against the map
-/// points it is matched to; matches that end as outliers are cut (set to kNoMapPoint).
-/// Returns the result of optimize_pose; the map is only read.
-PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const Rig& rig,
-                                           const FeatureNoise& noise,
-                                           const PoseOptimizationOptions& options = {});
+/// points it is matched to, and those its partner cameras are matched to
+/// (frame.partner_points, partner k at partner_from_cam[k - 1] from the frame's camera);
+/// matches that end as outliers are cut (set to kNoMapPoint). Returns the result of
+/// optimize_pose (its inliers counted over every camera); the map is only read.
+PoseOptimizationResult optimize_frame_pose(
+    Frame& frame, const Map& map, const Rig& rig, const FeatureNoise& noise,
+    const PoseOptimizationOptions& options = {},
+    const std::vector<cubemap::Rigid3d>& partner_from_cam = {});
 
 /// A bundle problem read from the map, with the ids of its poses and points.
 struct MapBundle {

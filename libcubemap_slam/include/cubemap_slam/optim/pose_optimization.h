@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "cubemap/rigid3.h"
@@ -7,10 +8,12 @@
 
 namespace cubemap_slam {
 
-/// A map point seen in the frame being tracked.
+/// A map point seen in the frame being tracked: by the camera whose pose is optimised, or
+/// by a rig's camera attached to it at camera_from_pose.
 struct PointObservation {
   Eigen::Vector3d point_world;
   FaceObservation observation;
+  std::optional<cubemap::Rigid3d> camera_from_pose;
 };
 
 /// After ORB-SLAM's Optimizer::PoseOptimization: rounds of Levenberg-Marquardt, re-deciding

@@ -56,7 +56,7 @@ bool track_against_initial_map(Frame& frame, const cubemap::Rigid3d& guess,
                                const std::vector<MapPointId>& points, const Map& map,
                                const Rig& rig, const FrameTrackingOptions& options);
 
-/// Unlinks every keypoint of the frame.
+/// Unlinks every keypoint of the frame, its partner cameras' too.
 void clear_matches(Frame& frame);
 
 }  // namespace cubemap_slam

@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "cubemap/rigid3.h"
@@ -40,6 +41,10 @@ struct TrackingOptions : FrameTrackingOptions {
   /// them go to the monocular initializer. Every keyframe gets the partners' keyframes.
   std::vector<cubemap::Rigid3d> partners;
   StereoInitializerOptions stereo;       ///< how partners are matched
+  /// The partners' faces join a frame's local-map tracking (their matches on the same pose
+  /// through the rig) when camera 0 matched fewer of the local map's points than this
+  /// (SIZE_MAX: every frame; 0: never). Their features are then described for the frame.
+  size_t partner_tracking_below = 0;
   ProjectionSearchOptions local_search;  ///< the local map's points around the tracked pose
   LocalMapOptions local_map;
   KeyframeDecisionOptions keyframes;
@@ -132,6 +137,14 @@ class Tracker {
   bool track_local_map(Frame& frame, bool recovery);
   /// Relocalization and the local map's confirmation, weighed against the camera's reach; on
   /// success the frame has its pose.
+  /// The partners' matches of the local map's points for the frame's pose
+  /// (frame.partner_points), when camera 0 matched too few (partner_tracking_below); their
+  /// points in view join `visible`.
+  void search_partners(Frame& frame, const std::vector<MapPointId>& local,
+                       std::vector<MapPointId>* visible);
+  /// Scales a monocular initialization on a rig to metres by its frames' stereo depths
+  /// (metric_scale); false without partners or with too few depths.
+  bool make_metric(StreamInitialization& init) const;
   bool relocalize(Frame& frame, TrackedFrame& result);
   /// A confirmed relocalization in another map of the atlas makes that map active.
   void follow_into_landed_map();
@@ -170,6 +183,9 @@ class Tracker {
   CameraReach reach_;                  ///< where the camera was seen, per map
   double last_local_map_ratio_ = 0.0;  ///< inliers / points in view of the last local map
   std::vector<char> last_outliers_;    ///< per keypoint, cut by the last local map's optimisation
+  /// The points of the last local map and the frame it was built for (a keyframe's partner
+  /// cameras search them).
+  std::optional<std::pair<uint64_t, std::vector<MapPointId>>> last_local_points_;
   /// The last tracked frame's reference keyframe, its pose relative to it and the
   /// reference's correction scale then.
   struct Anchor {
