@@ -37,11 +37,13 @@ check "cam0's own path" at_most "$(json_number "$work/run0/evaluation.json" path
 # camera 0's, one per instant; the totals' first count holds both), the ATE after a rigid
 # alignment (no scale) and the scale error within their bounds.
 # check_rig_run NAME DATASET CAMERAS FRAMES RIG_CAMERAS MIN_PARTNER_KEYFRAMES SE3_BOUND SCALE_BOUND
+#   [more run options]
 check_rig_run() {
   local name="$1" dataset="$2" cameras="$3" frames="$4" count="$5" partners="$6" se3="$7" sc="$8"
+  shift 8
   out="$work/${name}_run"
   check "$name run" "$cli" run --dataset "$dataset" --cameras "$cameras" --out "$out" \
-    --no-report --no-mapping-thread >"$out.txt" 2>&1
+    --no-report --no-mapping-thread "$@" >"$out.txt" 2>&1
   check "$name: all frames tracked" test "$(json_number "$out/stats.json" tracked_frames)" -eq "$frames"
   check "$name: tracked from the first frame" test "$(awk '!/^#/ {print $1; exit}' "$out/trajectory.txt")" = 0.000000000
   check "$name: the scale fixed by the rig" grep -q "\"fixed_by_rig\": true, \"cameras\": $count" "$out/stats.json"
@@ -59,15 +61,20 @@ check_rig_run() {
 }
 # Stereo: camera 0 tracked, camera 1 its partner; the map starts from the first stereo frame,
 # metric, and every keyframe gets its partner's keyframe (observing the local map's points,
-# one pose in BA). Measured: 150 of 150 frames tracked from frame 0, 32 keyframes of which 7
-# partners', ATE after a rigid alignment (no scale) 0.045 % of the path, scale 0.0033 %,
-# after Sim(3) 0.045 % (monocular cam0 0.043 %).
-check_rig_run stereo "$stereo" 0,1 150 2 7 0.12 0.0099
+# one pose in BA). Measured: 150 of 150 frames tracked from frame 0, 51 keyframes in the map
+# of which 26 partners', ATE after a rigid alignment (no scale) 0.045 % of the path, scale
+# 0.0033 %, after Sim(3) 0.045 % (monocular cam0 0.043 %).
+check_rig_run stereo "$stereo" 0,1 150 2 9 0.12 0.0099
 check "stereo: says the partner" grep -q "partner camera 1 (cam1, 0.100 m away)" "$out.txt"
 check "stereo: keyframes.txt without partners' keyframes" test \
   "$(awk '!/^#/ {print $1}' "$out/keyframes.txt" | sort | uniq -d | wc -l)" -eq 0
 check "stereo: ATE after Sim(3) within 0.117 %" at_most \
   "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.117
+# The partner's faces in every frame's tracking too (--track-partners). Measured: 150 of 150,
+# 30 partner keyframes, ATE without scale 0.052 %, scale -0.14 %, after Sim(3) 0.035 %.
+check_rig_run stereo_tracked "$stereo" 0,1 150 2 10 0.156 0.42 --track-partners
+check "stereo, partners tracked: ATE after Sim(3) within 0.105 %" at_most \
+  "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.105
 expect_error "a partner at the camera" "--cameras: camera 0 twice" \
   run --dataset "$stereo" --cameras 0,0 --out "$work/x"
 expect_error "a bad camera list" "--cameras: expected N (one camera) or N,M" \
@@ -77,12 +84,12 @@ expect_error "a partner the rig lacks" "--cameras 3: the rig of" \
 expect_error "a camera twice among partners" "--cameras: camera 1 twice" \
   run --dataset "$stereo" --cameras 0,1,1 --out "$work/x"
 # Three cameras (front, left, right, 6.4 cm from the front one): camera 0 tracked, both others
-# its partners. Measured: 100 of 100 frames from frame 0, 26 keyframes of which 6 partners',
+# its partners. Measured: 100 of 100 frames from frame 0, 33 keyframes of which 13 partners',
 # ATE without scale 0.121 % of the path, scale -0.26 % (monocular cam0 after Sim(3) 0.070 %).
 check "lafida3: three cameras" "$cli" synth --scenario room --frames 100 \
   --supersampling 1 --rig lafida3 --out "$work/lafida3" >/dev/null
 check "lafida3: cam2's images" test -s "$work/lafida3/mav0/cam2/data/33333333.png"
-check_rig_run lafida3 "$work/lafida3" 0,1,2 100 3 4 0.36 0.76
+check_rig_run lafida3 "$work/lafida3" 0,1,2 100 3 5 0.36 0.76
 check "lafida3: says both partners" grep -q "partner camera 1 (cam1, 0.064 m away), partner camera 2 (cam2, 0.064 m away)" "$out.txt"
 # Sideways along a street: the partners' overlaps give too few stereo points for a map of
 # their own (62-113 per partner on these views), so the map starts monocular from frames 0
