@@ -292,14 +292,20 @@ TEST(BowMatching, FindsTheSameFeaturesUnderTheSameNodes) {
     EXPECT_LT(i, 50u);
 }
 
-TEST(KeyframeDatabase, ProposesTheKeyframeOfTheSamePlaceAndForgetsErasedOnes) {
-  std::mt19937 rng(12);
-  std::vector<OrbDescriptor> centres;
-  for (int i = 0; i < 400; ++i) centres.push_back(random_descriptor(rng));
+/// `n` random cluster centres and a small vocabulary (8 branches, 3 levels) trained on images
+/// sampling them.
+Vocabulary vocabulary_of_centres(int n, std::mt19937& rng, std::vector<OrbDescriptor>* centres) {
+  for (int i = 0; i < n; ++i) centres->push_back(random_descriptor(rng));
   VocabularyTrainingOptions options;
   options.branching = 8;
   options.levels = 3;
-  const Vocabulary vocabulary = Vocabulary::train(clustered_images(centres, 40, 200, rng), options);
+  return Vocabulary::train(clustered_images(*centres, 40, 200, rng), options);
+}
+
+TEST(KeyframeDatabase, ProposesTheKeyframeOfTheSamePlaceAndForgetsErasedOnes) {
+  std::mt19937 rng(12);
+  std::vector<OrbDescriptor> centres;
+  const Vocabulary vocabulary = vocabulary_of_centres(400, rng, &centres);
   // Eight places, each a keyframe whose features sample a different set of centres.
   Map map;
   KeyframeDatabase database(vocabulary);
@@ -340,11 +346,7 @@ TEST(KeyframeDatabase, ProposesTheKeyframeOfTheSamePlaceAndForgetsErasedOnes) {
 TEST(KeyframeDatabase, UnindexedWordsServeMatchingButNoQuery) {
   std::mt19937 rng(13);
   std::vector<OrbDescriptor> centres;
-  for (int i = 0; i < 200; ++i) centres.push_back(random_descriptor(rng));
-  VocabularyTrainingOptions options;
-  options.branching = 8;
-  options.levels = 3;
-  const Vocabulary vocabulary = Vocabulary::train(clustered_images(centres, 40, 200, rng), options);
+  const Vocabulary vocabulary = vocabulary_of_centres(200, rng, &centres);
   Map map;
   KeyframeDatabase database(vocabulary);
   std::vector<OrbDescriptor> place;
