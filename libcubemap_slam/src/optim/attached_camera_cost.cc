@@ -20,6 +20,11 @@ Eigen::Matrix4d left_product_matrix(const Eigen::Quaterniond& a) {
   return m;
 }
 
+/// The pose Jacobian's layout of make_face_cost's and make_face_pose_cost's costs.
+PoseJacobian pose_layout(ResidualMetric metric) {
+  return metric == ResidualMetric::kReprojection ? PoseJacobian::kTangent : PoseJacobian::kAmbient;
+}
+
 }  // namespace
 
 AttachedCameraCost::AttachedCameraCost(ceres::CostFunction* inner,
@@ -82,19 +87,16 @@ bool AttachedCameraCost::Evaluate(double const* const* parameters, double* resid
 ceres::CostFunction* make_attached_face_cost(ResidualMetric metric,
                                              const FaceObservation& observation,
                                              const cubemap::Rigid3d& camera_from_pose) {
-  const PoseJacobian layout =
-      metric == ResidualMetric::kReprojection ? PoseJacobian::kTangent : PoseJacobian::kAmbient;
-  return new AttachedCameraCost(make_face_cost(metric, observation), camera_from_pose, layout);
+  return new AttachedCameraCost(make_face_cost(metric, observation), camera_from_pose,
+                                pose_layout(metric));
 }
 
 ceres::CostFunction* make_attached_face_pose_cost(ResidualMetric metric,
                                                   const FaceObservation& observation,
                                                   const Eigen::Vector3d& point_world,
                                                   const cubemap::Rigid3d& camera_from_pose) {
-  const PoseJacobian layout =
-      metric == ResidualMetric::kReprojection ? PoseJacobian::kTangent : PoseJacobian::kAmbient;
   return new AttachedCameraCost(make_face_pose_cost(metric, observation, point_world),
-                                camera_from_pose, layout);
+                                camera_from_pose, pose_layout(metric));
 }
 
 }  // namespace cubemap_slam

@@ -46,9 +46,10 @@ PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const R
       cameras.push_back(
           {&frame.partner_points[k], frame.partner_features[k]->get().get(), partner_from_cam[k]});
   std::vector<MapPointId> linked;
-  for (const Camera& c : cameras)
-    for (MapPointId p : *c.points)
-      if (p != kNoMapPoint) linked.push_back(p);
+  for (const Camera& c : cameras) {
+    const std::vector<MapPointId> of_camera = linked_points(*c.points);
+    linked.insert(linked.end(), of_camera.begin(), of_camera.end());
+  }
   const auto positions = map.positions(linked);
   std::vector<PointObservation> observations;
   std::vector<std::pair<size_t, size_t>> keypoints;  // (camera, keypoint)

@@ -105,6 +105,8 @@ TrackedFrame Tracker::track(const Frame& input) {
 }
 
 void Tracker::begin_new_map(TrackedFrame& result) {
+  // The last local map was of the map tracking was lost in (perhaps for this very frame).
+  last_local_points_.reset();
   // Lost in ground no map covers: the maps made so far are kept, the new one is active.
   if (map_.num_keyframes() == 0) return;
   reach_.leave(map_.active_map());
@@ -166,7 +168,6 @@ std::optional<TrackedFrame> Tracker::initialize_from_stereo(const Frame& input) 
   Frame first = input;
   first.cam_from_world = cubemap::Rigid3d();
   reference_ = kf;
-  last_local_points_.reset();  // (if any, of this frame in the map it was lost in)
   add_stereo_partners(kf, first, camera);
   mapper_.enqueue(kf);
   mapper_.enqueue(partner_kf);
@@ -219,7 +220,6 @@ TrackedFrame Tracker::initialize(const Frame& input) {
       Frame f = *frame;
       f.cam_from_world = pose;
       f.points = map_.keyframe(kf)->points;
-      f.partner_points.clear();
       reference_ = kf;
       add_stereo_partners(kf, f);
     }
@@ -396,9 +396,10 @@ bool Tracker::track_local_map(Frame& frame, bool recovery) {
   // A pose not yet confirmed leaves the points' statistics alone.
   if (!confirmation_.pending() && !recovery) {
     std::vector<MapPointId> found = linked_points(frame.points);
-    for (const std::vector<MapPointId>& partner : frame.partner_points)
-      for (MapPointId p : partner)
-        if (p != kNoMapPoint) found.push_back(p);
+    for (const std::vector<MapPointId>& partner : frame.partner_points) {
+      const std::vector<MapPointId> linked = linked_points(partner);
+      found.insert(found.end(), linked.begin(), linked.end());
+    }
     map_.add_tracking_counts(visible, found);
   }
   const size_t min_inliers =
