@@ -1,5 +1,6 @@
 #include "cubemap/generalized_absolute_pose.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <opengv/absolute_pose/NoncentralAbsoluteAdapter.hpp>
@@ -142,6 +143,63 @@ GeneralizedAbsolutePoseResult estimate_generalized_absolute_pose(
   result.inliers = estimator.inliers(best, &result.num_inliers);
   result.success = result.num_inliers >= std::max(min_inliers, estimator.sample_size());
   return result;
+}
+
+bool rig_centre_covariance(const Rigid3d& body_from_world, const std::vector<PointBearing>& data,
+                           const RigFaceViews& faces, double sigma_px, double level_scale_factor,
+                           Eigen::Matrix3d* covariance) {
+  const Rigid3d world_from_body = body_from_world.inverse();
+  // Pixel of a point on its measured face for the pose moved by (rotation dtheta about the
+  // body's axes, centre + dc).
+  const auto pixel = [&](const PointBearing& d, const Eigen::Matrix<double, 6, 1>& delta,
+                         Eigen::Vector2d* out) {
+    const Eigen::Vector3d dtheta = delta.head<3>();
+    const double angle = dtheta.norm();
+    const Eigen::Quaterniond dq = angle > 0
+                                      ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, dtheta / angle))
+                                      : Eigen::Quaterniond::Identity();
+    const Rigid3d moved(world_from_body.rotation * dq,
+                        world_from_body.translation + delta.tail<3>());
+    const int face = d.measurement.face;
+    return faces.faces[static_cast<size_t>(face)].project(
+        Eigen::Vector3d(faces.cam_from_body_of_face(face) * (moved.inverse() * d.point)), out);
+  };
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  size_t used = 0;
+  for (const PointBearing& d : data) {
+    const int face = d.measurement.face;
+    if (face < 0 || face >= static_cast<int>(faces.faces.size())) continue;
+    const double depth = (faces.cam_from_body_of_face(face) * (body_from_world * d.point)).norm();
+    const double steps[2] = {1e-6, 1e-6 * std::max(depth, 1e-3)};  // rotation, centre
+    Eigen::Matrix<double, 2, 6> jacobian;
+    bool ok = true;
+    for (int k = 0; k < 6 && ok; ++k) {
+      Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
+      const double h = steps[k / 3];
+      Eigen::Vector2d plus = Eigen::Vector2d::Zero(), minus = Eigen::Vector2d::Zero();
+      delta[k] = h;
+      ok = pixel(d, delta, &plus);
+      delta[k] = -h;
+      ok = ok && pixel(d, delta, &minus);
+      jacobian.col(k) = (plus - minus) / (2 * h);
+    }
+    if (!ok || !jacobian.allFinite()) continue;
+    const double sigma = sigma_px * std::pow(level_scale_factor, d.measurement.level);
+    information += jacobian.transpose() * jacobian / (sigma * sigma);
+    ++used;
+  }
+  if (used < 3) return false;
+  // Marginal of the centre: the Schur complement of the rotation block.
+  const Eigen::Matrix3d a = information.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d b = information.topRightCorner<3, 3>();
+  const Eigen::Matrix3d c = information.bottomRightCorner<3, 3>();
+  Eigen::FullPivLU<Eigen::Matrix3d> lu_a(a);
+  if (!lu_a.isInvertible()) return false;
+  const Eigen::Matrix3d centre_information = c - b.transpose() * lu_a.inverse() * b;
+  Eigen::FullPivLU<Eigen::Matrix3d> lu_c(centre_information);
+  if (!lu_c.isInvertible()) return false;
+  *covariance = lu_c.inverse();
+  return covariance->allFinite();
 }
 
 }  // namespace cubemap

@@ -41,4 +41,12 @@ GeneralizedAbsolutePoseResult estimate_generalized_absolute_pose(
     const std::vector<PointBearing>& data, const RigFaceViews& faces,
     const GeneralizedAbsolutePoseOptions& options = {}, size_t min_inliers = 6);
 
+/// Covariance (world frame) of the rig's body origin implied by correspondences on any of its
+/// cameras' faces (camera_centre_covariance for a rig: each measurement's pixel error on its
+/// own face, sigma_px * scale^level, the rotation marginalised out). False when the
+/// information is singular.
+bool rig_centre_covariance(const Rigid3d& body_from_world, const std::vector<PointBearing>& data,
+                           const RigFaceViews& faces, double sigma_px, double level_scale_factor,
+                           Eigen::Matrix3d* covariance);
+
 }  // namespace cubemap

@@ -33,8 +33,11 @@ Tracker::Tracker(Map& map, const Rig& rig, LocalMapper& mapper, const TrackingOp
       reach_(options.reach) {
   options_.pose.validate();
   if (database_) {
+    // A rig relocalizes on every camera's features (non-central absolute pose).
+    RelocalizationOptions relocalization = options_.relocalization;
+    relocalization.partners = options_.partners;
     relocalizer_ = std::make_unique<Relocalizer>(map_, *database_, rig_, options_.noise,
-                                                 options_.pose, options_.relocalization);
+                                                 options_.pose, relocalization);
   }
 }
 

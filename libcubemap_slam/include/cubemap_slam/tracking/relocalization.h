@@ -4,6 +4,8 @@
 #include <string>
 
 #include "cubemap/absolute_pose_estimation.h"
+#include "cubemap/generalized_absolute_pose.h"
+#include "cubemap/rig_face_views.h"
 #include "cubemap_slam/features/bow_matching.h"
 #include "cubemap_slam/map/frame.h"
 #include "cubemap_slam/map/map.h"
@@ -35,10 +37,17 @@ struct RelocalizationOptions {
   /// median distance. Points all far ahead leave the distance along the view open, and
   /// such a pose can be metres off while every inlier reprojects within a pixel.
   double max_centre_std_ratio = 0.01;
+  /// A rig's partner cameras (TrackingOptions::partners: camera k at partners[k - 1] from
+  /// camera 0). With them, a frame's partner features are matched to the candidate's partner
+  /// keyframes of the same cameras, and the pose comes from every camera's matches at once:
+  /// non-central absolute pose (GP3P), then one pose optimisation over all cameras.
+  std::vector<cubemap::Rigid3d> partners;
+  cubemap::GeneralizedAbsolutePoseOptions rig_ransac;
   RelocalizationOptions() {
     ransac.ransac.max_iterations = 300;
     ransac.ransac.min_iterations = 5;
     ransac.ransac.confidence = 0.99;
+    rig_ransac.ransac = ransac.ransac;
     wide_search.radius_px = 10.0;
     wide_search.max_descriptor_distance = 100;
     narrow_search.radius_px = 3.0;
@@ -56,15 +65,17 @@ struct RelocalizationResult {
   double centre_std_ratio = 0.0;  ///< of the accepted pose (see max_centre_std_ratio)
 };
 
-/// How well a tracked frame's pose is fixed by its matches: the camera centre's worst
-/// standard deviation over the median distance of the matched points (infinity when the
-/// matches do not fix it at all).
+/// How well a tracked frame's pose is fixed by its matches (its partners' too, partner k at
+/// partner_from_cam[k - 1]): the camera centre's worst standard deviation over the median
+/// distance of the matched points (infinity when the matches do not fix it at all).
 double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& rig,
-                                const FeatureNoise& noise);
+                                const FeatureNoise& noise,
+                                const std::vector<cubemap::Rigid3d>& partner_from_cam = {});
 
 /// Relocalization of a frame in the map (ORB-SLAM's Tracking::Relocalization on bearings):
 /// candidates from the keyframe database, BoW-accelerated matching to each, absolute pose
-/// RANSAC on bearings (P3P inside our ransac.h, inliers per face in pixels), pose
+/// RANSAC on bearings (P3P inside our ransac.h, inliers per face in pixels; GP3P over a rig's
+/// cameras: RelocalizationOptions::partners), pose
 /// optimisation with per-face r_u, projection search of the candidate's points for more
 /// matches, and acceptance only with min_inliers. Reads the map and database only.
 class Relocalizer {
@@ -80,8 +91,13 @@ class Relocalizer {
   RelocalizationResult relocalize(Frame& frame, uint64_t seed = 0) const;
 
  private:
-  bool try_candidate(Frame& frame, const FeatureVector& frame_words, KeyFrameId candidate,
-                     uint64_t seed, size_t* inliers, double* centre_ratio) const;
+  /// The words of the frame's features, per camera (0, then the partners; empty where a
+  /// partner's features are missing or there are no partners).
+  using CameraWords = std::vector<std::optional<FeatureVector>>;
+  bool try_candidate(Frame& frame, const CameraWords& words, KeyFrameId candidate, uint64_t seed,
+                     size_t* inliers, double* centre_ratio) const;
+  /// The candidate's camera-k keyframe (itself for 0, else its partner of camera k).
+  std::optional<KeyFrame> camera_keyframe(const KeyFrame& candidate, uint32_t camera) const;
 
   const Map& map_;
   const KeyframeDatabase& database_;
@@ -89,6 +105,7 @@ class Relocalizer {
   FeatureNoise noise_;
   PoseOptimizationOptions pose_;
   RelocalizationOptions options_;
+  cubemap::RigFaceViews rig_faces_;  ///< camera 0's faces, then each partner's
 };
 
 }  // namespace cubemap_slam
