@@ -444,7 +444,8 @@ void run_slam(const RunOptions& o) {
       progress.finish();
       std::cerr << "run: loop closed: keyframe " << c.keyframe << " (frame " << c.frame_index
                 << ") with keyframe " << c.loop_keyframe << " (frame " << c.loop_frame_index
-                << "), " << c.inliers << " points, scale " << c.scale << std::endl;
+                << "), " << c.inliers << " points, "
+                << (c.rigid ? "SE(3)" : "scale " + std::to_string(c.scale)) << std::endl;
     }
     for (; merges_reported < l.merges.size(); ++merges_reported) {
       const MergedMaps& m = l.merges[merges_reported];
@@ -452,7 +453,8 @@ void run_slam(const RunOptions& o) {
       std::cerr << "run: maps merged: map " << m.moved << " (" << m.moved_keyframes
                 << " keyframes) into map " << m.into << " at frame " << m.frame_index
                 << " (the place of frame " << m.other_frame_index << "), " << m.inliers
-                << " points, scale " << m.scale << std::endl;
+                << " points, " << (m.rigid ? "SE(3)" : "scale " + std::to_string(m.scale))
+                << std::endl;
       // The frames of the moved map are the other's now.
       for (FrameRecord& r : records)
         if (r.map == m.moved) r.map = m.into;

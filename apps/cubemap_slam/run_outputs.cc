@@ -84,7 +84,7 @@ std::string loop_closing_json(const SlamSystem& system) {
       j << (i ? ", " : "") << "{\"keyframe\": " << c.keyframe << ", \"frame\": " << c.frame_index
         << ", \"loop_keyframe\": " << c.loop_keyframe << ", \"loop_frame\": " << c.loop_frame_index
         << ", \"inliers\": " << c.inliers << ", \"scale\": " << c.scale
-        << ", \"neighbour_matches\": [";
+        << ", \"rigid\": " << (c.rigid ? "true" : "false") << ", \"neighbour_matches\": [";
       for (size_t n = 0; n < c.neighbour_matches.size(); ++n)
         j << (n ? ", " : "") << c.neighbour_matches[n];
       const cubemap::Similarity3d& r = c.keyframe_from_loop_keyframe;
@@ -266,7 +266,8 @@ std::string atlas_json(const SlamSystem& system, const std::vector<FrameRecord>&
          << ", \"other_frame\": " << m.other_frame_index << ", \"moved\": " << m.moved
          << ", \"into\": " << m.into << ", \"moved_keyframes\": " << m.moved_keyframes
          << ", \"inliers\": " << m.inliers << ", \"fused\": " << m.fused
-         << ", \"scale\": " << m.scale << ", \"ms\": " << 1e3 * m.seconds << "}";
+         << ", \"scale\": " << m.scale << ", \"rigid\": " << (m.rigid ? "true" : "false")
+         << ", \"ms\": " << 1e3 * m.seconds << "}";
   }
   json << "], \"merges_detected\": " << l.merges_detected << ", \"merge_rejections\": {";
   size_t k = 0;

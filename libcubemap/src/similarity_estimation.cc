@@ -24,7 +24,11 @@ class SimilarityEstimator {
 
   SimilarityEstimator(const std::vector<PointPair>& pairs, const FaceViews& faces1,
                       const FaceViews& faces2, const SimilarityOptions& options)
-      : pairs_(pairs), faces1_(faces1), faces2_(faces2), max_depth_ratio_(options.max_depth_ratio) {
+      : pairs_(pairs),
+        faces1_(faces1),
+        faces2_(faces2),
+        max_depth_ratio_(options.max_depth_ratio),
+        with_scale_(!options.fix_scale) {
     for (const PointPair& p : pairs) {
       const double s1 =
           options.sigma_px * std::pow(options.level_scale_factor, p.measurement1.level);
@@ -47,7 +51,7 @@ class SimilarityEstimator {
     const Eigen::Vector3d normal = (from[1] - from[0]).cross(from[2] - from[0]);
     if (!(normal.norm() > 1e-12 * (from[1] - from[0]).squaredNorm())) return;
     try {
-      models->push_back(umeyama_alignment(from, to, true));
+      models->push_back(umeyama_alignment(from, to, with_scale_));
     } catch (const std::invalid_argument&) {
     }
   }
@@ -81,7 +85,7 @@ class SimilarityEstimator {
     }
     if (from.size() < 4) return;
     try {
-      *s = umeyama_alignment(from, to, true);
+      *s = umeyama_alignment(from, to, with_scale_);
     } catch (const std::invalid_argument&) {
     }
   }
@@ -91,6 +95,7 @@ class SimilarityEstimator {
   const FaceViews& faces1_;
   const FaceViews& faces2_;
   double max_depth_ratio_;
+  bool with_scale_;
   std::vector<std::pair<double, double>> thresholds_;
 };
 

@@ -180,6 +180,10 @@ const std::vector<Key>& keys() {
                   "covisible keyframes of the loop's keyframe that must see the loop side "
                   "from where the loop puts them (3; 0: no such check)",
                   0, 100, [](Settings& s, int v) { s.loop_closing.verify_keyframes = v; }),
+      boolean("LoopClosing.rigidWhenMetric",
+              "loops and merges between maps a rig made metric in SE(3), the scale held "
+              "(false: Sim(3), as a monocular map's)",
+              [](Settings& s, bool v) { s.loop_closing.rigid_when_metric = v; }),
       number<int>("LoopClosing.minVerifyMatches",
                   "loop points each of those keyframes must find (30)", 0, 100000,
                   [](Settings& s, int v) { s.loop_closing.min_verify_matches = v; }),

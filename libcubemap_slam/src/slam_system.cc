@@ -69,6 +69,7 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   o.loop_closing.matching.min_inliers = static_cast<size_t>(loop.min_inliers);
   o.loop_closing.matching.max_correction_ratio = loop.max_correction;
   o.loop_closing.matching.verify_keyframes = static_cast<size_t>(loop.verify_keyframes);
+  o.loop_closing.matching.rigid_when_metric = loop.rigid_when_metric;
   o.loop_closing.matching.min_verify_matches = static_cast<size_t>(loop.min_verify_matches);
   o.loop_closing.matching.min_inlier_share = loop.min_inlier_share;
   o.loop_closing.matching.search.level_scale_factor = settings.orb.scale_factor;

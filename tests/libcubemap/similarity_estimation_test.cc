@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -145,6 +146,41 @@ TEST(SimilarityEstimation, CamerasAtOnePlaceTakeTheScaleFromAgreeingDepthsNotFro
     for (size_t i = 0; i < data.size(); ++i) wrong_taken += wrong_depth[i] && r.inliers[i];
     EXPECT_EQ(wrong_taken, 0u) << "scale " << scale;
   }
+}
+
+// Two reconstructions in one metric unit (maps a rig made metric) with 5 % depth noise, over
+// ten draws: the free scale picks up up to 3 % of the noise, the fixed one is 1 and its
+// motion is as good.
+TEST(SimilarityEstimation, AFixedScaleGivesTheRigidMotionOfTwoMetricReconstructions) {
+  const FaceViews faces = cube_face_views(CubeGeometry(418));
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const Similarity3d truth =
+      similarity(1.0, Eigen::Vector3d(0.2, -1.1, 0.1), Eigen::Vector3d(0.6, 0.1, -0.9));
+  double worst_free_scale = 0.0, worst_rotation = 0.0, worst_translation = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<char> outlier;
+    std::vector<PointPair> data = pairs(truth, faces, 100, 0.3, rng, &outlier);
+    for (PointPair& d : data) d.point2 *= 1.0 + 0.05 * gauss(rng);
+    SimilarityOptions options;
+    options.ransac.seed = 10 + trial;
+    const SimilarityResult free = estimate_similarity(data, faces, faces, options, 20);
+    options.fix_scale = true;
+    const SimilarityResult fixed = estimate_similarity(data, faces, faces, options, 20);
+    ASSERT_TRUE(free.success && fixed.success) << "trial " << trial;
+    EXPECT_EQ(fixed.cam2_from_cam1.scale, 1.0);
+    worst_free_scale = std::max(worst_free_scale, std::abs(free.cam2_from_cam1.scale - 1.0));
+    worst_rotation =
+        std::max(worst_rotation, fixed.cam2_from_cam1.rotation.angularDistance(truth.rotation));
+    worst_translation =
+        std::max(worst_translation, (fixed.cam2_from_cam1.translation - truth.translation).norm());
+    size_t outliers_taken = 0;
+    for (size_t i = 0; i < data.size(); ++i) outliers_taken += outlier[i] && fixed.inliers[i];
+    EXPECT_LE(outliers_taken, 1u) << "trial " << trial;
+  }
+  EXPECT_GT(worst_free_scale, 0.01);    // measured: 0.033 (the free scale's worst error)
+  EXPECT_LT(worst_rotation, 0.026);     // measured: 0.0086 rad (free: 0.0039)
+  EXPECT_LT(worst_translation, 0.166);  // measured: 0.055 (free: 0.055)
 }
 
 TEST(SimilarityEstimation, TooFewOrOnlyWrongPairsGiveNoSimilarity) {

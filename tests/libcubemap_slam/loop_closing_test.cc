@@ -46,6 +46,28 @@ FaceObservation observe(const Eigen::Vector3d& in_cam, const cubemap::FaceViews&
   return o;
 }
 
+// n points at depth in [near, far] around keyframe 1, seen again from keyframe 2 = truth *
+// keyframe 1, both features with 0.5 px noise; keyframe 2's position off along its ray by
+// depth_noise (relative, gaussian; none at 0).
+std::vector<SimilarityMatch> matched_points(const Similarity3d& truth,
+                                            const cubemap::FaceViews& faces, int n, double near,
+                                            double far, double depth_noise, std::mt19937& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> depth(near, far);
+  std::vector<SimilarityMatch> matches;
+  for (int i = 0; i < n; ++i) {
+    SimilarityMatch m;
+    const double distance = depth(rng);
+    m.point1 = gaussian_vector(g, rng).normalized() * distance;
+    m.point2 = truth * m.point1;
+    m.observation1 = observe(m.point1, faces, rng, 0.5);
+    m.observation2 = observe(m.point2, faces, rng, 0.5);
+    if (depth_noise > 0.0) m.point2 *= 1.0 + depth_noise * g(rng);
+    matches.push_back(m);
+  }
+  return matches;
+}
+
 TEST(SimilarityRefinement, ConvergesFromAPerturbedStartAndFlagsOutliers) {
   const cubemap::FaceViews faces = cubemap::cube_face_views(cubemap::CubeGeometry(418));
   std::mt19937 rng(11);
@@ -84,26 +106,41 @@ TEST(SimilarityRefinement, ConvergesFromAPerturbedStartAndFlagsOutliers) {
   }
 }
 
+// Keyframes of two metric maps with 5 % depth noise: from a start 10 % off in scale, the
+// rigid refinement drops the scale and converges on the motion; the free one takes part of
+// the depths' noise as scale.
+TEST(SimilarityRefinement, AFixedScaleStaysOneAndTheMotionConverges) {
+  const cubemap::FaceViews faces = cubemap::cube_face_views(cubemap::CubeGeometry(418));
+  std::mt19937 rng(21);
+  const Similarity3d truth(1.0, rotation(Eigen::Vector3d(0.1, -0.8, 0.0)),
+                           Eigen::Vector3d(0.5, 0.1, 1.0));
+  const std::vector<SimilarityMatch> matches =
+      matched_points(truth, faces, 100, 2.0, 12.0, 0.05, rng);
+  const Similarity3d start(1.1, rotation(Eigen::Vector3d(0.03, 0.02, -0.02)) * truth.rotation,
+                           truth.translation + Eigen::Vector3d(0.1, -0.1, 0.05));
+  SimilarityRefinementOptions rigid;
+  rigid.fix_scale = true;
+  const SimilarityRefinementResult r = refine_similarity(start, matches, rigid);
+  ASSERT_TRUE(r.success);
+  EXPECT_EQ(r.cam2_from_cam1.scale, 1.0);
+  EXPECT_GE(r.num_inliers, 70u);  // measured: 85 (the depth noise moves some 2-D errors out)
+  EXPECT_LT(r.cam2_from_cam1.rotation.angularDistance(truth.rotation), 3.4e-4);  // 1.1e-4 rad
+  EXPECT_LT((r.cam2_from_cam1.translation - truth.translation).norm(), 4.5e-3);  // 1.5e-3
+  const SimilarityRefinementResult free = refine_similarity(start, matches);
+  ASSERT_TRUE(free.success);
+  EXPECT_GT(std::abs(free.cam2_from_cam1.scale - 1.0), 1e-3);  // measured: 3.6e-3
+}
+
 // Two keyframes at nearly one place (a loop closed where the camera stood before): a
 // similarity ten times off in scale reprojects every match as well as the true one, and
 // only the points' depths show it is wrong.
 TEST(SimilarityRefinement, AScaleTheReprojectionsCannotSeeIsCaughtByTheDepths) {
   const cubemap::FaceViews faces = cubemap::cube_face_views(cubemap::CubeGeometry(418));
   std::mt19937 rng(12);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::uniform_real_distribution<double> depth(4.0, 30.0);
   const Similarity3d truth(1.0, rotation(Eigen::Vector3d(0.0, 0.4, 0.0)),
                            Eigen::Vector3d(0.02, 0.0, -0.01));
-  std::vector<SimilarityMatch> matches;
-  for (int i = 0; i < 150; ++i) {
-    SimilarityMatch m;
-    const double distance = depth(rng);
-    m.point1 = gaussian_vector(g, rng).normalized() * distance;
-    m.point2 = truth * m.point1;
-    m.observation1 = observe(m.point1, faces, rng, 0.5);
-    m.observation2 = observe(m.point2, faces, rng, 0.5);
-    matches.push_back(m);
-  }
+  const std::vector<SimilarityMatch> matches =
+      matched_points(truth, faces, 150, 4.0, 30.0, 0.0, rng);
   // With the reprojections alone, the scale wanders off even from the truth, and ten times
   // the scale passes every match.
   SimilarityRefinementOptions reprojection_only;

@@ -92,6 +92,23 @@ MapContents atlas_of(const MapContents& a, MapContents b) {
   return both;
 }
 
+/// Both maps' keyframes into `database`; the first keyframe of map 1 whose words and
+/// geometry match one of map 0's (map 1's first keyframes saw what map 0's last ones saw: a
+/// loop across maps).
+std::optional<LoopMatch> match_across(const Map& map, KeyframeDatabase& database, const Rig& rig,
+                                      const LoopMatchOptions& options = {}) {
+  for (const KeyFrameId id : map.keyframe_ids())
+    if (map.keyframe(id)->camera == 0)
+      database.add(words_of(*vocabulary(), *map.keyframe(id)->features, id));
+  const std::vector<KeyFrameId> others = map.keyframe_ids(0);
+  for (const KeyFrameId kf : map.keyframe_ids(1)) {
+    if (map.keyframe(kf)->camera != 0) continue;
+    LoopMatchAttempt attempt = match_loop(map, database, rig, kf, others, FeatureNoise{}, options);
+    if (attempt.match) return attempt.match;
+  }
+  return std::nullopt;
+}
+
 TEST(MapMerging, TwoMapsOfOneRoomMergeIntoOneFrameWithTheirPointsFused) {
   const SavedMap a = map_of_frames(0, 34);
   const SavedMap b = map_of_frames(26, kFrames);
@@ -99,21 +116,10 @@ TEST(MapMerging, TwoMapsOfOneRoomMergeIntoOneFrameWithTheirPointsFused) {
   map.restore(atlas_of(a.map, b.map));
   ASSERT_EQ(map.map_ids(), (std::vector<MapId>{0, 1}));
   KeyframeDatabase database(*vocabulary());
-  for (const KeyFrameId id : map.keyframe_ids())
-    database.add(words_of(*vocabulary(), *map.keyframe(id)->features, id));
   const Rig rig = make_rig(Settings{}, cubemap::lafida_cam0_camera());
-
-  // Map 1's first keyframes saw what map 0's last ones saw: matched as a loop across maps.
-  const std::vector<KeyFrameId> others = map.keyframe_ids(0);
-  std::optional<LoopMatch> match;
-  for (const KeyFrameId kf : map.keyframe_ids(1)) {
-    LoopMatchAttempt attempt = match_loop(map, database, rig, kf, others, FeatureNoise{});
-    if (attempt.match) {
-      match = attempt.match;
-      break;
-    }
-  }
+  const std::optional<LoopMatch> match = match_across(map, database, rig);
   ASSERT_TRUE(match.has_value());
+  EXPECT_FALSE(match->rigid);                        // monocular maps: a Sim(3)
   EXPECT_TRUE(std::isnan(match->correction_ratio));  // no drift bound across maps
   const size_t keyframes = map.num_keyframes(), points = map.num_map_points();
   const MapId smaller = map.num_keyframes(1) <= map.num_keyframes(0) ? 1 : 0;
@@ -154,6 +160,50 @@ TEST(MapMerging, TwoMapsOfOneRoomMergeIntoOneFrameWithTheirPointsFused) {
             << e.ate_rmse_percent_of_path << " % of " << e.path_length << " m)\n";
   EXPECT_EQ(e.matched, estimate.size());
   EXPECT_LT(e.ate_rmse_percent_of_path, 0.12);  // measured: 0.039 % (0.94 mm of 2.39 m)
+}
+
+// A map made metric by a partner camera's keyframe on one of its keyframes, as a rig gives it.
+void make_metric(Map& map, MapId id) {
+  const KeyFrameId base = map.keyframe_ids(id).back();
+  map.add_partner_keyframe(
+      base, 1, cubemap::Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1, 0, 0)),
+      map.keyframe(base)->features);
+}
+
+// The smaller map made metric: the other map, without scale, moves into its unit, and the
+// match between a metric map and one without scale is a Sim(3); between two metric maps,
+// with LoopMatchOptions::rigid_when_metric, an SE(3).
+TEST(MapMerging, AMapWithoutScaleMovesIntoAMetricOne) {
+  Map map;
+  map.restore(atlas_of(map_of_frames(0, 34).map, map_of_frames(26, kFrames).map));
+  const MapId smaller = map.num_keyframes(1) <= map.num_keyframes(0) ? 1 : 0;
+  make_metric(map, smaller);
+  ASSERT_TRUE(map.is_metric(smaller));
+  ASSERT_FALSE(map.is_metric(1 - smaller));
+  const Rig rig = make_rig(Settings{}, cubemap::lafida_cam0_camera());
+  LoopMatchOptions rigid;
+  rigid.rigid_when_metric = true;
+  {
+    Map both_metric;
+    both_metric.restore(map.contents());
+    make_metric(both_metric, 1 - smaller);
+    KeyframeDatabase database(*vocabulary());
+    const std::optional<LoopMatch> match = match_across(both_metric, database, rig, rigid);
+    ASSERT_TRUE(match.has_value());
+    EXPECT_TRUE(match->rigid);
+    EXPECT_EQ(match->corrected_cam_from_world.scale, 1.0);
+  }
+  KeyframeDatabase database(*vocabulary());
+  const std::optional<LoopMatch> match = match_across(map, database, rig, rigid);
+  ASSERT_TRUE(match.has_value());
+  EXPECT_FALSE(match->rigid);
+  EXPECT_NE(match->corrected_cam_from_world.scale, 1.0);
+  const MapMergeStats merged = merge_maps(map, rig, *match);
+  ASSERT_TRUE(merged.applied);
+  EXPECT_EQ(merged.into, smaller);
+  EXPECT_EQ(merged.moved, 1 - smaller);
+  EXPECT_TRUE(map.is_metric(merged.into));
+  EXPECT_NO_THROW(check_map_contents(map.contents()));
 }
 
 }  // namespace

@@ -50,6 +50,8 @@ TEST(Map, IdsObservationsAndExplicitRemoval) {
 TEST(Map, PartnerKeyframesFollowTheirBase) {
   Map map;
   const KeyFrameId base = map.add_keyframe(3, 0.3, cubemap::Rigid3d(), features(20));
+  const MapId first = map.active_map();
+  EXPECT_FALSE(map.is_metric(first));  // camera 0 alone: no unit
   const cubemap::Rigid3d left(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1, 0, 0));
   const cubemap::Rigid3d right(Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitY())),
                                Eigen::Vector3d(-0.05, 0, 0.04));
@@ -59,6 +61,11 @@ TEST(Map, PartnerKeyframesFollowTheirBase) {
   EXPECT_THROW(map.add_partner_keyframe(base, 0, right, features(20)), std::invalid_argument);
   EXPECT_THROW(map.add_partner_keyframe(one, 3, right, features(20)), std::invalid_argument);
   EXPECT_EQ(map.keyframe(base)->rig_partners, (std::vector<KeyFrameId>{one, two}));
+  EXPECT_TRUE(map.is_metric(first));  // a partner's fixed pose on its base gives the unit
+  const MapId second = map.start_new_map();
+  map.add_keyframe(4, 0.4, cubemap::Rigid3d(), features(20));
+  EXPECT_FALSE(map.is_metric(second));
+  EXPECT_TRUE(map.is_metric(first));
   EXPECT_EQ(map.keyframe(two)->camera, 2u);
   EXPECT_EQ(map.keyframe(two)->rig_base, base);
   EXPECT_EQ(map.keyframe(two)->frame_index, 3u);
@@ -74,7 +81,8 @@ TEST(Map, PartnerKeyframesFollowTheirBase) {
   EXPECT_EQ(map.keyframe(base)->rig_partners, (std::vector<KeyFrameId>{two}));
   map.remove_keyframe(base);  // the base: its partners go with it
   EXPECT_FALSE(map.keyframe(two));
-  EXPECT_EQ(map.num_keyframes(), 0u);
+  EXPECT_EQ(map.num_keyframes(), 1u);
+  EXPECT_FALSE(map.is_metric(first));
 }
 
 // The link a relocalization left (KeyFrame::relocalized_against) survives culling: a keyframe

@@ -47,12 +47,14 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
       "settings.yaml:1: key 'ORBextractor.minThFAST': must not exceed ORBextractor.iniThFAST");
   const Settings loop = parse_settings(
       "LoopClosing.enabled: false\nLoopClosing.minInliers: 60\nLoopClosing.globalBA: 0\n"
-      "LoopClosing.verifyKeyframes: 2\n",
+      "LoopClosing.verifyKeyframes: 2\nLoopClosing.rigidWhenMetric: true\n",
       "l.yaml");
   EXPECT_FALSE(loop.loop_closing.enabled);
   EXPECT_EQ(loop.loop_closing.min_inliers, 60);
   EXPECT_FALSE(loop.loop_closing.global_ba);
   EXPECT_EQ(loop.loop_closing.verify_keyframes, 2);
+  EXPECT_TRUE(system_options(loop, true).loop_closing.matching.rigid_when_metric);
+  EXPECT_FALSE(system_options(Settings{}, true).loop_closing.matching.rigid_when_metric);
   EXPECT_EQ(error_of("LoopClosing.enabled: maybe\n"),
             "settings.yaml:1: key 'LoopClosing.enabled': expected true or false, got 'maybe'");
   const Settings final_ba =
@@ -67,7 +69,7 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
   EXPECT_FALSE(system_options(atlas, true).loop_closing.merge_maps);
   EXPECT_TRUE(system_options(Settings{}, true).tracking.atlas);
   EXPECT_TRUE(system_options(Settings{}, true).loop_closing.merge_maps);
-  EXPECT_EQ(settings_reference().size(), 35u);
+  EXPECT_EQ(settings_reference().size(), 36u);
 }
 
 TEST(Settings, MakesTheRigItNames) {

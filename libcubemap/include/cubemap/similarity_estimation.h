@@ -29,6 +29,9 @@ struct SimilarityOptions {
   /// stand close together (a loop closed where the camera stood before), and a far point
   /// whose depth one map got wrong along its ray would otherwise set Umeyama's scale.
   double max_depth_ratio = 2.0;
+  /// The scale held at 1: a rigid motion (Kabsch on the samples and on the inliers), for two
+  /// reconstructions in the same metric unit (maps a camera rig made metric).
+  bool fix_scale = false;
   void validate() const;
 };
 
@@ -51,7 +54,8 @@ bool depths_agree(const Similarity3d& cam2_from_cam1, const PointPair& pair,
                   double max_depth_ratio);
 
 /// The similarity between two cameras' reconstructions of the same points (loop closing's
-/// Sim(3)): Horn's closed form on three pairs (Umeyama with scale) inside our RANSAC (MSAC),
+/// Sim(3), or SE(3) with fix_scale): Horn's closed form on three pairs (Umeyama with scale)
+/// inside our RANSAC (MSAC),
 /// a pair an inlier when it reprojects within the threshold in both cameras and its depths
 /// agree within max_depth_ratio, then Umeyama on
 /// all inliers. Fewer than three pairs, or no model with `min_inliers`, give success = false.

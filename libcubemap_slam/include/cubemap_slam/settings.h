@@ -25,6 +25,7 @@ struct LoopClosingSettings {
   double max_correction = 0.05;    ///< LoopClosing.maxCorrectionRatio
   double min_inlier_share = 0.3;   ///< LoopClosing.minInlierShare
   int verify_keyframes = 3;        ///< LoopClosing.verifyKeyframes
+  bool rigid_when_metric = false;  ///< LoopClosing.rigidWhenMetric
   int min_verify_matches = 30;     ///< LoopClosing.minVerifyMatches
   int min_essential_weight = 100;  ///< LoopClosing.essentialMinWeight
   bool global_ba = true;           ///< LoopClosing.globalBA

@@ -204,6 +204,7 @@ bool LoopCloser::merge(LoopMatch match, uint64_t epoch, uint64_t corrections) {
   event.inliers = match.inliers;
   event.fused = merged.fused;
   event.scale = match.corrected_cam_from_world.scale;
+  event.rigid = match.rigid;
   event.seconds = merged.seconds;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -270,6 +271,7 @@ void LoopCloser::close_loop(LoopMatch loop, uint64_t epoch, uint64_t corrections
   closed.loop_keyframe = loop.loop_keyframe;
   closed.inliers = loop.inliers;
   closed.scale = loop.corrected_cam_from_world.scale;
+  closed.rigid = loop.rigid;
   closed.neighbour_matches = loop.neighbour_matches;
   closed.keyframe_from_loop_keyframe = loop.keyframe_from_loop_keyframe;
   if (const auto kf = map_.keyframe(loop.keyframe)) closed.frame_index = kf->frame_index;

@@ -101,7 +101,9 @@ std::optional<MapCorrection> spread_loop_correction(PendingLoopGraph& pending,
                                                     const LoopCorrectionOptions& options,
                                                     LoopCorrectionStats* stats) {
   auto mark = std::chrono::steady_clock::now();
-  const PoseGraphResult result = optimize_pose_graph(pending.graph.graph, options.graph);
+  PoseGraphOptions graph = options.graph;
+  graph.fix_scale = graph.fix_scale || pending.rigid;
+  const PoseGraphResult result = optimize_pose_graph(pending.graph.graph, graph);
   stats->graph_success = result.success;
   std::optional<MapCorrection> correction;
   if (result.success)
@@ -197,6 +199,7 @@ std::optional<PendingLoopGraph> correct_loop_group(Map& map, const Rig& rig, con
   stats.graph_keyframes = pending.graph.keyframes.size();
   stats.graph_edges = pending.graph.graph.edges.size();
   pending.start = std::move(corrected);
+  pending.rigid = loop.rigid;
   stats.graph_seconds = lap_seconds(mark);
   return pending;
 }

@@ -45,7 +45,10 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
   }
   match->bow_matches = data.size();
   if (data.size() < options.min_bow_matches) return "few word matches";
+  match->rigid = options.rigid_when_metric && map.is_metric(kf.map) &&
+                 (loop_kf->map == kf.map || map.is_metric(loop_kf->map));
   cubemap::SimilarityOptions ransac = options.ransac;
+  ransac.fix_scale = match->rigid;
   ransac.ransac.seed = seed ^ (candidate * 0x9E3779B97F4A7C15ull);
   ransac.sigma_px = noise.sigma_px;
   ransac.level_scale_factor = noise.level_scale_factor;
@@ -60,8 +63,10 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
     inlier_data.push_back(refine_data[n]);
     inlier_pairs.push_back(kept[n]);
   }
+  SimilarityRefinementOptions refinement = options.refinement;
+  refinement.fix_scale = match->rigid;
   const SimilarityRefinementResult refined =
-      refine_similarity(sim.cam2_from_cam1, inlier_data, options.refinement);
+      refine_similarity(sim.cam2_from_cam1, inlier_data, refinement);
   match->refined_inliers = refined.num_inliers;
   if (!refined.success || refined.num_inliers < options.min_refined_inliers)
     return "Sim(3) refinement";
@@ -69,7 +74,7 @@ std::string try_candidate(const Map& map, const KeyframeDatabase& database, cons
   // The loop side's points, searched in the keyframe from the corrected pose.
   match->keyframe_from_loop_keyframe = refined.cam2_from_cam1;
   match->corrected_cam_from_world =
-      refined.cam2_from_cam1 * cubemap::Similarity3d(loop_kf->cam_from_world);
+      match->keyframe_from_loop_keyframe * cubemap::Similarity3d(loop_kf->cam_from_world);
   const Eigen::Vector3d centre = kf.cam_from_world.inverse().translation;
   const Eigen::Vector3d corrected_centre = match->corrected_cam_from_world.inverse().translation;
   const std::vector<KeyframeNode> graph = map.pose_graph(kf.map);

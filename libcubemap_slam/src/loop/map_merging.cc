@@ -21,12 +21,17 @@ MapMergeStats merge_maps(Map& map, const Rig& rig, const LoopMatch& match,
   // keyframe there (corrected_cam_from_world).
   const cubemap::Similarity3d own_from_other =
       cubemap::Similarity3d(kf->cam_from_world).inverse() * match.corrected_cam_from_world;
-  const bool own_moves = map.num_keyframes(kf->map) <= map.num_keyframes(*other);
+  // A map the rig made metric keeps its unit: a map without scale moves into it; else the
+  // smaller map moves.
+  const bool own_metric = map.is_metric(kf->map), other_metric = map.is_metric(*other);
+  const bool own_moves = own_metric != other_metric
+                             ? other_metric
+                             : map.num_keyframes(kf->map) <= map.num_keyframes(*other);
   stats.moved = own_moves ? kf->map : *other;
   stats.into = own_moves ? *other : kf->map;
   const cubemap::Similarity3d into_from_moved =
       own_moves ? own_from_other : own_from_other.inverse();
-  // 1. The smaller map into the other's frame, rigidly (with its scale).
+  // 1. The moving map into the other's frame, rigidly (with its scale).
   MapCorrection move;
   for (const KeyframeNode& n : map.pose_graph(stats.moved)) {
     const cubemap::Similarity3d placed = cubemap::Similarity3d(n.cam_from_world) * into_from_moved;

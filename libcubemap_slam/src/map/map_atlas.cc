@@ -78,6 +78,14 @@ size_t Map::num_keyframes(MapId map) const {
                     [&](const auto& entry) { return entry.second.map == map; }));
 }
 
+bool Map::is_metric(MapId map) const {
+  const Lock lock(mutex_);
+  const auto& keyframes = store_.keyframes();
+  return std::any_of(keyframes.begin(), keyframes.end(), [&](const auto& entry) {
+    return entry.second.map == map && entry.second.camera != 0;
+  });
+}
+
 size_t Map::num_map_points(MapId map) const {
   const Lock lock(mutex_);
   size_t n = 0;

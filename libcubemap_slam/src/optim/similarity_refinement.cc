@@ -36,7 +36,7 @@ SimilarityRefinementResult refine_similarity(const cubemap::Similarity3d& initia
                     initial.translation.x(),
                     initial.translation.y(),
                     initial.translation.z()};
-  double log_scale[1] = {std::log(initial.scale)};
+  double log_scale[1] = {options.fix_scale ? 0.0 : std::log(initial.scale)};
   const auto current = [&]() {
     return cubemap::Similarity3d(std::exp(log_scale[0]),
                                  Eigen::Quaterniond(sim3[3], sim3[0], sim3[1], sim3[2]),
@@ -60,6 +60,7 @@ SimilarityRefinementResult refine_similarity(const cubemap::Similarity3d& initia
     // (q, t) laid out as a pose: PoseManifold's left perturbation moves it.
     problem.AddParameterBlock(sim3, 7, new PoseManifold());
     problem.AddParameterBlock(log_scale, 1);
+    if (options.fix_scale) problem.SetParameterBlockConstant(log_scale);
     size_t used = 0;
     for (size_t i = 0; i < matches.size(); ++i) {
       if (!result.inliers[i]) continue;
@@ -73,7 +74,7 @@ SimilarityRefinementResult refine_similarity(const cubemap::Similarity3d& initia
       problem.AddResidualBlock(
           FaceReprojectionSim3Functor::Create(matches[i].observation2, matches[i].point1),
           new ceres::HuberLoss(std::sqrt(options.chi2)), sim3, log_scale);
-      if (options.depth_sigma > 0.0)
+      if (options.depth_sigma > 0.0 && !options.fix_scale)
         problem.AddResidualBlock(
             SimilarityDepthFunctor::Create(matches[i].point1, matches[i].point2,
                                            options.depth_sigma),

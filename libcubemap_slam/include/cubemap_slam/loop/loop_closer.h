@@ -57,6 +57,7 @@ struct ClosedLoop {
   uint64_t frame_index = 0, loop_frame_index = 0;
   size_t inliers = 0;
   double scale = 1.0;                     ///< of the Sim(3) correction: the scale drift it removed
+  bool rigid = false;  ///< an SE(3) correction in a map the rig made metric (LoopMatch::rigid)
   std::vector<size_t> neighbour_matches;  ///< LoopMatch::neighbour_matches
   /// The relative pose the loop measured (LoopMatch::keyframe_from_loop_keyframe): the loop
   /// keyframe's camera frame to the keyframe's, in the keyframe's map units.
@@ -69,6 +70,7 @@ struct MergedMaps {
   MapId moved = 0, into = 0;
   size_t moved_keyframes = 0, inliers = 0, fused = 0;
   double scale = 1.0;  ///< of the Sim(3) between the two maps
+  bool rigid = false;  ///< an SE(3) between two maps the rig made metric (LoopMatch::rigid)
   double seconds = 0.0;
 };
 

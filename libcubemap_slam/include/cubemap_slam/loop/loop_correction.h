@@ -82,6 +82,7 @@ struct PendingLoopGraph {
   EssentialGraph graph;
   std::vector<KeyframeNode> nodes;
   std::map<KeyFrameId, cubemap::Similarity3d> start;  ///< the group's corrected similarities
+  bool rigid = false;  ///< the loop's (LoopMatch::rigid): every scale held in the graph
 };
 
 /// correct_loop's first part, in the map: everything but the essential graph's optimisation,

@@ -48,6 +48,12 @@ struct LoopMatchOptions {
   size_t verify_keyframes = 3;
   size_t verify_candidates = 10;  ///< best covisible keyframes of the keyframe tried
   size_t min_verify_matches = 30;
+  /// Between two maps the rig made metric (Map::is_metric), the loop is a rigid motion: the
+  /// RANSAC and the refinement hold the scale at 1 (SE(3)), and the correction keeps it.
+  /// Off by default: a stereo rig's 10 cm baseline leaves a map's scale drifting (loops
+  /// measured 0.95-1.04 on rendered stereo sequences), and the Sim(3) that removes it gave
+  /// the lower SE(3) ATE on 3 of the 4 sequences where the two differed (docs/results.md).
+  bool rigid_when_metric = false;
   LoopMatchOptions() {
     ransac.ransac.max_iterations = 300;
     ransac.ransac.min_iterations = 5;
@@ -65,6 +71,9 @@ struct LoopMatch {
   /// the keyframe is according to the older part of the map.
   cubemap::Similarity3d corrected_cam_from_world;
   cubemap::Similarity3d keyframe_from_loop_keyframe;  ///< between the two cameras
+  /// Both maps metric (LoopMatchOptions::rigid_when_metric): the similarities' scale is 1,
+  /// and correcting the loop must not change any scale.
+  bool rigid = false;
   /// Per keypoint of the keyframe: the loop side's map point it matched, or kNoMapPoint.
   std::vector<MapPointId> loop_points;
   /// Every map point of the loop side (the loop keyframe and its covisible keyframes).
@@ -87,7 +96,8 @@ struct LoopMatchAttempt {
 };
 
 /// Loop verification on bearings (ORB-SLAM's ComputeSim3): for each candidate in turn, its
-/// map points matched to the keyframe's by words, a 3-point Sim(3) in our RANSAC with inliers
+/// map points matched to the keyframe's by words, a 3-point Sim(3) (SE(3) between metric
+/// maps: LoopMatchOptions::rigid_when_metric) in our RANSAC with inliers
 /// in pixels on the faces of both keyframes, a per-face r_u Sim(3) refinement, then the
 /// loop side's points searched in the keyframe from the corrected pose, and in its covisible
 /// keyframes from theirs; the first candidate with min_inliers loop points, a correction

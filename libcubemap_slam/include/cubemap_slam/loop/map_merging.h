@@ -27,7 +27,7 @@ struct MapMergeOptions {
 
 struct MapMergeStats {
   bool applied = false;  ///< false when a keyframe of the match is gone or both share a map
-  MapId moved = 0;       ///< the smaller map, moved into the other's frame...
+  MapId moved = 0;       ///< the map moved into the other's frame...
   MapId into = 0;        ///< ...and this one's from now on
   size_t moved_keyframes = 0;
   size_t fused = 0;  ///< observations added or points merged at the seam
@@ -39,7 +39,9 @@ struct MapMergeStats {
 
 /// Merges the maps of a match between two keyframes of different maps of the atlas (a loop
 /// verified across maps, match_loop; ORB-SLAM3's map merging without inertial data): the map
-/// with fewer keyframes moves into the other's frame by the match's Sim(3), keyframes
+/// with fewer keyframes (or the one without scale, where only the other is metric:
+/// Map::is_metric) moves into the other's frame by the match's Sim(3) (SE(3) between metric
+/// maps, LoopMatch::rigid), keyframes
 /// (removed ones with their parents) and points alike, and joins it; the keyframe's matched
 /// points replace its own and the other side's points are fused into its covisible
 /// keyframes; connections are updated across the seam and a loop edge links the two

@@ -117,6 +117,10 @@ class Map {
   std::vector<MapId> map_ids() const;
   std::vector<KeyFrameId> keyframe_ids(MapId map) const;  ///< ascending
   size_t num_keyframes(MapId map) const;
+  /// Whether the rig fixes the map's scale: it holds a partner camera's keyframe (a stereo
+  /// start, or a monocular start made metric), whose fixed pose on its base holds every BA
+  /// in the rig's unit.
+  bool is_metric(MapId map) const;
   size_t num_map_points(MapId map) const;  ///< points observed by the map's keyframes
   std::vector<MapPointId> map_point_ids(MapId map) const;  ///< ascending
   /// Removes a map: its keyframes (removed ones' poses included) and their points. A map

@@ -38,6 +38,11 @@ struct SimilarityRefinementOptions {
   /// only, as ORB-SLAM). Without it nothing holds the scale when the keyframes nearly
   /// coincide, and a refinement started at the right scale wanders off it.
   double depth_sigma = 0.1;
+  /// The scale held at 1 (the initial similarity's scale is dropped): a rigid refinement,
+  /// for keyframes of maps in the same metric unit, on the reprojections alone (the depth
+  /// residuals serve to hold the scale; with it fixed, far points' depth errors would only
+  /// pull the translation).
+  bool fix_scale = false;
 };
 
 /// The depth residual of a match under (q, t, log s), the parameters of
@@ -79,7 +84,7 @@ struct SimilarityRefinementResult {
 /// per-face r_u both ways (points of 1 reprojected in 2, points of 2 in 1), Huber-robust, in
 /// Ceres, with each match's depth residual (depth_sigma); the points hold (ORB-SLAM's
 /// OptimizeSim3 on bearings, plus the depths). Inliers reproject within chi2 both ways and
-/// keep their depths within max_depth_ratio.
+/// keep their depths within max_depth_ratio. With fix_scale the result's scale is 1.
 SimilarityRefinementResult refine_similarity(const cubemap::Similarity3d& initial,
                                              const std::vector<SimilarityMatch>& matches,
                                              const SimilarityRefinementOptions& options = {});
