@@ -141,9 +141,15 @@ std::string event_line(const TrackedFrame& t) {
       return "tracking lost (" + t.note + ")";
     case TrackingEvent::kRelocalized:
       return "relocalized" + since +
-             (t.relocalization ? " against keyframe " + std::to_string(t.relocalization->keyframe) +
-                                     " (" + std::to_string(t.relocalization->inliers) + " inliers)"
-                               : std::string());
+             (t.relocalization
+                  ? " against keyframe " + std::to_string(t.relocalization->keyframe) + " (" +
+                        std::to_string(t.relocalization->inliers) + " inliers" +
+                        (t.relocalization->partner_inliers
+                             ? ", " + std::to_string(t.relocalization->partner_inliers) +
+                                   " of them on partner cameras"
+                             : std::string()) +
+                        ")"
+                  : std::string());
     case TrackingEvent::kRecovered:
       return "tracking recovered by the motion model" + since;
     case TrackingEvent::kReset:

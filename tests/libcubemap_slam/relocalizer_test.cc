@@ -135,6 +135,7 @@ TEST(Relocalizer, ARigFindsAFrameItsOwnCameraSeesTooLittleOf) {
   std::cout << "rig relocalization: keyframe " << r.keyframe << ", " << r.inliers
             << " inliers, centre error " << centre_error << " m\n";
   EXPECT_GE(r.inliers, 150u);     // measured: 235 over both cameras
+  EXPECT_GT(r.partner_inliers, r.inliers / 2);
   EXPECT_LT(centre_error, 1e-6);  // exact features: 6e-18 m
   ASSERT_EQ(frame.partner_points.size(), 1u);
   EXPECT_GT(linked_points(frame.partner_points[0]).size(), linked_points(frame.points).size());

@@ -100,8 +100,10 @@ std::optional<KeyFrame> Relocalizer::camera_keyframe(const KeyFrame& candidate,
 }
 
 bool Relocalizer::try_candidate(Frame& frame, const CameraWords& words, KeyFrameId candidate,
-                                uint64_t seed, size_t* inliers, double* centre_ratio) const {
+                                uint64_t seed, size_t* inliers, size_t* partner_inliers,
+                                double* centre_ratio) const {
   *inliers = 0;
+  *partner_inliers = 0;
   *centre_ratio = std::numeric_limits<double>::infinity();
   clear_matches_and_pose(frame);
   const auto kf = map_.keyframe(candidate);
@@ -203,6 +205,8 @@ bool Relocalizer::try_candidate(Frame& frame, const CameraWords& words, KeyFrame
     }
   }
   *inliers = r.num_inliers;
+  for (const std::vector<MapPointId>& points : frame.partner_points)
+    *partner_inliers += linked_points(points).size();
   if (r.num_inliers < options_.min_inliers) return false;
   *centre_ratio = centre_uncertainty_ratio(frame, map_, rig_, noise_, options_.partners);
   return *centre_ratio <= options_.max_centre_std_ratio;
@@ -236,14 +240,16 @@ RelocalizationResult Relocalizer::relocalize(Frame& frame, uint64_t seed) const 
   for (const PlaceCandidate& c : candidates) {
     if (result.tried >= options_.max_candidates) break;
     ++result.tried;
-    size_t inliers = 0;
+    size_t inliers = 0, partner_inliers = 0;
     double ratio = 0.0;
-    const bool verified = try_candidate(frame, camera_words, c.keyframe, seed, &inliers, &ratio);
+    const bool verified =
+        try_candidate(frame, camera_words, c.keyframe, seed, &inliers, &partner_inliers, &ratio);
     if (!verified && inliers >= options_.min_inliers) ++ill_determined;
     if (verified && inliers > result.inliers) {
       result.success = true;
       result.keyframe = c.keyframe;
       result.inliers = inliers;
+      result.partner_inliers = partner_inliers;
       result.centre_std_ratio = ratio;
       best = frame;
       if (inliers >= options_.decisive_inliers) break;

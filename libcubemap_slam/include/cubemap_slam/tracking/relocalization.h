@@ -59,6 +59,7 @@ struct RelocalizationResult {
   bool success = false;
   KeyFrameId keyframe = kNoKeyframe;  ///< the candidate that gave the pose
   size_t inliers = 0;
+  size_t partner_inliers = 0;     ///< of them, matches of a rig's partner cameras
   size_t candidates = 0;          ///< keyframes the database proposed
   size_t tried = 0;               ///< of which geometrically checked
   std::string reason;             ///< why it failed
@@ -95,7 +96,7 @@ class Relocalizer {
   /// partner's features are missing or there are no partners).
   using CameraWords = std::vector<std::optional<FeatureVector>>;
   bool try_candidate(Frame& frame, const CameraWords& words, KeyFrameId candidate, uint64_t seed,
-                     size_t* inliers, double* centre_ratio) const;
+                     size_t* inliers, size_t* partner_inliers, double* centre_ratio) const;
   /// The candidate's camera-k keyframe (itself for 0, else its partner of camera k).
   std::optional<KeyFrame> camera_keyframe(const KeyFrame& candidate, uint32_t camera) const;
 
