@@ -99,6 +99,21 @@ check "lafida3: says both partners" grep -q "partner camera 1 (cam1, 0.064 m awa
 check "lafida3 sideways" "$cli" synth --scenario block_left --frames 60 --supersampling 1 \
   --rig lafida3 --out "$work/lafida3_left" >/dev/null
 check_rig_run lafida3_left "$work/lafida3_left" 0,1,2 60 3 2 0.87 2.8
+# Relocalization on both cameras: frames 80-100 rendered in another scene (a kidnap) start a
+# map of their own; back in the room the frame relocalizes into the first map through both
+# cameras' matches (measured: at frame 100, 219 inliers of which 99 the partner's; the
+# frames of the room 0.040 % ATE after Sim(3)).
+check "synth a kidnapped stereo rig" "$cli" synth --scenario room --frames 160 --kidnap 80:100 \
+  --supersampling 1 --rig stereo --out "$work/kidnap" >/dev/null
+out="$work/kidnap_run"
+check "kidnapped run" "$cli" run --dataset "$work/kidnap" --cameras 0,1 --out "$out" --no-report \
+  --no-mapping-thread >"$out.txt" 2>&1
+check "kidnapped: relocalized once" test "$(json_number "$out/stats.json" relocalized)" -eq 1
+check "kidnapped: relocalized on both cameras" grep -q \
+  "relocalized at frame 10[0-4] against keyframe [0-9]* ([0-9]* inliers, [0-9]* of them on partner cameras)" \
+  "$out.txt"
+check "kidnapped: ATE within 0.12 %" at_most \
+  "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.12
 check "dual360: two cameras" "$cli" synth --scenario room --frames 1 --supersampling 1 \
   --rig dual360 --out "$work/dual360" >/dev/null
 check "dual360: back to back" sh -c \

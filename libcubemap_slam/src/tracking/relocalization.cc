@@ -94,8 +94,19 @@ Relocalizer::Relocalizer(const Map& map, const KeyframeDatabase& database, const
 std::optional<KeyFrame> Relocalizer::camera_keyframe(const KeyFrame& candidate,
                                                      uint32_t camera) const {
   if (camera == 0) return candidate;
-  for (KeyFrameId id : candidate.rig_partners)
-    if (auto partner = map_.keyframe(id); partner && partner->camera == camera) return partner;
+  const auto partner_of = [&](const KeyFrame& base) -> std::optional<KeyFrame> {
+    for (KeyFrameId id : base.rig_partners)
+      if (auto partner = map_.keyframe(id); partner && partner->camera == camera) return partner;
+    return std::nullopt;
+  };
+  if (auto partner = partner_of(candidate)) return partner;
+  // Not every keyframe has every partner's (a partner needs matches of the local map): the
+  // partner of the candidate's best covisible keyframe that has one sees the same place.
+  for (KeyFrameId id : map_.best_covisible(candidate.id, options_.partner_neighbours)) {
+    const auto neighbour = map_.keyframe(id);
+    if (!neighbour || neighbour->camera != 0) continue;
+    if (auto partner = partner_of(*neighbour)) return partner;
+  }
   return std::nullopt;
 }
 

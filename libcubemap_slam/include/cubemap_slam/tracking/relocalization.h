@@ -42,6 +42,9 @@ struct RelocalizationOptions {
   /// keyframes of the same cameras, and the pose comes from every camera's matches at once:
   /// non-central absolute pose (GP3P), then one pose optimisation over all cameras.
   std::vector<cubemap::Rigid3d> partners;
+  /// Where the candidate has no keyframe of a partner, that partner's keyframe of the first
+  /// of the candidate's this many best covisible keyframes that has one.
+  size_t partner_neighbours = 5;
   cubemap::GeneralizedAbsolutePoseOptions rig_ransac;
   RelocalizationOptions() {
     ransac.ransac.max_iterations = 300;
@@ -97,7 +100,8 @@ class Relocalizer {
   using CameraWords = std::vector<std::optional<FeatureVector>>;
   bool try_candidate(Frame& frame, const CameraWords& words, KeyFrameId candidate, uint64_t seed,
                      size_t* inliers, size_t* partner_inliers, double* centre_ratio) const;
-  /// The candidate's camera-k keyframe (itself for 0, else its partner of camera k).
+  /// The candidate's camera-k keyframe (itself for 0, else its partner of camera k, else
+  /// that of a covisible keyframe: RelocalizationOptions::partner_neighbours).
   std::optional<KeyFrame> camera_keyframe(const KeyFrame& candidate, uint32_t camera) const;
 
   const Map& map_;
