@@ -135,8 +135,8 @@ TEST(MapMerging, TwoMapsOfOneRoomMergeIntoOneFrameWithTheirPointsFused) {
   EXPECT_EQ(map.map_ids(), std::vector<MapId>{merged.into});
   EXPECT_EQ(map.active_map(), merged.into);
   EXPECT_EQ(map.num_keyframes(), keyframes);
-  EXPECT_GE(merged.fused, 600u);                        // measured: 1764
-  EXPECT_GE(points - map.num_map_points(), 290u);       // duplicates merged (measured: 875)
+  EXPECT_GE(merged.fused, 600u);                        // measured: 1760
+  EXPECT_GE(points - map.num_map_points(), 300u);       // duplicates merged (measured: 898)
   EXPECT_NO_THROW(check_map_contents(map.contents()));  // no dangling link
   EXPECT_TRUE(map.has_loop_edges(match->keyframe));
 
@@ -159,7 +159,7 @@ TEST(MapMerging, TwoMapsOfOneRoomMergeIntoOneFrameWithTheirPointsFused) {
   std::cout << "keyframes of both maps: ATE " << 1e3 * e.ate_rmse << " mm ("
             << e.ate_rmse_percent_of_path << " % of " << e.path_length << " m)\n";
   EXPECT_EQ(e.matched, estimate.size());
-  EXPECT_LT(e.ate_rmse_percent_of_path, 0.12);  // measured: 0.039 % (0.94 mm of 2.39 m)
+  EXPECT_LT(e.ate_rmse_percent_of_path, 0.12);  // measured: 0.042 % (0.99 mm of 2.39 m)
 }
 
 // A map made metric by a partner camera's keyframe on one of its keyframes, as a rig gives it.
