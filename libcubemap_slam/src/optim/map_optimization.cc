@@ -45,12 +45,7 @@ PoseOptimizationResult optimize_frame_pose(Frame& frame, const Map& map, const R
     if (!frame.partner_points[k].empty() && frame.partner_features[k])
       cameras.push_back(
           {&frame.partner_points[k], frame.partner_features[k]->get().get(), partner_from_cam[k]});
-  std::vector<MapPointId> linked;
-  for (const Camera& c : cameras) {
-    const std::vector<MapPointId> of_camera = linked_points(*c.points);
-    linked.insert(linked.end(), of_camera.begin(), of_camera.end());
-  }
-  const auto positions = map.positions(linked);
+  const auto positions = map.positions(frame.matched_points());
   std::vector<PointObservation> observations;
   std::vector<std::pair<size_t, size_t>> keypoints;  // (camera, keypoint)
   for (size_t c = 0; c < cameras.size(); ++c) {

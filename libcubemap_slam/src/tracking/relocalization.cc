@@ -40,12 +40,7 @@ double centre_uncertainty_ratio(const Frame& frame, const Map& map, const Rig& r
     cameras.emplace_back(&frame.partner_points[k], frame.partner_features[k]
                                                        ? frame.partner_features[k]->get().get()
                                                        : nullptr);
-  std::vector<MapPointId> ids;
-  for (const auto& [points, features] : cameras) {
-    const std::vector<MapPointId> linked = linked_points(*points);
-    ids.insert(ids.end(), linked.begin(), linked.end());
-  }
-  const auto positions = map.positions(ids);
+  const auto positions = map.positions(frame.matched_points());
   std::vector<cubemap::PointBearing> data;
   std::vector<double> distances;
   for (size_t c = 0; c < cameras.size(); ++c) {
@@ -216,8 +211,7 @@ bool Relocalizer::try_candidate(Frame& frame, const CameraWords& words, KeyFrame
     }
   }
   *inliers = r.num_inliers;
-  for (const std::vector<MapPointId>& points : frame.partner_points)
-    *partner_inliers += linked_points(points).size();
+  *partner_inliers = frame.matched_points().size() - frame.num_matched();
   if (r.num_inliers < options_.min_inliers) return false;
   *centre_ratio = centre_uncertainty_ratio(frame, map_, rig_, noise_, options_.partners);
   return *centre_ratio <= options_.max_centre_std_ratio;

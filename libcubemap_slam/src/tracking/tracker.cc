@@ -398,12 +398,7 @@ bool Tracker::track_local_map(Frame& frame, bool recovery) {
     last_outliers_[i] = searched[i] && frame.points[i] == kNoMapPoint;
   // A pose not yet confirmed leaves the points' statistics alone.
   if (!confirmation_.pending() && !recovery) {
-    std::vector<MapPointId> found = linked_points(frame.points);
-    for (const std::vector<MapPointId>& partner : frame.partner_points) {
-      const std::vector<MapPointId> linked = linked_points(partner);
-      found.insert(found.end(), linked.begin(), linked.end());
-    }
-    map_.add_tracking_counts(visible, found);
+    map_.add_tracking_counts(visible, frame.matched_points());
   }
   const size_t min_inliers =
       recovery ? options_.min_recovery_inliers : options_.min_local_map_inliers;

@@ -42,6 +42,15 @@ struct Frame {
     for (MapPointId p : points) n += p != kNoMapPoint;
     return n;
   }
+  /// The map points every camera matched: camera 0's, then each partner's (duplicates kept).
+  std::vector<MapPointId> matched_points() const {
+    std::vector<MapPointId> matched = linked_points(points);
+    for (const std::vector<MapPointId>& partner : partner_points) {
+      const std::vector<MapPointId> linked = linked_points(partner);
+      matched.insert(matched.end(), linked.begin(), linked.end());
+    }
+    return matched;
+  }
 };
 
 }  // namespace cubemap_slam
