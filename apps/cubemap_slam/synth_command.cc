@@ -55,6 +55,7 @@ struct SynthOptions {
   std::vector<std::string> drop, cover, kidnap;
   std::string kidnap_scenario;
   std::string teleport;  // "A:T": from frame A on, the camera goes on from path time T
+  std::string spin;      // "S[:RATE]": S seconds of turning in place at RATE deg/s first
   std::string rig;       // every camera of a rig (synth_rig), in the EuRoC / TUM-VI layout
 };
 
@@ -199,6 +200,22 @@ SynthPlan plan_synth(const SynthOptions& o) {
   return plan;
 }
 
+/// --spin "S[:RATE]" (seconds, degrees per second; default rate 60).
+synth::SpinStart parse_spin(const std::string& text) {
+  synth::SpinStart spin;
+  if (text.empty()) return spin;
+  double rate_degrees = 60.0;
+  char extra = 0;
+  const int read = std::sscanf(text.c_str(), "%lf:%lf%c", &spin.seconds, &rate_degrees, &extra);
+  if ((read != 1 && read != 2) || !(spin.seconds > 0.0) || !std::isfinite(spin.seconds) ||
+      !std::isfinite(rate_degrees) || rate_degrees == 0.0 || std::abs(rate_degrees) > 720.0)
+    throw std::runtime_error(
+        "--spin: expected SECONDS[:RATE] (seconds > 0, 0 < |rate| <= 720 deg/s), got '" + text +
+        "'");
+  spin.rate = rate_degrees * M_PI / 180.0;
+  return spin;
+}
+
 /// One camera rendered: its model and where it sits on the body (the path's frame).
 struct View {
   cubemap::CameraModel camera;
@@ -223,12 +240,13 @@ void run_synth(const SynthOptions& o) {
   const SynthPlan plan = plan_synth(o);
   const synth::Scenario& scenario = plan.scenario;
   const double fps = plan.fps;
-  const int frames =
-      o.frames > 0 ? o.frames : static_cast<int>(std::floor(scenario.duration_s * fps));
-  if (!scenario.loops && (frames - 1) / fps > scenario.duration_s + 1e-9) {
+  const synth::SpinStart spin = parse_spin(o.spin);
+  const double duration = scenario.duration_s + spin.seconds;
+  const int frames = o.frames > 0 ? o.frames : static_cast<int>(std::floor(duration * fps));
+  if (!scenario.loops && (frames - 1) / fps > duration + 1e-9) {
     throw std::runtime_error(
         "--frames: " + (o.random ? plan.name : "scenario '" + o.scenario + "'") + " lasts " +
-        std::to_string(scenario.duration_s) + " s, " + std::to_string(frames) + " frames at " +
+        std::to_string(duration) + " s, " + std::to_string(frames) + " frames at " +
         std::to_string(fps) + " fps do not fit");
   }
   const std::vector<FrameRange> drop = parse_ranges(o.drop, "--drop");
@@ -289,7 +307,7 @@ void run_synth(const SynthOptions& o) {
       write_dataset_files(out.string(), camera, listed, &groundtruth);
   };
   const auto path = scenario.path;
-  const auto pose_at = [path](double t) { return path->world_from_cam(t); };
+  const auto pose_at = [path, spin](double t) { return spin.world_from_cam(*path, t); };
   Progress progress("synth", static_cast<size_t>(frames));
   for (int i = 0; i < frames; ++i) {
     const double t = i / fps;
@@ -443,6 +461,10 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("--teleport", o->teleport,
                   "FRAME:TIME: from this frame on the camera goes on from TIME s along its path "
                   "(a jump to another, possibly mapped, place)");
+  cmd->add_option("--spin", o->spin,
+                  "SECONDS[:RATE]: first turn in place for SECONDS at RATE deg/s (default 60) "
+                  "about the vertical through the camera (the rig's body origin), then follow the "
+                  "path: a pure-rotation start");
   cmd->add_option("--kidnap-scenario", o->kidnap_scenario,
                   "The other scene of --kidnap (default: block_forward, or room for the others)");
   cmd->add_option("--rig", o->rig,

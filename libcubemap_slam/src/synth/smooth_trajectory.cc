@@ -58,4 +58,11 @@ cubemap::Rigid3d CameraPath::world_from_cam(double time) const {
   return camera_pose(v.head<3>(), std::atan2(v(4), v(3)), v(5), v(6));
 }
 
+cubemap::Rigid3d SpinStart::world_from_cam(const CameraPath& path, double time) const {
+  if (!(time < seconds)) return path.world_from_cam(time - seconds);
+  const cubemap::Rigid3d start = path.world_from_cam(0.0);
+  const Eigen::AngleAxisd turn(rate * (time - seconds), Eigen::Vector3d::UnitZ());
+  return cubemap::Rigid3d(Eigen::Quaterniond(turn) * start.rotation, start.translation);
+}
+
 }  // namespace cubemap_slam::synth

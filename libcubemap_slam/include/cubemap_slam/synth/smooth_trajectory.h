@@ -45,4 +45,15 @@ class CameraPath {
   double segment_duration_;
 };
 
+/// A turn in place before a path: for `seconds` the camera stands at the path's start and
+/// turns about the world's vertical through its centre at `rate` (radians per second,
+/// positive: counter-clockwise seen from above), arriving at the path's start pose at time
+/// `seconds`; then it follows the path, delayed by `seconds`. A pure rotation (no parallax for
+/// a central camera) to start a sequence from.
+struct SpinStart {
+  double seconds = 0.0;
+  double rate = 0.0;
+  cubemap::Rigid3d world_from_cam(const CameraPath& path, double time) const;
+};
+
 }  // namespace cubemap_slam::synth
