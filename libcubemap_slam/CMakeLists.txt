@@ -21,6 +21,7 @@ add_library(cubemap_slam
   src/features/stereo_matching.cc
   src/eval/trajectory_plot.cc
   src/init/initial_map.cc
+  src/init/rig_initializer.cc
   src/init/stream_initializer.cc
   src/init/stereo_initializer.cc
   src/init/two_view_initializer.cc

@@ -423,8 +423,12 @@ void run_slam(const RunOptions& o) {
             << ", field of view " << fov_text << " deg (" << fov_source << "), rig "
             << (settings.rig == RigKind::kCube ? "cube" : "rect100") << " ("
             << system.rig().active_faces().size() << " faces of "
-            << system.rig().faces().front().width << " px), metric "
-            << residual_metric_name(settings.metric) << ", mapping "
+            << system.rig().faces().front().width << " px"
+            << (system.num_partners() > 0
+                    ? "; with the partners' faces " + std::to_string(system.cube_directions()) +
+                          " of the 6 cube directions"
+                    : std::string())
+            << "), metric " << residual_metric_name(settings.metric) << ", mapping "
             << (o.localize            ? "off (localization)"
                 : o.no_mapping_thread ? "in the tracking thread"
                                       : "thread")

@@ -340,7 +340,8 @@ void write_run_outputs(const std::string& folder, const SlamSystem& system,
        // A monocular map's scale is its initialization's, arbitrary; a stereo initialization
        // of the main map (a partner keyframe in it) made it metric.
        << ",\n  \"scale\": {\"fixed_by_rig\": " << (scale_fixed_by_rig(system) ? "true" : "false")
-       << ", \"cameras\": " << (system.num_partners() + 1) << "}";
+       << ", \"cameras\": " << (system.num_partners() + 1)
+       << ", \"cube_directions\": " << system.cube_directions() << "}";
   if (!extra_json.empty()) json << ",\n  " << extra_json;
   json << ",\n  \"mapping_keyframe_ms\": [";
   const std::vector<double> keyframe_seconds = system.mapping_stats().keyframe_seconds;

@@ -73,4 +73,17 @@ std::optional<RigPoint> Rig::locate(const Eigen::Vector3d& bearing) const {
   return point;
 }
 
+unsigned cube_directions(const Rig& rig, const cubemap::Rigid3d& cam_from_camera0) {
+  unsigned directions = 0;
+  for (int f : rig.active_faces()) {
+    const Eigen::Vector3d axis_in_cam =
+        rig.faces()[static_cast<size_t>(f)].face_from_cam.transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d axis = cam_from_camera0.rotation.conjugate() * axis_in_cam;
+    int largest = 0;
+    axis.cwiseAbs().maxCoeff(&largest);
+    directions |= 1u << (2 * largest + (axis[largest] < 0.0 ? 1 : 0));
+  }
+  return directions;
+}
+
 }  // namespace cubemap_slam

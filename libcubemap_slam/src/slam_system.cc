@@ -103,6 +103,15 @@ void check_gray_image(const cv::Mat& image, const cubemap::CameraModel& camera,
 
 }  // namespace
 
+int SlamSystem::cube_directions() const {
+  unsigned directions = cubemap_slam::cube_directions(*rig_);
+  for (size_t k = 0; k < partners_.size(); ++k)
+    directions |= cubemap_slam::cube_directions(*partners_[k].rig, partner_from_cam_[k]);
+  int n = 0;
+  for (; directions; directions &= directions - 1) ++n;
+  return n;
+}
+
 SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& settings,
                        const SystemOptions& options)
     : camera_(camera) {
@@ -118,6 +127,7 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
         Rig::cube(partner.camera, rig_->faces().front().width, rig_->margin()));
     partner.extractor = std::make_unique<OrbExtractor>(*partner.rig, settings.orb);
     partners_.push_back(std::move(partner));
+    partner_from_cam_.push_back(p.partner_from_cam);
     tracking.partners.push_back(p.partner_from_cam);
   }
   tracking.stereo.matching.epipolar.level_scale_factor = settings.orb.scale_factor;

@@ -119,6 +119,18 @@ check "dual360: two cameras" "$cli" synth --scenario room --frames 1 --supersamp
 check "dual360: back to back" sh -c \
   "'$cli' calib rig '$work/dual360/rig.yaml' | grep -q 'baseline 0.0300 m, optical axes 180.00 deg'"
 
+# A back-to-back 360 rig that first only turns (3 s in place at 60 deg/s, then the room's walk):
+# camera 0 sees no parallax, the rig's motion across its two cameras starts a metric map
+# (measured: 150 of 150 frames from the first, 25 partner keyframes, ATE without scale
+# 0.440 %, scale -1.45 %).
+check "synth a turning dual360 rig" "$cli" synth --scenario room --frames 150 --spin 3:60 \
+  --supersampling 1 --rig dual360 --out "$work/spin" >/dev/null
+check_rig_run spin "$work/spin" 0,1 150 2 8 1.3 4.4
+check "spin: the two cameras' faces look all six ways" grep -q '"cube_directions": 6' \
+  "$work/spin_run/stats.json"
+expect_error "--spin without a turn" "--spin: expected SECONDS\[:RATE\]" \
+  synth --scenario room --frames 1 --spin 0:60 --out "$work/y"
+
 expect_error "a camera the rig lacks" "--cameras 2: the rig of .*rig.yaml has 2 camera(s)" \
   run --dataset "$stereo" --cameras 2 --out "$work/x"
 "$cli" synth --scenario room --frames 2 --supersampling 1 --out "$work/mono" >/dev/null 2>&1

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "cubemap/builtin_cameras.h"
+#include "cubemap_slam/synth/builtin_rigs.h"
 #include "cubemap_slam/synth/fisheye_renderer.h"
 #include "cubemap_slam/synth/scenarios.h"
 
@@ -117,6 +118,19 @@ TEST_F(OrbExtractorTest, RectifiedRigHasOneFace) {
   const FrameFeatures features = extractor.extract(images);
   EXPECT_GT(features.size(), 1000u);
   EXPECT_FALSE(rig.locate(Eigen::Vector3d(1, 0, 0)));  // 90 degrees off: outside the view
+}
+
+// The cube directions a rig's faces look along: a fisheye beyond 180 degrees has five faces
+// (all but the one behind it); a second one back to back adds the sixth, a forward pair none.
+TEST(CubeDirections, CountsWhatTheRigsFacesLookAlong) {
+  const cubemap::CameraRig dual = *synth::builtin_rig("dual360");
+  const Rig faces = Rig::cube(dual.cameras[0].camera, 128, 8);
+  ASSERT_EQ(faces.active_faces().size(), 5u);
+  const unsigned front = cube_directions(faces);
+  EXPECT_EQ(front, 0b011111u);                                            // +x -x +y -y +z: not -z
+  EXPECT_EQ(cube_directions(faces, dual.cam_from_cam(1, 0)), 0b101111u);  // not +z
+  const cubemap::CameraRig stereo = *synth::builtin_rig("stereo");
+  EXPECT_EQ(cube_directions(faces, stereo.cam_from_cam(1, 0)), front);
 }
 
 TEST(DescriptorMatching, HammingAndRotationConsistency) {

@@ -8,6 +8,7 @@
 #include "cubemap/bearing_correspondence.h"
 #include "cubemap/camera_models/camera_model.h"
 #include "cubemap/cubemap_remapper.h"
+#include "cubemap/rigid3.h"
 
 namespace cubemap_slam {
 
@@ -63,5 +64,10 @@ class Rig {
   std::shared_ptr<const cubemap::CubemapRemapper> cube_remapper_;
   std::shared_ptr<const cubemap::PinholeRectifier> rectifier_;
 };
+
+/// The directions of camera 0's cube (its frame's +x, -x, +y, -y, +z, -z: bits 0-5) that the
+/// active faces of `rig`, a camera at cam_from_camera0, look along (each face's axis taken to
+/// the nearest of them).
+unsigned cube_directions(const Rig& rig, const cubemap::Rigid3d& cam_from_camera0 = {});
 
 }  // namespace cubemap_slam

@@ -125,6 +125,9 @@ class SlamSystem {
                         const std::vector<cv::Mat>& partner_grays) const;
   /// How many partner cameras the system has (SystemOptions::partners).
   size_t num_partners() const { return partners_.size(); }
+  /// How many of the six cube directions (camera 0's ±x, ±y, ±z) the faces of camera 0 and
+  /// its partners look along: 6 for two back-to-back fisheyes beyond 180 degrees.
+  int cube_directions() const;
   /// Tracks a prepared frame; frames must come in order.
   FrameReport track(PreparedFrame frame, uint64_t index, double timestamp);
   /// What this system's maps are built with (camera, rig, ORB pyramid, vocabulary).
@@ -185,6 +188,7 @@ class SlamSystem {
     std::unique_ptr<OrbExtractor> extractor;
   };
   std::vector<Partner> partners_;
+  std::vector<cubemap::Rigid3d> partner_from_cam_;  ///< per partner
   Map map_;
   std::shared_ptr<const Vocabulary> vocabulary_;
   std::unique_ptr<KeyframeDatabase> database_;  ///< outlives the mapper and the tracker

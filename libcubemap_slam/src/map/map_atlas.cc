@@ -78,6 +78,14 @@ size_t Map::num_keyframes(MapId map) const {
                     [&](const auto& entry) { return entry.second.map == map; }));
 }
 
+size_t Map::num_base_keyframes(MapId map) const {
+  const Lock lock(mutex_);
+  const auto& keyframes = store_.keyframes();
+  return static_cast<size_t>(std::count_if(keyframes.begin(), keyframes.end(), [&](const auto& e) {
+    return e.second.map == map && e.second.camera == 0;
+  }));
+}
+
 bool Map::is_metric(MapId map) const {
   const Lock lock(mutex_);
   const auto& keyframes = store_.keyframes();

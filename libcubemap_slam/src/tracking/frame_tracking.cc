@@ -101,11 +101,24 @@ bool track_reference_keyframe(Frame& frame, const KeyFrame& reference,
 
 bool track_against_initial_map(Frame& frame, const cubemap::Rigid3d& guess,
                                const std::vector<MapPointId>& points, const Map& map,
-                               const Rig& rig, const FrameTrackingOptions& options) {
+                               const Rig& rig, const FrameTrackingOptions& options,
+                               const std::vector<cubemap::Rigid3d>& partner_from_cam) {
   clear_matches(frame);
   frame.cam_from_world = guess;
   search_by_projection(frame, guess, map, points, rig, options.motion_search);
-  return pose_holds(frame, map, rig, options, options.min_local_map_inliers);
+  const size_t partners = std::min(partner_from_cam.size(), frame.partner_features.size());
+  if (partners == 0) return pose_holds(frame, map, rig, options, options.min_local_map_inliers);
+  frame.partner_points.assign(partners, {});
+  for (size_t k = 0; k < partners; ++k) {
+    if (!frame.partner_features[k]) continue;
+    Frame seen(frame.index, frame.timestamp, frame.partner_features[k]->get());
+    search_by_projection(seen, partner_from_cam[k] * guess, map, points, rig,
+                         options.motion_search);
+    frame.partner_points[k] = std::move(seen.points);
+  }
+  const PoseOptimizationResult r =
+      optimize_frame_pose(frame, map, rig, options.noise, options.pose, partner_from_cam);
+  return r.success && r.num_inliers >= options.min_local_map_inliers;
 }
 
 }  // namespace cubemap_slam

@@ -28,6 +28,7 @@ Tracker::Tracker(Map& map, const Rig& rig, LocalMapper& mapper, const TrackingOp
       mapper_(mapper),
       options_(options),
       initializer_(rig, options.initializer),
+      rig_initializer_(rig, options.partners, options.rig_initializer),
       database_(database),
       confirmation_(options.confirmation),
       reach_(options.reach) {
@@ -91,7 +92,7 @@ TrackedFrame Tracker::track(const Frame& input) {
       reported.note = init.note;
     }
   } else if (state_ == TrackingState::kOk || confirmation_.pending()) {
-    initializer_.reset();
+    reset_initializers();
   }
   // Mapping (and in synchronous mode loop closing with it) takes the gate itself.
   for (KeyFrameId kf : keyframes_to_map_) mapper_.enqueue(kf);
@@ -124,7 +125,7 @@ void Tracker::start_on_keyframe(const Frame& input, KeyFrameId kf, TrackedFrame&
   frame.partner_features.clear();
   frame.points = keyframe.points;
   frame.cam_from_world = keyframe.cam_from_world;
-  initializer_.reset();
+  reset_initializers();
   state_ = TrackingState::kOk;
   reference_ = kf;
   // A correction before the next frame re-anchors it here (not in a map tracked before).
@@ -206,7 +207,13 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   result.timestamp = input.timestamp;
   std::optional<StreamInitialization> init = initializer_.add(input);
   if (!init) {
+    // A rig whose camera 0 sees no parallax yet (a start that only turns) may see it across
+    // its cameras.
+    if (std::optional<RigStreamInitialization> rig = rig_initializer_.add(input))
+      return initialize_from_rig(input, *rig);
     result.note = initializer_.last_failure();
+    if (!rig_initializer_.last_failure().empty())
+      result.note += "; " + rig_initializer_.last_failure();
     return result;
   }
   // On a rig whose partners saw too little of the view in stereo for a map of their own: the
@@ -230,11 +237,41 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   mapper_.enqueue(kf1);
   mapper_.enqueue(kf2);
   start_on_keyframe(input, kf2, result);
-  const Frame& frame = *last_frame_;
+  report_initial_frames(init->first, kf1, kf2, init->between, false, result);
+  return result;
+}
 
+TrackedFrame Tracker::initialize_from_rig(const Frame& input, const RigStreamInitialization& init) {
+  TrackedFrame result;
+  result.index = input.index;
+  result.timestamp = input.timestamp;
+  begin_new_map(result);
+  const auto cameras_of = [&](const Frame& f) {
+    std::vector<std::shared_ptr<const FrameFeatures>> cameras(options_.partners.size() + 1);
+    cameras[0] = f.features;
+    for (size_t k = 0; k < options_.partners.size() && k < f.partner_features.size(); ++k)
+      if (f.partner_features[k]) cameras[k + 1] = f.partner_features[k]->get();
+    return cameras;
+  };
+  rig_pair_map_ = map_.active_map();
+  const auto [kf1, kf2] = build_rig_initial_map(
+      map_, init.result, cameras_of(init.first), init.first.index, init.first.timestamp,
+      cameras_of(init.second), init.second.index, init.second.timestamp, options_.partners,
+      options_.stereo.min_keyframe_points);
+  mapper_.enqueue(kf1);
+  mapper_.enqueue(kf2);
+  start_on_keyframe(input, kf2, result);
+  report_initial_frames(init.first, kf1, kf2, init.between, true, result);
+  return result;
+}
+
+void Tracker::report_initial_frames(const Frame& first, KeyFrameId kf1, KeyFrameId kf2,
+                                    const std::vector<Frame>& between, bool every_camera,
+                                    TrackedFrame& result) {
+  const Frame& frame = *last_frame_;
   TrackedFrame origin;
-  origin.index = init->first.index;
-  origin.timestamp = init->first.timestamp;
+  origin.index = first.index;
+  origin.timestamp = first.timestamp;
   origin.state = TrackingState::kOk;
   origin.cam_from_world = cubemap::Rigid3d();
   origin.tracked_points = map_.num_points_with_observations(kf1, 1);
@@ -242,17 +279,19 @@ TrackedFrame Tracker::initialize(const Frame& input) {
   origin.new_keyframe = kf1;
   result.earlier.push_back(origin);
   // The frames between the pair, against the initial map from the interpolated pose.
-  const double span = init->second.timestamp - init->first.timestamp;
+  const double span = frame.timestamp - first.timestamp;
   const std::vector<MapPointId> initial_points = map_.points_of({kf1, kf2});
   const auto kf1_pose = map_.keyframe_pose(kf1);
-  for (const Frame& between : init->between) {
-    const double f = span > 0 ? (between.timestamp - init->first.timestamp) / span : 0.5;
+  for (const Frame& offered : between) {
+    const double f = span > 0 ? (offered.timestamp - first.timestamp) / span : 0.5;
     TrackedFrame t;
-    t.index = between.index;
-    t.timestamp = between.timestamp;
-    Frame b = between;
+    t.index = offered.index;
+    t.timestamp = offered.timestamp;
+    Frame b = offered;
     const cubemap::Rigid3d guess = interpolate(cubemap::Rigid3d(), *frame.cam_from_world, f);
-    if (!kf1_pose || !track_against_initial_map(b, guess, initial_points, map_, rig_, options_)) {
+    if (!kf1_pose || !track_against_initial_map(
+                         b, guess, initial_points, map_, rig_, options_,
+                         every_camera ? options_.partners : std::vector<cubemap::Rigid3d>{})) {
       t.note = "not tracked against the initial map";
     } else {
       t.state = TrackingState::kOk;
@@ -263,7 +302,6 @@ TrackedFrame Tracker::initialize(const Frame& input) {
     }
     result.earlier.push_back(t);
   }
-  return result;
 }
 
 TrackedFrame Tracker::track_in_steady_map(const Frame& input) {
@@ -355,6 +393,14 @@ bool Tracker::track_while_ok(Frame& frame, TrackedFrame& result) {
   if (ok) {
     ok = track_local_map(frame, recovery || recent_relocalization);
     if (!ok) result.note = "too few inliers in the local map";
+  } else if (!options_.partners.empty() && motion_.has_velocity()) {
+    // Camera 0 may see too little of a rig's map (a back-to-back rig turning, its map so far
+    // mostly the other camera's): the predicted pose, searched in the local map on every
+    // camera, must pass as a recovery.
+    clear_matches(frame);
+    frame.cam_from_world = motion_.predict(frame.timestamp);
+    ok = frame.cam_from_world && track_local_map(frame, true, /*every_camera=*/true);
+    if (ok) result.note.clear();
   }
   // Lost on this frame: it may already see a mapped place again (after a gap in the stream).
   if (!ok && relocalizer_) {
@@ -382,14 +428,14 @@ bool Tracker::track_while_lost(Frame& frame, TrackedFrame& result) {
 
 // --- Steps --------------------------------------------------------------------------------
 
-bool Tracker::track_local_map(Frame& frame, bool recovery) {
+bool Tracker::track_local_map(Frame& frame, bool recovery, bool every_camera) {
   LocalMap local = build_local_map(map_, frame, reference_, options_.local_map);
   if (local.reference) reference_ = local.reference;
   std::vector<MapPointId> visible = linked_points(frame.points);
   search_by_projection(frame, *frame.cam_from_world, map_, local.points, rig_,
                        options_.local_search, &visible);
   const std::vector<char> searched = linked_mask(frame.points);
-  search_partners(frame, local.points, &visible);
+  search_partners(frame, local.points, &visible, every_camera);
   if (!options_.partners.empty()) last_local_points_.emplace(frame.index, std::move(local.points));
   const PoseOptimizationResult r =
       optimize_frame_pose(frame, map_, rig_, options_.noise, options_.pose, options_.partners);
@@ -412,10 +458,10 @@ bool Tracker::track_local_map(Frame& frame, bool recovery) {
 }
 
 void Tracker::search_partners(Frame& frame, const std::vector<MapPointId>& local,
-                              std::vector<MapPointId>* visible) {
+                              std::vector<MapPointId>* visible, bool always) {
   frame.partner_points.clear();
   const size_t partners = std::min(options_.partners.size(), frame.partner_features.size());
-  if (partners == 0 || frame.num_matched() >= options_.partner_tracking_below) return;
+  if (partners == 0 || (!always && frame.num_matched() >= options_.partner_tracking_below)) return;
   frame.partner_points.resize(partners);
   for (size_t k = 0; k < partners; ++k) {
     if (!frame.partner_features[k]) continue;
@@ -491,7 +537,12 @@ void Tracker::decide_keyframe(const Frame& frame, TrackedFrame& result) {
   if (!reference_ || options_.localization_only) return;
   KeyframeSituation s;
   s.tracked_points = frame.num_matched();
-  const size_t min_observations = map_.num_keyframes(map_.active_map()) <= 2 ? 2 : 3;
+  // ORB-SLAM's: points seen twice while the map is its initial pair, else three times. The
+  // rig's own initialization is a pair of instants with their partners' keyframes beside them.
+  const MapId active = map_.active_map();
+  const bool initial_pair = map_.num_keyframes(active) <= 2 ||
+                            (rig_pair_map_ == active && map_.num_base_keyframes(active) <= 2);
+  const size_t min_observations = initial_pair ? 2 : 3;
   s.reference_points = map_.num_points_with_observations(*reference_, min_observations);
   s.frames_since_keyframe = frame.index - last_keyframe_index_;
   // While loop closing holds mapping, no keyframe (ORB-SLAM: none while mapping is stopped).
@@ -578,7 +629,7 @@ void Tracker::start_in_loaded_map() {
 }
 
 void Tracker::reset_state() {
-  initializer_.reset();
+  reset_initializers();
   motion_ = MotionModel();
   last_frame_.reset();
   reference_.reset();
@@ -587,6 +638,7 @@ void Tracker::reset_state() {
   reach_.forget_active();
   last_anchor_.reset();
   last_local_points_.reset();
+  rig_pair_map_.reset();
   state_ = TrackingState::kNotInitialized;
 }
 

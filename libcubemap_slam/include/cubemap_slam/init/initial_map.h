@@ -3,6 +3,7 @@
 #include <memory>
 #include <utility>
 
+#include "cubemap_slam/init/rig_initializer.h"
 #include "cubemap_slam/init/two_view_initializer.h"
 #include "cubemap_slam/map/map.h"
 
@@ -22,5 +23,19 @@ std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map,
                                                     std::shared_ptr<const FrameFeatures> frame2,
                                                     uint64_t index2, double timestamp2,
                                                     uint32_t partner_camera = 0);
+
+/// Puts a rig's two-view initialization into `map`: camera 0's keyframe of each frame (the
+/// first at the world origin), each partner's keyframe of each frame attached to it
+/// (partners[k - 1]: camera k from camera 0) where it sees at least `min_partner_points` of the
+/// points, the points observed twice or more in those keyframes, covisibility and spanning
+/// tree. frame1 / frame2: per camera (0, then the partners) its features, null where missing.
+/// Returns camera 0's two keyframe ids. Throws std::invalid_argument if `initialization` did
+/// not succeed.
+std::pair<KeyFrameId, KeyFrameId> build_rig_initial_map(
+    Map& map, const RigTwoViewInitialization& initialization,
+    const std::vector<std::shared_ptr<const FrameFeatures>>& frame1, uint64_t index1,
+    double timestamp1, const std::vector<std::shared_ptr<const FrameFeatures>>& frame2,
+    uint64_t index2, double timestamp2, const std::vector<cubemap::Rigid3d>& partners,
+    size_t min_partner_points);
 
 }  // namespace cubemap_slam

@@ -117,6 +117,8 @@ class Map {
   std::vector<MapId> map_ids() const;
   std::vector<KeyFrameId> keyframe_ids(MapId map) const;  ///< ascending
   size_t num_keyframes(MapId map) const;
+  /// Camera 0's keyframes of a map: the instants a rig's keyframes were taken at.
+  size_t num_base_keyframes(MapId map) const;
   /// Whether the rig fixes the map's scale: it holds a partner camera's keyframe (a stereo
   /// start, or a monocular start made metric), whose fixed pose on its base holds every BA
   /// in the rig's unit.

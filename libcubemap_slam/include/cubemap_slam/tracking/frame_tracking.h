@@ -51,10 +51,13 @@ bool track_reference_keyframe(Frame& frame, const KeyFrame& reference,
                               const cubemap::Rigid3d& guess, const Map& map, const Rig& rig,
                               const FrameTrackingOptions& options);
 /// A frame taken between the initial pair, searched for the initial map's `points` from
-/// `guess`; min_local_map_inliers must hold.
+/// `guess`; min_local_map_inliers must hold (over every camera). With `partner_from_cam`
+/// (partner k at [k - 1] from camera 0) the partners' features are searched too and their
+/// matches (frame.partner_points) join the pose through the rig.
 bool track_against_initial_map(Frame& frame, const cubemap::Rigid3d& guess,
                                const std::vector<MapPointId>& points, const Map& map,
-                               const Rig& rig, const FrameTrackingOptions& options);
+                               const Rig& rig, const FrameTrackingOptions& options,
+                               const std::vector<cubemap::Rigid3d>& partner_from_cam = {});
 
 /// Unlinks every keypoint of the frame, its partner cameras' too.
 void clear_matches(Frame& frame);

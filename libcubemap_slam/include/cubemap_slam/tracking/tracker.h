@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cubemap/rigid3.h"
+#include "cubemap_slam/init/rig_initializer.h"
 #include "cubemap_slam/init/stereo_initializer.h"
 #include "cubemap_slam/init/stream_initializer.h"
 #include "cubemap_slam/map/frame.h"
@@ -38,13 +39,20 @@ struct TrackingOptions : FrameTrackingOptions {
   /// (x_k = partners[k - 1] * x_0); empty, a monocular camera. With partners, a map (the
   /// first, or a new one of the atlas) starts from one frame whose features and a partner's
   /// give enough stereo points (the partner with the most), metric and at once; frames without
-  /// them go to the monocular initializer. Every keyframe gets the partners' keyframes.
+  /// them go to the monocular initializer, and where it fails too, to the rig's own (the rig's
+  /// motion between two frames: a start that only turns). Every keyframe gets the partners'
+  /// keyframes.
   std::vector<cubemap::Rigid3d> partners;
   StereoInitializerOptions stereo;       ///< how partners are matched
+  RigStreamInitializerOptions rig_initializer;
   /// The partners' faces join a frame's local-map tracking (their matches on the same pose
   /// through the rig) when camera 0 matched fewer of the local map's points than this
   /// (SIZE_MAX: every frame; 0: never). Their features are then described for the frame.
-  size_t partner_tracking_below = 0;
+  /// Chosen on 15 rendered rig sequences (8 stereo, 3 three-camera, 4 back-to-back; SE(3)
+  /// ATE summed 5.50 / 4.60 / 3.75 / 4.73 / 4.82 % at 70 / 100 / 150 / 200 / 300; at 0 a
+  /// random stereo sequence lost its scale, SE(3) 22 %, and back-to-back rigs that start
+  /// turning lost track: docs/results.md).
+  size_t partner_tracking_below = 150;
   ProjectionSearchOptions local_search;  ///< the local map's points around the tracked pose
   LocalMapOptions local_map;
   KeyframeDecisionOptions keyframes;
@@ -134,17 +142,30 @@ class Tracker {
   bool track_while_lost(Frame& frame, TrackedFrame& result);
   /// `recovery`: the pose comes from a recovery (or follows a relocalization closely) and
   /// must pass min_recovery_inliers / min_recovery_inlier_ratio, not the everyday bounds.
-  bool track_local_map(Frame& frame, bool recovery);
+  /// `every_camera`: the partners are searched whatever camera 0 matched.
+  bool track_local_map(Frame& frame, bool recovery, bool every_camera = false);
   /// Relocalization and the local map's confirmation, weighed against the camera's reach; on
   /// success the frame has its pose.
   /// The partners' matches of the local map's points for the frame's pose
-  /// (frame.partner_points), when camera 0 matched too few (partner_tracking_below); their
-  /// points in view join `visible`.
+  /// (frame.partner_points), when camera 0 matched too few (partner_tracking_below) or
+  /// `always`; their points in view join `visible`.
   void search_partners(Frame& frame, const std::vector<MapPointId>& local,
-                       std::vector<MapPointId>* visible);
+                       std::vector<MapPointId>* visible, bool always = false);
   /// Scales a monocular initialization on a rig to metres by its frames' stereo depths
   /// (metric_scale); false without partners or with too few depths.
   bool make_metric(StreamInitialization& init) const;
+  /// A new map from the rig's own initialization (RigStreamInitializer) that `frame` completed.
+  TrackedFrame initialize_from_rig(const Frame& frame, const RigStreamInitialization& init);
+  /// Reports the first frame of a new two-keyframe map (kf1) in result.earlier, then the frames
+  /// offered between the pair, tracked against the initial map from interpolated poses (on
+  /// `every_camera` of the rig, or camera 0's alone).
+  void report_initial_frames(const Frame& first, KeyFrameId kf1, KeyFrameId kf2,
+                             const std::vector<Frame>& between, bool every_camera,
+                             TrackedFrame& result);
+  void reset_initializers() {
+    initializer_.reset();
+    rig_initializer_.reset();
+  }
   bool relocalize(Frame& frame, TrackedFrame& result);
   /// A confirmed relocalization in another map of the atlas makes that map active.
   void follow_into_landed_map();
@@ -171,6 +192,8 @@ class Tracker {
   LocalMapper& mapper_;
   TrackingOptions options_;
   StreamInitializer initializer_;
+  RigStreamInitializer rig_initializer_;
+  std::optional<MapId> rig_pair_map_;  ///< the map the rig's own initialization started
   MotionModel motion_;
   TrackingState state_ = TrackingState::kNotInitialized;
   std::optional<Frame> last_frame_;  ///< the last frame tracked
