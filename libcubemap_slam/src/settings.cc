@@ -100,6 +100,21 @@ const std::vector<Key>& keys() {
           [](Settings& s, RigKind v) { s.rig = v; }),
       number<double>("Rig.rectFov", "field of view of the rectified view in degrees (100)", 10.0,
                      170.0, [](Settings& s, double v) { s.rect_fov_degrees = v; }),
+      number<int>(
+          "CameraRig.initMinPoints",
+          "a rig's own initialization (a start that only turns): points camera 0 and "
+          "another camera see, needed for a map (60)",
+          5, 100000,
+          [](Settings& s, int v) { s.rig_initializer.min_points = static_cast<size_t>(v); }),
+      number<double>("CameraRig.initMinParallaxDeg",
+                     "parallax between two centres a point of the rig's own initialization "
+                     "needs, degrees (0.5)",
+                     0.0, 45.0,
+                     [](Settings& s, double v) { s.rig_initializer.min_parallax_degrees = v; }),
+      number<int>("CameraRig.partnerTrackingBelow",
+                  "the partner cameras join a frame's local-map tracking when camera 0 matched "
+                  "fewer points than this (150; 0: never)",
+                  0, 1000000, [](Settings& s, int v) { s.partner_tracking_below = v; }),
       number<int>("ORBextractor.nFeatures",
                   "features per frame, shared across faces by valid area (2000)", 10, 100000,
                   [](Settings& s, int v) { s.orb.num_features = v; }),

@@ -42,6 +42,10 @@ SystemOptions system_options(const Settings& settings, bool mapping_thread) {
   if (!mapping_thread) o.tracking.keyframes.min_frames = 3;
   o.tracking.initializer.two_view = settings.initializer;
   o.tracking.initializer.two_view.metric = settings.inlier_metric;
+  o.tracking.rig_initializer.two_view = settings.rig_initializer;
+  o.tracking.rig_initializer.two_view.sigma_px = settings.initializer.sigma_px;
+  o.tracking.rig_initializer.two_view.level_scale_factor = settings.orb.scale_factor;
+  o.tracking.partner_tracking_below = static_cast<size_t>(settings.partner_tracking_below);
   o.tracking.pose.metric = settings.metric;
   o.tracking.noise.level_scale_factor = settings.orb.scale_factor;
   o.mapping.noise = o.tracking.noise;

@@ -69,7 +69,16 @@ TEST(Settings, ReadsEveryKeyAndRejectsUnknownOnesAndBadValues) {
   EXPECT_FALSE(system_options(atlas, true).loop_closing.merge_maps);
   EXPECT_TRUE(system_options(Settings{}, true).tracking.atlas);
   EXPECT_TRUE(system_options(Settings{}, true).loop_closing.merge_maps);
-  EXPECT_EQ(settings_reference().size(), 36u);
+  const Settings rig = parse_settings(
+      "CameraRig.initMinPoints: 80\nCameraRig.initMinParallaxDeg: 0.75\n"
+      "CameraRig.partnerTrackingBelow: 0\n",
+      "r.yaml");
+  EXPECT_EQ(system_options(rig, true).tracking.rig_initializer.two_view.min_points, 80u);
+  EXPECT_DOUBLE_EQ(system_options(rig, true).tracking.rig_initializer.two_view.min_parallax_degrees,
+                   0.75);
+  EXPECT_EQ(system_options(rig, true).tracking.partner_tracking_below, 0u);
+  EXPECT_EQ(system_options(Settings{}, true).tracking.partner_tracking_below, 150u);
+  EXPECT_EQ(settings_reference().size(), 39u);
 }
 
 TEST(Settings, MakesTheRigItNames) {

@@ -6,6 +6,7 @@
 #include "cubemap/camera_models/camera_model.h"
 #include "cubemap/inlier_metrics.h"
 #include "cubemap_slam/features/orb_extractor.h"
+#include "cubemap_slam/init/rig_initializer.h"
 #include "cubemap_slam/init/two_view_initializer.h"
 #include "cubemap_slam/optim/residual_metric.h"
 
@@ -46,6 +47,10 @@ struct Settings {
   int final_ba_iterations = 20;                           ///< Optimization.finalBAIterations
   cubemap::InlierMetricKind inlier_metric = cubemap::InlierMetricKind::kSinTheta;
   InitializerOptions initializer;
+  /// CameraRig.initMinPoints, CameraRig.initMinParallaxDeg: a camera rig's own initialization.
+  RigInitializerOptions rig_initializer;
+  /// CameraRig.partnerTrackingBelow: TrackingOptions::partner_tracking_below.
+  int partner_tracking_below = 150;
   LoopClosingSettings loop_closing;
   bool atlas = true;       ///< Atlas.enabled
   bool merge_maps = true;  ///< Atlas.mergeMaps
