@@ -19,7 +19,7 @@ check "tracks nearly every frame" at_least "$(poses "$work/out/trajectory.txt")"
 check "stats: 60 frames" test "$(json_number "$work/out/stats.json" frames)" -eq 60
 check "stats: tracked frames" at_least "$(json_number "$work/out/stats.json" tracked_frames)" 57
 check "stats: per-stage time" test -n "$(json_number "$work/out/stats.json" median_features_ms)"
-check "stats: the scale not fixed (one camera)" grep -q '"scale": {"fixed_by_rig": false, "cameras": 1}' "$work/out/stats.json"
+check "stats: the scale not fixed (one camera)" grep -q '"scale": {"fixed_by_rig": false, "cameras": 1, "cube_directions": 5}' "$work/out/stats.json"
 check "evaluation: the scale error" test -n "$(json_number "$work/out/evaluation.json" scale_error_percent)"
 check "stats: one record per frame" test "$(grep -c '"state"' "$work/out/stats.json")" -eq 60
 check "ATE within 0.3 % of the path" at_most "$(json_number "$work/out/evaluation.json" ate_rmse_percent_of_path)" 0.3  # 0.114
