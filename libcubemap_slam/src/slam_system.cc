@@ -109,8 +109,8 @@ void check_gray_image(const cv::Mat& image, const cubemap::CameraModel& camera,
 
 int SlamSystem::cube_directions() const {
   unsigned directions = cubemap_slam::cube_directions(*rig_);
-  for (size_t k = 0; k < partners_.size(); ++k)
-    directions |= cubemap_slam::cube_directions(*partners_[k].rig, partner_from_cam_[k]);
+  for (const Partner& partner : partners_)
+    directions |= cubemap_slam::cube_directions(*partner.rig, partner.partner_from_cam);
   int n = 0;
   for (; directions; directions &= directions - 1) ++n;
   return n;
@@ -126,12 +126,11 @@ SlamSystem::SlamSystem(const cubemap::CameraModel& camera, const Settings& setti
     throw std::invalid_argument("partner cameras need the cube rig (Rig.type: cube)");
   tracking.partners.clear();
   for (const SystemOptions::PartnerCamera& p : options.partners) {
-    Partner partner{p.camera, nullptr, nullptr};
+    Partner partner{p.camera, nullptr, nullptr, p.partner_from_cam};
     partner.rig = std::make_unique<Rig>(
         Rig::cube(partner.camera, rig_->faces().front().width, rig_->margin()));
     partner.extractor = std::make_unique<OrbExtractor>(*partner.rig, settings.orb);
     partners_.push_back(std::move(partner));
-    partner_from_cam_.push_back(p.partner_from_cam);
     tracking.partners.push_back(p.partner_from_cam);
   }
   tracking.stereo.matching.epipolar.level_scale_factor = settings.orb.scale_factor;

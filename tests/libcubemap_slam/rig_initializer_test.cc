@@ -20,11 +20,10 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 
 /// Every camera of a rig rendered at one body pose, extracted on camera 0's faces.
-std::vector<FrameFeatures> render_rig_frame(const synth::Scenario& scenario,
-                                            const cubemap::CameraRig& rig, const Rig& faces,
-                                            const cubemap::Rigid3d& world_from_body, double time,
-                                            uint64_t seed) {
-  std::vector<FrameFeatures> cameras;
+RigFrameFeatures render_rig_frame(const synth::Scenario& scenario, const cubemap::CameraRig& rig,
+                                  const Rig& faces, const cubemap::Rigid3d& world_from_body,
+                                  double time, uint64_t seed) {
+  RigFrameFeatures cameras;
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     const cubemap::Rigid3d world_from_cam =
         world_from_body * rig.cameras[c].cam_from_body.inverse();
@@ -34,7 +33,7 @@ std::vector<FrameFeatures> render_rig_frame(const synth::Scenario& scenario,
                 *scenario.scene, [&](double) { return world_from_cam; }, time, 1.0f, seed + c);
     RigImages images;
     faces.render(fisheye, images);
-    cameras.push_back(OrbExtractor(faces).extract(images));
+    cameras.push_back(std::make_shared<FrameFeatures>(OrbExtractor(faces).extract(images)));
   }
   return cameras;
 }
@@ -59,10 +58,8 @@ SpinOutcome spin(double degrees, const Eigen::Vector3d& pivot_in_body, double ti
   const Eigen::Quaterniond turn(Eigen::AngleAxisd(degrees * kDegToRad, Eigen::Vector3d::UnitZ()));
   const cubemap::Rigid3d world_from_body2(turn * world_from_body1.rotation,
                                           pivot + turn * (world_from_body1.translation - pivot));
-  const std::vector<FrameFeatures> f1 =
-      render_rig_frame(scenario, rig, faces, world_from_body1, time, 11);
-  const std::vector<FrameFeatures> f2 =
-      render_rig_frame(scenario, rig, faces, world_from_body2, time, 21);
+  const RigFrameFeatures f1 = render_rig_frame(scenario, rig, faces, world_from_body1, time, 11);
+  const RigFrameFeatures f2 = render_rig_frame(scenario, rig, faces, world_from_body2, time, 21);
   std::vector<cubemap::Rigid3d> cam_from_body;
   for (size_t c = 0; c < rig.cameras.size(); ++c) cam_from_body.push_back(rig.cam_from_cam(c, 0));
 
@@ -71,8 +68,7 @@ SpinOutcome spin(double degrees, const Eigen::Vector3d& pivot_in_body, double ti
   const Eigen::Quaterniond prior = truth.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(
                                                         3.0 * kDegToRad, Eigen::Vector3d::UnitY()));
   SpinOutcome out;
-  out.init = initialize_rig_two_view(faces, cam_from_body, {&f1[0], &f1[1]}, {&f2[0], &f2[1]},
-                                     prior, options);
+  out.init = initialize_rig_two_view(faces, cam_from_body, f1, f2, prior, options);
   if (!out.init.success) return out;
   const cubemap::Rigid3d& estimate = out.init.body2_from_body1;
   out.rotation_error_deg = estimate.rotation.angularDistance(truth.rotation) / kDegToRad;
@@ -147,15 +143,14 @@ TEST(RigInitializer, ASmallTurnIsRefusedWithAReason) {
 TEST(RigInitializer, BadInputsFailCleanly) {
   const cubemap::CameraRig rig = *synth::builtin_rig("dual360");
   const Rig faces = Rig::cube(rig.cameras[0].camera, 128, 8);
-  const FrameFeatures empty;
+  const auto empty = std::make_shared<const FrameFeatures>();
   const std::vector<cubemap::Rigid3d> two = {cubemap::Rigid3d(), rig.cam_from_cam(1, 0)};
   const Eigen::Quaterniond none = Eigen::Quaterniond::Identity();
   EXPECT_FALSE(
-      initialize_rig_two_view(faces, {cubemap::Rigid3d()}, {&empty}, {&empty}, none).success);
-  EXPECT_FALSE(
-      initialize_rig_two_view(faces, two, {&empty, &empty}, {nullptr, &empty}, none).success);
+      initialize_rig_two_view(faces, {cubemap::Rigid3d()}, {empty}, {empty}, none).success);
+  EXPECT_FALSE(initialize_rig_two_view(faces, two, {empty, empty}, {nullptr, empty}, none).success);
   const RigTwoViewInitialization few =
-      initialize_rig_two_view(faces, two, {&empty, &empty}, {&empty, &empty}, none);
+      initialize_rig_two_view(faces, two, {empty, empty}, {empty, empty}, none);
   EXPECT_FALSE(few.success);
   EXPECT_NE(few.reason.find("rig matches"), std::string::npos) << few.reason;
   RigInitializerOptions bad;

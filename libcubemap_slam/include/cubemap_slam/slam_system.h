@@ -181,14 +181,15 @@ class SlamSystem {
   cubemap::CameraModel camera_;
   std::unique_ptr<Rig> rig_;
   std::unique_ptr<OrbExtractor> extractor_;
-  /// A partner camera's model, cube faces (the camera's size) and extractor.
+  /// A partner camera's model, cube faces (the camera's size), extractor and pose from the
+  /// tracked camera.
   struct Partner {
     cubemap::CameraModel camera;
     std::unique_ptr<Rig> rig;
     std::unique_ptr<OrbExtractor> extractor;
+    cubemap::Rigid3d partner_from_cam;
   };
   std::vector<Partner> partners_;
-  std::vector<cubemap::Rigid3d> partner_from_cam_;  ///< per partner
   Map map_;
   std::shared_ptr<const Vocabulary> vocabulary_;
   std::unique_ptr<KeyframeDatabase> database_;  ///< outlives the mapper and the tracker

@@ -32,11 +32,9 @@ std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map, const TwoViewIniti
 }
 
 std::pair<KeyFrameId, KeyFrameId> build_rig_initial_map(
-    Map& map, const RigTwoViewInitialization& init,
-    const std::vector<std::shared_ptr<const FrameFeatures>>& frame1, uint64_t index1,
-    double timestamp1, const std::vector<std::shared_ptr<const FrameFeatures>>& frame2,
-    uint64_t index2, double timestamp2, const std::vector<cubemap::Rigid3d>& partners,
-    size_t min_partner_points) {
+    Map& map, const RigTwoViewInitialization& init, const RigFrameFeatures& frame1, uint64_t index1,
+    double timestamp1, const RigFrameFeatures& frame2, uint64_t index2, double timestamp2,
+    const std::vector<cubemap::Rigid3d>& partners, size_t min_partner_points) {
   if (!init.success)
     throw std::invalid_argument("build_rig_initial_map: the initialization failed: " + init.reason);
   const size_t cameras = partners.size() + 1;

@@ -317,16 +317,10 @@ std::optional<RigStreamInitialization> RigStreamInitializer::add(const Frame& fr
     first_ = frame;
     return std::nullopt;
   }
-  const auto features_of = [&](const Frame& f) {
-    RigFrameFeatures cameras(cam_from_body_.size(), nullptr);
-    cameras[0] = f.features.get();
-    for (size_t k = 0; k + 1 < cameras.size() && k < f.partner_features.size(); ++k)
-      if (f.partner_features[k]) cameras[k + 1] = f.partner_features[k]->get().get();
-    return cameras;
-  };
+  const size_t partners = cam_from_body_.size() - 1;
   RigTwoViewInitialization init =
-      initialize_rig_two_view(rig_, cam_from_body_, features_of(*first_), features_of(frame),
-                              prediction_, options_.two_view);
+      initialize_rig_two_view(rig_, cam_from_body_, first_->camera_features(partners),
+                              frame.camera_features(partners), prediction_, options_.two_view);
   if (init.rotation) prediction_ = *init.rotation;
   if (init.success) {
     RigStreamInitialization done{std::move(init), *first_, frame, std::move(between_)};

@@ -19,8 +19,9 @@ SeenDescriptors seen_descriptors(const Frame& frame) {
 }
 
 bool pose_holds(Frame& frame, const Map& map, const Rig& rig, const FrameTrackingOptions& o,
-                size_t min_inliers) {
-  const PoseOptimizationResult r = optimize_frame_pose(frame, map, rig, o.noise, o.pose);
+                size_t min_inliers, const std::vector<cubemap::Rigid3d>& partner_from_cam = {}) {
+  const PoseOptimizationResult r =
+      optimize_frame_pose(frame, map, rig, o.noise, o.pose, partner_from_cam);
   return r.success && r.num_inliers >= min_inliers;
 }
 
@@ -106,19 +107,8 @@ bool track_against_initial_map(Frame& frame, const cubemap::Rigid3d& guess,
   clear_matches(frame);
   frame.cam_from_world = guess;
   search_by_projection(frame, guess, map, points, rig, options.motion_search);
-  const size_t partners = std::min(partner_from_cam.size(), frame.partner_features.size());
-  if (partners == 0) return pose_holds(frame, map, rig, options, options.min_local_map_inliers);
-  frame.partner_points.assign(partners, {});
-  for (size_t k = 0; k < partners; ++k) {
-    if (!frame.partner_features[k]) continue;
-    Frame seen(frame.index, frame.timestamp, frame.partner_features[k]->get());
-    search_by_projection(seen, partner_from_cam[k] * guess, map, points, rig,
-                         options.motion_search);
-    frame.partner_points[k] = std::move(seen.points);
-  }
-  const PoseOptimizationResult r =
-      optimize_frame_pose(frame, map, rig, options.noise, options.pose, partner_from_cam);
-  return r.success && r.num_inliers >= options.min_local_map_inliers;
+  search_partners_by_projection(frame, partner_from_cam, map, points, rig, options.motion_search);
+  return pose_holds(frame, map, rig, options, options.min_local_map_inliers, partner_from_cam);
 }
 
 }  // namespace cubemap_slam

@@ -54,4 +54,20 @@ size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world
   return proposal.size();
 }
 
+void search_partners_by_projection(Frame& frame,
+                                   const std::vector<cubemap::Rigid3d>& partner_from_cam,
+                                   const Map& map, const std::vector<MapPointId>& candidates,
+                                   const Rig& rig, const ProjectionSearchOptions& options,
+                                   std::vector<MapPointId>* in_view) {
+  const size_t partners = std::min(partner_from_cam.size(), frame.partner_features.size());
+  frame.partner_points.assign(partners, {});
+  for (size_t k = 0; k < partners; ++k) {
+    if (!frame.partner_features[k]) continue;
+    Frame seen(frame.index, frame.timestamp, frame.partner_features[k]->get());
+    search_by_projection(seen, partner_from_cam[k] * *frame.cam_from_world, map, candidates, rig,
+                         options, in_view);
+    frame.partner_points[k] = std::move(seen.points);
+  }
+}
+
 }  // namespace cubemap_slam

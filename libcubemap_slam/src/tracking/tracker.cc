@@ -246,18 +246,12 @@ TrackedFrame Tracker::initialize_from_rig(const Frame& input, const RigStreamIni
   result.index = input.index;
   result.timestamp = input.timestamp;
   begin_new_map(result);
-  const auto cameras_of = [&](const Frame& f) {
-    std::vector<std::shared_ptr<const FrameFeatures>> cameras(options_.partners.size() + 1);
-    cameras[0] = f.features;
-    for (size_t k = 0; k < options_.partners.size() && k < f.partner_features.size(); ++k)
-      if (f.partner_features[k]) cameras[k + 1] = f.partner_features[k]->get();
-    return cameras;
-  };
+  const size_t partners = options_.partners.size();
   rig_pair_map_ = map_.active_map();
   const auto [kf1, kf2] = build_rig_initial_map(
-      map_, init.result, cameras_of(init.first), init.first.index, init.first.timestamp,
-      cameras_of(init.second), init.second.index, init.second.timestamp, options_.partners,
-      options_.stereo.min_keyframe_points);
+      map_, init.result, init.first.camera_features(partners), init.first.index,
+      init.first.timestamp, init.second.camera_features(partners), init.second.index,
+      init.second.timestamp, options_.partners, options_.stereo.min_keyframe_points);
   mapper_.enqueue(kf1);
   mapper_.enqueue(kf2);
   start_on_keyframe(input, kf2, result);
@@ -460,18 +454,9 @@ bool Tracker::track_local_map(Frame& frame, bool recovery, bool every_camera) {
 void Tracker::search_partners(Frame& frame, const std::vector<MapPointId>& local,
                               std::vector<MapPointId>* visible, bool always) {
   frame.partner_points.clear();
-  const size_t partners = std::min(options_.partners.size(), frame.partner_features.size());
-  if (partners == 0 || (!always && frame.num_matched() >= options_.partner_tracking_below)) return;
-  frame.partner_points.resize(partners);
-  for (size_t k = 0; k < partners; ++k) {
-    if (!frame.partner_features[k]) continue;
-    Frame seen(frame.index, frame.timestamp, frame.partner_features[k]->get());
-    std::vector<MapPointId> in_view;
-    search_by_projection(seen, options_.partners[k] * *frame.cam_from_world, map_, local, rig_,
-                         options_.local_search, &in_view);
-    visible->insert(visible->end(), in_view.begin(), in_view.end());
-    frame.partner_points[k] = std::move(seen.points);
-  }
+  if (!always && frame.num_matched() >= options_.partner_tracking_below) return;
+  search_partners_by_projection(frame, options_.partners, map_, local, rig_, options_.local_search,
+                                visible);
 }
 
 bool Tracker::relocalize(Frame& frame, TrackedFrame& result) {

@@ -32,10 +32,8 @@ std::pair<KeyFrameId, KeyFrameId> build_initial_map(Map& map,
 /// Returns camera 0's two keyframe ids. Throws std::invalid_argument if `initialization` did
 /// not succeed.
 std::pair<KeyFrameId, KeyFrameId> build_rig_initial_map(
-    Map& map, const RigTwoViewInitialization& initialization,
-    const std::vector<std::shared_ptr<const FrameFeatures>>& frame1, uint64_t index1,
-    double timestamp1, const std::vector<std::shared_ptr<const FrameFeatures>>& frame2,
-    uint64_t index2, double timestamp2, const std::vector<cubemap::Rigid3d>& partners,
-    size_t min_partner_points);
+    Map& map, const RigTwoViewInitialization& initialization, const RigFrameFeatures& frame1,
+    uint64_t index1, double timestamp1, const RigFrameFeatures& frame2, uint64_t index2,
+    double timestamp2, const std::vector<cubemap::Rigid3d>& partners, size_t min_partner_points);
 
 }  // namespace cubemap_slam

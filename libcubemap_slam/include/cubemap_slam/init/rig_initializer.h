@@ -40,9 +40,9 @@ struct RigInitializerOptions {
   void validate() const;
 };
 
-/// One rig frame's features for the initializer: camera 0's at 0, partner k's at k (null
-/// where the partner's frame is missing), all measured on the rig's faces.
-using RigFrameFeatures = std::vector<const FrameFeatures*>;
+/// One rig frame's features: camera 0's at 0, partner k's at k (null where the partner's
+/// frame is missing), all measured on the rig's faces (Frame::camera_features).
+using RigFrameFeatures = std::vector<std::shared_ptr<const FrameFeatures>>;
 
 /// A keypoint of camera `camera` in frame 1 (`frame` 0) or frame 2 (`frame` 1).
 struct RigKeypoint {

@@ -42,6 +42,15 @@ struct Frame {
     for (MapPointId p : points) n += p != kNoMapPoint;
     return n;
   }
+  /// The features of camera 0 and its first `partners` partners (index k: partner k), the
+  /// partners' described now; null where a partner's frame is missing.
+  std::vector<std::shared_ptr<const FrameFeatures>> camera_features(size_t partners) const {
+    std::vector<std::shared_ptr<const FrameFeatures>> cameras(partners + 1);
+    cameras[0] = features;
+    for (size_t k = 0; k < partners && k < partner_features.size(); ++k)
+      if (partner_features[k]) cameras[k + 1] = partner_features[k]->get();
+    return cameras;
+  }
   /// The map points every camera matched: camera 0's, then each partner's (duplicates kept).
   std::vector<MapPointId> matched_points() const {
     std::vector<MapPointId> matched = linked_points(points);

@@ -37,4 +37,14 @@ size_t search_by_projection(Frame& frame, const cubemap::Rigid3d& cam_from_world
                             std::vector<MapPointId>* in_view = nullptr,
                             const SeenDescriptors* seen = nullptr);
 
+/// The frame's partner cameras (partner k at partner_from_cam[k - 1] from camera 0) searched
+/// for `candidates` from camera 0's pose frame.cam_from_world, which must be set: their
+/// matches go to frame.partner_points (one list per partner, empty where its frame is
+/// missing), their candidates in view to `in_view`.
+void search_partners_by_projection(Frame& frame,
+                                   const std::vector<cubemap::Rigid3d>& partner_from_cam,
+                                   const Map& map, const std::vector<MapPointId>& candidates,
+                                   const Rig& rig, const ProjectionSearchOptions& options = {},
+                                   std::vector<MapPointId>* in_view = nullptr);
+
 }  // namespace cubemap_slam
