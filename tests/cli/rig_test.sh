@@ -128,6 +128,20 @@ check "synth a turning dual360 rig" "$cli" synth --scenario room --frames 150 --
 check_rig_run spin "$work/spin" 0,1 150 2 8 1.3 4.4
 check "spin: the two cameras' faces look all six ways" grep -q '"cube_directions": 6' \
   "$work/spin_run/stats.json"
+# The same start before a far city block (random scenes of the population, 2.5 s of turning,
+# then the walk): 3 cm of baseline gives no depth beyond a few metres.
+# - Seed 3007 (50 deg/s): the matches fit the turn with any translation, its points as far
+#   away. That start was once taken, with frame 2 2.6e8 m away; now the rig's start counts only
+#   the points its cameras' offsets alone give depth, and the map starts monocular when the walk
+#   begins. Measured: the farthest posed frame 0.128 m from the start.
+check "synth a turn before a far block" "$cli" synth --random 3007 --frames 80 --spin 2.5:50 \
+  --supersampling 1 --rig dual360 --out "$work/far" >/dev/null
+out="$work/far_run"
+check "far block run" "$cli" run --dataset "$work/far" --cameras 0,1 --out "$out" --no-report \
+  --no-mapping-thread >"$out.txt" 2>&1
+check "far block: every posed frame within 0.38 m of the start" at_most "$(awk \
+  '!/^#/ { d = sqrt($2 * $2 + $3 * $3 + $4 * $4); if (d > m) m = d; n++ } END { if (n) print m }' \
+  "$out/trajectory.txt")" 0.38
 expect_error "--spin without a turn" "--spin: expected SECONDS\[:RATE\]" \
   synth --scenario room --frames 1 --spin 0:60 --out "$work/y"
 

@@ -250,6 +250,13 @@ RigTwoViewInitialization initialize_rig_two_view(const Rig& rig,
     return result;
   }
 
+  // A camera's centre with the rig's motion turned only (no translation): where its offset
+  // from camera 0 alone puts it.
+  const auto lever_centre = [&](int frame, uint32_t camera) {
+    const cubemap::Rigid3d turned(problem.poses[static_cast<size_t>(frame)].rotation,
+                                  Eigen::Vector3d::Zero());
+    return (cam_from_body[camera] * turned).inverse().translation;
+  };
   // Each point keeps the views it reprojects into (in front); then it needs two centres far
   // enough apart for its depth.
   std::vector<std::vector<size_t>> observations_of(problem.points.size());
@@ -258,7 +265,7 @@ RigTwoViewInitialization initialize_rig_two_view(const Rig& rig,
   for (size_t p = 0; p < problem.points.size(); ++p) {
     const Eigen::Vector3d& x = problem.points[p];
     RigInitialPoint point{x, {}};
-    std::vector<Eigen::Vector3d> centres;
+    std::vector<Eigen::Vector3d> centres, lever_centres;
     bool camera0 = false, other = false;
     for (size_t n = 0; n < observations_of[p].size(); ++n) {
       const BundleObservation& o = problem.observations[observations_of[p][n]];
@@ -273,11 +280,16 @@ RigTwoViewInitialization initialize_rig_two_view(const Rig& rig,
       if ((cam * x).dot(frame[v.camera]->keypoints()[v.keypoint].bearing) <= 0.0) continue;
       point.views.push_back(v);
       centres.push_back(cam.inverse().translation);
+      lever_centres.push_back(lever_centre(v.frame, v.camera));
       camera0 = camera0 || v.camera == 0;
       other = other || v.camera != 0;
     }
     if (point.views.size() < 2 || largest_parallax(x, centres) < min_parallax) continue;
-    result.cross_camera_points += camera0 && other;
+    // Its depth is metric only where the cameras' offsets alone give it the parallax: a motion
+    // whose translation the matches leave open (a turn before a far scene) fits them at any
+    // length, its points as far away.
+    result.cross_camera_points +=
+        camera0 && other && largest_parallax(x, lever_centres) >= min_parallax;
     result.points.push_back(std::move(point));
   }
   if (result.cross_camera_points < options.min_points) {

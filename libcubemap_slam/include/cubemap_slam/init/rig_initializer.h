@@ -27,8 +27,8 @@ struct RigInitializerOptions {
   /// A point is kept when two of its views from different centres see it at least this far
   /// apart: at 3 cm between the cameras, 0.5 degrees is 3.4 m away.
   double min_parallax_degrees = 0.5;
-  /// Points that camera 0 sees and another camera sees as well (their depth is metric whatever
-  /// the motion) needed for a map.
+  /// Points that camera 0 sees and another camera sees as well, with the parallax from the
+  /// cameras' offsets alone (their depth is metric whatever the motion), needed for a map.
   size_t min_points = 60;
   double sigma_px = 1.0;            ///< feature noise at level 0
   double level_scale_factor = 1.2;  ///< sigma grows by this per pyramid level
@@ -78,7 +78,9 @@ struct RigTwoViewInitialization {
 /// our RANSAC) on the matches, points triangulated from views of different centres with enough
 /// parallax, and a bundle adjustment of frame 2's pose and the points through the rig's
 /// extrinsics (cam_from_body[k]: camera k from camera 0). Succeeds with min_points points seen
-/// by camera 0 and another camera. Failure is a reason, never an exception.
+/// by camera 0 and another camera that have the parallax from the cameras' offsets alone (the
+/// rig turned, not moved: a translation the matches leave open, as before a far scene, gives
+/// any parallax). Failure is a reason, never an exception.
 RigTwoViewInitialization initialize_rig_two_view(const Rig& rig,
                                                  const std::vector<cubemap::Rigid3d>& cam_from_body,
                                                  const RigFrameFeatures& frame1,
