@@ -142,6 +142,21 @@ check "far block run" "$cli" run --dataset "$work/far" --cameras 0,1 --out "$out
 check "far block: every posed frame within 0.38 m of the start" at_most "$(awk \
   '!/^#/ { d = sqrt($2 * $2 + $3 * $3 + $4 * $4); if (d > m) m = d; n++ } END { if (n) print m }' \
   "$out/trajectory.txt")" 0.38
+# - Seed 3003 (backward, 75 deg/s): the rig's start holds a map of the ground near the rig,
+#   which tracks 20-30 points and is lost within a second of the turn. Lost with three
+#   instants (six keyframes with the partners'), it is young: it goes, and the walk starts the
+#   map (before, the partners' keyframes made it old, and trajectory.txt held the turn alone,
+#   a path of 0 m). Measured: 46 frames in trajectory.txt, 8.51 m of path, ATE after Sim(3)
+#   0.081 %.
+check "synth a backward turn before a far block" "$cli" synth --random 3003 --frames 120 \
+  --spin 2.5:75 --supersampling 1 --rig dual360 --out "$work/far2" >/dev/null
+out="$work/far2_run"
+check "backward far block run" "$cli" run --dataset "$work/far2" --cameras 0,1 --out "$out" \
+  --no-report --no-mapping-thread >"$out.txt" 2>&1
+check "backward far block: the map holds the walk (2.8 m at least)" at_least \
+  "$(json_number "$out/evaluation.json" path_length_m)" 2.8
+check "backward far block: ATE within 0.25 %" at_most \
+  "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.25
 expect_error "--spin without a turn" "--spin: expected SECONDS\[:RATE\]" \
   synth --scenario room --frames 1 --spin 0:60 --out "$work/y"
 

@@ -61,7 +61,8 @@ TrackedFrame Tracker::track(const Frame& input) {
   }
   // Lost with a map too young to relocalize in: it goes, and the stream initializes again.
   bool reset_now = false;
-  const size_t active_keyframes = map_.num_keyframes(map_.active_map());
+  // (A rig's keyframe counts once: its partners' keyframes beside it are the same instant.)
+  const size_t active_keyframes = map_.num_base_keyframes(map_.active_map());
   if (state_ == TrackingState::kLost && !options_.localization_only && active_keyframes > 0 &&
       active_keyframes <= options_.reset_keyframes) {
     reset();

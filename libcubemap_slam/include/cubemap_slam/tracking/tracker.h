@@ -84,7 +84,9 @@ struct TrackingOptions : FrameTrackingOptions {
   /// machine's speed does not decide whether the map keeps up with the camera. Off for a
   /// live camera (`run --realtime`), where ORB-SLAM's rule holds: tracking never waits.
   bool wait_for_mapping = true;
-  size_t reset_keyframes = 5;  ///< lost with at most this many keyframes: reset, reinitialize
+  /// Lost with at most this many keyframes (instants: a rig's partner keyframes not counted):
+  /// reset, reinitialize.
+  size_t reset_keyframes = 5;
   /// Atlas (ORB-SLAM3's): while lost, every frame that no map relocalizes also goes to the
   /// initializer, and once it initializes, a new map starts there and becomes active; the
   /// maps made before are kept, and relocalization may land in any of them (a relocalization
