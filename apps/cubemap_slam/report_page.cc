@@ -134,8 +134,10 @@ json summary_rows(const json& stats, const std::optional<TrajectoryEvaluation>& 
                     " left (the trajectory is the main map's)");
   }
   if (const json scale = stats.value("scale", json::object()); !scale.empty())
-    add("scale", scale.value("fixed_by_rig", false)
-                     ? "metric, fixed by the rig"
+    add("scale", scale.value("fixed_by_rig", false) ? "metric, fixed by the rig"
+                 : scale.value("cameras", 1.0) > 1.0
+                     ? "not fixed: the map started monocular, with too few stereo depths to "
+                       "scale it; evaluated after a Sim(3) alignment"
                      : "not fixed (one camera): evaluated after a Sim(3) alignment");
   const json events = stats.value("tracking_events", json::object());
   add("lost / relocalized",

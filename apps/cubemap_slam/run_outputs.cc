@@ -239,11 +239,19 @@ std::string json_string(const std::string& text) {
   return out + "\"";
 }
 
-/// Whether the main map holds a stereo partner's keyframe: it started from a stereo frame, so
-/// its scale is the rig's (metric).
+/// Whether the rig set the main map's unit from its start: one of its first two instants (the
+/// initial pair; the first is never culled) has partner keyframes: a stereo start, the rig's
+/// own, or a monocular start scaled by the partners' stereo depths. A monocular start the
+/// partners could not scale keeps its own unit, even with partner keyframes joining later (a
+/// dual360 rig walking: with them BA left the scale 5 % off in a room, 60 % outdoors).
 bool scale_fixed_by_rig(const SlamSystem& system) {
-  for (KeyFrameId id : system.map().keyframe_ids(system.main_map()))
-    if (const auto kf = system.map().keyframe(id); kf && kf->camera != 0) return true;
+  int instants = 0;
+  for (KeyFrameId id : system.map().keyframe_ids(system.main_map())) {  // ascending
+    const auto kf = system.map().keyframe(id);
+    if (!kf || kf->camera != 0) continue;
+    if (!kf->rig_partners.empty()) return true;
+    if (++instants == 2) break;
+  }
   return false;
 }
 

@@ -152,11 +152,17 @@ check "synth a backward turn before a far block" "$cli" synth --random 3003 --fr
   --spin 2.5:75 --supersampling 1 --rig dual360 --out "$work/far2" >/dev/null
 out="$work/far2_run"
 check "backward far block run" "$cli" run --dataset "$work/far2" --cameras 0,1 --out "$out" \
-  --no-report --no-mapping-thread >"$out.txt" 2>&1
+  --no-mapping-thread >"$out.txt" 2>&1
 check "backward far block: the map holds the walk (2.8 m at least)" at_least \
   "$(json_number "$out/evaluation.json" path_length_m)" 2.8
 check "backward far block: ATE within 0.25 %" at_most \
   "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.25
+# That monocular start had too few stereo depths in the cameras' 10-degree overlaps to be
+# scaled, so the run does not call its scale the rig's, though partner keyframes joined later.
+check "backward far block: the scale not fixed by the rig" grep -q \
+  '"fixed_by_rig": false, "cameras": 2' "$out/stats.json"
+check "backward far block: the report says why" grep -q "the map started monocular" \
+  "$out/report.html"
 expect_error "--spin without a turn" "--spin: expected SECONDS\[:RATE\]" \
   synth --scenario room --frames 1 --spin 0:60 --out "$work/y"
 
