@@ -250,13 +250,6 @@ RigTwoViewInitialization initialize_rig_two_view(const Rig& rig,
     return result;
   }
 
-  // A camera's centre with the rig's motion turned only (no translation): where its offset
-  // from camera 0 alone puts it.
-  const auto lever_centre = [&](int frame, uint32_t camera) {
-    const cubemap::Rigid3d turned(problem.poses[static_cast<size_t>(frame)].rotation,
-                                  Eigen::Vector3d::Zero());
-    return (cam_from_body[camera] * turned).inverse().translation;
-  };
   // Each point keeps the views it reprojects into (in front); then it needs two centres far
   // enough apart for its depth.
   std::vector<std::vector<size_t>> observations_of(problem.points.size());
@@ -280,7 +273,9 @@ RigTwoViewInitialization initialize_rig_two_view(const Rig& rig,
       if ((cam * x).dot(frame[v.camera]->keypoints()[v.keypoint].bearing) <= 0.0) continue;
       point.views.push_back(v);
       centres.push_back(cam.inverse().translation);
-      lever_centres.push_back(lever_centre(v.frame, v.camera));
+      // The centre as if the rig had only turned: its offset from camera 0 alone.
+      lever_centres.push_back(centres.back() -
+                              body_from_world[static_cast<size_t>(v.frame)].inverse().translation);
       camera0 = camera0 || v.camera == 0;
       other = other || v.camera != 0;
     }
