@@ -153,10 +153,10 @@ check "synth a backward turn before a far block" "$cli" synth --random 3003 --fr
 out="$work/far2_run"
 check "backward far block run" "$cli" run --dataset "$work/far2" --cameras 0,1 --out "$out" \
   --no-mapping-thread >"$out.txt" 2>&1
-check "backward far block: the map holds the walk (2.8 m at least)" at_least \
-  "$(json_number "$out/evaluation.json" path_length_m)" 2.8
-check "backward far block: ATE within 0.25 %" at_most \
-  "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.25
+check "backward far block: the map holds the walk (2.9 m at least)" at_least \
+  "$(json_number "$out/evaluation.json" path_length_m)" 2.9
+check "backward far block: ATE within 0.24 %" at_most \
+  "$(json_number "$out/evaluation.json" ate_rmse_percent_of_path)" 0.24
 # That monocular start had too few stereo depths in the cameras' 10-degree overlaps to be
 # scaled, so the run does not call its scale the rig's, though partner keyframes joined later.
 check "backward far block: the scale not fixed by the rig" grep -q \
